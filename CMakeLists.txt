@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.18)
+project(gpiftc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Eigen 3.4: the PyPI build requirement cmeel-eigen (under site-packages/cmeel.prefix) or a system
+# install (Debian's libeigen3-dev). Every sys.path entry of the Python doing the build is a prefix.
+if(SKBUILD)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+else()
+  find_package(Python COMPONENTS Interpreter QUIET)
+endif()
+if(Python_EXECUTABLE)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -c "import sys; print(';'.join(p for p in sys.path if p))"
+                  OUTPUT_VARIABLE _gpiftc_sys_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND CMAKE_PREFIX_PATH ${_gpiftc_sys_path})
+endif()
+find_package(Eigen3 3.4 CONFIG REQUIRED PATH_SUFFIXES cmeel.prefix/share/eigen3/cmake)
+
+# The header-only kernel.
+add_library(gpiftc INTERFACE)
+add_library(gpiftc::gpiftc ALIAS gpiftc)
+target_include_directories(gpiftc INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+                                            $<INSTALL_INTERFACE:include>)
+target_link_libraries(gpiftc INTERFACE Eigen3::Eigen)
+target_compile_features(gpiftc INTERFACE cxx_std_17)
+
+if(SKBUILD)
+  # The Python extension (pip install .).
+  find_package(pybind11 3 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE bindings/module.cpp)
+  target_link_libraries(_core PRIVATE gpiftc)
+  install(TARGETS _core LIBRARY DESTINATION gpiftc)
+else()
+  option(GPIFTC_BUILD_TESTS "Build the C++ tests" ON)
+  option(GPIFTC_SANITIZE "Build the C++ tests with ASan and UBSan" OFF)
+  if(GPIFTC_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(cpp/tests)
+  endif()
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY cpp/include/gpiftc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS gpiftc EXPORT gpiftcTargets)
+  install(EXPORT gpiftcTargets NAMESPACE gpiftc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpiftc)
+  configure_package_config_file(cmake/gpiftcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gpiftcConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpiftc)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gpiftcConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gpiftcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gpiftcConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpiftc)
+endif()

@@ -1,0 +1,111 @@
+// gpiftc/core.hpp: vector types, configuration errors, finiteness guards.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+#include <stdexcept>
+#define GPIFTC_HAS_EXCEPTIONS 1
+#else
+#define GPIFTC_HAS_EXCEPTIONS 0
+#endif
+
+namespace gpiftc {
+
+template <class T, int N>
+using Vec = Eigen::Matrix<T, N, 1>;
+template <class T, int N>
+using Mat = Eigen::Matrix<T, N, N>;
+
+/// A configuration problem found while building a block. The message names the field and value.
+/// Blocks are built (and may fail) before the real-time loop; step() never produces one.
+struct ConfigStatus {
+  bool ok = true;
+  char message[256] = {0};
+
+  /// Records the first failure only (printf-style message).
+  void fail(const char* fmt, ...) {
+    if (!ok) return;
+    ok = false;
+    va_list args;
+    va_start(args, fmt);
+    std::vsnprintf(message, sizeof(message), fmt, args);
+    va_end(args);
+  }
+};
+
+#if GPIFTC_HAS_EXCEPTIONS
+/// Thrown by constructors on invalid parameters (only when exceptions are enabled).
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+#endif
+
+namespace detail {
+/// Throws ConfigError when exceptions are on; with -fno-exceptions the caller keeps the status
+/// (every block has is_valid() and status()).
+inline void raise_if_failed(const ConfigStatus& status) {
+#if GPIFTC_HAS_EXCEPTIONS
+  if (!status.ok) throw ConfigError(status.message);
+#else
+  (void)status;
+#endif
+}
+}  // namespace detail
+
+/// Finiteness test on the bit pattern: it survives -ffast-math (which lets compilers assume that
+/// std::isfinite is always true).
+inline bool is_finite(double x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7ff0000000000000ULL) != 0x7ff0000000000000ULL;
+}
+inline bool is_finite(float x) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return (bits & 0x7f800000U) != 0x7f800000U;
+}
+template <class Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!is_finite(m(i, j))) return false;
+  return true;
+}
+
+/// sign(0) = 0, as the Coulomb friction term of eq. (19) is usually read.
+template <class T>
+T sign(T x) {
+  return static_cast<T>((x > T(0)) - (x < T(0)));
+}
+
+template <class T>
+T infinity() {
+  return std::numeric_limits<T>::infinity();
+}
+
+/// Reference of a tracking controller at one tick: position, velocity, acceleration.
+template <class T, int N>
+struct Reference {
+  Vec<T, N> q = Vec<T, N>::Zero();
+  Vec<T, N> qd = Vec<T, N>::Zero();
+  Vec<T, N> qdd = Vec<T, N>::Zero();
+};
+
+/// Status of one real-time tick. Bit flags; 0 means all well.
+enum StepStatus : unsigned {
+  step_ok = 0,
+  step_non_finite_input = 1u << 0,  // NaN/inf measurement or reference: last torque held
+  step_diverged = 1u << 1,          // the computed torque was not finite: last torque held
+  step_saturated = 1u << 2,         // |tau_cmd| exceeded tau_max on some joint (informative)
+  step_invalid_controller = 1u << 3 // built from invalid parameters (no-exceptions build)
+};
+
+}  // namespace gpiftc

@@ -1,0 +1,47 @@
+// gpiftc/detect.hpp: fault detection on the lumped-perturbation estimate ẑ₁ (Fig. 5):
+// an alarm while |ẑ₁,i| > threshold_i on any channel (±1 in §4.4); the first alarm time is latched.
+#pragma once
+
+#include "core.hpp"
+
+namespace gpiftc {
+
+template <class T, int N>
+class FaultDetector {
+ public:
+  using VecN = Vec<T, N>;
+  explicit FaultDetector(const VecN& threshold = VecN::Ones()) : threshold_(threshold) {
+    for (int i = 0; i < N; ++i)
+      if (!(threshold_(i) > T(0)))
+        status_.fail("detector.threshold[%d] must be positive, got %g", i, double(threshold_(i)));
+    detail::raise_if_failed(status_);
+  }
+  const ConfigStatus& status() const { return status_; }
+  const VecN& threshold() const { return threshold_; }
+
+  /// Checks ẑ₁ at time t; returns whether the alarm is raised at this tick.
+  bool check(const VecN& zhat1, double t) {
+    alarm_ = (zhat1.cwiseAbs().array() > threshold_.array()).any();
+    if (alarm_ && !has_alarmed_) {
+      has_alarmed_ = true;
+      first_alarm_time_ = t;
+    }
+    return alarm_;
+  }
+  bool alarm() const { return alarm_; }
+  bool has_alarmed() const { return has_alarmed_; }
+  /// NaN until the first alarm.
+  double first_alarm_time() const { return has_alarmed_ ? first_alarm_time_ : std::numeric_limits<double>::quiet_NaN(); }
+  void reset() {
+    alarm_ = has_alarmed_ = false;
+    first_alarm_time_ = 0.0;
+  }
+
+ private:
+  VecN threshold_;
+  ConfigStatus status_;
+  bool alarm_ = false, has_alarmed_ = false;
+  double first_alarm_time_ = 0.0;
+};
+
+}  // namespace gpiftc

@@ -1,0 +1,67 @@
+// gpiftc/faults.hpp: fault and disturbance models of eqs. (8)–(10).
+//   actuator fault f_a (additive at the input), sensor fault f_s (additive at the output),
+//   parameter fault α = α₀ + Δα (eq. 10), external disturbance torque Δd.
+// Every model is a pure function of time; all can be combined in one scenario.
+#pragma once
+
+#include "core.hpp"
+
+namespace gpiftc {
+
+enum class FaultShape { none, step, ramp, sinusoid };
+
+/// f_a(t): 0 before the onset t_f; then a (step), a (t − t_f) (ramp), a sin(2π f (t − t_f)).
+template <class T, int N>
+struct ActuatorFault {
+  FaultShape shape = FaultShape::none;
+  Vec<T, N> magnitude = Vec<T, N>::Zero();  // a [N m] (ramp: [N m/s])
+  T onset = T(10);                         // t_f [s]
+  T frequency = T(1);                      // [Hz], sinusoid only
+
+  Vec<T, N> value(T t) const {
+    if (shape == FaultShape::none || t < onset) return Vec<T, N>::Zero();
+    const T s = t - onset;
+    switch (shape) {
+      case FaultShape::step: return magnitude;
+      case FaultShape::ramp: return magnitude * s;
+      case FaultShape::sinusoid: return magnitude * std::sin(T(2 * 3.14159265358979323846) * frequency * s);
+      default: return Vec<T, N>::Zero();
+    }
+  }
+};
+
+/// f_s(t): from t_f on the measured position is q + bias + drift (t − t_f), the velocity q̇ + drift.
+template <class T, int N>
+struct SensorFault {
+  Vec<T, N> bias = Vec<T, N>::Zero();   // [rad]
+  Vec<T, N> drift = Vec<T, N>::Zero();  // [rad/s]
+  T onset = T(10);
+
+  bool active(T t) const { return t >= onset && (bias.any() || drift.any()); }
+  Vec<T, N> position_offset(T t) const { return t < onset ? Vec<T, N>::Zero() : Vec<T, N>(bias + drift * (t - onset)); }
+  Vec<T, N> velocity_offset(T t) const { return t < onset ? Vec<T, N>::Zero() : drift; }
+};
+
+/// α = α₀ + Δα on model parameter `index` from t_f on (the paper's f₂ is Δm on the pendulum's m).
+template <class T>
+struct ParameterFault {
+  int index = -1;  // -1: none
+  T delta = T(0);
+  T onset = T(10);
+  bool enabled() const { return index >= 0; }
+};
+
+/// Δd(t) = d₀ + d₁ sin(2π f_d t + φ): an external torque on the true plant, present from t = 0.
+template <class T, int N>
+struct Disturbance {
+  Vec<T, N> offset = Vec<T, N>::Zero();
+  Vec<T, N> amplitude = Vec<T, N>::Zero();
+  T frequency = T(1);  // [Hz]
+  T phase = T(0);      // [rad]
+
+  Vec<T, N> value(T t) const {
+    return offset + amplitude * std::sin(T(2 * 3.14159265358979323846) * frequency * t + phase);
+  }
+};
+
+}  // namespace gpiftc

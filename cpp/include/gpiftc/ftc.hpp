@@ -1,0 +1,206 @@
+// gpiftc/ftc.hpp: the cascade fault-tolerant controller of Fig. 3, eqs. (11)–(13).
+//
+//   y_d ─► NominalModel ─► q_n
+//   q ──────────────────► e = q − q_n                        (11)
+//   e ─► FtcLaw (GPI observer-based) ─► τ_FTC, ẑ₁            (13)
+//                              └──► FaultDetector (|ẑ₁| > threshold)
+//   y_d + τ_FTC ─► inner (nominal) controller, unchanged ─► τ (12)
+//   τ ─► Saturation ─► τ_applied
+//
+// step() allocates nothing, throws nothing and locks nothing.
+#pragma once
+
+#include "detect.hpp"
+#include "gpi_controller.hpp"
+#include "nominal_model.hpp"
+#include "observer.hpp"
+#include "saturation.hpp"
+
+namespace gpiftc {
+
+/// Where τ_FTC enters the inner loop: eq. (12) adds it to the reference the nominal controller
+/// sees (default); `torque` adds it to the nominal controller's torque instead.
+enum class Injection { reference, torque };
+/// What the outer observer is told the input was: eq. (13) read literally, H⁻¹(q) τ_FTC (default),
+/// or the torque input of the error dynamics of e = q − q_n, H⁻¹(q) (τ_applied − τ_n).
+enum class FtcObserverInput { ftc_output, applied_torque };
+
+template <class T, int N, int MaxOrder = 6>
+struct FtcGains {
+  Vec<T, N> zeta = Vec<T, N>::Constant(T(10));     // §4.3
+  Vec<T, N> omega_n = Vec<T, N>::Constant(T(60));  // §4.3
+  ObserverGains<N, MaxOrder> observer = ObserverGains<N, MaxOrder>::paper();
+  Discretization discretization = Discretization::zoh;
+  Injection injection = Injection::reference;
+  FtcObserverInput observer_input = FtcObserverInput::ftc_output;
+  Vec<T, N> threshold = Vec<T, N>::Ones();  // detector threshold on |ẑ₁| (§4.4)
+};
+
+/// The outer loop alone: GPI observer-based control law on e = q − q_n (eq. 13).
+template <class Model, int MaxOrder = 6>
+class FtcLaw {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::dof;
+  using VecN = Vec<T, N>;
+  using Gains = FtcGains<T, N, MaxOrder>;
+  using Observer = GpiObserver<T, N, MaxOrder>;
+
+  FtcLaw(const Model& model, const Gains& gains, double dt)
+      : model_(model), gains_(gains), observer_(gains.observer, dt, gains.discretization, false) {
+    detail::validate_pc(status_, "ftc", gains_.zeta, gains_.omega_n);
+    if (!observer_.is_valid()) status_.fail("ftc.%s", observer_.status().message);
+    detail::raise_if_failed(status_);
+  }
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+  const Gains& gains() const { return gains_; }
+  const Observer& observer() const { return observer_; }
+
+  /// w = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ and τ_FTC = H(q) w, from the prior estimates.
+  VecN output(const VecN& q, const VecN& e) {
+    w_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
+         gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
+    return model_.inertia(q) * w_;
+  }
+  /// Observer update with y = e and the input chosen by observer_input.
+  void update(const VecN& q, const VecN& e, const VecN& tau_applied, const VecN& tau_nominal) {
+    if (gains_.observer_input == FtcObserverInput::ftc_output) observer_.update(e, w_);
+    else observer_.update(e, solve_inertia(model_, q, VecN(tau_applied - tau_nominal)));
+  }
+  VecN zhat1() const { return observer_.z(1); }
+  void reset() {
+    observer_.reset();
+    w_.setZero();
+  }
+
+ private:
+  Model model_;
+  Gains gains_;
+  Observer observer_;
+  ConfigStatus status_;
+  VecN w_ = VecN::Zero();
+};
+
+/// What one tick of the FTC controller produced.
+template <class T, int N>
+struct ControlOutput {
+  Vec<T, N> tau_applied = Vec<T, N>::Zero();    // send this to the actuator (after saturation)
+  Vec<T, N> tau_commanded = Vec<T, N>::Zero();  // before saturation (checked by Definition 1)
+  Vec<T, N> tau_ftc = Vec<T, N>::Zero();        // τ_FTC of eq. (13)
+  Vec<T, N> tau_nominal = Vec<T, N>::Zero();    // τ_n of the nominal model
+  Vec<T, N> q_nominal = Vec<T, N>::Zero();      // q_n
+  Vec<T, N> error = Vec<T, N>::Zero();          // e = q − q_n (eq. 11)
+  Vec<T, N> zhat1 = Vec<T, N>::Zero();          // lumped-perturbation estimate
+  bool alarm = false;
+  unsigned status = step_ok;  // StepStatus bits
+};
+
+/// The step-by-step cascade controller. Inner is PdPlus<Model> or GpiController<Model> (any block
+/// with output(q, q̇, ref) and update(τ_applied)); it is not modified, it only sees a reference.
+template <class Model, class Inner, int MaxOrder = 6>
+class FtcController {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::dof;
+  using VecN = Vec<T, N>;
+  using Ref = Reference<T, N>;
+  using Output = ControlOutput<T, N>;
+  using Gains = FtcGains<T, N, MaxOrder>;
+
+  /// model: the nominal model (α₀); inner: the nominal controller (copied twice: one drives the
+  /// plant, one the internal nominal model); ftc_enabled = false runs the inner loop alone.
+  FtcController(const Model& model, const Inner& inner, const Gains& gains, const Saturation<T, N>& saturation,
+                double dt, Integrator integrator = Integrator::rk4, bool ftc_enabled = true)
+      : model_(model),
+        inner_(inner),
+        law_(model, gains, dt),
+        nominal_(model, inner, saturation, T(dt), integrator),
+        saturation_(saturation),
+        detector_(gains.threshold),
+        dt_(dt),
+        ftc_enabled_(ftc_enabled) {
+    reset(VecN::Zero(), VecN::Zero());
+  }
+
+  const FtcLaw<Model, MaxOrder>& law() const { return law_; }
+  const Inner& inner() const { return inner_; }
+  const FaultDetector<T, N>& detector() const { return detector_; }
+  bool ftc_enabled() const { return ftc_enabled_; }
+  double time() const { return double(tick_) * dt_; }
+
+  /// Back to time 0 with the nominal model at (q0, q̇0) and all observers at zero.
+  void reset(const VecN& q0, const VecN& qd0) {
+    inner_.reset();
+    law_.reset();
+    nominal_.reset(q0, qd0);
+    detector_.reset();
+    out_ = Output();
+    last_applied_.setZero();
+    tick_ = 0;
+  }
+
+  /// One tick with the internal nominal model.
+  const Output& step(const VecN& q, const VecN& qd, const Ref& ref) {
+    const NominalOutput<T, N>& n = nominal_.step(ref);  // the nominal model is time-driven
+    return step_with_nominal(q, qd, ref, n.q, n.tau);
+  }
+
+  /// One tick with q_n and τ_n supplied from outside (e.g. precomputed once for many runs).
+  const Output& step_with_nominal(const VecN& q, const VecN& qd, const Ref& ref, const VecN& q_n,
+                                  const VecN& tau_n) {
+    const double t = double(tick_) * dt_;
+    ++tick_;
+    out_.q_nominal = q_n;
+    out_.tau_nominal = tau_n;
+    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd)) {
+      out_.tau_applied = last_applied_;
+      out_.status = step_non_finite_input;
+      return out_;
+    }
+    out_.status = step_ok;
+    out_.error = q - q_n;  // eq. (11)
+    out_.zhat1 = law_.zhat1();
+    out_.tau_ftc = ftc_enabled_ ? law_.output(q, out_.error) : VecN::Zero();  // eq. (13)
+
+    VecN tau;
+    if (ftc_enabled_ && law_.gains().injection == Injection::reference) {
+      Ref shifted = ref;
+      shifted.q += out_.tau_ftc;  // eq. (12): the correction is added to the nominal reference
+      tau = inner_.output(q, qd, shifted);
+    } else {
+      tau = inner_.output(q, qd, ref);
+      if (ftc_enabled_) tau += out_.tau_ftc;
+    }
+    if (!all_finite(tau)) {
+      out_.tau_applied = last_applied_;
+      out_.status = step_diverged;
+      return out_;
+    }
+    out_.tau_commanded = tau;
+    out_.tau_applied = saturation_.apply(tau);
+    if (saturation_.saturates(tau)) out_.status |= step_saturated;
+    inner_.update(out_.tau_applied);
+    if (ftc_enabled_) {
+      law_.update(q, out_.error, out_.tau_applied, tau_n);
+      out_.alarm = detector_.check(out_.zhat1, t);
+    }
+    last_applied_ = out_.tau_applied;
+    return out_;
+  }
+
+ private:
+  Model model_;
+  Inner inner_;
+  FtcLaw<Model, MaxOrder> law_;
+  NominalModel<Model, Inner> nominal_;
+  Saturation<T, N> saturation_;
+  FaultDetector<T, N> detector_;
+  double dt_;
+  bool ftc_enabled_;
+  Output out_;
+  VecN last_applied_ = VecN::Zero();
+  long long tick_ = 0;
+};
+
+}  // namespace gpiftc

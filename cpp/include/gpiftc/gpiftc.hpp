@@ -1,0 +1,18 @@
+// gpiftc/gpiftc.hpp: everything.
+#pragma once
+#include "core.hpp"
+#include "detect.hpp"
+#include "expm.hpp"
+#include "faults.hpp"
+#include "ftc.hpp"
+#include "gains.hpp"
+#include "gpi_controller.hpp"
+#include "integrate.hpp"
+#include "model/euler_lagrange.hpp"
+#include "model/pendulum.hpp"
+#include "model/planar_arm.hpp"
+#include "nominal_model.hpp"
+#include "observer.hpp"
+#include "pd_plus.hpp"
+#include "saturation.hpp"
+#include "simulate.hpp"

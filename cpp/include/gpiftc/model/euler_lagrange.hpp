@@ -1,0 +1,73 @@
+// gpiftc/model/euler_lagrange.hpp: the Euler–Lagrange model interface, eq. (1),
+//   H(q) q̈ + C(q, q̇) q̇ + g(q) + friction(q̇) = τ.
+//
+// A model type M provides
+//   using Scalar; static constexpr int dof;
+//   Mat inertia(q)                    H(q)
+//   Vec coriolis(q, qd, v)            C(q, q̇) v
+//   Vec gravity(q)                    g(q)
+//   Vec friction(qd)                  viscous + Coulomb friction
+//   static constexpr int num_parameters; static const char* parameter_name(int);
+//   Scalar parameter(int) const;  M with_parameter(int, Scalar) const;   (for parameter faults, eq. 10)
+//   const ConfigStatus& status() const;
+// Models are immutable values: a parameter fault makes a second model, it never edits one.
+#pragma once
+
+#include "../core.hpp"
+
+#include <cstring>
+
+namespace gpiftc {
+
+/// H(q)⁻¹ rhs without forming a heap object (closed-form inverse up to 4×4, LDLT beyond).
+template <class Model>
+Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
+                                                      const Vec<typename Model::Scalar, Model::dof>& q,
+                                                      const Vec<typename Model::Scalar, Model::dof>& rhs) {
+  constexpr int n = Model::dof;
+  if constexpr (n == 1) {
+    return rhs / model.inertia(q)(0, 0);
+  } else if constexpr (n <= 4) {
+    return model.inertia(q).inverse() * rhs;
+  } else {
+    return model.inertia(q).ldlt().solve(rhs);
+  }
+}
+
+/// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)).
+template <class Model>
+Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
+                                                     const Vec<typename Model::Scalar, Model::dof>& q,
+                                                     const Vec<typename Model::Scalar, Model::dof>& qd,
+                                                     const Vec<typename Model::Scalar, Model::dof>& tau) {
+  const Vec<typename Model::Scalar, Model::dof> rhs =
+      tau - model.coriolis(q, qd, qd) - model.gravity(q) - model.friction(qd);
+  return solve_inertia(model, q, rhs);
+}
+
+/// Index of a parameter by name, or -1.
+template <class Model>
+int parameter_index(const char* name) {
+  for (int i = 0; i < Model::num_parameters; ++i)
+    if (std::strcmp(Model::parameter_name(i), name) == 0) return i;
+  return -1;
+}
+
+namespace detail {
+template <class T>
+void require_finite(ConfigStatus& s, const char* model, const char* field, T value) {
+  if (!is_finite(static_cast<double>(value))) s.fail("%s.%s must be finite, got %g", model, field, double(value));
+}
+template <class T>
+void require_positive(ConfigStatus& s, const char* model, const char* field, T value) {
+  if (!(value > T(0)) || !is_finite(static_cast<double>(value)))
+    s.fail("%s.%s must be positive and finite, got %g", model, field, double(value));
+}
+template <class T>
+void require_nonnegative(ConfigStatus& s, const char* model, const char* field, T value) {
+  if (!(value >= T(0)) || !is_finite(static_cast<double>(value)))
+    s.fail("%s.%s must be >= 0 and finite, got %g", model, field, double(value));
+}
+}  // namespace detail
+
+}  // namespace gpiftc

@@ -1,0 +1,85 @@
+// gpiftc/model/pendulum.hpp: the paper's geared pendulum, eq. (19):
+//   [J + L²/N² (M/3 + m)] θ̈ + (1/N)(M/2 + m) g L sin θ + B θ̇ + F_c sign(θ̇) = τ.
+#pragma once
+
+#include "euler_lagrange.hpp"
+
+namespace gpiftc {
+
+/// Pendulum parameters; defaults are §4.1 of the paper. B and F_c are not given there: the defaults
+/// are this project's documented choice (docs/reproduction.md).
+template <class T>
+struct PendulumParameters {
+  T L = T(0.24);     // bar length [m]
+  T M = T(0.0883);   // bar mass [kg]
+  T m = T(0.05);     // extra (tip) mass [kg]
+  T N = T(26);       // gear ratio [-]
+  T J = T(0.0079);   // motor-side moment of inertia [kg m²]
+  T g = T(9.8);      // gravity [m/s²]
+  T B = T(0.01);     // viscous friction [N m s/rad]   (not in the paper)
+  T Fc = T(0.01);    // Coulomb friction [N m]          (not in the paper)
+};
+
+template <class T>
+class Pendulum {
+ public:
+  using Scalar = T;
+  static constexpr int dof = 1;
+  static constexpr int num_parameters = 8;
+  using Parameters = PendulumParameters<T>;
+  using VecN = Vec<T, 1>;
+  using MatN = Mat<T, 1>;
+
+  explicit Pendulum(const Parameters& p = Parameters()) : p_(p) {
+    validate();
+    detail::raise_if_failed(status_);
+    inertia_ = p_.J + p_.L * p_.L / (p_.N * p_.N) * (p_.M / T(3) + p_.m);  // H_n of eq. (19)
+    gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;              // G_n of eq. (19)
+  }
+
+  const Parameters& parameters() const { return p_; }
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+
+  MatN inertia(const VecN&) const { return MatN::Constant(inertia_); }
+  VecN coriolis(const VecN&, const VecN&, const VecN&) const { return VecN::Zero(); }
+  VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * std::sin(q(0))); }
+  VecN friction(const VecN& qd) const { return VecN::Constant(p_.B * qd(0) + p_.Fc * sign(qd(0))); }
+
+  static const char* parameter_name(int i) {
+    static const char* const names[num_parameters] = {"L", "M", "m", "N", "J", "g", "B", "Fc"};
+    return (i >= 0 && i < num_parameters) ? names[i] : "";
+  }
+  T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
+  /// A copy with parameter i set to value (eq. 10: α = α₀ + Δα).
+  Pendulum with_parameter(int i, T value) const {
+    Parameters q = p_;
+    *parameter_field(q, i) = value;
+    return Pendulum(q);
+  }
+
+  /// Pointer to parameter i of a parameter struct (index order of parameter_name()).
+  static T* parameter_field(Parameters& p, int i) {
+    T* const f[num_parameters] = {&p.L, &p.M, &p.m, &p.N, &p.J, &p.g, &p.B, &p.Fc};
+    return f[(i >= 0 && i < num_parameters) ? i : 0];
+  }
+
+ private:
+  void validate() {
+    detail::require_positive(status_, "pendulum", "L", p_.L);
+    detail::require_nonnegative(status_, "pendulum", "M", p_.M);
+    detail::require_nonnegative(status_, "pendulum", "m", p_.m);
+    detail::require_positive(status_, "pendulum", "N", p_.N);
+    detail::require_positive(status_, "pendulum", "J", p_.J);
+    detail::require_finite(status_, "pendulum", "g", p_.g);
+    detail::require_nonnegative(status_, "pendulum", "B", p_.B);
+    detail::require_nonnegative(status_, "pendulum", "Fc", p_.Fc);
+  }
+
+  Parameters p_;
+  ConfigStatus status_;
+  T inertia_ = T(1);
+  T gravity_gain_ = T(0);
+};
+
+}  // namespace gpiftc

@@ -1,0 +1,63 @@
+// gpiftc/nominal_model.hpp: the nominal closed loop run alongside the plant (Fig. 3): the nominal
+// plant (α₀, no faults, no disturbance) driven by its own copy of the nominal controller. Its
+// position q_n is the reference of the outer FTC loop, eq. (11).
+#pragma once
+
+#include "integrate.hpp"
+#include "saturation.hpp"
+
+namespace gpiftc {
+
+template <class T, int N>
+struct NominalOutput {
+  Vec<T, N> q = Vec<T, N>::Zero();    // q_n,k
+  Vec<T, N> qd = Vec<T, N>::Zero();   // q̇_n,k
+  Vec<T, N> tau = Vec<T, N>::Zero();  // τ_n,k (after saturation)
+};
+
+template <class Model, class Controller>
+class NominalModel {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::dof;
+  using VecN = Vec<T, N>;
+  using Output = NominalOutput<T, N>;
+
+  NominalModel(const Model& model, const Controller& controller, const Saturation<T, N>& saturation, T dt,
+               Integrator integrator = Integrator::rk4)
+      : model_(model), controller_(controller), saturation_(saturation), dt_(dt), integrator_(integrator) {
+    if (!(dt > T(0)) || !is_finite(dt)) status_.fail("nominal_model.dt must be positive and finite, got %g", double(dt));
+    detail::raise_if_failed(status_);
+  }
+
+  const ConfigStatus& status() const { return status_; }
+
+  void reset(const VecN& q0, const VecN& qd0) {
+    state_.q = q0;
+    state_.qd = qd0;
+    controller_.reset();
+  }
+
+  /// Output at this tick (state before integrating), then one integration step with τ_n held.
+  const Output& step(const Reference<T, N>& ref) {
+    out_.q = state_.q;
+    out_.qd = state_.qd;
+    out_.tau = saturation_.apply(controller_.output(state_.q, state_.qd, ref));
+    controller_.update(out_.tau);
+    integrate_step(integrator_, model_, state_, out_.tau, dt_);
+    return out_;
+  }
+  const MechanicalState<T, N>& state() const { return state_; }
+
+ private:
+  Model model_;
+  Controller controller_;
+  Saturation<T, N> saturation_;
+  T dt_;
+  Integrator integrator_;
+  ConfigStatus status_;
+  MechanicalState<T, N> state_;
+  Output out_;
+};
+
+}  // namespace gpiftc

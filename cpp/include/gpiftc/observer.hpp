@@ -1,0 +1,181 @@
+// gpiftc/observer.hpp: the GPI observer of eqs. (3)/(13), any order p, n channels.
+//
+// Per channel the state is x̂ = (ê₁, ê₂, ẑ₁, …, ẑ_p) (m = p + 2 entries) and
+//   dx̂/dt = A_L x̂ + b u + L y,   A_L = S − L cᵀ,   L = (λ_{p+1}, …, λ₀)ᵀ,
+// with y the measured signal (the error e), u the modelled input (H⁻¹τ), S the shift matrix,
+// b = e₂, c = e₁. Its characteristic polynomial is eq. (4). It is discretized once, at
+// construction, to x̂⁺ = Φ x̂ + Γ_u u + Γ_y y (forward Euler or exact zero-order hold).
+//
+// Tick order (predictor form): read the estimates (ê₂, ẑ₁, …) for this tick first, compute the
+// control with them, then call update(y_k, u_k). docs/discrete-equations.md has the whole contract.
+#pragma once
+
+#include "expm.hpp"
+#include "gains.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace gpiftc {
+
+enum class Discretization { euler, zoh };
+
+/// Observer design: order p and, per channel, the p+2 coefficients λ_{p+1} … λ₀ (highest first).
+template <int N, int MaxOrder = 6>
+struct ObserverGains {
+  static constexpr int max_states = MaxOrder + 2;
+  int order = 3;
+  Eigen::Matrix<double, max_states, N> coeffs = Eigen::Matrix<double, max_states, N>::Zero();
+
+  /// The same coefficients on every channel.
+  static ObserverGains uniform(int order, const double* c) {
+    ObserverGains g;
+    g.order = order;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < order + 2 && j < max_states; ++j) g.coeffs(j, i) = c[j];
+    return g;
+  }
+  /// The paper's §4.3 design (p = 3): (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ).
+  static ObserverGains paper(double zeta_o = 2.0, double omega_o = 10.0, double p_o = 10.0) {
+    double c[5];
+    paper_observer_coefficients(zeta_o, omega_o, p_o, c);
+    return uniform(3, c);
+  }
+};
+
+template <class T, int N, int MaxOrder = 6>
+class GpiObserver {
+ public:
+  static constexpr int max_states = MaxOrder + 2;
+  using Gains = ObserverGains<N, MaxOrder>;
+  using State = Eigen::Matrix<T, max_states, N>;
+  using VecN = Vec<T, N>;
+
+  GpiObserver() { status_.fail("observer: default-constructed, no gains"); }
+
+  /// With raise_on_error = false an invalid design leaves is_valid() false instead of throwing
+  /// (for blocks that own an observer and report its message under their own name).
+  GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh,
+              bool raise_on_error = true)
+      : gains_(gains), dt_(dt), method_(method) {
+    validate();
+    if (raise_on_error) detail::raise_if_failed(status_);
+    if (status_.ok) discretize();
+    reset();
+  }
+
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+  int order() const { return gains_.order; }
+  int states() const { return gains_.order + 2; }
+  double dt() const { return dt_; }
+  Discretization discretization() const { return method_; }
+  const Gains& gains() const { return gains_; }
+
+  /// Largest |eigenvalue| of Φ over the channels: the discrete observer is stable iff < 1.
+  double spectral_radius() const { return spectral_radius_; }
+  bool discrete_stable() const { return spectral_radius_ < 1.0; }
+
+  void reset() { x_.setZero(); }
+  void reset(const State& x) { x_ = x; }
+  const State& state() const { return x_; }
+
+  VecN e1() const { return x_.row(0).transpose(); }
+  VecN e2() const { return x_.row(1).transpose(); }
+  /// ẑ_j, j = 1 … p (ẑ₁ is the estimate of the lumped perturbation, eq. 14).
+  VecN z(int j) const { return x_.row(1 + j).transpose(); }
+
+  /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data.
+  void update(const VecN& y, const VecN& u) {
+    for (int i = 0; i < N; ++i) {
+      const Eigen::Matrix<T, max_states, 1> next = phi_[i] * x_.col(i) + gamma_u_.col(i) * u(i) + gamma_y_.col(i) * y(i);
+      x_.col(i) = next;
+    }
+  }
+
+  /// The continuous error matrix A_L of channel i (m×m block of the padded matrix).
+  Eigen::Matrix<double, max_states, max_states> error_matrix(int i) const {
+    Eigen::Matrix<double, max_states, max_states> a = Eigen::Matrix<double, max_states, max_states>::Zero();
+    const int m = states();
+    for (int r = 0; r + 1 < m; ++r) a(r, r + 1) = 1.0;
+    for (int r = 0; r < m; ++r) a(r, 0) -= gains_.coeffs(r, i);
+    return a;
+  }
+  /// Discrete matrices of channel i (padded to max_states; rows/cols ≥ states() are zero).
+  Eigen::Matrix<T, max_states, max_states> phi(int i) const { return phi_[i]; }
+  Eigen::Matrix<T, max_states, 1> gamma_u(int i) const { return gamma_u_.col(i); }
+  Eigen::Matrix<T, max_states, 1> gamma_y(int i) const { return gamma_y_.col(i); }
+
+ private:
+  void validate() {
+    const int p = gains_.order;
+    if (p < 1 || p > MaxOrder) {
+      status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
+      return;
+    }
+    if (!(dt_ > 0.0) || !is_finite(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
+    for (int i = 0; i < N && status_.ok; ++i) {
+      double c[max_states];
+      for (int j = 0; j < p + 2; ++j) {
+        c[j] = gains_.coeffs(j, i);
+        if (!is_finite(c[j])) {
+          status_.fail("observer.lambda[channel %d][%d] must be finite, got %g", i, j, c[j]);
+          return;
+        }
+      }
+      if (!is_hurwitz(c, p + 2))
+        status_.fail(
+            "observer gains of channel %d are not Hurwitz: s^%d + %g s^%d + ... + %g has a root with "
+            "non-negative real part",
+            i, p + 2, c[0], p + 1, c[p + 1]);
+    }
+  }
+
+  void discretize() {
+    using Aug = Eigen::Matrix<double, max_states + 2, max_states + 2>;
+    const int m = states();
+    spectral_radius_ = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const auto a = error_matrix(i);
+      Eigen::Matrix<double, max_states, max_states> phi = Eigen::Matrix<double, max_states, max_states>::Zero();
+      Eigen::Matrix<double, max_states, 1> gu = Eigen::Matrix<double, max_states, 1>::Zero();
+      Eigen::Matrix<double, max_states, 1> gy = Eigen::Matrix<double, max_states, 1>::Zero();
+      if (method_ == Discretization::euler) {
+        phi = Eigen::Matrix<double, max_states, max_states>::Identity() + dt_ * a;
+        for (int r = m; r < max_states; ++r) phi(r, r) = 0.0;
+        gu(1) = dt_;
+        for (int r = 0; r < m; ++r) gy(r) = dt_ * gains_.coeffs(r, i);
+      } else {
+        // exp([[A, b, L], [0, 0, 0]] dt) = [[Φ, Γ_u, Γ_y], [0, I, 0]...]
+        Aug z = Aug::Zero();
+        z.template topLeftCorner<max_states, max_states>() = a;
+        z(1, max_states) = 1.0;
+        for (int r = 0; r < m; ++r) z(r, max_states + 1) = gains_.coeffs(r, i);
+        const Aug e = expm<max_states + 2>(Aug(z * dt_));
+        phi.topLeftCorner(m, m) = e.topLeftCorner(m, m);
+        gu.head(m) = e.col(max_states).head(m);
+        gy.head(m) = e.col(max_states + 1).head(m);
+      }
+      phi_[i] = phi.template cast<T>();
+      gamma_u_.col(i) = gu.template cast<T>();
+      gamma_y_.col(i) = gy.template cast<T>();
+      // Padding rows/columns are zero, so they add only zero eigenvalues.
+      const double rho = Eigen::EigenSolver<Eigen::Matrix<double, max_states, max_states>>(phi, false)
+                             .eigenvalues()
+                             .cwiseAbs()
+                             .maxCoeff();
+      if (rho > spectral_radius_) spectral_radius_ = rho;
+    }
+  }
+
+  Gains gains_;
+  double dt_ = 0.0;
+  Discretization method_ = Discretization::zoh;
+  ConfigStatus status_;
+  Eigen::Matrix<T, max_states, max_states> phi_[N];
+  Eigen::Matrix<T, max_states, N> gamma_u_ = Eigen::Matrix<T, max_states, N>::Zero();
+  Eigen::Matrix<T, max_states, N> gamma_y_ = Eigen::Matrix<T, max_states, N>::Zero();
+  State x_ = State::Zero();
+  double spectral_radius_ = 0.0;
+};
+
+}  // namespace gpiftc

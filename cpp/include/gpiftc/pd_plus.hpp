@@ -1,0 +1,54 @@
+// gpiftc/pd_plus.hpp: the PD+ tracking controller, eqs. (20)–(21),
+//   τ = K_p q̃ + K_v q̃̇ + H(q) q̈_d + C(q, q̇) q̇_d + g(q),   q̃ = q_d − q.
+// It uses the nominal model it was built with; friction is not compensated (as in eq. 21).
+#pragma once
+
+#include "model/euler_lagrange.hpp"
+
+namespace gpiftc {
+
+template <class T, int N>
+struct PdPlusGains {
+  Vec<T, N> kp = Vec<T, N>::Constant(T(100));  // K_p of §4.4
+  Vec<T, N> kv = Vec<T, N>::Constant(T(50));   // K_v of §4.4
+};
+
+template <class Model>
+class PdPlus {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::dof;
+  using VecN = Vec<T, N>;
+  using Gains = PdPlusGains<T, N>;
+
+  PdPlus(const Model& model, const Gains& gains) : model_(model), gains_(gains) {
+    for (int i = 0; i < N; ++i) {
+      if (!(gains_.kp(i) > T(0)) || !is_finite(gains_.kp(i)))
+        status_.fail("pd_plus.kp[%d] must be positive and finite, got %g", i, double(gains_.kp(i)));
+      if (!(gains_.kv(i) > T(0)) || !is_finite(gains_.kv(i)))
+        status_.fail("pd_plus.kv[%d] must be positive and finite, got %g", i, double(gains_.kv(i)));
+    }
+    detail::raise_if_failed(status_);
+  }
+
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+  const Gains& gains() const { return gains_; }
+  const Model& model() const { return model_; }
+
+  /// Torque at this tick.
+  VecN output(const VecN& q, const VecN& qd, const Reference<T, N>& ref) {
+    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.qd - qd) +
+           model_.inertia(q) * ref.qdd + model_.coriolis(q, qd, ref.qd) + model_.gravity(q);
+  }
+  /// PD+ is static: nothing to advance.
+  void update(const VecN& /*tau_applied*/) {}
+  void reset() {}
+
+ private:
+  Model model_;
+  Gains gains_;
+  ConfigStatus status_;
+};
+
+}  // namespace gpiftc

@@ -1,0 +1,233 @@
+// gpiftc/simulate.hpp: the closed-loop simulator. It wraps the step-by-step FtcController (the same
+// object a real loop uses) with the last row of Fig. 3 — actuator fault, disturbance, the true plant
+// with its parameter fault, the sensor fault — records a trace and the Definition 1 summary.
+#pragma once
+
+#include "faults.hpp"
+#include "ftc.hpp"
+
+#include <random>
+#include <vector>
+
+namespace gpiftc {
+
+/// Sampled reference, row-major K×n arrays of q_d, q̇_d, q̈_d (t_k = k dt).
+struct ReferenceTable {
+  const double* q = nullptr;
+  const double* qd = nullptr;
+  const double* qdd = nullptr;
+  long long rows = 0;
+};
+
+/// A precomputed nominal trajectory (K×n q_n and τ_n), reused across runs that share it.
+struct NominalTable {
+  const double* q = nullptr;
+  const double* tau = nullptr;
+  long long rows = 0;
+};
+
+template <class T, int N>
+struct Scenario {
+  double dt = 1e-4;
+  long long steps = 200000;  // 20 s at 10 kHz
+  Integrator integrator = Integrator::rk4;
+  Vec<T, N> q0 = Vec<T, N>::Zero(), qd0 = Vec<T, N>::Zero();
+  ActuatorFault<T, N> actuator_fault;
+  SensorFault<T, N> sensor_fault;
+  ParameterFault<T> parameter_fault;
+  Disturbance<T, N> disturbance;
+  Vec<T, N> noise_std = Vec<T, N>::Zero();  // white measurement noise on q [rad]
+  unsigned long long seed = 0;
+  // Definition 1 checks.
+  double error_limit_deg = 2.0;
+  Vec<T, N> torque_limit = Vec<T, N>::Constant(T(4.48));
+  double divergence_bound = 1e4;   // |q|, |q̇| beyond this (or NaN) is divergence
+  bool stop_on_violation = false;  // stop at the first broken limit (tolerance searches)
+  long long decimation = 1;        // record every k-th tick (0: no trace)
+};
+
+enum class StopReason { none = 0, error = 1, torque = 2, stability = 3 };
+
+struct Summary {
+  long long steps_run = 0;
+  bool stopped_early = false;
+  StopReason first_violation = StopReason::none;  // which Definition 1 limit broke first
+  double first_violation_time = std::numeric_limits<double>::quiet_NaN();
+  double max_tau_commanded = 0.0, max_tau_applied = 0.0;
+  double max_error_deg = 0.0;          // max |q − q_d| [°]
+  double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
+  bool stable = true;
+  double diverged_time = std::numeric_limits<double>::quiet_NaN();
+  bool error_ok = true, torque_ok = true, tolerant = true;
+  double first_alarm_time = std::numeric_limits<double>::quiet_NaN();
+  double fault_onset = std::numeric_limits<double>::quiet_NaN();
+  double alarm_latency = std::numeric_limits<double>::quiet_NaN();
+  bool false_alarm = false;  // an alarm before the fault onset (or with no fault at all)
+  long long non_finite_ticks = 0;
+};
+
+/// Recorded signals, row-major (rows × n), every `decimation`-th tick.
+struct Trace {
+  int n = 0;
+  std::vector<double> t, q, qd, q_d, q_n, error, tau_cmd, tau_applied, tau_ftc, zhat1;
+  std::vector<unsigned char> alarm;
+  void reserve(long long rows, int dof) {
+    n = dof;
+    for (auto* v : {&q, &qd, &q_d, &q_n, &error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1}) v->reserve(size_t(rows * dof));
+    t.reserve(size_t(rows));
+    alarm.reserve(size_t(rows));
+  }
+};
+
+namespace detail {
+template <class T, int N>
+Vec<T, N> row(const double* data, long long k) {
+  Vec<T, N> v;
+  for (int i = 0; i < N; ++i) v(i) = T(data[k * N + i]);
+  return v;
+}
+template <class T, int N>
+void push(std::vector<double>& v, const Vec<T, N>& x) {
+  for (int i = 0; i < N; ++i) v.push_back(double(x(i)));
+}
+template <class T, int N>
+double earliest_onset(const Scenario<T, N>& s) {
+  double onset = std::numeric_limits<double>::infinity();
+  if (s.actuator_fault.shape != FaultShape::none && s.actuator_fault.magnitude.any()) onset = std::min(onset, double(s.actuator_fault.onset));
+  if (s.sensor_fault.bias.any() || s.sensor_fault.drift.any()) onset = std::min(onset, double(s.sensor_fault.onset));
+  if (s.parameter_fault.enabled() && s.parameter_fault.delta != T(0)) onset = std::min(onset, double(s.parameter_fault.onset));
+  return onset;
+}
+}  // namespace detail
+
+/// Runs the nominal closed loop alone and returns q_n, τ_n (K×n, row-major) for reuse.
+template <class Model, class Inner>
+void run_nominal(const Model& model, const Inner& inner, const Saturation<typename Model::Scalar, Model::dof>& sat,
+                 const Scenario<typename Model::Scalar, Model::dof>& sc, const ReferenceTable& ref,
+                 std::vector<double>& q_n, std::vector<double>& tau_n) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  NominalModel<Model, Inner> nominal(model, inner, sat, T(sc.dt), sc.integrator);
+  nominal.reset(sc.q0, sc.qd0);
+  q_n.assign(size_t(sc.steps * N), 0.0);
+  tau_n.assign(size_t(sc.steps * N), 0.0);
+  for (long long k = 0; k < sc.steps; ++k) {
+    Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
+    const auto& out = nominal.step(r);
+    for (int i = 0; i < N; ++i) {
+      q_n[size_t(k * N + i)] = double(out.q(i));
+      tau_n[size_t(k * N + i)] = double(out.tau(i));
+    }
+  }
+}
+
+/// One closed-loop run. `plant` is the true plant before any parameter fault (usually the nominal
+/// model itself). The controller is reset to the scenario's initial state first.
+template <class Model, class Inner, int MaxOrder>
+Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model& plant,
+                 const Scenario<typename Model::Scalar, Model::dof>& sc, const ReferenceTable& ref,
+                 Trace* trace = nullptr, const NominalTable* nominal = nullptr) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  using V = Vec<T, N>;
+  const Model faulty = sc.parameter_fault.enabled()
+                           ? plant.with_parameter(sc.parameter_fault.index,
+                                                  plant.parameter(sc.parameter_fault.index) + sc.parameter_fault.delta)
+                           : plant;
+  Summary s;
+  const double onset = detail::earliest_onset(sc);
+  if (onset < std::numeric_limits<double>::infinity()) s.fault_onset = onset;
+  controller.reset(sc.q0, sc.qd0);
+  MechanicalState<T, N> x;
+  x.q = sc.q0;
+  x.qd = sc.qd0;
+  std::mt19937_64 rng(sc.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const bool noisy = sc.noise_std.any();
+  if (trace && sc.decimation > 0) trace->reserve(sc.steps / sc.decimation + 1, N);
+  const double rad2deg = 180.0 / 3.14159265358979323846;
+  bool violated = false, torque_broken = false;
+
+  for (long long k = 0; k < sc.steps; ++k) {
+    const double t = double(k) * sc.dt;
+    const T tt = T(t);
+    const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
+    V q_meas = x.q + sc.sensor_fault.position_offset(tt);
+    const V qd_meas = x.qd + sc.sensor_fault.velocity_offset(tt);
+    if (noisy)
+      for (int i = 0; i < N; ++i) q_meas(i) += T(sc.noise_std(i) * normal(rng));
+
+    const ControlOutput<T, N>& u =
+        nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
+                                               detail::row<T, N>(nominal->tau, k))
+                : controller.step(q_meas, qd_meas, r);
+    if (u.status & (step_non_finite_input | step_diverged)) ++s.non_finite_ticks;
+
+    // Definition 1 bookkeeping on this tick.
+    const double err = double((x.q - r.q).cwiseAbs().maxCoeff()) * rad2deg;
+    s.max_error_deg = std::max(s.max_error_deg, err);
+    s.max_nominal_error_deg = std::max(s.max_nominal_error_deg, double((x.q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
+    s.max_tau_commanded = std::max(s.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
+    s.max_tau_applied = std::max(s.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
+    const bool torque_over = (u.tau_commanded.cwiseAbs().array() > sc.torque_limit.array()).any();
+    torque_broken = torque_broken || torque_over;
+    StopReason broke = StopReason::none;
+    if (u.status & step_diverged) {
+      broke = StopReason::stability;
+      s.stable = false;
+    }
+    else if (err > sc.error_limit_deg) broke = StopReason::error;
+    else if (torque_over) broke = StopReason::torque;
+    if (broke != StopReason::none && s.first_violation == StopReason::none) {
+      s.first_violation = broke;
+      s.first_violation_time = t;
+    }
+    if (trace && sc.decimation > 0 && k % sc.decimation == 0) {
+      trace->t.push_back(t);
+      detail::push(trace->q, x.q);
+      detail::push(trace->qd, x.qd);
+      detail::push(trace->q_d, r.q);
+      detail::push(trace->q_n, u.q_nominal);
+      detail::push(trace->error, V(x.q - r.q));
+      detail::push(trace->tau_cmd, u.tau_commanded);
+      detail::push(trace->tau_applied, u.tau_applied);
+      detail::push(trace->tau_ftc, u.tau_ftc);
+      detail::push(trace->zhat1, u.zhat1);
+      trace->alarm.push_back(u.alarm ? 1 : 0);
+    }
+
+    // Last row of Fig. 3: τ_p = sat(τ) + f_a + Δd on the true (possibly faulty) plant.
+    const V tau_plant = u.tau_applied + sc.actuator_fault.value(tt) + sc.disturbance.value(tt);
+    const Model& true_plant = (sc.parameter_fault.enabled() && t >= double(sc.parameter_fault.onset)) ? faulty : plant;
+    integrate_step(sc.integrator, true_plant, x, tau_plant, T(sc.dt));
+    s.steps_run = k + 1;
+
+    if (!all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > sc.divergence_bound ||
+        x.qd.cwiseAbs().maxCoeff() > sc.divergence_bound) {
+      s.stable = false;
+      s.diverged_time = t + sc.dt;
+      if (s.first_violation == StopReason::none) {
+        s.first_violation = StopReason::stability;
+        s.first_violation_time = t + sc.dt;
+      }
+      s.stopped_early = k + 1 < sc.steps;
+      break;
+    }
+    violated = s.first_violation != StopReason::none;
+    if (violated && sc.stop_on_violation) {
+      s.stopped_early = k + 1 < sc.steps;
+      break;
+    }
+  }
+  s.error_ok = s.stable && !(s.max_error_deg > sc.error_limit_deg);
+  s.torque_ok = s.stable && !torque_broken;
+  s.tolerant = s.error_ok && s.torque_ok;
+  if (controller.detector().has_alarmed()) {
+    s.first_alarm_time = controller.detector().first_alarm_time();
+    s.false_alarm = !(s.first_alarm_time >= s.fault_onset);  // NaN onset (no fault) → false alarm
+    if (!s.false_alarm) s.alarm_latency = s.first_alarm_time - s.fault_onset;
+  }
+  return s;
+}
+
+}  // namespace gpiftc

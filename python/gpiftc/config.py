@@ -1,0 +1,660 @@
+"""Validated configuration objects: plant, nominal controller, FTC loop, observer gains, faults,
+trajectory and scenario. Every value is checked on construction; a bad one raises ValueError that
+names the field and the value. ``Scenario.from_dict`` rejects unknown keys by name.
+
+Defaults are the paper's (§4.3-4.4) where it gives a value, and this project's documented choice
+where it does not (docs/reproduction.md lists every one).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+
+Number = Union[float, int]
+VectorLike = Union[Number, Sequence[Number]]
+
+
+# ----------------------------------------------------------------------------- helpers
+def _finite(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def _positive(name: str, value: Any, allow_inf: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if math.isnan(v) or v <= 0 or (math.isinf(v) and not allow_inf):
+        raise ValueError(f"{name} must be positive{'' if allow_inf else ' and finite'}, got {value!r}")
+    return v
+
+
+def _nonnegative(name: str, value: Any) -> float:
+    v = _finite(name, value)
+    if v < 0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return v
+
+
+def _vector(name: str, value: VectorLike, check=_finite) -> Tuple[float, ...]:
+    """A scalar (same on every joint) or a sequence, each entry checked."""
+    if np.ndim(value) == 0:
+        return (check(name, value),)
+    seq = list(np.asarray(value, dtype=object).ravel())
+    if not seq:
+        raise ValueError(f"{name} must not be empty")
+    return tuple(check(f"{name}[{i}]", v) for i, v in enumerate(seq))
+
+
+def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+    return value
+
+
+def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
+    if len(vec) not in (1, n):
+        raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
+
+
+def _from_dict(cls, data: dict, where: str):
+    """Build a dataclass from a dict, naming any unknown key."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where} must be a table/dict, got {data!r}")
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: {', '.join(sorted(names))})")
+    return cls(**data)
+
+
+# ----------------------------------------------------------------------------- plants
+@dataclass(frozen=True)
+class Pendulum:
+    """The paper's geared pendulum, eq. (19). B and Fc are not given in the paper (our defaults)."""
+
+    L: float = 0.24
+    M: float = 0.0883
+    m: float = 0.05
+    N: float = 26.0
+    J: float = 0.0079
+    g: float = 9.8
+    B: float = 0.01
+    Fc: float = 0.01
+
+    kind = "pendulum"
+    dof = 1
+
+    def __post_init__(self):
+        for name in ("L", "N", "J"):
+            object.__setattr__(self, name, _positive(f"pendulum.{name}", getattr(self, name)))
+        for name in ("M", "m", "B", "Fc"):
+            object.__setattr__(self, name, _nonnegative(f"pendulum.{name}", getattr(self, name)))
+        object.__setattr__(self, "g", _finite("pendulum.g", self.g))
+
+    @property
+    def inertia(self) -> float:
+        """H_n of eq. (19) [kg m²]."""
+        return self.J + self.L**2 / self.N**2 * (self.M / 3 + self.m)
+
+    @property
+    def gravity_gain(self) -> float:
+        """G_n of eq. (19) [N m]."""
+        return (self.M / 2 + self.m) * self.g * self.L / self.N
+
+    def values(self) -> list:
+        return [getattr(self, n) for n in _core.parameter_names(self.kind)]
+
+    def without_friction(self) -> "Pendulum":
+        return dataclasses.replace(self, B=0.0, Fc=0.0)
+
+
+@dataclass(frozen=True)
+class PlanarArm:
+    """2-link planar arm of Kelly & Santibáñez (their Pelican prototype); friction is our choice."""
+
+    m1: float = 6.5225
+    m2: float = 2.0458
+    l1: float = 0.26
+    lc1: float = 0.0983
+    lc2: float = 0.0229
+    I1: float = 0.1213
+    I2: float = 0.0116
+    g: float = 9.81
+    B1: float = 0.2
+    B2: float = 0.1
+    Fc1: float = 0.0
+    Fc2: float = 0.0
+
+    kind = "planar_arm"
+    dof = 2
+
+    def __post_init__(self):
+        for name in ("m1", "m2", "l1"):
+            object.__setattr__(self, name, _positive(f"planar_arm.{name}", getattr(self, name)))
+        for name in ("lc1", "lc2", "I1", "I2", "B1", "B2", "Fc1", "Fc2"):
+            object.__setattr__(self, name, _nonnegative(f"planar_arm.{name}", getattr(self, name)))
+        object.__setattr__(self, "g", _finite("planar_arm.g", self.g))
+
+    def values(self) -> list:
+        return [getattr(self, n) for n in _core.parameter_names(self.kind)]
+
+    def without_friction(self) -> "PlanarArm":
+        return dataclasses.replace(self, B1=0.0, B2=0.0, Fc1=0.0, Fc2=0.0)
+
+
+PLANTS = {"pendulum": Pendulum, "planar_arm": PlanarArm}
+
+
+# ----------------------------------------------------------------------------- observer gains
+@dataclass(frozen=True)
+class ObserverDesign:
+    """Coefficients λ_{p+1} … λ₀ of s^(p+2) + λ_{p+1} s^(p+1) + … + λ₀ (eq. 4), highest first.
+
+    ``lambdas`` is one list (every channel) or one list per channel. Build it from the paper's
+    pattern (:meth:`paper`), from desired roots (:meth:`from_roots`), or give it directly.
+    Non-Hurwitz coefficients are rejected.
+    """
+
+    lambdas: Tuple[Tuple[float, ...], ...] = ()
+
+    def __post_init__(self):
+        lam = self.lambdas
+        if len(lam) and np.ndim(lam[0]) == 0:  # a single channel given flat
+            lam = (tuple(lam),)
+        lam = tuple(tuple(_finite(f"observer.lambdas[{i}][{j}]", c) for j, c in enumerate(ch)) for i, ch in enumerate(lam))
+        if not lam:
+            lam = (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
+        for i, ch in enumerate(lam):
+            if len(ch) < 3 or len(ch) > 8:
+                raise ValueError(f"observer.lambdas[{i}] must have p+2 coefficients with 1 <= p <= 6, got {len(ch)}")
+            if len(ch) != len(lam[0]):
+                raise ValueError("observer.lambdas: every channel must have the same order")
+            if not _core.is_hurwitz(list(ch)):
+                roots = np.roots([1.0, *ch])
+                worst = roots[np.argmax(roots.real)]
+                raise ValueError(
+                    f"observer.lambdas[{i}] = {list(ch)} is not Hurwitz: root {worst:.6g} has real part >= 0"
+                )
+        object.__setattr__(self, "lambdas", lam)
+
+    @property
+    def order(self) -> int:
+        """p, the degree of the perturbation's time polynomial (eq. 2) plus one."""
+        return len(self.lambdas[0]) - 2
+
+    @classmethod
+    def paper(cls, zeta_o: float = 2.0, omega_o: float = 10.0, p_o: float = 10.0) -> "ObserverDesign":
+        """§4.3: p_o(s) = (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), p = 3."""
+        _positive("observer.zeta_o", zeta_o)
+        _positive("observer.omega_o", omega_o)
+        _positive("observer.p_o", p_o)
+        return cls((tuple(_core.paper_observer_coefficients(zeta_o, omega_o, p_o)),))
+
+    @classmethod
+    def from_roots(cls, roots: Sequence[complex]) -> "ObserverDesign":
+        """Any p+2 roots (real, or complex-conjugate pairs) in the open left half-plane."""
+        roots = [complex(r) for r in roots]
+        for i, r in enumerate(roots):
+            if not (math.isfinite(r.real) and math.isfinite(r.imag)):
+                raise ValueError(f"observer.roots[{i}] must be finite, got {r!r}")
+            if r.real >= 0:
+                raise ValueError(f"observer.roots[{i}] = {r!r} is not in the open left half-plane")
+        return cls((tuple(_core.polynomial_from_roots(roots)),))
+
+    @classmethod
+    def bandwidth(cls, omega_o: float, order: int = 3) -> "ObserverDesign":
+        """All p+2 roots at −ωₒ (the usual ADRC 'bandwidth' tuning)."""
+        _positive("observer.omega_o", omega_o)
+        if int(order) != order or not 1 <= order <= 6:
+            raise ValueError(f"observer.order must be an integer in 1..6, got {order!r}")
+        return cls.from_roots([-omega_o] * (int(order) + 2))
+
+    def roots(self) -> np.ndarray:
+        return np.array([np.roots([1.0, *ch]) for ch in self.lambdas])
+
+
+def _observer(value, where: str) -> ObserverDesign:
+    if isinstance(value, ObserverDesign):
+        return value
+    if isinstance(value, dict):
+        unknown = sorted(set(value) - {"lambdas", "roots", "paper", "bandwidth", "order"})
+        if unknown:
+            raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: bandwidth, lambdas, order, paper, roots)")
+        if "roots" in value:
+            return ObserverDesign.from_roots(value["roots"])
+        if "lambdas" in value:
+            return ObserverDesign(tuple(value["lambdas"]))
+        if "bandwidth" in value:
+            return ObserverDesign.bandwidth(value["bandwidth"], value.get("order", 3))
+        return ObserverDesign.paper(**value.get("paper", {}))
+    if isinstance(value, (list, tuple)):
+        return ObserverDesign(tuple(value))
+    raise ValueError(f"{where} must be an ObserverDesign, a coefficient list or a table, got {value!r}")
+
+
+# ----------------------------------------------------------------------------- controllers
+@dataclass(frozen=True)
+class PdPlus:
+    """PD+ nominal controller, eqs. (20)–(21). K_p, K_v from §4.4."""
+
+    kp: VectorLike = 100.0
+    kv: VectorLike = 50.0
+    kind = "pd_plus"
+
+    def __post_init__(self):
+        object.__setattr__(self, "kp", _vector("nominal.kp", self.kp, _positive))
+        object.__setattr__(self, "kv", _vector("nominal.kv", self.kv, _positive))
+
+
+@dataclass(frozen=True)
+class GpiController:
+    """GPI observer-based nominal controller, eq. (3). ζ, ωₙ and the observer of §4.3."""
+
+    zeta: VectorLike = 10.0
+    omega_n: VectorLike = 60.0
+    observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
+    discretization: str = "zoh"
+    observer_input: str = "commanded"
+    kind = "gpi"
+
+    def __post_init__(self):
+        object.__setattr__(self, "zeta", _vector("nominal.zeta", self.zeta, _positive))
+        object.__setattr__(self, "omega_n", _vector("nominal.omega_n", self.omega_n, _positive))
+        object.__setattr__(self, "observer", _observer(self.observer, "nominal.observer"))
+        _choice("nominal.discretization", self.discretization, ("zoh", "euler"))
+        _choice("nominal.observer_input", self.observer_input, ("commanded", "applied"))
+
+
+NOMINALS = {"pd_plus": PdPlus, "gpi": GpiController}
+
+
+@dataclass(frozen=True)
+class Ftc:
+    """The outer FTC loop, eq. (13): a GPI observer-based controller on e = q − q_n.
+
+    injection: 'reference' (eq. 12, τ_FTC added to the inner loop's reference; default) or 'torque'.
+    observer_input: 'ftc_output' (eq. 13 read literally, H⁻¹τ_FTC; default) or 'applied_torque'
+    (H⁻¹(τ_applied − τ_n), the input of the error dynamics).
+    """
+
+    zeta: VectorLike = 10.0
+    omega_n: VectorLike = 60.0
+    observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
+    discretization: str = "zoh"
+    injection: str = "reference"
+    observer_input: str = "ftc_output"
+    threshold: VectorLike = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "zeta", _vector("ftc.zeta", self.zeta, _positive))
+        object.__setattr__(self, "omega_n", _vector("ftc.omega_n", self.omega_n, _positive))
+        object.__setattr__(self, "observer", _observer(self.observer, "ftc.observer"))
+        object.__setattr__(self, "threshold", _vector("ftc.threshold", self.threshold, _positive))
+        _choice("ftc.discretization", self.discretization, ("zoh", "euler"))
+        _choice("ftc.injection", self.injection, ("reference", "torque"))
+        _choice("ftc.observer_input", self.observer_input, ("ftc_output", "applied_torque"))
+
+
+# ----------------------------------------------------------------------------- faults
+@dataclass(frozen=True)
+class ActuatorFault:
+    """f_a: the actuator delivers τ + f_a(t). shape: step (a), ramp (a (t − t_f)), sinusoid."""
+
+    magnitude: VectorLike = 3.4
+    onset: float = 10.0
+    shape: str = "step"
+    frequency: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "magnitude", _vector("actuator_fault.magnitude", self.magnitude))
+        object.__setattr__(self, "onset", _nonnegative("actuator_fault.onset", self.onset))
+        object.__setattr__(self, "frequency", _positive("actuator_fault.frequency", self.frequency))
+        _choice("actuator_fault.shape", self.shape, ("step", "ramp", "sinusoid"))
+
+
+@dataclass(frozen=True)
+class SensorFault:
+    """f_s: from t_f the measured position is q + bias + drift (t − t_f)."""
+
+    bias: VectorLike = 0.0
+    drift: VectorLike = 0.0
+    onset: float = 10.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "bias", _vector("sensor_fault.bias", self.bias))
+        object.__setattr__(self, "drift", _vector("sensor_fault.drift", self.drift))
+        object.__setattr__(self, "onset", _nonnegative("sensor_fault.onset", self.onset))
+
+
+@dataclass(frozen=True)
+class ParameterFault:
+    """α = α₀ + Δα on a plant parameter from t_f (eq. 10); the paper's f₂ is Δm = 26 kg."""
+
+    name: str = "m"
+    delta: float = 26.0
+    onset: float = 10.0
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"parameter_fault.name must be a parameter name, got {self.name!r}")
+        object.__setattr__(self, "delta", _finite("parameter_fault.delta", self.delta))
+        object.__setattr__(self, "onset", _nonnegative("parameter_fault.onset", self.onset))
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """Δd(t) = offset + amplitude sin(2π f t + φ), an external torque on the true plant."""
+
+    offset: VectorLike = 0.0
+    amplitude: VectorLike = 0.0
+    frequency: float = 1.0
+    phase: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "offset", _vector("disturbance.offset", self.offset))
+        object.__setattr__(self, "amplitude", _vector("disturbance.amplitude", self.amplitude))
+        object.__setattr__(self, "frequency", _positive("disturbance.frequency", self.frequency))
+        object.__setattr__(self, "phase", _finite("disturbance.phase", self.phase))
+
+
+# ----------------------------------------------------------------------------- trajectories
+@dataclass(frozen=True)
+class Sinusoid:
+    """q_d(t) = offset + amplitude sin(2π f t + phase) [rad]."""
+
+    amplitude: VectorLike = math.pi / 2
+    frequency: float = 0.2
+    offset: VectorLike = 0.0
+    phase: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude))
+        object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset))
+        object.__setattr__(self, "frequency", _positive("trajectory.frequency", self.frequency))
+        object.__setattr__(self, "phase", _finite("trajectory.phase", self.phase))
+
+    def sample(self, t: np.ndarray, n: int):
+        a = np.broadcast_to(np.asarray(self.amplitude), (n,))
+        c = np.broadcast_to(np.asarray(self.offset), (n,))
+        w = 2 * math.pi * self.frequency
+        s, co = np.sin(w * t + self.phase)[:, None], np.cos(w * t + self.phase)[:, None]
+        return c + a * s, a * w * co, -a * w * w * s
+
+
+@dataclass(frozen=True)
+class RestToRest:
+    """Smooth rest-to-rest motion (quintic: zero velocity and acceleration at both ends),
+    from `start` to `goal` over [t0, t0 + duration], holding before and after."""
+
+    start: VectorLike = 0.0
+    goal: VectorLike = math.pi / 2
+    duration: float = 5.0
+    t0: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "start", _vector("trajectory.start", self.start))
+        object.__setattr__(self, "goal", _vector("trajectory.goal", self.goal))
+        object.__setattr__(self, "duration", _positive("trajectory.duration", self.duration))
+        object.__setattr__(self, "t0", _nonnegative("trajectory.t0", self.t0))
+
+    def sample(self, t: np.ndarray, n: int):
+        q0 = np.broadcast_to(np.asarray(self.start), (n,))
+        q1 = np.broadcast_to(np.asarray(self.goal), (n,))
+        T = self.duration
+        s = np.clip((t - self.t0) / T, 0.0, 1.0)[:, None]
+        inside = ((t >= self.t0) & (t <= self.t0 + T))[:, None]
+        d = q1 - q0
+        pos = q0 + d * (10 * s**3 - 15 * s**4 + 6 * s**5)
+        vel = np.where(inside, d * (30 * s**2 - 60 * s**3 + 30 * s**4) / T, 0.0)
+        acc = np.where(inside, d * (60 * s - 180 * s**2 + 120 * s**3) / T**2, 0.0)
+        return pos, vel, acc
+
+
+@dataclass(frozen=True)
+class Constant:
+    """q_d(t) = value (regulation)."""
+
+    value: VectorLike = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "value", _vector("trajectory.value", self.value))
+
+    def sample(self, t: np.ndarray, n: int):
+        q = np.broadcast_to(np.asarray(self.value, dtype=float), (len(t), n)).copy()
+        z = np.zeros_like(q)
+        return q, z, z.copy()
+
+
+TRAJECTORIES = {"sinusoid": Sinusoid, "rest_to_rest": RestToRest, "constant": Constant}
+
+
+# ----------------------------------------------------------------------------- scenario
+@dataclass(frozen=True)
+class Limits:
+    """Definition 1: max |q − q_d| ≤ error_deg [°] and max |τ| ≤ torque [N m] (§4.4)."""
+
+    error_deg: float = 2.0
+    torque: VectorLike = 4.48
+
+    def __post_init__(self):
+        object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
+        object.__setattr__(self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True)))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop experiment. ``ftc=None`` runs the nominal loop alone.
+
+    ``plant`` is the simulated (true) plant, ``model`` the designer's nominal model used by the
+    controllers and by the nominal closed loop that gives q_n (default: the plant without friction).
+
+    Defaults where the paper is silent (see docs/reproduction.md): a sinusoid of amplitude π/2
+    rad at 0.2 Hz, 20 s at dt = 1e-4 s with RK4, disturbance 0.02 sin(2π·1 t) N m, the true plant
+    starting on the reference.
+    """
+
+    plant: Union[Pendulum, PlanarArm] = field(default_factory=Pendulum)
+    nominal: Union[PdPlus, GpiController] = field(default_factory=PdPlus)
+    ftc: Optional[Ftc] = field(default_factory=Ftc)
+    trajectory: Union[Sinusoid, RestToRest, Constant] = field(default_factory=Sinusoid)
+    actuator_fault: Optional[ActuatorFault] = None
+    sensor_fault: Optional[SensorFault] = None
+    parameter_fault: Optional[ParameterFault] = None
+    disturbance: Optional[Disturbance] = field(default_factory=lambda: Disturbance(amplitude=0.02, frequency=1.0))
+    model: Optional[Union[Pendulum, PlanarArm]] = None  # the designer's model; None: plant without friction
+    tau_max: VectorLike = 4.48  # actuator saturation; math.inf disables it
+    limits: Limits = field(default_factory=Limits)
+    dt: float = 1e-4
+    duration: float = 20.0
+    integrator: str = "rk4"
+    q0: Optional[VectorLike] = None  # None: q_d(0)
+    qd0: Optional[VectorLike] = None  # None: q̇_d(0)
+    noise_std: VectorLike = 0.0
+    seed: int = 0
+    decimation: int = 10
+    divergence_bound: float = 1e4
+
+    def __post_init__(self):
+        if not isinstance(self.plant, (Pendulum, PlanarArm)):
+            raise ValueError(f"plant must be Pendulum or PlanarArm, got {self.plant!r}")
+        if self.model is not None and type(self.model) is not type(self.plant):
+            raise ValueError(f"model must be a {type(self.plant).__name__} like plant, got {self.model!r}")
+        if not isinstance(self.nominal, (PdPlus, GpiController)):
+            raise ValueError(f"nominal must be PdPlus or GpiController, got {self.nominal!r}")
+        if self.ftc is not None and not isinstance(self.ftc, Ftc):
+            raise ValueError(f"ftc must be an Ftc or None, got {self.ftc!r}")
+        n = self.plant.dof
+        object.__setattr__(self, "dt", _positive("dt", self.dt))
+        object.__setattr__(self, "duration", _positive("duration", self.duration))
+        if self.duration < self.dt:
+            raise ValueError(f"duration ({self.duration}) must be at least one step dt ({self.dt})")
+        _choice("integrator", self.integrator, ("rk4", "semi_implicit_euler"))
+        object.__setattr__(self, "tau_max", _vector("tau_max", self.tau_max, lambda a, v: _positive(a, v, True)))
+        object.__setattr__(self, "noise_std", _vector("noise_std", self.noise_std, _nonnegative))
+        object.__setattr__(self, "divergence_bound", _positive("divergence_bound", self.divergence_bound))
+        if int(self.decimation) != self.decimation or self.decimation < 0:
+            raise ValueError(f"decimation must be an integer >= 0, got {self.decimation!r}")
+        if int(self.seed) != self.seed or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        for name in ("q0", "qd0"):
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, _vector(name, v))
+        names = _core.parameter_names(self.plant.kind)
+        if self.parameter_fault is not None and self.parameter_fault.name not in names:
+            raise ValueError(
+                f"parameter_fault.name: the {self.plant.kind} has no parameter {self.parameter_fault.name!r} "
+                f"(it has {', '.join(names)})"
+            )
+        for label, vec in self._vectors():
+            _check_dof(label, vec, n)
+
+    def _vectors(self):
+        yield "tau_max", self.tau_max
+        yield "noise_std", self.noise_std
+        yield "limits.torque", self.limits.torque
+        for label, obj, attrs in (
+            ("nominal", self.nominal, ("kp", "kv", "zeta", "omega_n")),
+            ("ftc", self.ftc, ("zeta", "omega_n", "threshold")),
+            ("actuator_fault", self.actuator_fault, ("magnitude",)),
+            ("sensor_fault", self.sensor_fault, ("bias", "drift")),
+            ("disturbance", self.disturbance, ("offset", "amplitude")),
+            ("trajectory", self.trajectory, ("amplitude", "offset", "start", "goal", "value")),
+        ):
+            for a in attrs:
+                if obj is not None and hasattr(obj, a):
+                    yield f"{label}.{a}", getattr(obj, a)
+        for name in ("q0", "qd0"):
+            if getattr(self, name) is not None:
+                yield name, getattr(self, name)
+        for label, obs in (("nominal.observer", getattr(self.nominal, "observer", None)),
+                           ("ftc.observer", getattr(self.ftc, "observer", None))):
+            if obs is not None:
+                yield f"{label}.lambdas (channels)", tuple(range(len(obs.lambdas)))
+
+    @property
+    def nominal_model(self):
+        """The model the controllers and the nominal closed loop use (α₀). By default the plant
+        without its friction terms: eq. (21) compensates none, and friction is part of the
+        uncertainty Δd the FTC must absorb."""
+        return self.model if self.model is not None else self.plant.without_friction()
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.duration / self.dt))
+
+    def replace(self, **changes) -> "Scenario":
+        return dataclasses.replace(self, **changes)
+
+    def time(self) -> np.ndarray:
+        return np.arange(self.steps) * self.dt
+
+    def reference(self):
+        """(q_d, q̇_d, q̈_d), each (steps, n)."""
+        q, qd, qdd = self.trajectory.sample(self.time(), self.plant.dof)
+        return (np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float),
+                np.ascontiguousarray(qdd, dtype=float))
+
+    # -- dict / TOML configuration ---------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict) -> "Scenario":
+        """Build from nested dicts (a parsed TOML file). Unknown keys raise ValueError naming them.
+
+        Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi), ftc (or
+        ftc = false), trajectory (kind = sinusoid|rest_to_rest|constant), actuator_fault,
+        sensor_fault, parameter_fault, disturbance, true_plant, limits; plus the scalar fields.
+        """
+        if not isinstance(data, dict):
+            raise ValueError(f"scenario must be a table/dict, got {data!r}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"scenario: unknown key {unknown[0]!r} (known: {', '.join(sorted(names))})")
+        kw = dict(data)
+
+        def kinded(key, registry, default):
+            table = dict(kw[key])
+            kind = table.pop("kind", default)
+            if kind not in registry:
+                raise ValueError(f"{key}.kind must be one of {', '.join(registry)}, got {kind!r}")
+            return _from_dict(registry[kind], table, key)
+
+        if "plant" in kw:
+            kw["plant"] = kinded("plant", PLANTS, "pendulum")
+        if "model" in kw and kw["model"] is not None:
+            kw["model"] = kinded("model", PLANTS, kw.get("plant", Pendulum()).kind)
+        if "nominal" in kw:
+            kw["nominal"] = kinded("nominal", NOMINALS, "pd_plus")
+        if "trajectory" in kw:
+            kw["trajectory"] = kinded("trajectory", TRAJECTORIES, "sinusoid")
+        if "ftc" in kw:
+            kw["ftc"] = None if kw["ftc"] in (False, None) else _from_dict(Ftc, kw["ftc"], "ftc")
+        for key, klass in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
+                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits)):
+            if key in kw and kw[key] not in (None, False):
+                kw[key] = _from_dict(klass, kw[key], key)
+            elif key in kw:
+                kw[key] = None
+        return cls(**kw)
+
+    # -- the C++ run specification ----------------------------------------------------------------
+    def to_spec(self) -> "_core.RunSpec":
+        s = _core.RunSpec()
+        s.plant = self.plant.kind
+        s.plant_parameters = self.nominal_model.values()
+        s.true_plant_parameters = self.plant.values()
+        s.integrator = self.integrator
+        s.dt = self.dt
+        s.steps = self.steps
+        q_d, qd_d, _ = self.trajectory.sample(np.array([0.0]), self.plant.dof)
+        s.q0 = list(self.q0) if self.q0 is not None else list(q_d[0])
+        s.qd0 = list(self.qd0) if self.qd0 is not None else list(qd_d[0])
+        nom = self.nominal
+        s.nominal = nom.kind
+        if isinstance(nom, PdPlus):
+            s.kp, s.kv = list(nom.kp), list(nom.kv)
+        else:
+            s.gpi_zeta, s.gpi_omega_n = list(nom.zeta), list(nom.omega_n)
+            s.gpi_lambdas = [list(c) for c in nom.observer.lambdas]
+            s.gpi_discretization, s.gpi_observer_input = nom.discretization, nom.observer_input
+        s.ftc = self.ftc is not None
+        ftc = self.ftc if self.ftc is not None else Ftc()
+        s.ftc_zeta, s.ftc_omega_n = list(ftc.zeta), list(ftc.omega_n)
+        s.ftc_lambdas = [list(c) for c in ftc.observer.lambdas]
+        s.ftc_discretization, s.injection, s.ftc_observer_input = ftc.discretization, ftc.injection, ftc.observer_input
+        s.threshold = list(ftc.threshold)
+        s.tau_max = list(self.tau_max)
+        if self.actuator_fault is not None:
+            f = self.actuator_fault
+            s.actuator_shape, s.actuator_magnitude = f.shape, list(f.magnitude)
+            s.actuator_onset, s.actuator_frequency = f.onset, f.frequency
+        if self.sensor_fault is not None:
+            f = self.sensor_fault
+            s.sensor_bias, s.sensor_drift, s.sensor_onset = list(f.bias), list(f.drift), f.onset
+        if self.parameter_fault is not None:
+            f = self.parameter_fault
+            s.parameter_name, s.parameter_delta, s.parameter_onset = f.name, f.delta, f.onset
+        if self.disturbance is not None:
+            d = self.disturbance
+            s.disturbance_offset, s.disturbance_amplitude = list(d.offset), list(d.amplitude)
+            s.disturbance_frequency, s.disturbance_phase = d.frequency, d.phase
+        s.noise_std = list(self.noise_std)
+        s.seed = int(self.seed)
+        s.error_limit_deg = self.limits.error_deg
+        s.torque_limit = list(self.limits.torque)
+        s.divergence_bound = self.divergence_bound
+        s.decimation = int(self.decimation)
+        return s
