@@ -454,6 +454,39 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("spec"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"),
         "Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).");
+  m.def("integrate_plant",
+        [](const std::string& plant, const std::vector<double>& params, const std::string& integrator, double dt,
+           const std::vector<double>& q0, const std::vector<double>& qd0, const Array& tau) {
+          RunSpec s;
+          s.plant = plant;
+          return dispatch_plant(s, [&](auto tag) {
+            using Model = decltype(tag);
+            constexpr int N = Model::dof;
+            const Model model = make_model<Model>(params, "plant_parameters");
+            if (!(dt > 0) || !is_finite(dt)) fail("dt must be positive and finite, got " + std::to_string(dt));
+            const Integrator method = integrator == "rk4" ? Integrator::rk4
+                                      : integrator == "semi_implicit_euler"
+                                          ? Integrator::semi_implicit_euler
+                                          : (fail("integrator must be 'rk4' or 'semi_implicit_euler', got '" + integrator + "'"), Integrator::rk4);
+            if (tau.ndim() != 2 || tau.shape(1) != N) fail("tau must be an array of shape (steps, " + std::to_string(N) + ")");
+            const long long steps = tau.shape(0);
+            MechanicalState<double, N> x;
+            x.q = vec<N>(q0, "q0", 0.0);
+            x.qd = vec<N>(qd0, "qd0", 0.0);
+            std::vector<double> q(size_t((steps + 1) * N)), qd(size_t((steps + 1) * N));
+            for (long long k = 0;; ++k) {
+              for (int i = 0; i < N; ++i) {
+                q[size_t(k * N + i)] = x.q(i);
+                qd[size_t(k * N + i)] = x.qd(i);
+              }
+              if (k == steps) break;
+              integrate_step(method, model, x, detail::row<double, N>(tau.data(), k), dt);
+            }
+            return py::make_tuple(to_array(q, N), to_array(qd, N));
+          });
+        },
+        py::arg("plant"), py::arg("parameters"), py::arg("integrator"), py::arg("dt"), py::arg("q0"), py::arg("qd0"),
+        py::arg("tau"), "Integrate the bare plant with torque tau[k] held over step k; returns (q, qd), steps+1 rows.");
   m.def("parameter_names", [](const std::string& plant) {
     if (plant == "pendulum") return names_of<Pendulum<double>>();
     if (plant == "planar_arm") return names_of<PlanarArm<double>>();

@@ -78,7 +78,7 @@ def _matvec(Mx, v):
 def plant_dim(kind):
     if kind == "pendulum":
         return 1
-    if kind == "arm":
+    if kind in ("arm", "planar_arm"):
         return 2
     raise ValueError("unknown plant kind %r" % (kind,))
 
@@ -371,7 +371,11 @@ def simulate_reference(cfg):
     """Run the closed-loop simulation of docs/discrete-equations.md; return per-tick records."""
     kind = cfg["plant"]["kind"]
     n = plant_dim(kind)
-    p0 = {k: float(v) for k, v in cfg["plant"]["params"].items()}
+    # p_plant: the simulated (true) plant; p0: the designer's nominal model alpha_0, used by the
+    # nominal closed loop and by every controller (and H(q) in the FTC law). Default: the plant's.
+    p_plant = {k: float(v) for k, v in cfg["plant"]["params"].items()}
+    model = cfg.get("model")
+    p0 = {k: float(v) for k, v in model["params"].items()} if model else dict(p_plant)
     integrator = cfg.get("integrator", "rk4")
     dt = float(cfg["dt"])
     K = int(cfg["steps"])
@@ -388,10 +392,10 @@ def simulate_reference(cfg):
 
     p_fault = None
     if pfault:
-        if pfault["name"] not in p0:
+        if pfault["name"] not in p_plant:
             raise KeyError("unknown plant parameter %r" % (pfault["name"],))
-        p_fault = dict(p0)
-        p_fault[pfault["name"]] = p0[pfault["name"]] + float(pfault["delta"])
+        p_fault = dict(p_plant)
+        p_fault[pfault["name"]] = p_plant[pfault["name"]] + float(pfault["delta"])
         pf_onset = float(pfault["onset"])
 
     # inner controller (acts on the true plant) and the nominal model's own controller copy
@@ -406,7 +410,13 @@ def simulate_reference(cfg):
         f_wn = [float(x) for x in ftc["omega_n"]]
         injection = ftc.get("injection", "reference")
         f_obs_in = ftc.get("observer_input", "ftc_output")
-        threshold = float(ftc.get("threshold", float("inf")))
+        threshold = ftc.get("threshold", float("inf"))  # a scalar or one value per channel
+        if isinstance(threshold, (int, float)):
+            threshold = [float(threshold)] * n
+        else:
+            threshold = [float(x) for x in threshold]
+            if len(threshold) == 1:
+                threshold = threshold * n
         if injection not in ("reference", "torque"):
             raise ValueError("unknown injection %r" % (injection,))
         if f_obs_in not in ("ftc_output", "applied_torque"):
@@ -473,7 +483,7 @@ def simulate_reference(cfg):
                     u = _solve(Hq, [tau_app[i] - tau_n[i] for i in range(n)])
                 outer.update(u, e)
                 # step 9: detector on the zhat1 used in the law
-                alarm = any(abs(z) > threshold for z in zhat1)
+                alarm = any(abs(zhat1[i]) > threshold[i] for i in range(n))
                 if alarm and first_alarm is None:
                     first_alarm = t
             # step 10
@@ -501,7 +511,7 @@ def simulate_reference(cfg):
         fa = _actuator_fault(afault, t, n)
         dd = _disturbance(dist, t, n)
         tau_p = [tau_app[i] + fa[i] + dd[i] for i in range(n)]
-        pp = p_fault if (p_fault is not None and t >= pf_onset) else p0
+        pp = p_fault if (p_fault is not None and t >= pf_onset) else p_plant
         q, qd = plant_step(kind, pp, integrator, dt, q, qd, tau_p)
 
     out["first_alarm_time"] = first_alarm

@@ -1,0 +1,35 @@
+# C++ tests of the header-only kernel: one executable per test file, each one a CTest test.
+# Included by the top-level CMakeLists.txt (add_subdirectory) when not built by scikit-build.
+
+set(GPIFTC_TEST_NAMES
+    gains         # characteristic polynomials, Routh test
+    observer      # GPI observer: eigenvalues, Euler/ZOH discretization, validation
+    plant         # models and integrators
+    controllers   # PD+ and GPI controllers under a constant actuator fault
+    ftc           # the cascade FTC: tick contract, scenario, detector, non-finite inputs, arm
+    no_alloc      # step() allocates nothing and throws nothing
+    float_double  # float vs double kernel, determinism
+)
+
+foreach(name IN LISTS GPIFTC_TEST_NAMES)
+  set(target gpiftc_test_${name})
+  add_executable(${target} test_${name}.cpp)
+  target_link_libraries(${target} PRIVATE gpiftc::gpiftc)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -Wall -Wextra)
+    if(GPIFTC_SANITIZE)
+      set(_gpiftc_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+      target_compile_options(${target} PRIVATE ${_gpiftc_san})
+      target_link_options(${target} PRIVATE ${_gpiftc_san})
+    endif()
+  elseif(MSVC)
+    target_compile_options(${target} PRIVATE /W4 /bigobj)
+  endif()
+  add_test(NAME gpiftc.${name} COMMAND ${target})
+  set_tests_properties(gpiftc.${name} PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Eigen's own heap allocations (which bypass operator new) are trapped in the no-allocation test:
+# with EIGEN_RUNTIME_NO_MALLOC, Eigen::internal::set_is_malloc_allowed(false) makes any Eigen
+# allocation hit eigen_assert, which that test redefines to count (so it works with NDEBUG too).
+target_compile_definitions(gpiftc_test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
