@@ -63,7 +63,8 @@ inline int finish() {
 
 }  // namespace check
 
-#define CHECK(cond) ::check::check_true(static_cast<bool>(cond), __FILE__, __LINE__, #cond)
+// Variadic so that a condition with template commas needs no extra parentheses.
+#define CHECK(...) ::check::check_true(static_cast<bool>(__VA_ARGS__), __FILE__, __LINE__, #__VA_ARGS__)
 
 #define CHECK_NEAR(a, b, tol) \
   ::check::check_near(static_cast<double>(a), static_cast<double>(b), static_cast<double>(tol), __FILE__, __LINE__, #a, #b)

@@ -299,7 +299,12 @@ void test_estimates_constant_perturbation() {
       CHECK_NEAR(obs.z(1)(0), z0, tol * std::fabs(z0));
       CHECK_NEAR(obs.e2()(0), (u0 + z0) * t, 5e-3 * std::fabs((u0 + z0) * t) + tol);
       CHECK_NEAR(obs.e1()(0), (u0 + z0) * t * t / 2, 5e-3 * std::fabs((u0 + z0) * t * t / 2));
-      for (int j = 2; j <= p; ++j) CHECK(std::fabs(double(obs.z(j)(0))) < 10 * tol);
+      for (int j = 2; j <= p; ++j) {
+        if (!(std::fabs(double(obs.z(j)(0))) < 10 * tol))
+          std::printf("  %s p = %d: z%d = %g\n", method == gpiftc::Discretization::zoh ? "zoh" : "euler", p, j,
+                      double(obs.z(j)(0)));
+        CHECK(std::fabs(double(obs.z(j)(0))) < 10 * tol);
+      }
     }
   }
 }

@@ -31,6 +31,9 @@ def main(argv=None) -> int:
     rep.add_argument("--tol", type=float, default=1e-3, help="tolerance-search resolution (default 1e-3)")
     rep.add_argument("--no-figures", action="store_true", help="tables only")
     rep.add_argument("--quiet", action="store_true")
+    sen = sub.add_parser("sensitivity", help="how the tables move with each assumption (docs/reproduction.md)")
+    sen.add_argument("--out", default="sensitivity", help="output directory (default: ./sensitivity)")
+    sen.add_argument("--tol", type=float, default=1e-2, help="tolerance-search resolution (default 1e-2)")
     sim = sub.add_parser("simulate", help="run one scenario from a TOML file and print its summary")
     sim.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
     sim.add_argument("--plot", help="write the result's figure to this PNG")
@@ -61,6 +64,13 @@ def _run(args) -> int:
         if not args.tol > 0:
             raise ValueError(f"--tol must be positive, got {args.tol}")
         reproduce(args.out, tol=args.tol, figures=not args.no_figures, quiet=args.quiet)
+        return 0
+    if args.command == "sensitivity":
+        from .sensitivity import run
+
+        if not args.tol > 0:
+            raise ValueError(f"--tol must be positive, got {args.tol}")
+        run(args.out, tol=args.tol)
         return 0
     if args.command == "simulate":
         result = simulate(_load_scenario(args.config))

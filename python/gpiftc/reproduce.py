@@ -17,7 +17,7 @@ import time
 from typing import Callable, Dict, List, Optional
 
 from .config import ActuatorFault, Ftc, GpiController, ParameterFault, PdPlus, Scenario
-from .search import tolerance_limit
+from .search import NotToleratedError, tolerance_limit
 from .simulate import simulate
 
 CONTROLS = ("Cn GPI", "Cn PD+", "FTC(Cn PD+)", "FTC(Cn GPI)")
@@ -80,8 +80,12 @@ def compute_tables(base: Scenario, tol: float = 1e-3, progress: Callable[[str], 
     for table in (2, 3):
         for control in CONTROLS:
             progress(f"Table {table}: {control}: searching the largest tolerated {FAMILY[table]} fault")
-            r = tolerance_limit(control_scenario(base, control), FAMILY[table], tol=tol)
-            rows.append(_row(table, control, r.at_limit, r.magnitude, r.limited_by))
+            sc = control_scenario(base, control)
+            try:
+                r = tolerance_limit(sc, FAMILY[table], tol=tol)
+                rows.append(_row(table, control, r.at_limit, r.magnitude, r.limited_by))
+            except NotToleratedError as e:  # even the fault-free loop breaks a limit: tolerates nothing
+                rows.append(_row(table, control, e.summary, 0.0, e.summary.first_violation))
     return rows
 
 
@@ -105,7 +109,7 @@ def format_tables(rows: List[dict], markdown: bool = False) -> str:
         title = f"Table {table}. {TITLES[table]}."
         if markdown:
             out.append(f"### {title}\n")
-            out.append("| " + " | ".join(head) + " |")
+            out.append("| " + " | ".join(h.replace("|", "\\|") for h in head) + " |")
             out.append("|" + "---|" * len(head))
             out += ["| " + " | ".join(c) + " |" for c in lines]
             out.append("")

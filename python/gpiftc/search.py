@@ -18,6 +18,14 @@ from .simulate import Summary, nominal_trajectory, simulate
 FAMILIES = ("actuator", "mass", "sensor_bias", "parameter:<name>")
 
 
+class NotToleratedError(ValueError):
+    """The fault-free loop already breaks a Definition 1 limit."""
+
+    def __init__(self, message: str, summary: Summary):
+        super().__init__(message)
+        self.summary = summary
+
+
 @dataclass(frozen=True)
 class ToleranceResult:
     family: str
@@ -92,8 +100,8 @@ def tolerance_limit(scenario: Scenario, family: Union[str, Callable[[float], Sce
 
     s0 = verdict(0.0)
     if not s0.tolerant:
-        raise ValueError(f"the fault-free loop is not fault tolerant already (limit '{s0.first_violation}' broken "
-                         f"at t = {s0.first_violation_time}); no tolerance limit to search")
+        raise NotToleratedError(f"the fault-free loop is not fault tolerant already (limit '{s0.first_violation}' broken "
+                         f"at t = {s0.first_violation_time}); no tolerance limit to search", s0)
     lo, hi, hi_summary = 0.0, float(initial), None
     while hi <= max_magnitude:  # bracket
         s = verdict(hi)
