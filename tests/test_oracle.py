@@ -71,3 +71,135 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
 def _channels(obs, n):
     lam = [list(c) for c in obs.lambdas]
     return lam * n if len(lam) == 1 else lam
+
+
+# ----------------------------------------------------------------------------- the comparison
+ABS = 1e-9  # q, q_n, tau_cmd, tau_applied, tau_ftc
+REL = 1e-9  # zhat1, relative to its scale over the run
+
+
+def compare(sc: gpiftc.Scenario):
+    """Run both; compare every tick while both are finite. Returns (result, oracle output)."""
+    sc = sc.replace(decimation=1)
+    res = gpiftc.simulate(sc)
+    out = ref.simulate_reference(scenario_to_cfg(sc))
+    rows = len(res.t)
+    assert rows == res.summary.steps_run
+    assert rows == sc.steps, "the scenario was meant to stay finite"
+    o = {k: np.asarray(out[k][:rows], dtype=float) for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd",
+                                                                "tau_applied", "tau_ftc", "zhat1")}
+    finite = np.ones(rows, dtype=bool)
+    for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc", "zhat1"):
+        finite &= np.isfinite(getattr(res, k)).all(axis=1) & np.isfinite(o[k]).all(axis=1)
+    last = rows if finite.all() else int(np.argmin(finite))
+    assert last == rows, f"non-finite values from tick {last}"
+    np.testing.assert_array_equal(res.t, o["t"])
+    np.testing.assert_array_equal(res.q_d, o["q_d"])
+    for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc"):
+        np.testing.assert_allclose(getattr(res, k), o[k], rtol=0, atol=ABS, err_msg=k)
+    np.testing.assert_allclose(res.qd, o["qd"], rtol=0, atol=1e3 * ABS, err_msg="qd")
+    np.testing.assert_allclose(res.error, o["error"], rtol=0, atol=ABS, err_msg="error")
+    zscale = max(1.0, float(np.max(np.abs(o["zhat1"]))))
+    np.testing.assert_allclose(res.zhat1, o["zhat1"], rtol=0, atol=REL * zscale, err_msg="zhat1")
+    np.testing.assert_array_equal(res.alarm, np.asarray(out["alarm"][:rows], dtype=bool))
+    # the summary from the records
+    s = res.summary
+    assert s.first_alarm_time == out["first_alarm_time"]
+    assert s.max_error_deg == pytest.approx(np.degrees(np.max(np.abs(o["q"] - o["q_d"]))), rel=1e-9)
+    assert s.max_nominal_error_deg == pytest.approx(np.degrees(np.max(np.abs(o["q"] - o["q_n"]))), rel=1e-6, abs=1e-9)
+    assert s.max_tau_commanded == pytest.approx(np.max(np.abs(o["tau_cmd"])), rel=1e-9)
+    assert s.max_tau_applied == pytest.approx(np.max(np.abs(o["tau_applied"])), rel=1e-9)
+    assert s.stable and s.non_finite_ticks == 0
+    return res, out
+
+
+PD_1K = gpiftc.PdPlus(100.0, 5.0)  # the paper's K_v = 50 needs dt <= 1e-4 on the pendulum (H = 0.0079)
+FAULT = gpiftc.ActuatorFault(0.5, onset=5.0)
+ARM = dict(plant=gpiftc.PlanarArm(), dt=1e-3, trajectory=gpiftc.Sinusoid(amplitude=[0.5, 0.8], frequency=0.3),
+           tau_max=[50.0, 10.0], limits=gpiftc.Limits(torque=[50.0, 10.0]),
+           disturbance=gpiftc.Disturbance(offset=[0.1, 0.0], amplitude=[0.2, 0.1], frequency=0.7, phase=0.3))
+
+CASES = {
+    # PD+ inner, the default FTC (reference injection, ftc_output), every fault kind at once.
+    "pendulum-pd-reference-all-faults": gpiftc.Scenario(
+        dt=1e-3, nominal=PD_1K, actuator_fault=gpiftc.ActuatorFault(0.5, onset=4.0),
+        sensor_fault=gpiftc.SensorFault(bias=0.01, drift=0.001, onset=8.0),
+        parameter_fault=gpiftc.ParameterFault("m", 0.2, onset=12.0)),
+    # the same at the default 10 kHz with the paper's gains and fault sizes (shorter: the oracle is slow)
+    "pendulum-pd-reference-all-faults-dt1e-4": gpiftc.Scenario(
+        dt=1e-4, duration=4.0, actuator_fault=gpiftc.ActuatorFault(3.4, onset=0.5),
+        sensor_fault=gpiftc.SensorFault(bias=0.01, drift=0.002, onset=1.5),
+        parameter_fault=gpiftc.ParameterFault("m", 0.5, onset=2.5)),
+    # GPI inner (ZOH, commanded input), sinusoidal disturbance and a step fault
+    "pendulum-gpi-zoh": gpiftc.Scenario(dt=1e-3, nominal=gpiftc.GpiController(), actuator_fault=FAULT),
+    # both observers forward Euler
+    "pendulum-gpi-euler-ftc-euler": gpiftc.Scenario(
+        dt=1e-3, nominal=gpiftc.GpiController(discretization="euler"), ftc=gpiftc.Ftc(discretization="euler"),
+        actuator_fault=FAULT),
+    # torque injection with the error-dynamics observer input
+    "pendulum-pd-torque-applied": gpiftc.Scenario(
+        dt=1e-3, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque", observer_input="applied_torque"),
+        actuator_fault=FAULT),
+    # torque injection with eq. (13) read literally: tau_FTC and zhat1 grow slowly; 12 s
+    "pendulum-pd-torque-ftc-output": gpiftc.Scenario(
+        dt=1e-3, duration=12.0, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque"), actuator_fault=FAULT),
+    # reference injection + applied_torque: the loop gain is multiplied by K_p, stable for K_p = 1
+    "pendulum-pd-reference-applied": gpiftc.Scenario(
+        dt=1e-3, nominal=gpiftc.PdPlus(1.0, 0.2), ftc=gpiftc.Ftc(observer_input="applied_torque"),
+        actuator_fault=FAULT),
+    # saturation active (~3% of the ticks, in the nominal model too), GPI observer fed the applied torque
+    "pendulum-gpi-applied-saturated": gpiftc.Scenario(
+        dt=1e-3, nominal=gpiftc.GpiController(observer_input="applied"), tau_max=0.06,
+        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0)),
+    # saturation with PD+, and a designer's model that differs from the plant (Scenario.model)
+    "pendulum-pd-saturated-model-mismatch": gpiftc.Scenario(
+        dt=1e-3, nominal=PD_1K, tau_max=0.06, model=gpiftc.Pendulum(M=0.09, m=0.045, B=0.005, Fc=0.0),
+        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0)),
+    # semi-implicit Euler plant integrator, rest-to-rest motion, ramp fault
+    "pendulum-pd-semi-implicit-euler-ramp": gpiftc.Scenario(
+        dt=1e-3, nominal=PD_1K, integrator="semi_implicit_euler",
+        trajectory=gpiftc.RestToRest(start=0.0, goal=1.0, duration=4.0, t0=1.0),
+        actuator_fault=gpiftc.ActuatorFault(0.02, onset=3.0, shape="ramp")),
+    # the arm: PD+ inner, default FTC with per-joint thresholds, every fault kind
+    "arm-pd-reference-all-faults": gpiftc.Scenario(
+        nominal=gpiftc.PdPlus([100.0, 50.0], [10.0, 2.0]), ftc=gpiftc.Ftc(threshold=[0.5, 2.0]),
+        actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0),
+        sensor_fault=gpiftc.SensorFault(bias=[0.005, -0.003], drift=[0.0, 0.001], onset=9.0),
+        parameter_fault=gpiftc.ParameterFault("m2", 0.5, onset=13.0), **ARM),
+    # the arm: GPI inner, torque injection, sinusoidal fault
+    "arm-gpi-torque-sinusoid-fault": gpiftc.Scenario(
+        nominal=gpiftc.GpiController(zeta=2.0, omega_n=20.0), ftc=gpiftc.Ftc(injection="torque", zeta=2.0, omega_n=20.0),
+        actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0, shape="sinusoid", frequency=0.5), **ARM),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_kernel_equals_oracle(name):
+    sc = CASES[name]
+    assert sc.duration >= 4.0
+    res, out = compare(sc)
+    # the scenario does exercise what its name says
+    if sc.actuator_fault is not None or sc.parameter_fault is not None or sc.sensor_fault is not None:
+        assert np.max(np.abs(res.tau_ftc)) > 0.0
+    if "saturated" in name:
+        assert np.any(np.abs(res.tau_cmd) > np.asarray(sc.tau_max))
+        assert np.max(np.abs(res.tau_applied)) == pytest.approx(np.max(sc.tau_max))
+
+
+def test_nominal_loop_without_ftc_equals_oracle():
+    sc = gpiftc.Scenario(dt=1e-3, duration=6.0, nominal=PD_1K, ftc=None, actuator_fault=FAULT)
+    res, out = compare(sc)
+    assert np.all(res.tau_ftc == 0.0) and np.all(res.zhat1 == 0.0) and not res.alarm.any()
+    assert out["first_alarm_time"] is None
+
+
+def test_scenario_to_cfg_uses_the_nominal_model():
+    sc = gpiftc.Scenario(duration=0.5)
+    cfg = scenario_to_cfg(sc)
+    assert cfg["plant"]["params"]["B"] == sc.plant.B > 0 and cfg["plant"]["params"]["Fc"] == sc.plant.Fc > 0
+    assert cfg["model"]["params"]["B"] == 0.0 and cfg["model"]["params"]["Fc"] == 0.0
+    assert cfg["model"]["params"]["m"] == sc.plant.m
+    assert cfg["steps"] == 5000 and len(cfg["q_d"]) == 5000
+    model = gpiftc.Pendulum(m=0.07)
+    assert scenario_to_cfg(sc.replace(model=model))["model"]["params"] == dict(
+        zip(_core.parameter_names("pendulum"), model.values()))
