@@ -121,6 +121,8 @@ class StepController {
                                           const Array& qdd_d) = 0;
   virtual double step_scalar(double q, double qd, double q_d, double qd_d, double qdd_d) = 0;
   virtual void reset(const Array& q0, const Array& qd0) = 0;
+  virtual void set_engaged(bool on, double ramp_time) = 0;
+  virtual double blend() const = 0;
   virtual int dof() const = 0;
   virtual double time() const = 0;
 };
@@ -160,6 +162,12 @@ class StepControllerImpl final : public StepController {
     return c_.step(V::Constant(q), V::Constant(qd), r).tau_applied(0);
   }
   void reset(const Array& q0, const Array& qd0) override { c_.reset(in(q0, "q0"), in(qd0, "qd0")); }
+  void set_engaged(bool on, double ramp_time) override {
+    if (!(ramp_time >= 0.0) || !is_finite(ramp_time))
+      fail("ramp_time must be >= 0 and finite, got " + std::to_string(ramp_time));
+    c_.set_engaged(on, ramp_time);
+  }
+  double blend() const override { return c_.blend(); }
   int dof() const override { return N; }
   double time() const override { return c_.time(); }
 
@@ -319,6 +327,8 @@ PYBIND11_MODULE(_core, m) {
       .def("step_scalar", &StepController::step_scalar, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"),
            py::arg("qdd_d"))
       .def("reset", &StepController::reset, py::arg("q0"), py::arg("qd0"))
+      .def("set_engaged", &StepController::set_engaged, py::arg("on"), py::arg("ramp_time") = 0.0)
+      .def_property_readonly("blend", &StepController::blend)
       .def_property_readonly("dof", &StepController::dof)
       .def_property_readonly("time", &StepController::time);
 }

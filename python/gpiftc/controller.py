@@ -40,6 +40,19 @@ class Controller:
         """One tick for a 1-DOF plant with plain floats (the fastest call from Python)."""
         return self._c.step_scalar(q, qd, q_d, qd_d, qdd_d)
 
+    def engage(self, ramp_time: float = 0.0) -> None:
+        """Inject τ_FTC again, ramping its share from the current value to 1 over ramp_time s."""
+        self._c.set_engaged(True, float(ramp_time))
+
+    def disengage(self, ramp_time: float = 0.0) -> None:
+        """Stop injecting τ_FTC (ramped); the observer and the detector keep monitoring."""
+        self._c.set_engaged(False, float(ramp_time))
+
+    @property
+    def blend(self) -> float:
+        """Share of τ_FTC currently injected, 0 … 1."""
+        return self._c.blend
+
     def reset(self, q0, qd0) -> None:
         self._c.reset(np.atleast_1d(np.asarray(q0, float)), np.atleast_1d(np.asarray(qd0, float)))
 

@@ -63,9 +63,10 @@ class FtcLaw {
          gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
     return model_.inertia(q) * w_;
   }
-  /// Observer update with y = e and the input chosen by observer_input.
-  void update(const VecN& q, const VecN& e, const VecN& tau_applied, const VecN& tau_nominal) {
-    if (gains_.observer_input == FtcObserverInput::ftc_output) observer_.update(e, w_);
+  /// Observer update with y = e and the input chosen by observer_input. `blend` ∈ [0, 1] is the
+  /// share of τ_FTC that was actually injected (1 when engaged; see FtcController::set_engaged).
+  void update(const VecN& q, const VecN& e, const VecN& tau_applied, const VecN& tau_nominal, T blend = T(1)) {
+    if (gains_.observer_input == FtcObserverInput::ftc_output) observer_.update(e, VecN(blend * w_));
     else observer_.update(e, solve_inertia(model_, q, VecN(tau_applied - tau_nominal)));
   }
   VecN zhat1() const { return observer_.z(1); }
@@ -127,6 +128,17 @@ class FtcController {
   const Inner& inner() const { return inner_; }
   const FaultDetector<T, N>& detector() const { return detector_; }
   bool ftc_enabled() const { return ftc_enabled_; }
+  /// Share of τ_FTC currently injected (0 … 1).
+  T blend() const { return blend_; }
+  bool engaged() const { return engaged_; }
+
+  /// Bumpless engage/disengage of the outer loop at run time. While disengaged the observer (told
+  /// that nothing was injected) and the detector keep running, so engaging starts from warm
+  /// estimates; the injected share ramps linearly over ramp_time seconds (0: at once).
+  void set_engaged(bool on, double ramp_time = 0.0) {
+    engaged_ = on;
+    blend_step_ = ramp_time > 0.0 ? T(dt_ / ramp_time) : T(1);
+  }
   double time() const { return double(tick_) * dt_; }
 
   /// Back to time 0 with the nominal model at (q0, q̇0) and all observers at zero.
@@ -138,6 +150,7 @@ class FtcController {
     out_ = Output();
     last_applied_.setZero();
     tick_ = 0;
+    blend_ = engaged_ ? T(1) : T(0);
   }
 
   /// One tick with the internal nominal model.
@@ -161,7 +174,9 @@ class FtcController {
     out_.status = step_ok;
     out_.error = q - q_n;  // eq. (11)
     out_.zhat1 = law_.zhat1();
-    out_.tau_ftc = ftc_enabled_ ? law_.output(q, out_.error) : VecN::Zero();  // eq. (13)
+    if (engaged_) blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
+    else blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
+    out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.error)) : VecN::Zero();  // eq. (13)
 
     VecN tau;
     if (ftc_enabled_ && law_.gains().injection == Injection::reference) {
@@ -182,7 +197,7 @@ class FtcController {
     if (saturation_.saturates(tau)) out_.status |= step_saturated;
     inner_.update(out_.tau_applied);
     if (ftc_enabled_) {
-      law_.update(q, out_.error, out_.tau_applied, tau_n);
+      law_.update(q, out_.error, out_.tau_applied, tau_n, blend_);
       out_.alarm = detector_.check(out_.zhat1, t);
     }
     last_applied_ = out_.tau_applied;
@@ -198,6 +213,8 @@ class FtcController {
   FaultDetector<T, N> detector_;
   double dt_;
   bool ftc_enabled_;
+  bool engaged_ = true;
+  T blend_ = T(1), blend_step_ = T(1);
   Output out_;
   VecN last_applied_ = VecN::Zero();
   long long tick_ = 0;
