@@ -205,6 +205,8 @@ std::unique_ptr<StepController> make_step_controller(const RunSpec& s) {
 
 }  // namespace
 
+void bind_batch(py::module_&);  // bindings/batch.cpp
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "gpiftc C++ kernel (cascade GPI fault-tolerant control)";
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
@@ -216,7 +218,7 @@ PYBIND11_MODULE(_core, m) {
   FIELD(q0); FIELD(qd0); FIELD(nominal); FIELD(kp); FIELD(kv); FIELD(gpi_zeta); FIELD(gpi_omega_n);
   FIELD(gpi_lambdas); FIELD(gpi_discretization); FIELD(gpi_observer_input); FIELD(ftc); FIELD(ftc_zeta);
   FIELD(ftc_omega_n); FIELD(ftc_lambdas); FIELD(ftc_discretization); FIELD(injection); FIELD(ftc_observer_input);
-  FIELD(threshold); FIELD(tau_max); FIELD(actuator_shape); FIELD(actuator_magnitude); FIELD(actuator_onset);
+  FIELD(threshold); FIELD(ftc_prefilter_order); FIELD(ftc_prefilter_cutoff); FIELD(ftc_prefilter_damping); FIELD(tau_max); FIELD(actuator_shape); FIELD(actuator_magnitude); FIELD(actuator_onset);
   FIELD(actuator_frequency); FIELD(sensor_bias); FIELD(sensor_drift); FIELD(sensor_onset); FIELD(parameter_name);
   FIELD(parameter_delta); FIELD(parameter_onset); FIELD(disturbance_offset); FIELD(disturbance_amplitude);
   FIELD(disturbance_frequency); FIELD(disturbance_phase); FIELD(noise_std); FIELD(seed); FIELD(error_limit_deg);
@@ -269,6 +271,19 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("plant"), py::arg("parameters"), py::arg("integrator"), py::arg("dt"), py::arg("q0"), py::arg("qd0"),
         py::arg("tau"), "Integrate the bare plant with torque tau[k] held over step k; returns (q, qd), steps+1 rows.");
+  m.def("prefilter_response",
+        [](int order, double cutoff, double damping, double dt, const std::vector<double>& u) {
+          PrefilterDesign d;
+          d.order = order;
+          d.cutoff = cutoff;
+          d.damping = damping;
+          Prefilter<double, 1> f(d, dt);  // ConfigError → ValueError naming the field
+          std::vector<double> y(u.size());
+          for (size_t k = 0; k < u.size(); ++k) y[k] = f.apply(Vec<double, 1>::Constant(u[k]))(0);
+          return y;
+        },
+        py::arg("order"), py::arg("cutoff"), py::arg("damping"), py::arg("dt"), py::arg("u"),
+        "Output of the FTC prefilter for the input sequence u (starting at rest at 0).");
   m.def("parameter_names", [](const std::string& plant) {
     if (plant == "pendulum") return names_of<Pendulum<double>>();
     if (plant == "planar_arm") return names_of<PlanarArm<double>>();
@@ -331,4 +346,6 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("blend", &StepController::blend)
       .def_property_readonly("dof", &StepController::dof)
       .def_property_readonly("time", &StepController::time);
+
+  bind_batch(m);
 }

@@ -39,6 +39,8 @@ struct RunSpec {
   std::vector<std::vector<double>> ftc_lambdas;
   std::string ftc_discretization = "zoh", injection = "reference", ftc_observer_input = "ftc_output";
   std::vector<double> threshold;
+  int ftc_prefilter_order = 0;
+  double ftc_prefilter_cutoff = 100.0, ftc_prefilter_damping = 0.7071067811865476;
   std::vector<double> tau_max;  // actuator saturation (inf: none)
   // faults and disturbance
   std::string actuator_shape = "none";
@@ -172,6 +174,9 @@ struct Built {
     else if (s.ftc_observer_input == "applied_torque") f.observer_input = FtcObserverInput::applied_torque;
     else fail("ftc.observer_input must be 'ftc_output' or 'applied_torque', got '" + s.ftc_observer_input + "'");
     f.threshold = vec<N>(s.threshold, "ftc.threshold", 1.0);
+    f.prefilter.order = s.ftc_prefilter_order;
+    f.prefilter.cutoff = s.ftc_prefilter_cutoff;
+    f.prefilter.damping = s.ftc_prefilter_damping;
   }
 };
 

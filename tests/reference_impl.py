@@ -143,9 +143,33 @@ def plant_accel(kind, p, q, qd, tau):
     return _solve(Hm, rhs)
 
 
+def _pendulum_rk4_step(p, dt, q, qd, tau):
+    """plant_step for the pendulum with RK4, written out on scalars (same arithmetic, ~2x faster)."""
+    H = p["J"] + p["L"] ** 2 / p["N"] ** 2 * (p["M"] / 3.0 + p["m"])
+    G = (1.0 / p["N"]) * (p["M"] / 2.0 + p["m"]) * p["g"] * p["L"]
+    B, Fc, t0 = p["B"], p["Fc"], tau[0]
+
+    def acc(x, v):  # (tau - C qd - g - friction) / H with C = 0
+        return (t0 - 0.0 * v - G * _sin(x) - (B * v + Fc * _sign(v))) / H
+
+    h = 0.5 * dt
+    x0, v0 = q[0], qd[0]
+    k1v = acc(x0, v0)
+    v2 = v0 + h * k1v
+    k2v = acc(x0 + h * v0, v2)
+    v3 = v0 + h * k2v
+    k3v = acc(x0 + h * v2, v3)
+    v4 = v0 + dt * k3v
+    k4v = acc(x0 + dt * v3, v4)
+    return ([x0 + dt / 6.0 * (v0 + 2.0 * v2 + 2.0 * v3 + v4)],
+            [v0 + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)])
+
+
 def plant_step(kind, p, integrator, dt, q, qd, tau):
     """One step with tau held constant over [t_k, t_k + dt]."""
     n = len(q)
+    if integrator == "rk4" and kind == "pendulum":
+        return _pendulum_rk4_step(p, dt, q, qd, tau)
     if integrator == "rk4":
         k1q = list(qd)
         k1v = plant_accel(kind, p, q, qd, tau)
@@ -244,9 +268,9 @@ class GPIObserver:
         new = []
         for c, xc in enumerate(self.x):
             Phi, Gu, Gy = self.mats[c]
-            m = len(xc)
-            new.append([sum(Phi[i][j] * xc[j] for j in range(m)) + Gu[i] * u[c] + Gy[i] * y[c]
-                        for i in range(m)])
+            uc, yc = u[c], y[c]
+            new.append([sum([a * b for a, b in zip(row, xc)]) + gu * uc + gy * yc
+                        for row, gu, gy in zip(Phi, Gu, Gy)])
         self.x = new
 
 
@@ -368,7 +392,15 @@ def _disturbance(spec, t, n):
 # ---------------------------------------------------------------------------------------------
 
 def simulate_reference(cfg):
-    """Run the closed-loop simulation of docs/discrete-equations.md; return per-tick records."""
+    """Run the closed-loop simulation of docs/discrete-equations.md; return per-tick records.
+
+    cfg keys: plant {kind: 'pendulum' | 'arm' | 'planar_arm', params: {name: value}} (the simulated
+    plant); optional model {params: {...}}, the designer's nominal model used by the nominal closed
+    loop, by every controller and by H(q) in the FTC law (default: the plant's params); integrator;
+    dt; steps; q_d, qd_d, qdd_d (steps x n); q0, qd0; nominal {kind: 'pdplus' | 'gpi', ...};
+    ftc {...} or None (threshold: a scalar or one value per joint); tau_max; actuator_fault,
+    sensor_fault, parameter_fault (applied to the plant's params), disturbance (each optional).
+    """
     kind = cfg["plant"]["kind"]
     n = plant_dim(kind)
     # p_plant: the simulated (true) plant; p0: the designer's nominal model alpha_0, used by the
@@ -427,6 +459,7 @@ def simulate_reference(cfg):
     first_alarm = None
     last_applied = [0.0] * n
     zeros = [0.0] * n
+    last_ref = (list(zeros), list(zeros), list(zeros))
 
     for k in range(K):
         t = k * dt
@@ -439,9 +472,12 @@ def simulate_reference(cfg):
         qm = [q[i] + soff[i] for i in range(n)]
         qdm = [qd[i] + svoff[i] for i in range(n)]
 
-        # nominal model output at tick k (then it advances, whatever happens below)
+        # nominal model output at tick k (then it advances, whatever happens below), driven by
+        # the last finite reference
+        if _all_finite(rq, rqd, rqdd):
+            last_ref = (rq, rqd, rqdd)
         qn_k = list(qn)
-        tau_n_raw = nom_ctrl.compute(qn, qdn, rq, rqd, rqdd)
+        tau_n_raw = nom_ctrl.compute(qn, qdn, *last_ref)
         tau_n = _sat(tau_n_raw, tau_max)
         nom_ctrl.update(qn, tau_max)
         qn, qdn = plant_step(kind, p0, integrator, dt, qn, qdn, tau_n)
@@ -472,6 +508,13 @@ def simulate_reference(cfg):
                     tau_cmd = [tau_in[i] + tau_ftc[i] for i in range(n)]
             else:
                 tau_cmd = inner.compute(qm, qdm, rq, rqd, rqdd)
+        if status == "ok" and not _all_finite(tau_cmd):
+            # step 10, checked before saturation and before any observer update
+            status = "diverged"
+            tau_cmd = list(last_applied)
+            tau_app = list(last_applied)
+            tau_ftc = list(zeros)
+        elif status == "ok":
             tau_app = _sat(tau_cmd, tau_max)
             # step 7: inner controller update
             inner.update(qm, tau_max)
@@ -486,11 +529,6 @@ def simulate_reference(cfg):
                 alarm = any(abs(zhat1[i]) > threshold[i] for i in range(n))
                 if alarm and first_alarm is None:
                     first_alarm = t
-            # step 10
-            if not _all_finite(tau_cmd):
-                status = "diverged"
-                tau_cmd = list(last_applied)
-                tau_app = list(last_applied)
 
         last_applied = list(tau_app)
 

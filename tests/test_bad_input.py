@@ -1,6 +1,5 @@
 """Every bad input raises ValueError whose message names the field and the value; a diverging
 simulation says so instead of returning silent NaN."""
-import math
 import re
 import warnings
 
@@ -68,8 +67,9 @@ def test_kernel_rejects_bad_parameters_too():
 
 
 def test_parameter_fault_that_makes_a_parameter_invalid():
-    sc = Scenario(duration=0.01, parameter_fault=ParameterFault("J", -1.0, onset=0.0))
-    raises(lambda: gpiftc.simulate(sc), "pendulum.J", "-0.9921")
+    # α₀ + Δα is checked when the Scenario is built, before anything runs
+    raises(lambda: Scenario(duration=0.01, parameter_fault=ParameterFault("J", -1.0, onset=0.0)),
+           "pendulum.J", "-0.9921")
 
 
 # ----------------------------------------------------------------------------- observer gains

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import ActuatorFault, Controller, Ftc, GpiController, PdPlus, PlanarArm, Scenario, _core
+from gpiftc import ActuatorFault, Controller, Ftc, GpiController, PlanarArm, Scenario, _core
 
 NON_FINITE, DIVERGED, SATURATED = 1, 2, 4
 

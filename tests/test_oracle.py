@@ -1,6 +1,5 @@
 """The closed loop computed by the C++ kernel (gpiftc.simulate) equals the independent plain-Python
 oracle tests/reference_impl.py tick for tick (docs/discrete-equations.md is the contract)."""
-import math
 import os
 import sys
 
@@ -143,7 +142,9 @@ CASES = {
     # torque injection with eq. (13) read literally: tau_FTC and zhat1 grow slowly; 12 s
     "pendulum-pd-torque-ftc-output": gpiftc.Scenario(
         dt=1e-3, duration=12.0, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque"), actuator_fault=FAULT),
-    # reference injection + applied_torque: the loop gain is multiplied by K_p, stable for K_p = 1
+    # reference injection + applied_torque: the loop gain is multiplied by K_p, stable for K_p = 1.
+    # (With K_p = 100 the loop chatters against the saturation from t = 0 and round-off differences
+    # pass 1e-9 after ~0.03 s; that combination is not compared.)
     "pendulum-pd-reference-applied": gpiftc.Scenario(
         dt=1e-3, nominal=gpiftc.PdPlus(1.0, 0.2), ftc=gpiftc.Ftc(observer_input="applied_torque"),
         actuator_fault=FAULT),

@@ -308,3 +308,41 @@ def test_outer_observer_is_predictor_form():
         u = out["tau_ftc"][k][0] / PEND_H
         x = Phi @ x + Gu * u + Gy * y
     assert abs(out["zhat1"][-1][0]) > 1.0
+
+
+def test_nominal_model_params_differ_from_the_plant():
+    """cfg['model'] is what the controllers and the nominal loop use; only the plant has friction."""
+    plant = dict(PEND, B=0.05, Fc=0.0)
+    model = dict(PEND, B=0.0, Fc=0.0, m=0.25)
+    cfg = _cfg("pendulum", plant, 1, 1e-3, 1500, [0.5], PDP_PEND, model={"params": model})
+    out = ref.simulate_reference(cfg)
+    # the nominal model (no friction, its own m) sits on the reference: PD+ compensates its gravity
+    assert all(abs(qn[0] - 0.5) < 1e-12 for qn in out["q_n"])
+    # the true plant (m = 0.2) feels the model's gravity compensation: a static offset
+    G = lambda p: (1.0 / p["N"]) * (p["M"] / 2.0 + p["m"]) * p["g"] * p["L"]
+    from scipy.optimize import brentq
+    q_ss = brentq(lambda x: 20.0 * (0.5 - x) + G(model) * math.sin(x) - G(plant) * math.sin(x), -1.0, 1.5)
+    assert abs(out["q"][-1][0] - q_ss) < 1e-4
+    # the same cfg without 'model' uses the plant's params for everything
+    cfg_same = _cfg("pendulum", plant, 1, 1e-3, 1500, [0.5], PDP_PEND)
+    cfg_explicit = _cfg("pendulum", plant, 1, 1e-3, 1500, [0.5], PDP_PEND, model={"params": plant})
+    assert ref.simulate_reference(cfg_same)["q"] == ref.simulate_reference(cfg_explicit)["q"]
+    # a parameter fault changes the plant's value, not the model's
+    cfg_pf = _cfg("pendulum", plant, 1, 1e-3, 600, [0.5], PDP_PEND, model={"params": model},
+                  parameter_fault={"name": "m", "delta": 0.05, "onset": 0.3})
+    out_pf = ref.simulate_reference(cfg_pf)
+    cfg_ref = _cfg("pendulum", dict(plant, m=0.25), 1, 1e-3, 600, [0.5], PDP_PEND, model={"params": model},
+                   q0=out_pf["q"][300], qd0=out_pf["qd"][300])
+    cfg_ref["q_d"] = cfg_ref["q_d"][:300]
+    cfg_ref["steps"] = 300
+    assert abs(ref.simulate_reference(cfg_ref)["q"][-1][0] - out_pf["q"][-1][0]) < 1e-12
+
+
+def test_per_joint_threshold():
+    ftc = {"zeta": [1.0], "omega_n": [10.0], "lambdas": [_poly_from_roots([-40.0] * 4)], "discretization": "zoh",
+           "injection": "torque", "observer_input": "ftc_output", "threshold": [0.5]}
+    cfg = _cfg("pendulum", PEND, 1, 1e-3, 2000, [0.5], PDP_PEND, ftc=ftc,
+               actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0})
+    a = ref.simulate_reference(cfg)
+    b = ref.simulate_reference(dict(cfg, ftc=dict(ftc, threshold=0.5)))
+    assert a["alarm"] == b["alarm"] and a["first_alarm_time"] == b["first_alarm_time"] is not None

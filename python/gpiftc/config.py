@@ -297,8 +297,15 @@ class Ftc:
     injection: str = "reference"
     observer_input: str = "ftc_output"
     threshold: VectorLike = 1.0
+    prefilter_order: int = 0  # low-pass on e before the outer loop: 0 (none), 1 or 2
+    prefilter_cutoff: float = 100.0  # ω_c [rad/s]
+    prefilter_damping: float = 0.7071067811865476  # ζ of the 2nd-order prefilter
 
     def __post_init__(self):
+        if self.prefilter_order not in (0, 1, 2):
+            raise ValueError(f"ftc.prefilter_order must be 0, 1 or 2, got {self.prefilter_order!r}")
+        object.__setattr__(self, "prefilter_cutoff", _positive("ftc.prefilter_cutoff", self.prefilter_cutoff))
+        object.__setattr__(self, "prefilter_damping", _positive("ftc.prefilter_damping", self.prefilter_damping))
         object.__setattr__(self, "zeta", _vector("ftc.zeta", self.zeta, _positive))
         object.__setattr__(self, "omega_n", _vector("ftc.omega_n", self.omega_n, _positive))
         object.__setattr__(self, "observer", _observer(self.observer, "ftc.observer"))
@@ -519,6 +526,13 @@ class Scenario:
                 f"parameter_fault.name: the {self.plant.kind} has no parameter {self.parameter_fault.name!r} "
                 f"(it has {', '.join(names)})"
             )
+        if self.parameter_fault is not None:  # α₀ + Δα must still be a valid plant (eq. 10)
+            pf = self.parameter_fault
+            try:
+                dataclasses.replace(self.plant, **{pf.name: getattr(self.plant, pf.name) + pf.delta})
+            except ValueError as e:
+                raise ValueError(f"parameter_fault: {pf.name} + delta = {getattr(self.plant, pf.name) + pf.delta!r} "
+                                 f"is not a valid plant ({e})") from None
         for label, vec in self._vectors():
             _check_dof(label, vec, n)
 
@@ -636,6 +650,8 @@ class Scenario:
         s.ftc_lambdas = [list(c) for c in ftc.observer.lambdas]
         s.ftc_discretization, s.injection, s.ftc_observer_input = ftc.discretization, ftc.injection, ftc.observer_input
         s.threshold = list(ftc.threshold)
+        s.ftc_prefilter_order = int(ftc.prefilter_order)
+        s.ftc_prefilter_cutoff, s.ftc_prefilter_damping = ftc.prefilter_cutoff, ftc.prefilter_damping
         s.tau_max = list(self.tau_max)
         if self.actuator_fault is not None:
             f = self.actuator_fault

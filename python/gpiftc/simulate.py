@@ -122,6 +122,9 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
     raw = _core.simulate(spec, q_d, qd_d, qdd_d, nq, ntau)
     result = Result(scenario, raw)
     if not result.summary.stable:
-        warnings.warn(f"the simulation diverged at t = {result.summary.diverged_time:.6g} s", DivergenceWarning,
-                      stacklevel=2)
+        s = result.summary
+        when = s.diverged_time if s.diverged_time is not None else s.first_violation_time
+        where = f" at t = {when:.6g} s" if when is not None else ""
+        warnings.warn(f"the simulation diverged{where} (state beyond divergence_bound={scenario.divergence_bound:g} "
+                      f"or a non-finite torque)", DivergenceWarning, stacklevel=2)
     return result

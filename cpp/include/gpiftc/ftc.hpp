@@ -14,6 +14,7 @@
 #include "gpi_controller.hpp"
 #include "nominal_model.hpp"
 #include "observer.hpp"
+#include "prefilter.hpp"
 #include "saturation.hpp"
 
 namespace gpiftc {
@@ -34,6 +35,7 @@ struct FtcGains {
   Injection injection = Injection::reference;
   FtcObserverInput observer_input = FtcObserverInput::ftc_output;
   Vec<T, N> threshold = Vec<T, N>::Ones();  // detector threshold on |ẑ₁| (§4.4)
+  PrefilterDesign prefilter;                 // low-pass on e before the outer loop (default: none)
 };
 
 /// The outer loop alone: GPI observer-based control law on e = q − q_n (eq. 13).
@@ -119,6 +121,7 @@ class FtcController {
         nominal_(model, inner, saturation, T(dt), integrator),
         saturation_(saturation),
         detector_(gains.threshold),
+        prefilter_(gains.prefilter, dt),
         dt_(dt),
         ftc_enabled_(ftc_enabled) {
     reset(VecN::Zero(), VecN::Zero());
@@ -147,15 +150,20 @@ class FtcController {
     law_.reset();
     nominal_.reset(q0, qd0);
     detector_.reset();
+    prefilter_.reset();
     out_ = Output();
     last_applied_.setZero();
+    last_ref_ = Ref();
     tick_ = 0;
     blend_ = engaged_ ? T(1) : T(0);
   }
 
   /// One tick with the internal nominal model.
   const Output& step(const VecN& q, const VecN& qd, const Ref& ref) {
-    const NominalOutput<T, N>& n = nominal_.step(ref);  // the nominal model is time-driven
+    // The nominal model is time-driven: it advances every tick, on the last finite reference if
+    // this one is not (so one bad sample cannot poison q_n for good).
+    if (all_finite(ref.q) && all_finite(ref.qd) && all_finite(ref.qdd)) last_ref_ = ref;
+    const NominalOutput<T, N>& n = nominal_.step(last_ref_);
     return step_with_nominal(q, qd, ref, n.q, n.tau);
   }
 
@@ -166,14 +174,14 @@ class FtcController {
     ++tick_;
     out_.q_nominal = q_n;
     out_.tau_nominal = tau_n;
-    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd)) {
-      out_.tau_applied = last_applied_;
-      out_.status = step_non_finite_input;
+    out_.zhat1 = law_.zhat1();
+    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd) ||
+        !all_finite(q_n) || !all_finite(tau_n)) {
+      hold(step_non_finite_input);
       return out_;
     }
     out_.status = step_ok;
-    out_.error = q - q_n;  // eq. (11)
-    out_.zhat1 = law_.zhat1();
+    out_.error = prefilter_.apply(VecN(q - q_n));  // eq. (11) (prefiltered only if asked for)
     if (engaged_) blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
     else blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
     out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.error)) : VecN::Zero();  // eq. (13)
@@ -188,8 +196,7 @@ class FtcController {
       if (ftc_enabled_) tau += out_.tau_ftc;
     }
     if (!all_finite(tau)) {
-      out_.tau_applied = last_applied_;
-      out_.status = step_diverged;
+      hold(step_diverged);
       return out_;
     }
     out_.tau_commanded = tau;
@@ -205,18 +212,29 @@ class FtcController {
   }
 
  private:
+  /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
+  void hold(unsigned status) {
+    out_.tau_applied = last_applied_;
+    out_.tau_commanded = last_applied_;
+    out_.tau_ftc.setZero();
+    out_.alarm = false;
+    out_.status = status;
+  }
+
   Model model_;
   Inner inner_;
   FtcLaw<Model, MaxOrder> law_;
   NominalModel<Model, Inner> nominal_;
   Saturation<T, N> saturation_;
   FaultDetector<T, N> detector_;
+  Prefilter<T, N> prefilter_;
   double dt_;
   bool ftc_enabled_;
   bool engaged_ = true;
   T blend_ = T(1), blend_step_ = T(1);
   Output out_;
   VecN last_applied_ = VecN::Zero();
+  Ref last_ref_;
   long long tick_ = 0;
 };
 

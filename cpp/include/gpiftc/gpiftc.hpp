@@ -14,5 +14,6 @@
 #include "nominal_model.hpp"
 #include "observer.hpp"
 #include "pd_plus.hpp"
+#include "prefilter.hpp"
 #include "saturation.hpp"
 #include "simulate.hpp"

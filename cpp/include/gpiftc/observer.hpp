@@ -130,39 +130,61 @@ class GpiObserver {
     }
   }
 
+  // The chain's coefficients grow like ω^(r+1) (λ₀ ~ ω^m), so A_L is discretized in the scaled
+  // coordinates x̃_r = x_r / c^r, c = λ₀^(1/m), where every entry is O(c): the matrix
+  // exponential and the eigenvalues are then accurate to rounding (Φ = D Φ̃ D⁻¹, Γ = D Γ̃).
   void discretize() {
+    using Sq = Eigen::Matrix<double, max_states, max_states>;
     using Aug = Eigen::Matrix<double, max_states + 2, max_states + 2>;
     const int m = states();
     spectral_radius_ = 0.0;
     for (int i = 0; i < N; ++i) {
-      const auto a = error_matrix(i);
-      Eigen::Matrix<double, max_states, max_states> phi = Eigen::Matrix<double, max_states, max_states>::Zero();
-      Eigen::Matrix<double, max_states, 1> gu = Eigen::Matrix<double, max_states, 1>::Zero();
-      Eigen::Matrix<double, max_states, 1> gy = Eigen::Matrix<double, max_states, 1>::Zero();
+      const Sq a = error_matrix(i);
+      const double c = std::pow(gains_.coeffs(m - 1, i), 1.0 / m);
+      double d[max_states];
+      for (int r = 0; r < max_states; ++r) d[r] = r < m ? std::pow(c, r) : 1.0;
+      Sq a_s = Sq::Zero();
+      for (int r = 0; r < m; ++r)
+        for (int j = 0; j < m; ++j) a_s(r, j) = a(r, j) * d[j] / d[r];
+      Sq phi_s = Sq::Zero();
+      Eigen::Matrix<double, max_states, 1> gu_s = Eigen::Matrix<double, max_states, 1>::Zero();
+      Eigen::Matrix<double, max_states, 1> gy_s = Eigen::Matrix<double, max_states, 1>::Zero();
       if (method_ == Discretization::euler) {
-        phi = Eigen::Matrix<double, max_states, max_states>::Identity() + dt_ * a;
-        for (int r = m; r < max_states; ++r) phi(r, r) = 0.0;
-        gu(1) = dt_;
-        for (int r = 0; r < m; ++r) gy(r) = dt_ * gains_.coeffs(r, i);
+        phi_s = Sq::Identity() + dt_ * a_s;
+        for (int r = m; r < max_states; ++r) phi_s(r, r) = 0.0;
+        gu_s(1) = dt_ / d[1];
+        for (int r = 0; r < m; ++r) gy_s(r) = dt_ * gains_.coeffs(r, i) / d[r];
       } else {
-        // exp([[A, b, L], [0, 0, 0]] dt) = [[Φ, Γ_u, Γ_y], [0, I, 0]...]
+        // exp([[Ã, b̃, L̃], [0, 0, 0]] dt) = [[Φ̃, Γ̃_u, Γ̃_y], [0, I]]
         Aug z = Aug::Zero();
-        z.template topLeftCorner<max_states, max_states>() = a;
-        z(1, max_states) = 1.0;
-        for (int r = 0; r < m; ++r) z(r, max_states + 1) = gains_.coeffs(r, i);
+        z.template topLeftCorner<max_states, max_states>() = a_s;
+        z(1, max_states) = 1.0 / d[1];
+        for (int r = 0; r < m; ++r) z(r, max_states + 1) = gains_.coeffs(r, i) / d[r];
         const Aug e = expm<max_states + 2>(Aug(z * dt_));
-        phi.topLeftCorner(m, m) = e.topLeftCorner(m, m);
-        gu.head(m) = e.col(max_states).head(m);
-        gy.head(m) = e.col(max_states + 1).head(m);
+        phi_s.topLeftCorner(m, m) = e.topLeftCorner(m, m);
+        gu_s.head(m) = e.col(max_states).head(m);
+        gy_s.head(m) = e.col(max_states + 1).head(m);
+      }
+      Sq phi = Sq::Zero();
+      Eigen::Matrix<double, max_states, 1> gu = Eigen::Matrix<double, max_states, 1>::Zero(), gy = gu;
+      if (method_ == Discretization::euler) {  // exact as written: Φ = I + dt A_L, Γ = dt [b L]
+        for (int r = 0; r < m; ++r) {
+          for (int j = 0; j < m; ++j) phi(r, j) = (r == j ? 1.0 : 0.0) + dt_ * a(r, j);
+          gy(r) = dt_ * gains_.coeffs(r, i);
+        }
+        gu(1) = dt_;
+      } else {
+        for (int r = 0; r < m; ++r) {
+          for (int j = 0; j < m; ++j) phi(r, j) = d[r] * phi_s(r, j) / d[j];
+          gu(r) = d[r] * gu_s(r);
+          gy(r) = d[r] * gy_s(r);
+        }
       }
       phi_[i] = phi.template cast<T>();
       gamma_u_.col(i) = gu.template cast<T>();
       gamma_y_.col(i) = gy.template cast<T>();
-      // Padding rows/columns are zero, so they add only zero eigenvalues.
-      const double rho = Eigen::EigenSolver<Eigen::Matrix<double, max_states, max_states>>(phi, false)
-                             .eigenvalues()
-                             .cwiseAbs()
-                             .maxCoeff();
+      // Φ̃ is similar to Φ; its padding rows/columns are zero and add only zero eigenvalues.
+      const double rho = Eigen::EigenSolver<Sq>(phi_s, false).eigenvalues().cwiseAbs().maxCoeff();
       if (rho > spectral_radius_) spectral_radius_ = rho;
     }
   }

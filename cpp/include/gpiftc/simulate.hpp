@@ -175,6 +175,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
     if (u.status & step_diverged) {
       broke = StopReason::stability;
       s.stable = false;
+      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t;  // first non-finite torque
     }
     else if (err > sc.error_limit_deg) broke = StopReason::error;
     else if (torque_over) broke = StopReason::torque;

@@ -1,0 +1,81 @@
+// gpiftc/prefilter.hpp: an optional low-pass prefilter on the signal the FTC observer measures
+// (the usual remedy for measurement noise amplified by high observer gains). Order 0 (none),
+// 1 (ω_c / (s + ω_c)) or 2 (ω_c² / (s² + 2ζω_c s + ω_c²)), discretized exactly (zero-order
+// hold) once at construction. Output at tick k uses the input of tick k: y_k = C (Φ x_k + Γ u_k).
+#pragma once
+
+#include "expm.hpp"
+#include "core.hpp"
+
+namespace gpiftc {
+
+struct PrefilterDesign {
+  int order = 0;          // 0: pass-through
+  double cutoff = 100.0;  // ω_c [rad/s]
+  double damping = 0.7071067811865476;  // ζ (order 2)
+};
+
+template <class T, int N>
+class Prefilter {
+ public:
+  using VecN = Vec<T, N>;
+  Prefilter() = default;
+  Prefilter(const PrefilterDesign& d, double dt, bool raise_on_error = true) : design_(d) {
+    if (d.order < 0 || d.order > 2) status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
+    if (d.order > 0 && (!(d.cutoff > 0.0) || !is_finite(d.cutoff)))
+      status_.fail("prefilter.cutoff must be positive and finite, got %g", d.cutoff);
+    if (d.order == 2 && (!(d.damping > 0.0) || !is_finite(d.damping)))
+      status_.fail("prefilter.damping must be positive and finite, got %g", d.damping);
+    if (!(dt > 0.0) || !is_finite(dt)) status_.fail("prefilter.dt must be positive and finite, got %g", dt);
+    if (raise_on_error) detail::raise_if_failed(status_);
+    if (status_.ok && d.order > 0) discretize(dt);
+  }
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+  int order() const { return design_.order; }
+
+  /// Filter this tick's input; returns the filtered value.
+  VecN apply(const VecN& u) {
+    if (design_.order == 0) return u;
+    VecN y;
+    for (int i = 0; i < N; ++i) {
+      const T x0 = phi_(0, 0) * x_(0, i) + phi_(0, 1) * x_(1, i) + gamma_(0) * u(i);
+      const T x1 = phi_(1, 0) * x_(0, i) + phi_(1, 1) * x_(1, i) + gamma_(1) * u(i);
+      x_(0, i) = x0;
+      x_(1, i) = x1;
+      y(i) = x0;
+    }
+    return y;
+  }
+  /// Start at rest on the value u (no start-up transient).
+  void reset(const VecN& u = VecN::Zero()) {
+    x_.setZero();
+    x_.row(0) = u.transpose();
+  }
+
+ private:
+  void discretize(double dt) {
+    Eigen::Matrix<double, 3, 3> z = Eigen::Matrix<double, 3, 3>::Zero();
+    const double w = design_.cutoff;
+    if (design_.order == 1) {
+      z(0, 0) = -w;
+      z(0, 2) = w;
+    } else {
+      z(0, 1) = 1.0;
+      z(1, 0) = -w * w;
+      z(1, 1) = -2.0 * design_.damping * w;
+      z(1, 2) = w * w;
+    }
+    const Eigen::Matrix<double, 3, 3> e = expm<3>(Eigen::Matrix<double, 3, 3>(z * dt));
+    phi_ = e.topLeftCorner<2, 2>().cast<T>();
+    gamma_ = e.topRightCorner<2, 1>().cast<T>();
+  }
+
+  PrefilterDesign design_;
+  ConfigStatus status_;
+  Eigen::Matrix<T, 2, 2> phi_ = Eigen::Matrix<T, 2, 2>::Zero();
+  Eigen::Matrix<T, 2, 1> gamma_ = Eigen::Matrix<T, 2, 1>::Zero();
+  Eigen::Matrix<T, 2, N> x_ = Eigen::Matrix<T, 2, N>::Zero();
+};
+
+}  // namespace gpiftc
