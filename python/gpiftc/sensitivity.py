@@ -37,6 +37,8 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
         "GPI observer fed applied torque": base,  # handled in compute (nominal option)
         "FTC reading: applied torque": base.replace(ftc=Ftc(observer_input="applied_torque")),
         "FTC reading: torque injection": base.replace(ftc=Ftc(injection="torque")),
+        "FTC: torque injection + applied torque": base.replace(
+            ftc=Ftc(injection="torque", observer_input="applied_torque")),
     }
 
 
