@@ -5,10 +5,11 @@ from .config import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, L
                      ParameterFault, PdPlus, Pendulum, PlanarArm, RestToRest, Scenario, SensorFault, Sinusoid)
 from .simulate import DivergenceWarning, Result, Summary, nominal_trajectory, simulate
 from .controller import Controller
-from . import search
+from . import search, sweep
 from .search import tolerance_limit
 
 __version__ = "0.1.0"
 __all__ = ["ActuatorFault", "Constant", "Controller", "Disturbance", "DivergenceWarning", "Ftc", "GpiController",
            "Limits", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum", "PlanarArm", "RestToRest", "Result",
-           "Scenario", "SensorFault", "Sinusoid", "Summary", "nominal_trajectory", "search", "simulate", "tolerance_limit"]
+           "Scenario", "SensorFault", "Sinusoid", "Summary", "nominal_trajectory", "search", "simulate", "sweep",
+           "tolerance_limit"]

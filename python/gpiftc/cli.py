@@ -1,4 +1,4 @@
-"""The `gpiftc` command line: reproduce, simulate, tolerance."""
+"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep."""
 from __future__ import annotations
 
 import argparse
@@ -6,21 +6,24 @@ import json
 import sys
 
 
-def _load_scenario(path: str):
-    from .config import Scenario
-
+def _load_toml(path: str) -> dict:
     try:
         import tomllib
     except ImportError:  # Python < 3.11
         raise SystemExit("error: reading TOML needs Python >= 3.11")
     try:
         with open(path, "rb") as f:
-            data = tomllib.load(f)
+            return tomllib.load(f)
     except OSError as e:
         raise ValueError(f"cannot read {path!r}: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
         raise ValueError(f"{path}: invalid TOML: {e}") from None
-    return Scenario.from_dict(data)
+
+
+def _load_scenario(path: str):
+    from .config import Scenario
+
+    return Scenario.from_dict(_load_toml(path))
 
 
 def main(argv=None) -> int:
@@ -44,9 +47,20 @@ def main(argv=None) -> int:
     tol.add_argument("--tol", type=float, default=1e-3)
     tol.add_argument("--error-limit", type=float, help="max |q - q_d| [deg] (default 2)")
     tol.add_argument("--torque-limit", type=float, help="max |tau| [N m] (default 4.48)")
+    swp = sub.add_parser("sweep", help="grid / Monte Carlo sweep from a TOML file (docs/sweeps.md)")
+    swp.add_argument("config", help="sweep TOML file: [scenario] (as simulate) and [sweep] (grid, random, ...)")
+    swp.add_argument("--out", help="output directory (default: [sweep] out, else ./sweep); rerun to resume")
+    swp.add_argument("--threads", type=int, help="C++ threads per chunk (default: all cores in-process)")
+    swp.add_argument("--chunk-size", type=int, help="runs per chunk (default: [sweep] chunk_size)")
+    swp.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) to spread chunks over")
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    swp.add_argument("--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory")
     args = parser.parse_args(argv)
     try:
         return _run(args)
+    except KeyboardInterrupt:
+        print(f"gpiftc {args.command}: interrupted; rerun the same command to resume", file=sys.stderr)
+        return 130
     except (ValueError, OSError) as e:
         print(f"gpiftc {args.command}: error: {e}", file=sys.stderr)
         return 2
@@ -92,6 +106,25 @@ def _run(args) -> int:
         out = r.as_dict()
         out["at_limit"] = dataclasses.asdict(r.at_limit)
         print(json.dumps(out, indent=2))
+        return 0
+    if args.command == "sweep":
+        from .sweep import run_config
+
+        data = _load_toml(args.config)
+        client = None
+        if args.scheduler:
+            try:
+                from distributed import Client
+            except ImportError:
+                raise ValueError("--scheduler needs dask[distributed] (pip install 'gpiftc[sweep]')") from None
+            client = Client(args.scheduler)
+        try:
+            report = run_config(data, where=args.config, out=args.out, threads=args.threads, executor=client,
+                                progress=not args.no_progress, chunk_size=args.chunk_size, overwrite=args.overwrite)
+        finally:
+            if client is not None:
+                client.close()
+        print(json.dumps(report, indent=2))
         return 0
     return 2
 
