@@ -9,6 +9,7 @@ set(GPIFTC_TEST_NAMES
     ftc           # the cascade FTC: tick contract, scenario, detector, non-finite inputs, arm
     no_alloc      # step() allocates nothing and throws nothing
     float_double  # float vs double kernel, determinism
+    no_exceptions # the -fno-exceptions build: status instead of ConfigError
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)
@@ -21,6 +22,10 @@ foreach(name IN LISTS GPIFTC_TEST_NAMES)
       set(_gpiftc_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
       target_compile_options(${target} PRIVATE ${_gpiftc_san})
       target_link_options(${target} PRIVATE ${_gpiftc_san})
+      # ASan/UBSan instrumentation of the Eigen-heavy test TUs at -O3 takes ~5x the plain
+      # compile time (about 3 min for test_ftc.cpp on 2 cores); -O1, the usual sanitizer level,
+      # halves that. It comes after the build type's flags, so it wins.
+      target_compile_options(${target} PRIVATE -O1)
     endif()
   elseif(MSVC)
     target_compile_options(${target} PRIVATE /W4 /bigobj)
@@ -33,3 +38,9 @@ endforeach()
 # with EIGEN_RUNTIME_NO_MALLOC, Eigen::internal::set_is_malloc_allowed(false) makes any Eigen
 # allocation hit eigen_assert, which that test redefines to count (so it works with NDEBUG too).
 target_compile_definitions(gpiftc_test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
+# The header-only kernel promises a -fno-exceptions build (blocks keep a ConfigStatus instead of
+# throwing ConfigError); this test is compiled that way.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(gpiftc_test_no_exceptions PRIVATE -fno-exceptions)
+endif()

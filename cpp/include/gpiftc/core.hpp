@@ -25,18 +25,26 @@ using Mat = Eigen::Matrix<T, N, N>;
 
 /// A configuration problem found while building a block. The message names the field and value.
 /// Blocks are built (and may fail) before the real-time loop; step() never produces one.
+#ifndef GPIFTC_STATUS_MESSAGE_SIZE
+#define GPIFTC_STATUS_MESSAGE_SIZE 256  // every block holds one; firmware may shrink it
+#endif
 struct ConfigStatus {
   bool ok = true;
-  char message[256] = {0};
+  char message[GPIFTC_STATUS_MESSAGE_SIZE] = {0};
 
   /// Records the first failure only (printf-style message).
   void fail(const char* fmt, ...) {
     if (!ok) return;
     ok = false;
+#if defined(GPIFTC_NO_VSNPRINTF)
+    // Small targets: the message template without its values (no printf, no heap in newlib).
+    std::strncpy(message, fmt, sizeof(message) - 1);
+#else
     va_list args;
     va_start(args, fmt);
     std::vsnprintf(message, sizeof(message), fmt, args);
     va_end(args);
+#endif
   }
 };
 

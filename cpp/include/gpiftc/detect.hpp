@@ -28,13 +28,28 @@ class FaultDetector {
     }
     return alarm_;
   }
+  /// check() at t = tick·dt, with the time formed only when first_alarm_time() is asked: no double
+  /// arithmetic per tick (single-precision FPUs, e.g. the Cortex-M4F's, do double in software).
+  bool check_tick(const VecN& zhat1, long long tick, double dt) {
+    alarm_ = (zhat1.cwiseAbs().array() > threshold_.array()).any();
+    if (alarm_ && !has_alarmed_) {
+      has_alarmed_ = true;
+      first_alarm_tick_ = tick;
+      tick_dt_ = dt;
+    }
+    return alarm_;
+  }
   bool alarm() const { return alarm_; }
   bool has_alarmed() const { return has_alarmed_; }
   /// NaN until the first alarm.
-  double first_alarm_time() const { return has_alarmed_ ? first_alarm_time_ : std::numeric_limits<double>::quiet_NaN(); }
+  double first_alarm_time() const {
+    if (!has_alarmed_) return std::numeric_limits<double>::quiet_NaN();
+    return first_alarm_tick_ >= 0 ? double(first_alarm_tick_) * tick_dt_ : first_alarm_time_;
+  }
   void reset() {
     alarm_ = has_alarmed_ = false;
     first_alarm_time_ = 0.0;
+    first_alarm_tick_ = -1;
   }
 
  private:
@@ -42,6 +57,8 @@ class FaultDetector {
   ConfigStatus status_;
   bool alarm_ = false, has_alarmed_ = false;
   double first_alarm_time_ = 0.0;
+  long long first_alarm_tick_ = -1;  // latched by check_tick()
+  double tick_dt_ = 0.0;
 };
 
 }  // namespace gpiftc

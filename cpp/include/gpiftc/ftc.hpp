@@ -124,8 +124,14 @@ class FtcController {
         prefilter_(gains.prefilter, dt),
         dt_(dt),
         ftc_enabled_(ftc_enabled) {
+    valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
+             detector_.status().ok && prefilter_.is_valid() && model_.is_valid();
     reset(VecN::Zero(), VecN::Zero());
   }
+
+  /// False when any block was built from invalid parameters (only possible with -fno-exceptions,
+  /// where constructors cannot throw): step() then holds zero torque with step_invalid_controller.
+  bool is_valid() const { return valid_; }
 
   const FtcLaw<Model, MaxOrder>& law() const { return law_; }
   const Inner& inner() const { return inner_; }
@@ -170,11 +176,15 @@ class FtcController {
   /// One tick with q_n and τ_n supplied from outside (e.g. precomputed once for many runs).
   const Output& step_with_nominal(const VecN& q, const VecN& qd, const Ref& ref, const VecN& q_n,
                                   const VecN& tau_n) {
-    const double t = double(tick_) * dt_;
+    const long long k = tick_;
     ++tick_;
     out_.q_nominal = q_n;
     out_.tau_nominal = tau_n;
     out_.zhat1 = law_.zhat1();
+    if (!valid_) {
+      hold(step_invalid_controller);
+      return out_;
+    }
     if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd) ||
         !all_finite(q_n) || !all_finite(tau_n)) {
       hold(step_non_finite_input);
@@ -205,7 +215,7 @@ class FtcController {
     inner_.update(out_.tau_applied);
     if (ftc_enabled_) {
       law_.update(q, out_.error, out_.tau_applied, tau_n, blend_);
-      out_.alarm = detector_.check(out_.zhat1, t);
+      out_.alarm = detector_.check_tick(out_.zhat1, k, dt_);
     }
     last_applied_ = out_.tau_applied;
     return out_;
@@ -230,6 +240,7 @@ class FtcController {
   Prefilter<T, N> prefilter_;
   double dt_;
   bool ftc_enabled_;
+  bool valid_ = true;
   bool engaged_ = true;
   T blend_ = T(1), blend_step_ = T(1);
   Output out_;

@@ -18,7 +18,7 @@ inline bool is_hurwitz(const double* c, int m) {
   for (int i = 0; i < m; ++i)
     if (!(c[i] > 0.0) || !is_finite(c[i])) return false;  // necessary condition
   // Routh rows as two arrays of the full polynomial a[0..m] (a[0] = 1).
-  double a[17];
+  double a[17] = {};
   a[0] = 1.0;
   for (int i = 0; i < m; ++i) a[i + 1] = c[i];
   double r0[9] = {0}, r1[9] = {0};

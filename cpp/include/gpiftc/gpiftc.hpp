@@ -9,6 +9,7 @@
 #include "gpi_controller.hpp"
 #include "integrate.hpp"
 #include "model/euler_lagrange.hpp"
+#include "model/chain.hpp"
 #include "model/pendulum.hpp"
 #include "model/planar_arm.hpp"
 #include "nominal_model.hpp"

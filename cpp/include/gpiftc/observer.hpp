@@ -13,7 +13,9 @@
 #include "expm.hpp"
 #include "gains.hpp"
 
+#ifndef GPIFTC_NO_EIGENSOLVER
 #include <Eigen/Eigenvalues>
+#endif
 
 namespace gpiftc {
 
@@ -57,6 +59,7 @@ class GpiObserver {
   GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh,
               bool raise_on_error = true)
       : gains_(gains), dt_(dt), method_(method) {
+    for (auto& phi : phi_) phi.setZero();
     validate();
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok) discretize();
@@ -73,7 +76,8 @@ class GpiObserver {
 
   /// Largest |eigenvalue| of Φ over the channels: the discrete observer is stable iff < 1.
   double spectral_radius() const { return spectral_radius_; }
-  bool discrete_stable() const { return spectral_radius_ < 1.0; }
+  /// ZOH is stable by construction; Euler iff ρ(Φ) < 1 (unknown, false, under GPIFTC_NO_EIGENSOLVER).
+  bool discrete_stable() const { return status_.ok && (method_ == Discretization::zoh || spectral_radius_ < 1.0); }
 
   void reset() { x_.setZero(); }
   void reset(const State& x) { x_ = x; }
@@ -87,7 +91,7 @@ class GpiObserver {
   /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data.
   void update(const VecN& y, const VecN& u) {
     for (int i = 0; i < N; ++i) {
-      const Eigen::Matrix<T, max_states, 1> next = phi_[i] * x_.col(i) + gamma_u_.col(i) * u(i) + gamma_y_.col(i) * y(i);
+      const Eigen::Matrix<T, max_states, 1> next = phi_[i].lazyProduct(x_.col(i)) + gamma_u_.col(i) * u(i) + gamma_y_.col(i) * y(i);
       x_.col(i) = next;
     }
   }
@@ -95,7 +99,7 @@ class GpiObserver {
   /// The continuous error matrix A_L of channel i (m×m block of the padded matrix).
   Eigen::Matrix<double, max_states, max_states> error_matrix(int i) const {
     Eigen::Matrix<double, max_states, max_states> a = Eigen::Matrix<double, max_states, max_states>::Zero();
-    const int m = states();
+    const int m = states() < max_states ? (states() > 0 ? states() : 0) : max_states;  // invalid designs stay in bounds
     for (int r = 0; r + 1 < m; ++r) a(r, r + 1) = 1.0;
     for (int r = 0; r < m; ++r) a(r, 0) -= gains_.coeffs(r, i);
     return a;
@@ -136,7 +140,7 @@ class GpiObserver {
   void discretize() {
     using Sq = Eigen::Matrix<double, max_states, max_states>;
     using Aug = Eigen::Matrix<double, max_states + 2, max_states + 2>;
-    const int m = states();
+    const int m = states() < max_states ? states() : max_states;  // only called on valid designs
     spectral_radius_ = 0.0;
     for (int i = 0; i < N; ++i) {
       const Sq a = error_matrix(i);
@@ -184,8 +188,15 @@ class GpiObserver {
       gamma_u_.col(i) = gu.template cast<T>();
       gamma_y_.col(i) = gy.template cast<T>();
       // Φ̃ is similar to Φ; its padding rows/columns are zero and add only zero eigenvalues.
+#ifndef GPIFTC_NO_EIGENSOLVER
       const double rho = Eigen::EigenSolver<Sq>(phi_s, false).eigenvalues().cwiseAbs().maxCoeff();
-      if (rho > spectral_radius_) spectral_radius_ = rho;
+#else
+      // Small targets: no eigen solver (~7 KiB of Cortex-M4 code); ρ is reported as NaN ("not
+      // computed"). ZOH maps the validated Hurwitz poles inside the unit circle (ρ < 1 always);
+      // check an Euler design on the host before flashing it.
+      const double rho = std::numeric_limits<double>::quiet_NaN();
+#endif
+      if (!(rho <= spectral_radius_)) spectral_radius_ = rho;
     }
   }
 

@@ -53,6 +53,12 @@ class Pendulum {
   T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
   /// A copy with parameter i set to value (eq. 10: α = α₀ + Δα).
   Pendulum with_parameter(int i, T value) const {
+    if (i < 0 || i >= num_parameters) {  // never silently edit parameter 0
+      Pendulum copy = *this;
+      copy.status_.fail("parameter index %d out of range 0..%d", i, num_parameters - 1);
+      detail::raise_if_failed(copy.status_);
+      return copy;
+    }
     Parameters q = p_;
     *parameter_field(q, i) = value;
     return Pendulum(q);

@@ -71,6 +71,12 @@ class PlanarArm {
   }
   T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
   PlanarArm with_parameter(int i, T value) const {
+    if (i < 0 || i >= num_parameters) {  // never silently edit parameter 0
+      PlanarArm copy = *this;
+      copy.status_.fail("parameter index %d out of range 0..%d", i, num_parameters - 1);
+      detail::raise_if_failed(copy.status_);
+      return copy;
+    }
     Parameters q = p_;
     *parameter_field(q, i) = value;
     return PlanarArm(q);

@@ -1,0 +1,310 @@
+#!/usr/bin/env python3
+"""gpiftc benchmarks, one command:
+
+    python bench/run.py [--quick] [--json FILE] [--md FILE]
+
+1. Compiles bench/tick_bench.cpp (three programs: pendulum double/float, planar arm, 7-link chain;
+   in parallel; cached by a hash of the sources, the headers and the flags) and runs them:
+   per-tick latency of FtcController::step (p50/p99/p99.9/max), closed-loop ns per simulation step.
+2. From Python: one Controller step() call, the wall time of the paper's 20 s scenario through
+   gpiftc.simulate().
+3. Peers, the same closed loop by the same equations (bench/peers.py): plain Python, numpy,
+   scipy solve_ivp, python-control input_output_response; each checked against gpiftc's trajectory
+   and timed per step. ratio = peer time per step / gpiftc time per step (gpiftc.simulate from
+   Python, same scenario, same run); ratio_vs_kernel uses the C++ simulate() figure instead.
+
+--quick: fewer repetitions and the peers over 0.5 s instead of 20 s (scaled per step).
+Numbers are medians/percentiles of many samples; nothing here asserts a time.
+"""
+from __future__ import annotations
+
+import argparse
+import concurrent.futures
+import datetime
+import hashlib
+import json
+import math
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import sysconfig
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+INCLUDE = ROOT / "cpp" / "include"
+CASES = (1, 2, 7)
+
+
+# ----------------------------------------------------------------------------- C++
+def eigen_include() -> str:
+    env = os.environ.get("EIGEN3_INCLUDE_DIR")
+    candidates = [env] if env else []
+    for key in ("purelib", "platlib"):
+        candidates.append(os.path.join(sysconfig.get_paths()[key], "cmeel.prefix", "include", "eigen3"))
+    for p in sys.path:
+        if p:
+            candidates.append(os.path.join(p, "cmeel.prefix", "include", "eigen3"))
+    candidates.append("/usr/include/eigen3")
+    for c in candidates:
+        if c and os.path.isfile(os.path.join(c, "Eigen", "Dense")):
+            return c
+    sys.exit("bench/run.py: Eigen not found (pip install cmeel-eigen, apt install libeigen3-dev, or set EIGEN3_INCLUDE_DIR)")
+
+
+def compile_benches(cxx: str, flags: list[str], build_dir: Path) -> dict[int, Path]:
+    eigen = eigen_include()
+    h = hashlib.sha256()
+    for f in sorted([HERE / "tick_bench.cpp", *INCLUDE.rglob("*.hpp")]):
+        h.update(f.read_bytes())
+    version = subprocess.run([cxx, "--version"], capture_output=True, text=True).stdout
+    h.update((version + " ".join(flags) + eigen).encode())
+    tag = h.hexdigest()[:12]
+    build_dir.mkdir(parents=True, exist_ok=True)
+
+    def build(case: int) -> Path:
+        exe = build_dir / f"tick_bench_{case}_{tag}"
+        if exe.exists():
+            return exe
+        cmd = [cxx, *flags, f"-DBENCH_CASE={case}", "-I", str(INCLUDE), "-isystem", eigen,
+               str(HERE / "tick_bench.cpp"), "-o", str(exe) + ".tmp"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"bench/run.py: compiling failed:\n{shlex.join(cmd)}\n{r.stderr[-4000:]}")
+        os.replace(str(exe) + ".tmp", exe)
+        return exe
+
+    t0 = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=min(len(CASES), os.cpu_count() or 1)) as ex:
+        exes = dict(zip(CASES, ex.map(build, CASES)))
+    print(f"[bench] C++ bench programs ready in {time.perf_counter() - t0:.1f} s ({build_dir})", file=sys.stderr)
+    return exes
+
+
+def run_cpp(exes: dict[int, Path], quick: bool) -> dict:
+    merged: dict = {"tick_ns": {}, "sim": {}}
+    for case, exe in exes.items():
+        args = [str(exe)] + (["--quick"] if quick else [])
+        print(f"[bench] {' '.join(args)}", file=sys.stderr)
+        out = json.loads(subprocess.run(args, capture_output=True, text=True, check=True).stdout)
+        merged["tick_ns"].update(out["tick_ns"])
+        merged["sim"].update(out["sim"])
+        merged.setdefault("timer_overhead_ns", {})[f"case{case}"] = out["timer_overhead_ns"]
+        for k in ("timer", "stamps_per_ns", "cpu", "reps", "steps"):
+            merged.setdefault("harness", {})[k] = out[k]
+    return merged
+
+
+# ----------------------------------------------------------------------------- Python side
+def paper_scenario(duration: float = 20.0):
+    import gpiftc
+
+    # FTC(C_n PD+) of the paper's case 2 at the magnitude of Figs. 10-11: f1 = 3.4 N m at t_f = 10 s.
+    return gpiftc.Scenario(actuator_fault=gpiftc.ActuatorFault(3.4), duration=duration)
+
+
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
+def python_step(quick: bool) -> dict:
+    import gpiftc
+    import numpy as np
+
+    calls = 50_000 if quick else 200_000
+    reps = 5 if quick else 9
+    out = {}
+    c = gpiftc.Controller(gpiftc.Scenario())
+    q, qd, r, rd, rdd = 0.1, 0.0, 0.1, 0.0, 0.0
+    qa, qda, ra, rda, rdda = (np.array([x]) for x in (q, qd, r, rd, rdd))
+
+    def timed(fn, args):
+        per = []
+        for _ in range(reps):
+            t0 = time.perf_counter_ns()
+            for _ in range(calls):
+                fn(*args)
+            per.append((time.perf_counter_ns() - t0) / calls)
+        return median(per)
+
+    def nothing(*args):
+        return 0.0
+
+    out["torque_scalar_ns"] = timed(c.torque_scalar, (q, qd, r, rd, rdd))
+    out["torque_ndarray_ns"] = timed(c.torque, (qa, qda, ra, rda, rdda))
+    out["step_dict_ns"] = timed(c.step, (qa, qda, ra, rda, rdda))
+    out["empty_python_function_ns"] = timed(nothing, (q, qd, r, rd, rdd))
+    out["calls_per_rep"] = calls
+    out["reps"] = reps
+    return out
+
+
+def scenario_wall(quick: bool) -> dict:
+    import gpiftc
+
+    sc = paper_scenario()
+    walls = []
+    for _ in range(3 if quick else 7):
+        t0 = time.perf_counter()
+        res = gpiftc.simulate(sc)
+        walls.append(time.perf_counter() - t0)
+    return {"wall_s": median(walls), "steps": sc.steps, "ns_per_step": median(walls) / sc.steps * 1e9,
+            "max_error_deg": res.summary.max_error_deg, "tolerant": res.summary.tolerant,
+            "runs": len(walls), "decimation": sc.decimation}
+
+
+def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dict:
+    import gpiftc
+    import numpy as np
+
+    sys.path.insert(0, str(HERE))
+    import peers as P  # noqa: E402
+
+    if horizon is None:
+        horizon = 0.5 if quick else 20.0
+    sc = paper_scenario()
+    check = gpiftc.simulate(sc.replace(duration=horizon, decimation=1))
+    q_ref = check.q[:, 0]
+    prob = P.problem_from_scenario(sc, steps=int(round(horizon / sc.dt)))
+    out = {}
+    for name, fn in P.PEERS.items():
+        if only and name not in only:
+            continue
+        print(f"[bench] peer {name} over {horizon:g} s", file=sys.stderr)
+        t0 = time.perf_counter()
+        q = fn(prob)
+        wall = time.perf_counter() - t0
+        out[name] = {"ns_per_step": wall / prob.steps * 1e9, "horizon_s": horizon, "steps": prob.steps,
+                     "wall_s": wall, "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - q_ref)))}
+    return out
+
+
+def versions() -> dict:
+    v = {"python": platform.python_version()}
+    for mod in ("numpy", "scipy", "control", "gpiftc"):
+        try:
+            v[mod] = __import__(mod).__version__
+        except Exception:  # noqa: BLE001
+            v[mod] = None
+    return v
+
+
+def machine() -> dict:
+    cpu = platform.processor()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(), "loadavg_start": os.getloadavg()}
+
+
+# ----------------------------------------------------------------------------- report
+def table(res: dict) -> str:
+    t = res["tick_ns"]
+    rows = ["| measurement | p50 | p99 | p99.9 | max | target |", "|---|---:|---:|---:|---:|---|"]
+    targets = {"n1_double": "p50 ≤ 100 ns, p99.9 ≤ 1 µs", "n1_float": "p50 ≤ 100 ns, p99.9 ≤ 1 µs",
+               "n7_double": "p50 ≤ 1 µs"}
+    for key in ("n1_double", "n1_float", "n1_double_maxorder3", "n1_float_maxorder3", "n2_double", "n7_double",
+                "n7_double_maxorder3"):
+        if key in t:
+            s = t[key]
+            rows.append(f"| tick {key} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | {s['p999']:.0f} | {s['max']:.0f} | "
+                        f"{targets.get(key, '')} |")
+    ov = res["timer_overhead_ns"]
+    rows.append(f"| (timer overhead, included above) [ns] | {median([o['p50'] for o in ov.values()]):.0f} | | | | |")
+    lines = ["\n".join(rows), ""]
+    rows = ["| measurement | value | target |", "|---|---:|---|"]
+    sim = res["sim"]
+    for key in ("n1_double", "n1_float", "n2_double", "n7_double"):
+        if key in sim:
+            rows.append(f"| closed-loop simulate() {key} [ns/step] | {sim[key]['ns_per_step']:.0f} | "
+                        f"{'≤ 200 ns' if key == 'n1_double' else ''} |")
+    rows.append(f"| paper's 20 s scenario, C++ simulate() [s] | {res['scenario_wall_s_cpp']:.4f} | |")
+    rows.append(f"| paper's 20 s scenario, gpiftc.simulate() from Python [s] | {res['scenario_wall_s']:.4f} | |")
+    ps = res["python"]
+    rows.append(f"| Controller.torque_scalar() from Python [ns/call] | {ps['torque_scalar_ns']:.0f} | ≤ 1 µs |")
+    rows.append(f"| Controller.torque() (numpy arrays) [ns/call] | {ps['torque_ndarray_ns']:.0f} | |")
+    rows.append(f"| Controller.step() (dict) [ns/call] | {ps['step_dict_ns']:.0f} | |")
+    rows.append(f"| (an empty Python function, same loop) [ns/call] | {ps['empty_python_function_ns']:.0f} | |")
+    lines += ["\n".join(rows), ""]
+    rows = ["| peer (same scenario, same equations) | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] |",
+            "|---|---:|---:|---:|---:|---:|"]
+    g = res["gpiftc_python_ns_per_step"]
+    rows.append(f"| gpiftc.simulate() | {g / 1e3:.3f} | 20 s | 1 | {g / res['sim_ns_per_step']:.2f} | 0 |")
+    for name, p in res["peers"].items():
+        rows.append(f"| {name} | {p['ns_per_step'] / 1e3:.1f} | {p['horizon_s']:g} s | {p['ratio']:.0f} | "
+                    f"{p['ratio_vs_kernel']:.0f} | {p['max_abs_dev_from_gpiftc_rad']:.1e} |")
+    lines.append("\n".join(rows))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="a run of under a minute (once compiled)")
+    ap.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    ap.add_argument("--md", metavar="FILE", help="write the tables as Markdown")
+    ap.add_argument("--cxx", default=os.environ.get("CXX", "g++"))
+    ap.add_argument("--flags", default="-std=c++17 -O2 -march=native -DNDEBUG",
+                    help="compiler flags for the C++ bench (default: %(default)s)")
+    ap.add_argument("--build-dir", default=str(ROOT / "build" / "bench"))
+    ap.add_argument("--peer-horizon", type=float, default=None, help="seconds simulated by each peer")
+    ap.add_argument("--peers", default=None, help="comma-separated subset of peers")
+    ap.add_argument("--no-peers", action="store_true")
+    args = ap.parse_args(argv)
+
+    t_start = time.perf_counter()
+    flags = shlex.split(args.flags)
+    res: dict = {"command": "python bench/run.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:])),
+                 "date": datetime.datetime.now().isoformat(timespec="seconds"), "quick": args.quick,
+                 "machine": machine(), "versions": versions(),
+                 "cxx": {"compiler": args.cxx,
+                         "version": subprocess.run([args.cxx, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
+                         "flags": flags, "eigen_include": eigen_include()}}
+    exes = compile_benches(args.cxx, flags, Path(args.build_dir))
+    cpp = run_cpp(exes, args.quick)
+    res["tick_ns"] = cpp["tick_ns"]
+    res["timer_overhead_ns"] = cpp["timer_overhead_ns"]
+    res["harness"] = cpp["harness"]
+    res["sim"] = cpp["sim"]
+    res["sim_ns_per_step"] = cpp["sim"]["n1_double"]["ns_per_step"]
+    res["scenario_wall_s_cpp"] = cpp["sim"]["n1_double"]["wall_traced_s"]
+
+    print("[bench] Python: Controller step() calls, gpiftc.simulate()", file=sys.stderr)
+    res["python"] = python_step(args.quick)
+    res["python_step_ns"] = res["python"]["torque_scalar_ns"]
+    wall = scenario_wall(args.quick)
+    res["scenario"] = wall
+    res["scenario_wall_s"] = wall["wall_s"]
+    res["gpiftc_python_ns_per_step"] = wall["ns_per_step"]
+
+    res["peers"] = {}
+    if not args.no_peers:
+        only = args.peers.split(",") if args.peers else None
+        res["peers"] = run_peers(args.quick, args.peer_horizon, only)
+        for p in res["peers"].values():
+            p["ratio"] = p["ns_per_step"] / res["gpiftc_python_ns_per_step"]
+            p["ratio_vs_kernel"] = p["ns_per_step"] / res["sim_ns_per_step"]
+    res["machine"]["loadavg_end"] = os.getloadavg()
+    res["bench_wall_s"] = time.perf_counter() - t_start
+
+    md = table(res)
+    print(md)
+    print(f"\n[bench] load average at start {res['machine']['loadavg_start']}, at end {res['machine']['loadavg_end']}; "
+          f"{res['bench_wall_s']:.0f} s in all", file=sys.stderr)
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+    if args.md:
+        Path(args.md).write_text(f"Command: `{res['command']}`\n\n{md}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

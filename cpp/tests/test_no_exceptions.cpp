@@ -1,0 +1,99 @@
+// The -fno-exceptions build (core.hpp: "with -fno-exceptions the caller keeps the status, every
+// block has is_valid() and status()"): invalid parameters are reported, never acted upon, and a
+// controller built from them says so at every tick (StepStatus::step_invalid_controller) instead of
+// computing with an undesigned observer. Compiled with -fno-exceptions (CMakeLists.txt).
+#include "check.hpp"
+
+#include <gpiftc/gpiftc.hpp>
+
+#if GPIFTC_HAS_EXCEPTIONS
+#error "this test must be compiled with -fno-exceptions"
+#endif
+
+namespace {
+
+using gpiftc::Pendulum;
+using gpiftc::Vec;
+
+void test_blocks_report() {
+  gpiftc::PendulumParameters<double> p;
+  p.N = 0;
+  const Pendulum<double> bad(p);
+  CHECK(!bad.is_valid());
+  CHECK_CONTAINS(bad.status().message, "pendulum.N");
+
+  gpiftc::PlanarArmParameters<double> a;
+  a.g = std::numeric_limits<double>::quiet_NaN();
+  const gpiftc::PlanarArm<double> bad_arm(a);
+  CHECK(!bad_arm.is_valid());
+  CHECK_CONTAINS(bad_arm.status().message, "planar_arm.g");
+
+  const Pendulum<double> model;
+  gpiftc::PdPlusGains<double, 1> pg;
+  pg.kp(0) = -1;
+  const gpiftc::PdPlus<Pendulum<double>> pd(model, pg);
+  CHECK(!pd.is_valid());
+  CHECK_CONTAINS(pd.status().message, "pd_plus.kp[0]");
+
+  gpiftc::GpiControllerGains<double, 1> gg;
+  gg.observer.order = 9;
+  const gpiftc::GpiController<Pendulum<double>> gpi(model, gg, 1e-4);
+  CHECK(!gpi.is_valid());
+  CHECK_CONTAINS(gpi.status().message, "gpi_controller.observer.order");
+
+  const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(-1.0));
+  CHECK(!sat.is_valid());
+  CHECK_CONTAINS(sat.status().message, "saturation.tau_max[0]");
+
+  // An invalid observer design is not "discretely stable": it has no discretization at all.
+  gpiftc::ObserverGains<1> og = gpiftc::ObserverGains<1>::paper();
+  const gpiftc::GpiObserver<double, 1> obs(og, -1.0);
+  CHECK(!obs.is_valid());
+  CHECK_CONTAINS(obs.status().message, "observer.dt");
+  CHECK(!obs.discrete_stable());
+}
+
+/// An FtcController built from an invalid design must not run it: every tick holds a finite
+/// (zero) torque and reports step_invalid_controller (core.hpp, StepStatus).
+void test_invalid_controller_does_not_run() {
+  using Model = Pendulum<double>;
+  using Inner = gpiftc::PdPlus<Model>;
+  const Model model;
+  const Inner pd(model, gpiftc::PdPlusGains<double, 1>());
+  gpiftc::FtcGains<double, 1> g;
+  g.observer.coeffs(4, 0) = -g.observer.coeffs(4, 0);  // not Hurwitz
+  gpiftc::FtcController<Model, Inner> ctl(model, pd, g, gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)),
+                                          1e-4);
+  CHECK(!ctl.law().is_valid());
+  CHECK_CONTAINS(ctl.law().status().message, "ftc.observer gains");
+  gpiftc::Reference<double, 1> r;
+  r.q(0) = 0.5;
+  int flagged = 0, finite = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const auto& o = ctl.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r);
+    if (k == 0 || k == 999)
+      std::printf("  invalid FTC design, tick %d: tau_applied = %g, status = %u\n", k, o.tau_applied(0), o.status);
+    flagged += (o.status & gpiftc::step_invalid_controller) != 0;
+    finite += gpiftc::all_finite(o.tau_applied) && o.tau_applied(0) == 0.0;
+  }
+  std::printf("  invalid FTC design: %d/1000 ticks flagged step_invalid_controller, %d held a zero torque\n", flagged,
+              finite);
+  CHECK(flagged == 1000);
+  CHECK(finite == 1000);
+
+  // The same for an invalid inner controller.
+  gpiftc::PdPlusGains<double, 1> pg;
+  pg.kv(0) = 0;
+  gpiftc::FtcController<Model, Inner> c2(model, Inner(model, pg), gpiftc::FtcGains<double, 1>(),
+                                         gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
+  const auto& o = c2.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r);
+  CHECK((o.status & gpiftc::step_invalid_controller) != 0);
+}
+
+}  // namespace
+
+int main() {
+  test_blocks_report();
+  test_invalid_controller_does_not_run();
+  return check::finish();
+}
