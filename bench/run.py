@@ -177,7 +177,12 @@ def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dic
             continue
         print(f"[bench] peer {name} over {horizon:g} s", file=sys.stderr)
         t0 = time.perf_counter()
-        q = fn(prob)
+        try:
+            q = fn(prob)
+        except ImportError as e:  # a peer's package is not installed: say so, keep the others
+            print(f"[bench] peer {name} skipped: {e} (pip install scipy control)", file=sys.stderr)
+            out[name] = {"ns_per_step": None, "ratio": None, "skipped": str(e)}
+            continue
         wall = time.perf_counter() - t0
         out[name] = {"ns_per_step": wall / prob.steps * 1e9, "horizon_s": horizon, "steps": prob.steps,
                      "wall_s": wall, "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - q_ref)))}
@@ -240,6 +245,9 @@ def table(res: dict) -> str:
     g = res["gpiftc_python_ns_per_step"]
     rows.append(f"| gpiftc.simulate() | {g / 1e3:.3f} | 20 s | 1 | {g / res['sim_ns_per_step']:.2f} | 0 |")
     for name, p in res["peers"].items():
+        if p["ns_per_step"] is None:
+            rows.append(f"| {name} | skipped: {p['skipped']} | | | | |")
+            continue
         rows.append(f"| {name} | {p['ns_per_step'] / 1e3:.1f} | {p['horizon_s']:g} s | {p['ratio']:.0f} | "
                     f"{p['ratio_vs_kernel']:.0f} | {p['max_abs_dev_from_gpiftc_rad']:.1e} |")
     lines.append("\n".join(rows))
@@ -290,6 +298,8 @@ def main(argv=None) -> int:
         only = args.peers.split(",") if args.peers else None
         res["peers"] = run_peers(args.quick, args.peer_horizon, only)
         for p in res["peers"].values():
+            if p["ns_per_step"] is None:
+                continue
             p["ratio"] = p["ns_per_step"] / res["gpiftc_python_ns_per_step"]
             p["ratio_vs_kernel"] = p["ns_per_step"] / res["sim_ns_per_step"]
     res["machine"]["loadavg_end"] = os.getloadavg()
