@@ -34,6 +34,7 @@ class Pendulum {
     validate();
     detail::raise_if_failed(status_);
     inertia_ = p_.J + p_.L * p_.L / (p_.N * p_.N) * (p_.M / T(3) + p_.m);  // H_n of eq. (19)
+    inverse_inertia_ = T(1) / inertia_;
     gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;              // G_n of eq. (19)
   }
 
@@ -42,6 +43,9 @@ class Pendulum {
   bool is_valid() const { return status_.ok; }
 
   MatN inertia(const VecN&) const { return MatN::Constant(inertia_); }
+  /// H⁻¹ rhs: H is constant, so its inverse is computed once (a multiply instead of a division
+  /// in each RK4 stage).
+  VecN solve_inertia(const VecN&, const VecN& rhs) const { return rhs * inverse_inertia_; }
   VecN coriolis(const VecN&, const VecN&, const VecN&) const { return VecN::Zero(); }
   VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * std::sin(q(0))); }
   VecN friction(const VecN& qd) const { return VecN::Constant(p_.B * qd(0) + p_.Fc * sign(qd(0))); }
@@ -85,7 +89,15 @@ class Pendulum {
   Parameters p_;
   ConfigStatus status_;
   T inertia_ = T(1);
+  T inverse_inertia_ = T(1);
   T gravity_gain_ = T(0);
 };
+
+/// Found by argument-dependent lookup from acceleration() and the observer inputs, ahead of the
+/// generic solve_inertia<Model> of euler_lagrange.hpp.
+template <class T>
+Vec<T, 1> solve_inertia(const Pendulum<T>& model, const Vec<T, 1>& q, const Vec<T, 1>& rhs) {
+  return model.solve_inertia(q, rhs);
+}
 
 }  // namespace gpiftc
