@@ -45,21 +45,7 @@ py::dict run(const RunSpec& s, const Built<Model>& b, const Inner& inner, const 
   py::dict out;
   out["summary"] = summary_dict(summary);
   if (s.decimation > 0) {
-    py::dict tr;
-    tr["t"] = to_array(trace.t, 0);
-    tr["q"] = to_array(trace.q, N);
-    tr["qd"] = to_array(trace.qd, N);
-    tr["q_d"] = to_array(trace.q_d, N);
-    tr["q_n"] = to_array(trace.q_n, N);
-    tr["error"] = to_array(trace.error, N);
-    tr["tau_cmd"] = to_array(trace.tau_cmd, N);
-    tr["tau_applied"] = to_array(trace.tau_applied, N);
-    tr["tau_ftc"] = to_array(trace.tau_ftc, N);
-    tr["zhat1"] = to_array(trace.zhat1, N);
-    py::array_t<bool> alarm(py::ssize_t(trace.alarm.size()));
-    for (size_t i = 0; i < trace.alarm.size(); ++i) alarm.mutable_data()[i] = trace.alarm[i] != 0;
-    tr["alarm"] = alarm;
-    out["trace"] = tr;
+    out["trace"] = trace_dict(trace);
   }
   return out;
 }

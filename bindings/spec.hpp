@@ -248,4 +248,24 @@ auto dispatch_plant(const RunSpec& s, F&& f) {
   fail("plant must be 'pendulum' or 'planar_arm', got '" + s.plant + "'");
 }
 
+/// A recorded Trace as a dict of numpy arrays.
+inline py::dict trace_dict(const Trace& trace) {
+  const int n = trace.n;
+  py::dict tr;
+  tr["t"] = to_array(trace.t, 0);
+  tr["q"] = to_array(trace.q, n);
+  tr["qd"] = to_array(trace.qd, n);
+  tr["q_d"] = to_array(trace.q_d, n);
+  tr["q_n"] = to_array(trace.q_n, n);
+  tr["error"] = to_array(trace.error, n);
+  tr["tau_cmd"] = to_array(trace.tau_cmd, n);
+  tr["tau_applied"] = to_array(trace.tau_applied, n);
+  tr["tau_ftc"] = to_array(trace.tau_ftc, n);
+  tr["zhat1"] = to_array(trace.zhat1, n);
+  py::array_t<bool> alarm(py::ssize_t(trace.alarm.size()));
+  for (size_t i = 0; i < trace.alarm.size(); ++i) alarm.mutable_data()[i] = trace.alarm[i] != 0;
+  tr["alarm"] = alarm;
+  return tr;
+}
+
 }  // namespace gpiftc_py

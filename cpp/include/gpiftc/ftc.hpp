@@ -61,8 +61,7 @@ class FtcLaw {
 
   /// w = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ and τ_FTC = H(q) w, from the prior estimates.
   VecN output(const VecN& q, const VecN& e) {
-    w_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
-         gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
+    w_ = gpi_law(gains_.zeta, gains_.omega_n, observer_, e);  // the law of eq. (3), on e = q − q_n
     return model_.inertia(q) * w_;
   }
   /// Observer update with y = e and the input chosen by observer_input. `blend` ∈ [0, 1] is the

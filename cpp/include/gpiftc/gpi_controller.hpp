@@ -33,6 +33,16 @@ void validate_pc(ConfigStatus& s, const char* block, const Vec<T, N>& zeta, cons
 }
 }  // namespace detail
 
+/// The GPI observer-based law of eqs. (3) and (13) before the inertia:
+/// v = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ from the observer's prior estimates and the current error e.
+/// The nominal GPI controller and the FTC law are this same law on different errors.
+template <class T, int N, int MaxOrder>
+Vec<T, N> gpi_law(const Vec<T, N>& zeta, const Vec<T, N>& omega_n, const GpiObserver<T, N, MaxOrder>& observer,
+                  const Vec<T, N>& e) {
+  return -T(2) * zeta.cwiseProduct(omega_n).cwiseProduct(observer.e2()) - omega_n.cwiseProduct(omega_n).cwiseProduct(e) -
+         observer.z(1);
+}
+
 template <class Model, int MaxOrder = 6>
 class GpiController {
  public:
@@ -59,8 +69,7 @@ class GpiController {
   VecN output(const VecN& q, const VecN& /*qd*/, const Reference<T, N>& ref) {
     q_ = q;
     e_ = q - ref.q;
-    v_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
-         gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e_) - observer_.z(1);
+    v_ = gpi_law(gains_.zeta, gains_.omega_n, observer_, e_);
     return model_.inertia(q) * v_;
   }
   /// Advance the observer with (e_k, u_k); tau_applied is the saturated torque of this tick.
