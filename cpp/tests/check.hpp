@@ -15,6 +15,12 @@
 #include <cstring>
 #include <exception>
 
+/// Tolerances in the tests depend on the scalar type under test.
+template <class T>
+constexpr bool is_float() {
+  return sizeof(T) == sizeof(float);
+}
+
 namespace check {
 
 inline int passed = 0;

@@ -17,11 +17,6 @@ using gpiftc::Pendulum;
 using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
-template <class T>
-constexpr bool is_float() {
-  return sizeof(T) == sizeof(float);
-}
-
 /// Smooth test plants: Coulomb friction off (the PD+ steady state is exact only without it).
 template <class Model>
 Model smooth_model();

@@ -17,11 +17,6 @@ using gpiftc::Pendulum;
 using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
-template <class T>
-constexpr bool is_float() {
-  return sizeof(T) == sizeof(float);
-}
-
 template <class T, int N>
 double rel_diff(const Vec<T, N>& a, const Vec<T, N>& b) {
   return double((a - b).cwiseAbs().maxCoeff()) / (1.0 + double(b.cwiseAbs().maxCoeff()));
@@ -445,8 +440,8 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
   CHECK(gpiftc::all_finite(x.q) && gpiftc::all_finite(x.qd));
 }
 
-/// The inner GPI controller's observer is left untouched by a non-finite tick as well.
-void test_non_finite_inner_state() {
+/// FTC around a GPI inner controller (ζ = 2, ωₙ = 20) on the pendulum, at rest, dt = 1e-4.
+gpiftc::FtcController<Pendulum<double>, gpiftc::GpiController<Pendulum<double>>> gpi_inner_ftc() {
   using Model = Pendulum<double>;
   using Inner = gpiftc::GpiController<Model>;
   const Model model;
@@ -456,6 +451,12 @@ void test_non_finite_inner_state() {
   gpiftc::FtcController<Model, Inner> c(model, Inner(model, g, dt), gpiftc::FtcGains<double, 1>(),
                                         gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), dt);
   c.reset(Vec<double, 1>::Zero(), Vec<double, 1>::Zero());
+  return c;
+}
+
+/// The inner GPI controller's observer is left untouched by a non-finite tick as well.
+void test_non_finite_inner_state() {
+  auto c = gpi_inner_ftc();
   gpiftc::Reference<double, 1> r;
   r.q(0) = 0.3;
   for (int k = 0; k < 200; ++k) c.step(Vec<double, 1>::Constant(0.01 * k / 200.0), Vec<double, 1>::Zero(), r);
@@ -518,15 +519,7 @@ void test_non_finite_reference() {
 /// Step 10: a non-finite τ_cmd from finite inputs (here |q| = 1e308 overflows K_p (r − q)) holds
 /// the last applied torque, flags `diverged`, and updates nothing (inner and outer observers).
 void test_diverged() {
-  using Model = Pendulum<double>;
-  using Inner = gpiftc::GpiController<Model>;
-  const Model model;
-  const double dt = 1e-4;
-  gpiftc::GpiControllerGains<double, 1> g;
-  g.zeta(0) = 2, g.omega_n(0) = 20;
-  gpiftc::FtcController<Model, Inner> c(model, Inner(model, g, dt), gpiftc::FtcGains<double, 1>(),
-                                        gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), dt);
-  c.reset(Vec<double, 1>::Zero(), Vec<double, 1>::Zero());
+  auto c = gpi_inner_ftc();
   gpiftc::Reference<double, 1> r;
   r.q(0) = 0.2;
   Vec<double, 1> last = Vec<double, 1>::Zero();

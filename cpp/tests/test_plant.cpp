@@ -18,11 +18,6 @@ using gpiftc::Pendulum;
 using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
-template <class T>
-constexpr bool is_float() {
-  return sizeof(T) == sizeof(float);
-}
-
 template <class Model>
 MechanicalState<typename Model::Scalar, Model::dof> state(double q0, double qd0) {
   using T = typename Model::Scalar;
