@@ -399,7 +399,8 @@ def simulate_reference(cfg):
     loop, by every controller and by H(q) in the FTC law (default: the plant's params); integrator;
     dt; steps; q_d, qd_d, qdd_d (steps x n); q0, qd0; nominal {kind: 'pdplus' | 'gpi', ...};
     ftc {...} or None (threshold: a scalar or one value per joint); tau_max; actuator_fault,
-    sensor_fault, parameter_fault (applied to the plant's params), disturbance (each optional).
+    sensor_fault, parameter_fault (applied to the plant's params), disturbance (each optional);
+    noise_std (per joint) and seed: white measurement noise from NormalSource (random.hpp's spec).
     """
     kind = cfg["plant"]["kind"]
     n = plant_dim(kind)
@@ -421,6 +422,8 @@ def simulate_reference(cfg):
     dist = cfg.get("disturbance")
     ftc = cfg.get("ftc")
     nom_spec = cfg["nominal"]
+    noise_std = [float(x) for x in cfg.get("noise_std", [0.0] * n)]
+    noise = NormalSource(int(cfg.get("seed", 0))) if any(x != 0.0 for x in noise_std) else None
 
     p_fault = None
     if pfault:
@@ -470,6 +473,8 @@ def simulate_reference(cfg):
         # measurement
         soff, svoff = _sensor_fault(sfault, t, n)
         qm = [q[i] + soff[i] for i in range(n)]
+        if noise is not None:  # white measurement noise on q, one deviate per joint per tick
+            qm = [qm[i] + noise_std[i] * noise.next() for i in range(n)]
         qdm = [qd[i] + svoff[i] for i in range(n)]
 
         # nominal model output at tick k (then it advances, whatever happens below), driven by
@@ -554,3 +559,74 @@ def simulate_reference(cfg):
 
     out["first_alarm_time"] = first_alarm
     return out
+
+
+# ----------------------------------------------------------------------------- measurement noise
+# The specified Gaussian source of cpp/include/gpiftc/random.hpp, written again from its
+# specification: xoshiro256** seeded by splitmix64, Marsaglia's polar method, portable_log.
+_MASK64 = (1 << 64) - 1
+
+
+def _splitmix64(x):
+    x = (x + 0x9E3779B97F4A7C15) & _MASK64
+    z = x
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return x, z ^ (z >> 31)
+
+
+def _rotl(x, k):
+    return ((x << k) | (x >> (64 - k))) & _MASK64
+
+
+def portable_log(x):
+    m, e = math.frexp(x)
+    if m < 0.70710678118654752440:
+        m = m * 2.0
+        e -= 1
+    z = (m - 1.0) / (m + 1.0)
+    z2 = z * z
+    total = 1.0 / 25.0
+    for k in range(11, -1, -1):
+        total = total * z2 + 1.0 / (2 * k + 1)
+    ln2_hi, ln2_lo = 6.93147180369123816490e-01, 1.90821492927058770002e-10
+    return e * ln2_hi + (2.0 * z * total + e * ln2_lo)
+
+
+class NormalSource:
+    def __init__(self, seed):
+        x = seed & _MASK64
+        self.s = []
+        for _ in range(4):
+            x, w = _splitmix64(x)
+            self.s.append(w)
+        self.spare = None
+
+    def next_u64(self):
+        s = self.s
+        result = (_rotl((s[1] * 5) & _MASK64, 7) * 9) & _MASK64
+        t = (s[1] << 17) & _MASK64
+        s[2] ^= s[0]
+        s[3] ^= s[1]
+        s[1] ^= s[2]
+        s[0] ^= s[3]
+        s[2] ^= t
+        s[3] = _rotl(s[3], 45)
+        return result
+
+    def uniform(self):
+        return (self.next_u64() >> 11) * 2.0 ** -53
+
+    def next(self):
+        if self.spare is not None:
+            v, self.spare = self.spare, None
+            return v
+        while True:
+            v1 = 2.0 * self.uniform() - 1.0
+            v2 = 2.0 * self.uniform() - 1.0
+            s = v1 * v1 + v2 * v2
+            if 0.0 < s < 1.0:
+                break
+        m = math.sqrt(-2.0 * portable_log(s) / s)
+        self.spare = v2 * m
+        return v1 * m

@@ -18,9 +18,7 @@ def _vec(v, n):
 
 
 def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
-    """The oracle configuration of a gpiftc.Scenario (no measurement noise: the oracle has none)."""
-    if any(x != 0 for x in sc.noise_std):
-        raise ValueError("the oracle has no measurement noise")
+    """The oracle configuration of a gpiftc.Scenario."""
     n = sc.plant.dof
     kind = sc.plant.kind
     names = _core.parameter_names(kind)
@@ -38,6 +36,8 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
         "q0": _vec(spec.q0, n),
         "qd0": _vec(spec.qd0, n),
         "tau_max": _vec(sc.tau_max, n),
+        "noise_std": _vec(sc.noise_std, n),
+        "seed": int(sc.seed),
     }
     nom = sc.nominal
     if isinstance(nom, gpiftc.PdPlus):
@@ -167,10 +167,14 @@ CASES = {
         actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0),
         sensor_fault=gpiftc.SensorFault(bias=[0.005, -0.003], drift=[0.0, 0.001], onset=9.0),
         parameter_fault=gpiftc.ParameterFault("m2", 0.5, onset=13.0), **ARM),
+    # measurement noise (the specified generator of random.hpp) with the prefilter-free default FTC
+    "pendulum-pd-reference-noise": gpiftc.Scenario(
+        dt=1e-3, nominal=PD_1K, noise_std=1e-5, seed=12345, actuator_fault=FAULT),
     # the arm: GPI inner, torque injection, sinusoidal fault
     "arm-gpi-torque-sinusoid-fault": gpiftc.Scenario(
         nominal=gpiftc.GpiController(zeta=2.0, omega_n=20.0), ftc=gpiftc.Ftc(injection="torque", zeta=2.0, omega_n=20.0),
-        actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0, shape="sinusoid", frequency=0.5), **ARM),
+        actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0, shape="sinusoid", frequency=0.5),
+        noise_std=[1e-5, 2e-5], seed=7, **ARM),
 }
 
 

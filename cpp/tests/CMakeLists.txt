@@ -10,6 +10,7 @@ set(GPIFTC_TEST_NAMES
     no_alloc      # step() allocates nothing and throws nothing
     float_double  # float vs double kernel, determinism
     no_exceptions # the -fno-exceptions build: status instead of ConfigError
+    random        # the specified Gaussian noise source
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)

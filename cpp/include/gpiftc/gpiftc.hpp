@@ -16,5 +16,6 @@
 #include "observer.hpp"
 #include "pd_plus.hpp"
 #include "prefilter.hpp"
+#include "random.hpp"
 #include "saturation.hpp"
 #include "simulate.hpp"

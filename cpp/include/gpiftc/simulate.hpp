@@ -5,8 +5,8 @@
 
 #include "faults.hpp"
 #include "ftc.hpp"
+#include "random.hpp"
 
-#include <random>
 #include <vector>
 
 namespace gpiftc {
@@ -141,8 +141,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   MechanicalState<T, N> x;
   x.q = sc.q0;
   x.qd = sc.qd0;
-  std::mt19937_64 rng(sc.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
+  NormalSource normal(sc.seed);  // specified, so a seeded noisy run is the same on every toolchain
   const bool noisy = sc.noise_std.any();
   if (trace && sc.decimation > 0) trace->reserve(sc.steps / sc.decimation + 1, N);
   const double rad2deg = 180.0 / 3.14159265358979323846;
@@ -155,7 +154,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
     V q_meas = x.q + sc.sensor_fault.position_offset(tt);
     const V qd_meas = x.qd + sc.sensor_fault.velocity_offset(tt);
     if (noisy)
-      for (int i = 0; i < N; ++i) q_meas(i) += T(sc.noise_std(i) * normal(rng));
+      for (int i = 0; i < N; ++i) q_meas(i) += T(sc.noise_std(i) * normal.next());
 
     const ControlOutput<T, N>& u =
         nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
