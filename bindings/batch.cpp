@@ -205,6 +205,7 @@ py::dict simulate_batch(const std::vector<RunSpec>& specs, const py::list& refer
   std::vector<Summary> summaries(static_cast<size_t>(n));
   std::vector<Trace> trace_store(traces ? size_t(n) : 0);
   const int workers = batch_threads(threads, n);
+  int ran = 0;  // threads that really ran the runs (fewer than `workers` if some could not start)
   {
     py::gil_scoped_release release;
     parallel_for((long long)reps.size(), workers, [&](long long g) {
@@ -222,7 +223,7 @@ py::dict simulate_batch(const std::vector<RunSpec>& specs, const py::list& refer
       }
       nominal[size_t(g)] = NominalTable{nominal_q[size_t(g)].data(), nominal_tau[size_t(g)].data(), s.steps};
     });
-    parallel_for(n, workers, [&](long long i) {
+    ran = parallel_for(n, workers, [&](long long i) {
       const RunSpec& s = specs[size_t(i)];
       const long long g = group[size_t(i)];
       Trace* tr = traces && s.decimation > 0 ? &trace_store[size_t(i)] : nullptr;
@@ -241,7 +242,7 @@ py::dict simulate_batch(const std::vector<RunSpec>& specs, const py::list& refer
   py::dict out;
   out["summary"] = summary_columns(summaries);
   out["shared_nominals"] = (long long)reps.size();
-  out["threads"] = workers;
+  out["threads"] = ran;
   if (traces) {
     py::list tl;
     for (long long i = 0; i < n; ++i) {

@@ -6,7 +6,9 @@
 //     writes only to its own slot i of a preallocated output, so the results do not depend on the
 //     thread count or on the order in which jobs finish. If jobs throw, the exception of the lowest
 //     failing index is rethrown after every thread has joined (so the error is deterministic too)
-//     and jobs not yet started are skipped.
+//     and jobs not yet started are skipped. A thread that cannot be started (a pids or
+//     virtual-memory limit) is not an error: the jobs go to the threads that did start, down to
+//     the calling thread alone.
 //   * group_by_key: the index of the first run with an equal key, used to share one precomputed
 //     nominal trajectory (NominalTable) among all runs whose nominal model, nominal controller,
 //     saturation, initial state, step and reference are equal.
@@ -17,6 +19,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -32,11 +35,20 @@ inline int batch_threads(int requested, long long jobs) {
   return int(t);
 }
 
-/// job(i) for every i in [0, n), on batch_threads(threads, n) threads (the calling thread is one
-/// of them). `grain` consecutive indices are handed out at a time.
-template <class Job>
-void parallel_for(long long n, int threads, Job&& job, long long grain = 1) {
-  if (n <= 0) return;
+/// Starts one worker thread (parallel_for's default; a test passes one that fails on purpose).
+struct StartThread {
+  template <class Work>
+  std::thread operator()(Work& work) const {
+    return std::thread(std::ref(work));
+  }
+};
+
+/// job(i) for every i in [0, n), on up to batch_threads(threads, n) threads (the calling thread is
+/// one of them). `grain` consecutive indices are handed out at a time. Returns the number of
+/// threads that ran jobs (fewer than asked when some could not be started; 0 when n <= 0).
+template <class Job, class Start = StartThread>
+int parallel_for(long long n, int threads, Job&& job, long long grain = 1, Start&& start = Start()) {
+  if (n <= 0) return 0;
   if (grain < 1) grain = 1;
   const int workers = batch_threads(threads, (n + grain - 1) / grain);
   std::atomic<long long> next{0};
@@ -65,16 +77,16 @@ void parallel_for(long long n, int threads, Job&& job, long long grain = 1) {
       }
     }
   };
-  if (workers == 1) {
-    work();
-  } else {
-    std::vector<std::thread> pool;
+  std::vector<std::thread> pool;
+  try {
     pool.reserve(size_t(workers - 1));
-    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    for (int w = 1; w < workers; ++w) pool.push_back(start(work));
+  } catch (...) {  // std::system_error (no thread left) or std::bad_alloc: run on those that started
   }
+  work();
+  for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  return int(pool.size()) + 1;
 }
 
 /// For each i, the index of the first j ≤ i with keys[j] == keys[i] (its group's representative).
