@@ -280,6 +280,17 @@ PYBIND11_MODULE(_core, m) {
     if (plant == "planar_arm") return defaults_of<PlanarArm<double>>();
     fail("plant must be 'pendulum' or 'planar_arm', got '" + plant + "'");
   });
+  m.def("check_plant",
+        [](const std::string& plant, const std::vector<double>& values) {
+          RunSpec s;
+          s.plant = plant;
+          dispatch_plant(s, [&](auto tag) {
+            (void)make_model<decltype(tag)>(values, "plant_parameters");
+            return 0;
+          });
+        },
+        py::arg("plant"), py::arg("parameters"),
+        "Build the C++ model (field checks and the derived H(q), gravity gains); ValueError if refused.");
   m.def("dof", [](const std::string& plant) {
     if (plant == "pendulum") return 1;
     if (plant == "planar_arm") return 2;

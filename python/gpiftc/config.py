@@ -103,11 +103,12 @@ class Pendulum:
         for name in ("M", "m", "B", "Fc"):
             object.__setattr__(self, name, _nonnegative(f"pendulum.{name}", getattr(self, name)))
         object.__setattr__(self, "g", _finite("pendulum.g", self.g))
+        _core.check_plant(self.kind, self.values())  # H_n, G_n finite (no overflow), as in the kernel
 
     @property
     def inertia(self) -> float:
         """H_n of eq. (19) [kg m²]."""
-        return self.J + self.L**2 / self.N**2 * (self.M / 3 + self.m)
+        return self.J + self.L * self.L / (self.N * self.N) * (self.M / 3 + self.m)
 
     @property
     def gravity_gain(self) -> float:
@@ -147,6 +148,7 @@ class PlanarArm:
         for name in ("lc1", "lc2", "I1", "I2", "B1", "B2", "Fc1", "Fc2"):
             object.__setattr__(self, name, _nonnegative(f"planar_arm.{name}", getattr(self, name)))
         object.__setattr__(self, "g", _finite("planar_arm.g", self.g))
+        _core.check_plant(self.kind, self.values())  # H(q) finite and positive definite, as in the kernel
 
     def values(self) -> list:
         return [getattr(self, n) for n in _core.parameter_names(self.kind)]

@@ -32,10 +32,8 @@ class Pendulum {
 
   explicit Pendulum(const Parameters& p = Parameters()) : p_(p) {
     validate();
+    if (status_.ok) derive();
     detail::raise_if_failed(status_);
-    inertia_ = p_.J + p_.L * p_.L / (p_.N * p_.N) * (p_.M / T(3) + p_.m);  // H_n of eq. (19)
-    inverse_inertia_ = T(1) / inertia_;
-    gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;              // G_n of eq. (19)
   }
 
   const Parameters& parameters() const { return p_; }
@@ -84,6 +82,21 @@ class Pendulum {
     detail::require_finite(status_, "pendulum", "g", p_.g);
     detail::require_nonnegative(status_, "pendulum", "B", p_.B);
     detail::require_nonnegative(status_, "pendulum", "Fc", p_.Fc);
+  }
+  /// H_n and G_n of eq. (19), refused when finite parameters overflow them (the model would
+  /// compute NaN/inf at every tick).
+  void derive() {
+    inertia_ = p_.J + p_.L * p_.L / (p_.N * p_.N) * (p_.M / T(3) + p_.m);
+    inverse_inertia_ = T(1) / inertia_;
+    gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;
+    if (!(inertia_ > T(0)) || !is_finite(inertia_) || !is_finite(inverse_inertia_))
+      status_.fail("pendulum: the parameters overflow the inertia H = J + L^2/N^2 (M/3 + m) = %g "
+                   "(L=%g, N=%g, M=%g, m=%g, J=%g)",
+                   double(inertia_), double(p_.L), double(p_.N), double(p_.M), double(p_.m), double(p_.J));
+    if (!is_finite(gravity_gain_))
+      status_.fail("pendulum: the parameters overflow the gravity gain (M/2 + m) g L / N = %g "
+                   "(M=%g, m=%g, g=%g, L=%g, N=%g)",
+                   double(gravity_gain_), double(p_.M), double(p_.m), double(p_.g), double(p_.L), double(p_.N));
   }
 
   Parameters p_;

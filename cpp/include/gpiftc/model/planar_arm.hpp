@@ -33,6 +33,7 @@ class PlanarArm {
     for (int i = 3; i < num_parameters; ++i)
       if (i == 7) detail::require_finite(status_, "planar_arm", parameter_name(i), parameter(i));
       else detail::require_nonnegative(status_, "planar_arm", parameter_name(i), parameter(i));
+    if (status_.ok) validate_derived();
     detail::raise_if_failed(status_);
   }
 
@@ -90,6 +91,27 @@ class PlanarArm {
   }
 
  private:
+  /// H(q) must be finite and positive definite for every q, and the gravity and Coriolis
+  /// coefficients finite. With c₂ = cos q₂, H₂₂ = m₂ l_c2² + I₂ and
+  /// min over q of det H = (m₁ l_c1² + I₁) H₂₂ + m₂ l₁² I₂ (at c₂ = ±1), a sum of non-negative terms.
+  void validate_derived() {
+    const T h22 = p_.m2 * p_.lc2 * p_.lc2 + p_.I2;
+    const T h11_max = p_.m1 * p_.lc1 * p_.lc1 + p_.m2 * (p_.l1 + p_.lc2) * (p_.l1 + p_.lc2) + p_.I1 + p_.I2;
+    const T det_min = (p_.m1 * p_.lc1 * p_.lc1 + p_.I1) * h22 + p_.m2 * p_.l1 * p_.l1 * p_.I2;
+    const T coriolis = p_.m2 * p_.l1 * p_.lc2;
+    const T gravity1 = (p_.m1 * p_.lc1 + p_.m2 * p_.l1) * p_.g, gravity2 = p_.m2 * p_.lc2 * p_.g;
+    if (!is_finite(h11_max) || !is_finite(h22) || !is_finite(det_min) || !is_finite(coriolis) ||
+        !is_finite(gravity1) || !is_finite(gravity2))
+      status_.fail("planar_arm: the parameters overflow the model (max H11 = %g, H22 = %g, min det H = %g, "
+                   "gravity gains %g, %g; m1=%g, m2=%g, l1=%g, lc1=%g, lc2=%g, I1=%g, I2=%g, g=%g)",
+                   double(h11_max), double(h22), double(det_min), double(gravity1), double(gravity2), double(p_.m1),
+                   double(p_.m2), double(p_.l1), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2),
+                   double(p_.g));
+    else if (!(h22 > T(0)) || !(det_min > T(0)))
+      status_.fail("planar_arm: H(q) is singular for some q (H22 = m2 lc2^2 + I2 = %g, min det H = "
+                   "(m1 lc1^2 + I1) H22 + m2 l1^2 I2 = %g; lc1=%g, lc2=%g, I1=%g, I2=%g)",
+                   double(h22), double(det_min), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2));
+  }
 
   Parameters p_;
   ConfigStatus status_;
