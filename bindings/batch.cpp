@@ -95,7 +95,7 @@ void run_one(const RunSpec& s, const ReferenceTable& ref, const NominalTable* no
   dispatch_inner(s, b.nominal_model, [&](const auto& inner) {
     using Inner = std::decay_t<decltype(inner)>;
     FtcController<Model, Inner> controller(b.nominal_model, inner, b.ftc_gains, b.saturation, s.dt,
-                                           b.scenario.integrator, s.ftc);
+                                           b.scenario.integrator, s.ftc, b.plausibility);
     out = simulate(controller, b.true_plant, b.scenario, ref, trace, nominal);
   });
 }
@@ -123,7 +123,7 @@ py::dict summary_columns(const std::vector<Summary>& v) {
   d["max_tau_applied"] = column<double>(v, [](const Summary& s) { return s.max_tau_applied; });
   d["max_error_deg"] = column<double>(v, [](const Summary& s) { return s.max_error_deg; });
   d["max_nominal_error_deg"] = column<double>(v, [](const Summary& s) { return s.max_nominal_error_deg; });
-  d["stable"] = column<bool>(v, [](const Summary& s) { return s.stable; });
+  d["bounded"] = column<bool>(v, [](const Summary& s) { return s.bounded; });
   d["diverged_time"] = column<double>(v, [](const Summary& s) { return s.diverged_time; });
   d["error_ok"] = column<bool>(v, [](const Summary& s) { return s.error_ok; });
   d["torque_ok"] = column<bool>(v, [](const Summary& s) { return s.torque_ok; });
@@ -133,6 +133,7 @@ py::dict summary_columns(const std::vector<Summary>& v) {
   d["alarm_latency"] = column<double>(v, [](const Summary& s) { return s.alarm_latency; });
   d["false_alarm"] = column<bool>(v, [](const Summary& s) { return s.false_alarm; });
   d["non_finite_ticks"] = column<long long>(v, [](const Summary& s) { return s.non_finite_ticks; });
+  d["implausible_ticks"] = column<long long>(v, [](const Summary& s) { return s.implausible_ticks; });
   return d;
 }
 
@@ -171,6 +172,20 @@ py::dict simulate_batch(const std::vector<RunSpec>& specs, const py::list& refer
   }
   std::vector<ReferenceTable> tables;
   for (const auto& a : refs) tables.push_back(a.table());
+  if (traces) {  // all the traces live at once: their total is held to the smallest budget
+    double total = 0.0;
+    size_t tightest = 0;
+    for (size_t i = 0; i < specs.size(); ++i) {
+      const int dof = dispatch_plant(specs[i], [](auto tag) { return int(decltype(tag)::dof); });
+      total += Trace::bytes_for(specs[i].steps, specs[i].decimation, dof);
+      if (specs[i].max_trace_bytes < specs[tightest].max_trace_bytes) tightest = i;
+    }
+    if (n > 0) {
+      const RunSpec& s = specs[tightest];
+      check_trace_budget(s, dispatch_plant(s, [](auto tag) { return int(decltype(tag)::dof); }), total,
+                         "the recorded traces of the " + std::to_string(n) + " runs");
+    }
+  }
 
   // Shared nominal trajectories: one per group of >= 2 runs, largest groups first, within budget.
   std::vector<long long> group(size_t(n), -1);  // index into nominal_q / nominal_tau, or -1
@@ -262,7 +277,7 @@ void bind_batch(py::module_& m) {
         py::arg("share_nominal") = true, py::arg("nominal_memory_mb") = 512.0,
         "Run many scenarios on a thread pool (GIL released). specs: list of RunSpec; references: list of "
         "(q_d, qd_d, qdd_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': "
-        "column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 stability), 'shared_nominals', "
+        "column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', "
         "'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.");
   m.def("batch_threads", [](int requested) { return batch_threads(requested, 1LL << 40); }, py::arg("requested") = 0,
         "The worker count simulate_batch uses for `threads` (0: all hardware threads).");

@@ -22,7 +22,9 @@ py::dict run(const RunSpec& s, const Built<Model>& b, const Inner& inner, const 
   check_table<N>(q_d, s.steps, "q_d");
   check_table<N>(qd_d, s.steps, "qd_d");
   check_table<N>(qdd_d, s.steps, "qdd_d");
-  FtcController<Model, Inner> controller(b.nominal_model, inner, b.ftc_gains, b.saturation, s.dt, b.scenario.integrator, s.ftc);
+  if (s.decimation > 0) check_trace_budget(s, N);
+  FtcController<Model, Inner> controller(b.nominal_model, inner, b.ftc_gains, b.saturation, s.dt, b.scenario.integrator,
+                                         s.ftc, b.plausibility);
   ReferenceTable ref{q_d.data(), qd_d.data(), qdd_d.data(), s.steps};
   Array nq, ntau;
   NominalTable nominal;
@@ -120,8 +122,8 @@ class StepControllerImpl final : public StepController {
 
  public:
   StepControllerImpl(const Built<Model>& b, const Inner& inner, const RunSpec& s)
-      : c_(b.nominal_model, inner, b.ftc_gains, b.saturation, s.dt, b.scenario.integrator, s.ftc) {
-    c_.reset(b.scenario.q0, b.scenario.qd0);
+      : c_(b.nominal_model, inner, b.ftc_gains, b.saturation, s.dt, b.scenario.integrator, s.ftc, b.plausibility) {
+    if (!c_.reset(b.scenario.q0, b.scenario.qd0)) fail(c_.reset_status().message);
   }
   py::dict step(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d, const Array& qdd_d) override {
     const auto& o = advance(q, qd, q_d, qd_d, qdd_d);
@@ -147,7 +149,11 @@ class StepControllerImpl final : public StepController {
     r.qdd.setConstant(qdd_d);
     return c_.step(V::Constant(q), V::Constant(qd), r).tau_applied(0);
   }
-  void reset(const Array& q0, const Array& qd0) override { c_.reset(in(q0, "q0"), in(qd0, "qd0")); }
+  /// A refused reset (non-finite q0/qd0) raises; the controller then holds zero torque
+  /// (step_invalid_controller) until a reset with finite values.
+  void reset(const Array& q0, const Array& qd0) override {
+    if (!c_.reset(in(q0, "q0"), in(qd0, "qd0"))) fail(c_.reset_status().message);
+  }
   void set_engaged(bool on, double ramp_time) override {
     if (!(ramp_time >= 0.0) || !is_finite(ramp_time))
       fail("ramp_time must be >= 0 and finite, got " + std::to_string(ramp_time));
@@ -209,7 +215,24 @@ PYBIND11_MODULE(_core, m) {
   FIELD(parameter_delta); FIELD(parameter_onset); FIELD(disturbance_offset); FIELD(disturbance_amplitude);
   FIELD(disturbance_frequency); FIELD(disturbance_phase); FIELD(noise_std); FIELD(seed); FIELD(error_limit_deg);
   FIELD(torque_limit); FIELD(divergence_bound); FIELD(stop_on_violation); FIELD(decimation);
+  FIELD(plausibility_max_error); FIELD(plausibility_max_velocity); FIELD(max_trace_bytes);
 #undef FIELD
+
+  py::dict step_status;  // StepStatus bits by name (core.hpp)
+  step_status["non_finite_input"] = unsigned(step_non_finite_input);
+  step_status["diverged"] = unsigned(step_diverged);
+  step_status["saturated"] = unsigned(step_saturated);
+  step_status["invalid_controller"] = unsigned(step_invalid_controller);
+  step_status["non_finite_state"] = unsigned(step_non_finite_state);
+  step_status["implausible_measurement"] = unsigned(step_implausible_measurement);
+  m.attr("STEP_STATUS") = step_status;
+  {
+    const Plausibility<double, 1> p;
+    py::dict d;
+    d["max_error"] = p.max_error(0);
+    d["max_velocity"] = p.max_velocity(0);
+    m.attr("PLAUSIBILITY_DEFAULTS") = d;
+  }
 
   m.def("simulate",
         [](const RunSpec& s, const Array& q_d, const Array& qd_d, const Array& qdd_d, const py::object& nq,
@@ -218,6 +241,11 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("spec"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"), py::arg("nominal_q") = py::none(),
         py::arg("nominal_tau") = py::none(), "Run one closed-loop scenario; returns {'summary', 'trace'}.");
+  m.def("check_trace_budget",
+        [](const RunSpec& s) {
+          if (s.decimation > 0) check_trace_budget(s, dispatch_plant(s, [](auto tag) { return int(decltype(tag)::dof); }));
+        },
+        py::arg("spec"), "ValueError if the run's recorded trace would exceed spec.max_trace_bytes.");
   m.def("nominal_trajectory",
         [](const RunSpec& s, const Array& q_d, const Array& qd_d, const Array& qdd_d) {
           return dispatch_plant(s, [&](auto tag) { return nominal_model<decltype(tag)>(s, q_d, qd_d, qdd_d); });

@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,8 @@ struct RunSpec {
   int ftc_prefilter_order = 0;
   double ftc_prefilter_cutoff = 100.0, ftc_prefilter_damping = 0.7071067811865476;
   std::vector<double> tau_max;  // actuator saturation (inf: none)
+  // measurement plausibility bounds (empty: the kernel's defaults, Plausibility in ftc.hpp)
+  std::vector<double> plausibility_max_error, plausibility_max_velocity;
   // faults and disturbance
   std::string actuator_shape = "none";
   std::vector<double> actuator_magnitude;
@@ -60,6 +63,8 @@ struct RunSpec {
   double divergence_bound = 1e4;
   bool stop_on_violation = false;
   long long decimation = 1;
+  // memory budget of a recorded trace: a run whose trace would exceed it is refused up front
+  double max_trace_bytes = 2.0 * 1024 * 1024 * 1024;  // 2 GiB
 };
 
 [[noreturn]] inline void fail(const std::string& msg) { throw py::value_error(msg); }
@@ -109,6 +114,28 @@ Model make_model(const std::vector<double>& values, const char* field) {
   return Model(p);  // throws ConfigError (→ ValueError) naming the field and value
 }
 
+inline std::string format_bytes(double b) {
+  char buf[32];
+  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
+  else if (b >= 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
+  else std::snprintf(buf, sizeof buf, "%.0f bytes", b);
+  return buf;
+}
+
+/// Refuses, before anything is allocated, a run whose recorded trace would exceed the budget.
+inline void check_trace_budget(const RunSpec& s, int dof, double bytes = -1.0,
+                               const std::string& subject = "the recorded trace") {
+  if (bytes < 0) bytes = Trace::bytes_for(s.steps, s.decimation, dof);
+  if (!(s.max_trace_bytes >= 0)) fail("max_trace_bytes must be >= 0, got " + std::to_string(s.max_trace_bytes));
+  if (bytes <= s.max_trace_bytes) return;
+  char what[200];
+  std::snprintf(what, sizeof what, "decimation=%lld, duration=%g s at dt=%g s (%lld steps), %d joint%s", s.decimation,
+                double(s.steps) * s.dt, s.dt, s.steps, dof, dof == 1 ? "" : "s");
+  fail(subject + " would take " + format_bytes(bytes) + " (" + what + "), over the budget of " +
+       format_bytes(s.max_trace_bytes) +
+       " (max_trace_bytes): raise decimation, shorten duration, record no trace, or raise max_trace_bytes");
+}
+
 template <class Model>
 struct Built {
   static constexpr int N = Model::dof;
@@ -116,6 +143,7 @@ struct Built {
   Scenario<double, N> scenario;
   Saturation<double, N> saturation;
   FtcGains<double, N> ftc_gains;
+  Plausibility<double, N> plausibility;
   Built(const RunSpec& s)
       : nominal_model(make_model<Model>(s.plant_parameters, "plant_parameters")),
         true_plant(make_model<Model>(s.true_plant_parameters.empty() ? s.plant_parameters : s.true_plant_parameters,
@@ -162,6 +190,9 @@ struct Built {
     sc.divergence_bound = s.divergence_bound;
     sc.stop_on_violation = s.stop_on_violation;
     sc.decimation = s.decimation;
+    plausibility.max_error = vec<N>(s.plausibility_max_error, "plausibility.max_error", plausibility.max_error(0));
+    plausibility.max_velocity =
+        vec<N>(s.plausibility_max_velocity, "plausibility.max_velocity", plausibility.max_velocity(0));
     auto& f = ftc_gains;
     f.zeta = vec<N>(s.ftc_zeta, "ftc.zeta", 10.0);
     f.omega_n = vec<N>(s.ftc_omega_n, "ftc.omega_n", 60.0);
@@ -218,7 +249,7 @@ inline py::array_t<double> to_array(const std::vector<double>& v, int n) {
 }
 
 inline py::dict summary_dict(const Summary& s) {
-  static const char* reasons[] = {"none", "error", "torque", "stability"};
+  static const char* reasons[] = {"none", "error", "torque", "divergence"};
   py::dict d;
   d["steps_run"] = s.steps_run;
   d["stopped_early"] = s.stopped_early;
@@ -228,7 +259,7 @@ inline py::dict summary_dict(const Summary& s) {
   d["max_tau_applied"] = s.max_tau_applied;
   d["max_error_deg"] = s.max_error_deg;
   d["max_nominal_error_deg"] = s.max_nominal_error_deg;
-  d["stable"] = s.stable;
+  d["bounded"] = s.bounded;
   d["diverged_time"] = s.diverged_time;
   d["error_ok"] = s.error_ok;
   d["torque_ok"] = s.torque_ok;
@@ -238,6 +269,7 @@ inline py::dict summary_dict(const Summary& s) {
   d["alarm_latency"] = s.alarm_latency;
   d["false_alarm"] = s.false_alarm;
   d["non_finite_ticks"] = s.non_finite_ticks;
+  d["implausible_ticks"] = s.implausible_ticks;
   return d;
 }
 

@@ -33,7 +33,7 @@ def main(quick: bool = False):
                 if sigma == 0.0:
                     clean = r
                 ripple = float(np.sqrt(np.mean((r.tau_cmd - clean.tau_cmd) ** 2)))
-                err = r.summary.max_error_deg if r.summary.stable else float("inf")
+                err = r.summary.max_error_deg if r.summary.bounded else float("inf")
                 label = "none" if order == 0 else f"order {order}, {cutoff:g} rad/s"
                 print(f"| {w:g} | {label} | {sigma:g} | {err:.3f} | {ripple:.4f} |")
                 rows.append((w, order, sigma, err, ripple))

@@ -40,8 +40,8 @@ def test_sampled_analysis_predicts_applied_torque_instability():
         warnings.simplefilter("ignore")
         fast = simulate(base.replace(dt=1e-5), record=False).summary
         slow = simulate(base.replace(dt=1e-4), record=False).summary
-    assert fast.stable and fast.max_tau_commanded < 0.1
-    assert not slow.stable or slow.max_tau_commanded > 1e3
+    assert fast.bounded and fast.max_tau_commanded < 0.1
+    assert not slow.bounded or slow.max_tau_commanded > 1e3
 
 
 def test_torque_injection_unstable_mode_growth_rate():

@@ -260,7 +260,7 @@ def test_diverging_state_is_reported():
     r, div = _simulate_recording(sc)
     assert div, "no DivergenceWarning"
     s = r.summary
-    assert not s.stable and not s.tolerant and s.stopped_early
+    assert not s.bounded and not s.tolerant and s.stopped_early
     assert s.diverged_time is not None and 0.0 < s.diverged_time < 5.0
     assert s.first_violation is not None
     assert re.search(r"diverged at t = [0-9.e+-]+ s", str(div[0].message))
@@ -270,10 +270,12 @@ def test_diverging_state_is_reported():
 
 
 def test_non_finite_controller_output_is_reported():
-    """A finite but absurd measurement (sensor bias 1e308) makes the torque overflow: the kernel
-    holds the last torque and marks the run unstable; simulate() must warn, not crash."""
-    sc = Scenario(duration=2.0, sensor_fault=SensorFault(bias=1e308, onset=1.0))
+    """A finite but absurd measurement (sensor bias 1e308, plausibility guard off) makes the torque
+    overflow: the kernel holds the last torque and marks the run unbounded; simulate() must warn,
+    not crash."""
+    sc = Scenario(duration=2.0, sensor_fault=SensorFault(bias=1e308, onset=1.0),
+                  plausibility=gpiftc.Plausibility(max_error=INF))
     r, div = _simulate_recording(sc)
     assert div, "no DivergenceWarning"
-    assert not r.summary.stable and r.summary.non_finite_ticks > 0
+    assert not r.summary.bounded and r.summary.non_finite_ticks > 0
     assert np.all(np.isfinite(r.tau_applied))

@@ -157,10 +157,10 @@ def test_non_finite_input_at_the_first_tick_gives_zero_torque():
 
 
 def test_overflowing_torque_is_flagged_and_the_last_torque_held():
-    """Finite but absurd measurements make K_p (r - q) overflow: status 'diverged', never inf/NaN out."""
+    """A finite but absurd reference makes K_p (r - q) overflow: status 'diverged', never inf/NaN out."""
     c = Controller(Scenario(duration=1.0, ftc=None))
     last = c.step(0.1, 0.0, 0.0, 0.0, 0.0)["tau"].copy()
-    out = c.step(-1e307, 0.0, 1e307, 0.0, 0.0)
+    out = c.step(0.1, 0.0, 1e307, 1e307, 0.0)
     assert out["status"] & DIVERGED
     np.testing.assert_array_equal(out["tau"], last)
 

@@ -17,7 +17,7 @@ def _run(sc):
     with warnings.catch_warnings():
         warnings.simplefilter("error", gpiftc.DivergenceWarning)
         r = gpiftc.simulate(sc)
-    assert r.summary.stable
+    assert r.summary.bounded
     return r
 
 
@@ -120,7 +120,7 @@ def test_zoh_observer_loop_stays_stable_at_slow_sampling():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # neither a RuntimeWarning nor a DivergenceWarning
         r = gpiftc.simulate(_slow_scenario("zoh"))
-    assert r.summary.stable and r.summary.max_error_deg < 0.5
+    assert r.summary.bounded and r.summary.max_error_deg < 0.5
     assert np.all(np.isfinite(r.zhat1))
 
 
@@ -138,7 +138,7 @@ def test_euler_observer_loop_diverges_and_says_so():
     kinds = [type(w.message) for w in caught]
     assert RuntimeWarning in kinds  # the design check
     assert gpiftc.DivergenceWarning in kinds  # and the outcome
-    assert not r.summary.stable and not r.summary.tolerant
+    assert not r.summary.bounded and not r.summary.tolerant
     assert r.summary.first_violation is not None
     assert np.all(np.isfinite(r.tau_applied))  # the held torque, never NaN
 

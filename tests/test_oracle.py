@@ -108,7 +108,7 @@ def compare(sc: gpiftc.Scenario):
     assert s.max_nominal_error_deg == pytest.approx(np.degrees(np.max(np.abs(o["q"] - o["q_n"]))), rel=1e-6, abs=1e-9)
     assert s.max_tau_commanded == pytest.approx(np.max(np.abs(o["tau_cmd"])), rel=1e-9)
     assert s.max_tau_applied == pytest.approx(np.max(np.abs(o["tau_applied"])), rel=1e-9)
-    assert s.stable and s.non_finite_ticks == 0
+    assert s.bounded and s.non_finite_ticks == 0
     return res, out
 
 

@@ -13,7 +13,7 @@ def _run(plant, nominal, value, f, onset, duration, dt=1e-4):
                   actuator_fault=ActuatorFault(magnitude=f, onset=onset), tau_max=np.inf,
                   limits=Limits(error_deg=180.0, torque=np.inf), dt=dt, duration=duration, decimation=100)
     r = gpiftc.simulate(sc)
-    assert r.summary.stable
+    assert r.summary.bounded
     return sc, r
 
 

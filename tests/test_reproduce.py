@@ -36,7 +36,7 @@ def test_reproduce_writes_all_rows_and_files(reproduction):
             assert r["fault_magnitude"] is None and r["limited_by"] is None
         else:
             assert isinstance(r["fault_magnitude"], float) and r["fault_magnitude"] > 0
-            assert r["limited_by"] in ("error", "torque", "stability")
+            assert r["limited_by"] in ("error", "torque", "divergence")
         if r["control"] == "FTC(Cn GPI)":
             assert r["paper"] == {"max_torque": None, "max_error_deg": None, "fault_magnitude": None}
     for key in ("viscous_friction_B", "coulomb_friction_Fc", "trajectory", "disturbance", "initial_state",
@@ -126,4 +126,4 @@ def test_cli_simulate_config_typo(tmp_path):
     cfg.write_text('duration = 1.0\ndt = 1e-3\n[actuator_fault]\nmagnitude = 1.0\nonset = 0.5\n')
     p = _cli("simulate", str(cfg))
     assert p.returncode == 0, p.stderr
-    assert json.loads(p.stdout)["stable"] is True
+    assert json.loads(p.stdout)["bounded"] is True

@@ -17,7 +17,7 @@ from gpiftc.sweep import (LogUniform, Normal, Uniform, apply_point, load, plot_t
                           sweep, tolerated_magnitudes, valid_paths)
 
 BASE = Scenario(duration=1.0, dt=2e-4)
-SUMMARY = ("max_error_deg", "max_tau_commanded", "max_tau_applied", "max_nominal_error_deg", "stable", "tolerant",
+SUMMARY = ("max_error_deg", "max_tau_commanded", "max_tau_applied", "max_nominal_error_deg", "bounded", "tolerant",
            "first_alarm_time", "alarm_latency", "steps_run", "false_alarm")
 
 
@@ -60,7 +60,7 @@ def test_batch_equals_single_runs_bit_for_bit_whatever_the_threads():
             expected = np.array([_as(getattr(s, k)) for s in singles], dtype=float)
             np.testing.assert_array_equal(np.asarray(out["summary"][k], dtype=float), expected, err_msg=k)
     assert list(outs[0]["summary"]["first_violation"]) == [
-        {None: 0, "error": 1, "torque": 2, "stability": 3}[s.first_violation] for s in singles]
+        {None: 0, "error": 1, "torque": 2, "divergence": 3}[s.first_violation] for s in singles]
 
 
 def test_batch_planar_arm_per_run_references_and_traces():
@@ -285,7 +285,7 @@ def test_tolerance_limits_per_draw_match_the_serial_search():
     base = BASE.replace(duration=1.5, actuator_fault=ActuatorFault(onset=0.5))
     r = tolerance_limits(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=3, seed=4, high=8.0, tol=1e-2,
                          as_frame=False)
-    assert len(r) == 3 and set(r["limited_by"]) <= {"error", "torque", "stability"}
+    assert len(r) == 3 and set(r["limited_by"]) <= {"error", "torque", "divergence"}
     sc = apply_point(base, {"plant.B": r["plant.B"][0]})
     serial = tolerance_limit(sc, "actuator", tol=1e-2, onset=0.5)
     assert abs(r["tolerated"][0] - serial.magnitude) <= 2e-2

@@ -183,7 +183,7 @@ void test_pd_plus_fault_via_simulate() {
   gpiftc::Trace trace;
   sc.decimation = 1000;
   const gpiftc::Summary s = gpiftc::simulate(ctl, model, sc, table, &trace);
-  CHECK(s.stable && s.steps_run == sc.steps);
+  CHECK(s.bounded && s.steps_run == sc.steps);
   CHECK(s.non_finite_ticks == 0);
   CHECK(!ctl.detector().has_alarmed());  // no outer loop, no detector
   const size_t last = trace.t.size() - 1;

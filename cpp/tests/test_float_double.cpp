@@ -29,7 +29,7 @@ bool summaries_identical(const gpiftc::Summary& a, const gpiftc::Summary& b) {
   return a.steps_run == b.steps_run && a.first_violation == b.first_violation && eq(a.max_error_deg, b.max_error_deg) &&
          eq(a.max_tau_commanded, b.max_tau_commanded) && eq(a.max_tau_applied, b.max_tau_applied) &&
          eq(a.first_alarm_time, b.first_alarm_time) && eq(a.max_nominal_error_deg, b.max_nominal_error_deg) &&
-         a.stable == b.stable && a.tolerant == b.tolerant && a.non_finite_ticks == b.non_finite_ticks;
+         a.bounded == b.bounded && a.tolerant == b.tolerant && a.non_finite_ticks == b.non_finite_ticks;
 }
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return 1e300;
@@ -65,7 +65,7 @@ void test_float_tracks_double(const char* name, bool ftc) {
   const double dq = max_abs_diff(td.q, tf.q), dtau = max_abs_diff(td.tau_applied, tf.tau_applied);
   std::printf("  %s: float vs double max |dq| = %.3g rad, max |dtau| = %.3g N m; max error %.4f vs %.4f deg; alarm %.4f vs %.4f s\n",
               name, dq, dtau, sf.max_error_deg, sd.max_error_deg, sf.first_alarm_time, sd.first_alarm_time);
-  CHECK(sd.stable && sf.stable);
+  CHECK(sd.bounded && sf.bounded);
   CHECK(sd.steps_run == 200000 && sf.steps_run == 200000);
   CHECK(td.q.size() == tf.q.size());
   CHECK(dq < 1e-3);

@@ -240,7 +240,7 @@ void test_paper_scenario() {
   std::printf("  fault-free: FTC %.4f deg, PD+ %.4f deg; first alarm %.4f s (latency %.4f s); max |tau_cmd| FTC %.3f, PD+ %.3f\n",
               s_ok.max_error_deg, s_pd_ok.max_error_deg, s_ftc.first_alarm_time, s_ftc.alarm_latency,
               s_ftc.max_tau_commanded, s_pd.max_tau_commanded);
-  CHECK(s_ftc.stable && s_pd.stable && s_ok.stable && s_pd_ok.stable);
+  CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded && s_pd_ok.bounded);
   CHECK(s_ftc.steps_run == 200000 && !s_ftc.stopped_early);
   CHECK(s_ftc.non_finite_ticks == 0 && s_pd.non_finite_ticks == 0);
   CHECK(tr_ftc.t.size() == 200000u && tr_ftc.n == 1);
@@ -331,7 +331,7 @@ void test_paper_scenario_frictionless_nominal() {
   for (double z : tr_ok.zhat1) z_ok = std::max(z_ok, std::fabs(z));
   std::printf("  frictionless nominal: max error FTC %.4f deg, PD+ %.4f deg; alarm %.4f s; fault-free max |zhat1| %.3g\n",
               s_ftc.max_error_deg, s_pd.max_error_deg, alarm, z_ok);
-  CHECK(s_ftc.stable && s_pd.stable && s_ok.stable);
+  CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded);
   CHECK(s_ftc.max_error_deg < s_pd.max_error_deg);
   CHECK(max_abs_after(tr_ftc, 10.0) < max_abs_after(tr_pd, 10.0));
   CHECK(alarm >= 10.0 && alarm < 10.5);
@@ -368,7 +368,7 @@ void test_parameter_fault() {
   }
   std::printf("  parameter fault m += 2 kg at 10 s: max error %.4f deg (without it %.4f), max |zhat1| before/after t_f %.3g / %.3g\n",
               s.max_error_deg, s0.max_error_deg, z_before, z_after);
-  CHECK(s.stable && s0.stable);
+  CHECK(s.bounded && s0.bounded);
   CHECK(z_before == 0.0 && z_after > 0.0);
   CHECK(!s.false_alarm);
   CHECK(traces_identical_before(tr, tr0, 10.0));
@@ -516,8 +516,9 @@ void test_non_finite_reference() {
   CHECK(diverged_after == 0);
 }
 
-/// Step 10: a non-finite τ_cmd from finite inputs (here |q| = 1e308 overflows K_p (r − q)) holds
-/// the last applied torque, flags `diverged`, and updates nothing (inner and outer observers).
+/// Step 10: a non-finite τ_cmd from finite inputs (here a reference q_d = 1e308 overflows the law's
+/// ωₙ² e; a measurement that far from q_n would be held as implausible first) holds the last
+/// applied torque, flags `diverged`, and updates nothing (inner and outer observers).
 void test_diverged() {
   auto c = gpi_inner_ftc();
   gpiftc::Reference<double, 1> r;
@@ -527,7 +528,9 @@ void test_diverged() {
   const auto inner_before = c.inner().observer().state();
   const auto outer_before = c.law().observer().state();
   const bool alarmed_before = c.detector().has_alarmed();
-  const auto& o = c.step(Vec<double, 1>::Constant(1e308), Vec<double, 1>::Zero(), r);
+  gpiftc::Reference<double, 1> far = r;
+  far.q(0) = 1e308;
+  const auto& o = c.step(Vec<double, 1>::Constant(0.3), Vec<double, 1>::Zero(), far);
   CHECK(o.status == gpiftc::step_diverged);
   CHECK(same_bits(o.tau_applied, last));
   CHECK(same_bits(o.tau_commanded, last));
@@ -566,7 +569,7 @@ void test_arm(int fault_joint, double magnitude) {
   const double e_ftc_late = max_abs_after(tf, 12.0, fault_joint), e_pd_late = max_abs_after(tp, 12.0, fault_joint);
   std::printf("  arm, %.2f N m on joint %d at 10 s: max error after t_f FTC %.5f rad, PD+ %.5f rad (from 12 s on joint %d: %.5f vs %.5f); alarm %.4f s\n",
               magnitude, fault_joint + 1, e_ftc, e_pd, fault_joint + 1, e_ftc_late, e_pd_late, alarm);
-  CHECK(s_ftc.stable && s_pd.stable && s_ok.stable);
+  CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded);
   CHECK(e_ftc < e_pd);
   CHECK(e_ftc_late < e_pd_late);
   CHECK(s_ftc.max_error_deg < s_pd.max_error_deg);

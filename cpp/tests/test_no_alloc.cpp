@@ -1,5 +1,5 @@
 // FtcController::step() allocates nothing and throws nothing (ftc.hpp: "step() allocates nothing,
-// throws nothing and locks nothing"), also on NaN/inf inputs.
+// throws nothing and locks nothing"), also on NaN/inf inputs and on implausible (glitch) samples.
 //
 // Two independent traps:
 //  * every replaceable global operator new / new[] (plain, nothrow, aligned, aligned nothrow) is
@@ -168,11 +168,12 @@ void test_traps_work() {
 }
 
 struct LoopResult {
-  long long news = 0, eigen = 0, throws = 0, non_finite_outputs = 0, flagged = 0, steps = 0;
+  long long news = 0, eigen = 0, throws = 0, non_finite_outputs = 0, flagged = 0, implausible = 0, steps = 0;
 };
 
 /// 10000 ticks of controller + plant inside the counted region; every 1000th tick gets a NaN
-/// position, every 1000th + 500 an infinite velocity.
+/// position, every 1000th + 500 an infinite velocity, every 1000th + 250 a 1e6 rad position and
+/// every 1000th + 750 a 1e5 rad/s velocity (the plausibility guard).
 template <class Model, class Inner>
 LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant, const scenarios::ReferenceArrays& ref,
                     bool with_nominal_table, const std::vector<double>& qn, const std::vector<double>& taun) {
@@ -204,6 +205,8 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
       V qm = x.q, qdm = x.qd;
       if (k % 1000 == 999) qm(0) = nan;
       if (k % 1000 == 499) qdm(N - 1) = inf;
+      if (k % 1000 == 249) qm(N - 1) = T(1e6);
+      if (k % 1000 == 749) qdm(0) = T(1e5);
       const gpiftc::ControlOutput<T, N>* out;
       if (with_nominal_table) {
         V q_n, tau_n;
@@ -217,6 +220,7 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
       }
       if (!gpiftc::all_finite(out->tau_applied)) ++res.non_finite_outputs;
       if (out->status & gpiftc::step_non_finite_input) ++res.flagged;
+      if (out->status & gpiftc::step_implausible_measurement) ++res.implausible;
       const T t = T(double(k) * 1e-4);
       gpiftc::integrate_step(Integrator::rk4, plant, x, V(out->tau_applied + fault.value(t)), T(1e-4));
       ++res.steps;
@@ -242,14 +246,17 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   gpiftc::run_nominal(model, inner, sat, sc, ref.table(), qn, taun);
   for (bool table : {false, true}) {
     const LoopResult r = run_loop(ctl, model, ref, table, qn, taun);
-    std::printf("  %-40s %s: %lld steps, operator new x%lld, Eigen heap x%lld, throws %lld, NaN/inf ticks %lld\n", name,
-                table ? "step_with_nominal" : "step             ", r.steps, r.news, r.eigen, r.throws, r.flagged);
+    std::printf("  %-40s %s: %lld steps, operator new x%lld, Eigen heap x%lld, throws %lld, NaN/inf ticks %lld, "
+                "implausible ticks %lld\n",
+                name, table ? "step_with_nominal" : "step             ", r.steps, r.news, r.eigen, r.throws, r.flagged,
+                r.implausible);
     CHECK(r.steps == 10000);
     CHECK(r.news == 0);
     CHECK(r.eigen == 0);
     CHECK(r.throws == 0);
     CHECK(r.non_finite_outputs == 0);
     CHECK(r.flagged == 20);
+    CHECK(r.implausible == 20);
   }
 }
 

@@ -88,6 +88,25 @@ void test_invalid_controller_does_not_run() {
                                          gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
   const auto& o = c2.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r);
   CHECK((o.status & gpiftc::step_invalid_controller) != 0);
+
+  // Invalid plausibility bounds: the controller's own status.
+  gpiftc::Plausibility<double, 1> plaus;
+  plaus.max_velocity(0) = 0.0;
+  gpiftc::FtcController<Model, Inner> c3(model, pd, gpiftc::FtcGains<double, 1>(),
+                                         gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4,
+                                         gpiftc::Integrator::rk4, true, plaus);
+  CHECK(!c3.is_valid());
+  CHECK_CONTAINS(c3.status().message, "plausibility.max_velocity[0]");
+  CHECK((c3.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r).status & gpiftc::step_invalid_controller) != 0);
+}
+
+/// Parameters that overflow the model's derived quantities are reported like invalid fields.
+void test_overflowing_model_reports() {
+  gpiftc::PendulumParameters<double> p;
+  p.L = 1e160;
+  const Pendulum<double> bad(p);
+  CHECK(!bad.is_valid());
+  CHECK_CONTAINS(bad.status().message, "L=1e+160");
 }
 
 }  // namespace
@@ -95,5 +114,6 @@ void test_invalid_controller_does_not_run() {
 int main() {
   test_blocks_report();
   test_invalid_controller_does_not_run();
+  test_overflowing_model_reports();
   return check::finish();
 }

@@ -42,5 +42,5 @@ int main() {
   const gpiftc::Summary s = gpiftc::simulate(ftc, plant, sc, ref);
   std::printf("FTC(PD+), f1 = 3.4 N m at 10 s: max|e| = %.4f deg, max|tau| = %.3f N m, alarm at %.4f s, %s\n",
               s.max_error_deg, s.max_tau_commanded, s.first_alarm_time, s.tolerant ? "tolerant" : "NOT tolerant");
-  return s.tolerant && s.stable ? 0 : 1;
+  return s.tolerant && s.bounded ? 0 : 1;
 }

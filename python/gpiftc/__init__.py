@@ -2,14 +2,15 @@
 controller (the paper's eqs. 11–13), a C++17/Eigen kernel with a thin Python layer."""
 from . import _core
 from .config import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, Limits, ObserverDesign,
-                     ParameterFault, PdPlus, Pendulum, PlanarArm, RestToRest, Scenario, SensorFault, Sinusoid)
-from .simulate import DivergenceWarning, Result, Summary, nominal_trajectory, simulate
+                     ParameterFault, PdPlus, Pendulum, PlanarArm, Plausibility, RestToRest, Scenario, SensorFault,
+                     Sinusoid)
+from .simulate import DivergenceWarning, ImplausibleMeasurementWarning, Result, Summary, nominal_trajectory, simulate
 from .controller import Controller
 from . import search, sweep
 from .search import tolerance_limit
 
 __version__ = "0.1.0"
 __all__ = ["ActuatorFault", "Constant", "Controller", "Disturbance", "DivergenceWarning", "Ftc", "GpiController",
-           "Limits", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum", "PlanarArm", "RestToRest", "Result",
-           "Scenario", "SensorFault", "Sinusoid", "Summary", "nominal_trajectory", "search", "simulate", "sweep",
-           "tolerance_limit"]
+           "ImplausibleMeasurementWarning", "Limits", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum",
+           "PlanarArm", "Plausibility", "RestToRest", "Result", "Scenario", "SensorFault", "Sinusoid", "Summary",
+           "nominal_trajectory", "search", "simulate", "sweep", "tolerance_limit"]

@@ -464,6 +464,22 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class Plausibility:
+    """Bounds on a finite measurement (a glitching encoder): a sample with |q − q_n| > max_error
+    [rad] or |q̇| > max_velocity [rad/s] on some joint is held like a NaN sample (last torque,
+    observers untouched) and counted in ``Summary.implausible_ticks``. The defaults (the kernel's)
+    are far beyond any sane run; ``math.inf`` disables a bound."""
+
+    max_error: VectorLike = _core.PLAUSIBILITY_DEFAULTS["max_error"]
+    max_velocity: VectorLike = _core.PLAUSIBILITY_DEFAULTS["max_velocity"]
+
+    def __post_init__(self):
+        for name in ("max_error", "max_velocity"):
+            object.__setattr__(self, name, _vector(f"plausibility.{name}", getattr(self, name),
+                                                   lambda n, v: _positive(n, v, True)))
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One closed-loop experiment. ``ftc=None`` runs the nominal loop alone.
 
@@ -495,6 +511,7 @@ class Scenario:
     seed: int = 0
     decimation: int = 10
     divergence_bound: float = 1e4
+    plausibility: Plausibility = field(default_factory=Plausibility)
 
     def __post_init__(self):
         if not isinstance(self.plant, (Pendulum, PlanarArm)):
@@ -505,6 +522,8 @@ class Scenario:
             raise ValueError(f"nominal must be PdPlus or GpiController, got {self.nominal!r}")
         if self.ftc is not None and not isinstance(self.ftc, Ftc):
             raise ValueError(f"ftc must be an Ftc or None, got {self.ftc!r}")
+        if not isinstance(self.plausibility, Plausibility):
+            raise ValueError(f"plausibility must be a Plausibility, got {self.plausibility!r}")
         n = self.plant.dof
         object.__setattr__(self, "dt", _positive("dt", self.dt))
         object.__setattr__(self, "duration", _positive("duration", self.duration))
@@ -542,6 +561,8 @@ class Scenario:
         yield "tau_max", self.tau_max
         yield "noise_std", self.noise_std
         yield "limits.torque", self.limits.torque
+        yield "plausibility.max_error", self.plausibility.max_error
+        yield "plausibility.max_velocity", self.plausibility.max_velocity
         for label, obj, attrs in (
             ("nominal", self.nominal, ("kp", "kv", "zeta", "omega_n")),
             ("ftc", self.ftc, ("zeta", "omega_n", "threshold")),
@@ -591,7 +612,7 @@ class Scenario:
 
         Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi), ftc (or
         ftc = false), trajectory (kind = sinusoid|rest_to_rest|constant), actuator_fault,
-        sensor_fault, parameter_fault, disturbance, true_plant, limits; plus the scalar fields.
+        sensor_fault, parameter_fault, disturbance, true_plant, limits, plausibility; plus the scalar fields.
         """
         if not isinstance(data, dict):
             raise ValueError(f"scenario must be a table/dict, got {data!r}")
@@ -619,7 +640,8 @@ class Scenario:
         if "ftc" in kw:
             kw["ftc"] = None if kw["ftc"] in (False, None) else _from_dict(Ftc, kw["ftc"], "ftc")
         for key, klass in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
-                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits)):
+                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits),
+                           ("plausibility", Plausibility)):
             if key in kw and kw[key] not in (None, False):
                 kw[key] = _from_dict(klass, kw[key], key)
             elif key in kw:
@@ -675,4 +697,6 @@ class Scenario:
         s.torque_limit = list(self.limits.torque)
         s.divergence_bound = self.divergence_bound
         s.decimation = int(self.decimation)
+        s.plausibility_max_error = list(self.plausibility.max_error)
+        s.plausibility_max_velocity = list(self.plausibility.max_velocity)
         return s

@@ -2,6 +2,9 @@
 simulator uses): give it the measurement and the reference, get the torque."""
 from __future__ import annotations
 
+import math
+from typing import Tuple
+
 import numpy as np
 
 from . import _core
@@ -12,11 +15,15 @@ class Controller:
     """FTC(nominal) controller built from a Scenario's plant, nominal controller, FTC and tau_max.
 
     Tick order: nominal model output → e = q − q_n → τ_FTC → inner controller → saturation →
-    observer updates (docs/discrete-equations.md). step() never raises on NaN/inf measurements:
-    it holds the last torque and sets status bit 1.
+    observer updates (docs/discrete-equations.md). step() never raises on a bad sample: on a
+    NaN/inf measurement or reference, or a finite one beyond ``Scenario.plausibility``, it holds
+    the last torque and says why in ``status`` (bits, named in ``flags``; see :attr:`STATUS`).
     """
 
-    STATUS = {0: "ok", 1: "non_finite_input", 2: "diverged", 4: "saturated"}
+    #: status bit → name (the kernel's StepStatus): non_finite_input, diverged (non-finite torque),
+    #: saturated, invalid_controller, non_finite_state (q_n, τ_n or an observer went NaN/inf: held
+    #: until reset), implausible_measurement (|q − q_n| or |q̇| beyond Scenario.plausibility).
+    STATUS = {0: "ok", **{bit: name for name, bit in sorted(_core.STEP_STATUS.items(), key=lambda kv: kv[1])}}
 
     def __init__(self, scenario: Scenario):
         if not isinstance(scenario, Scenario):
@@ -27,9 +34,17 @@ class Controller:
         self.dt = scenario.dt
 
     def step(self, q, qd, q_d, qd_d, qdd_d) -> dict:
-        """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm, status."""
-        return self._c.step(np.atleast_1d(q), np.atleast_1d(qd), np.atleast_1d(q_d), np.atleast_1d(qd_d),
-                            np.atleast_1d(qdd_d))
+        """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm,
+        status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
+        out = self._c.step(np.atleast_1d(q), np.atleast_1d(qd), np.atleast_1d(q_d), np.atleast_1d(qd_d),
+                           np.atleast_1d(qdd_d))
+        out["flags"] = self.flags(out["status"])
+        return out
+
+    @classmethod
+    def flags(cls, status: int) -> Tuple[str, ...]:
+        """The names of the bits set in a step status (() when 0, all well)."""
+        return tuple(name for bit, name in cls.STATUS.items() if bit and status & bit)
 
     def torque(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:
         """One tick, the applied torque only."""
@@ -54,7 +69,21 @@ class Controller:
         return self._c.blend
 
     def reset(self, q0, qd0) -> None:
-        self._c.reset(np.atleast_1d(np.asarray(q0, float)), np.atleast_1d(np.asarray(qd0, float)))
+        """Back to time 0 with the nominal model at (q0, q̇0). Non-finite values are refused with a
+        ValueError naming them, and the controller is left as it was."""
+        self._c.reset(self._state("q0", q0), self._state("qd0", qd0))
+
+    def _state(self, name: str, value) -> np.ndarray:
+        try:
+            v = np.atleast_1d(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be numbers, got {value!r}") from None
+        if v.ndim != 1 or v.size != self.dof:
+            raise ValueError(f"{name} must have {self.dof} entries, got {value!r}")
+        for i, x in enumerate(v):
+            if not math.isfinite(x):
+                raise ValueError(f"{name}[{i}] must be finite, got {x!r}")
+        return v
 
     @property
     def time(self) -> float:

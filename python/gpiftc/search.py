@@ -1,5 +1,5 @@
 """Tolerance limits: the largest fault magnitude for which the loop is still fault tolerant
-(Definition 1: stable, max |q − q_d| ≤ e_max, max |τ| ≤ τ_max), found by bracketing and bisection.
+(Definition 1: bounded, max |q − q_d| ≤ e_max, max |τ| ≤ τ_max), found by bracketing and bisection.
 
 Every run of a search shares one nominal trajectory (it does not depend on the fault) and stops
 at the first broken limit.
@@ -30,7 +30,7 @@ class NotToleratedError(ValueError):
 class ToleranceResult:
     family: str
     magnitude: float  # largest tolerated magnitude (within tol), in the fault's unit
-    limited_by: Optional[str]  # 'error' | 'torque' | 'stability' | None (never broken up to max_magnitude)
+    limited_by: Optional[str]  # 'error' | 'torque' | 'divergence' | None (never broken up to max_magnitude)
     tolerance: float
     runs: int
     at_limit: Summary  # the run at `magnitude`, full horizon

@@ -144,7 +144,7 @@ def format_markdown(data: dict) -> str:
         lines.append("| " + " | ".join([name] + [cell(rows, t, c) for t, c in cells]) + " |")
     a = data["gpi_analysis"]
     lines += ["", "Table 1 cells: max |e|; Tables 2–3 cells: tolerated magnitude (limited by e = error, "
-              "t = torque, s = stability); tolerance search resolution "
+              "t = torque, d = divergence); tolerance search resolution "
               f"{data['tol']:g}.", "",
               f"GPI loop (ζ=10, ωₙ=60, paper observer), linear analysis: peak |e| per unit step of the "
               f"acceleration disturbance = {a['peak_error_per_unit_accel']:.4g} rad/(rad/s²) at t = {a['t_peak']:.3g} s; "

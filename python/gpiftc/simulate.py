@@ -20,12 +20,14 @@ class Summary:
     max_tau_applied: float  # max |τ| after saturation [N m]
     max_error_deg: float  # max |q − q_d| [°]
     max_nominal_error_deg: float  # max |q − q_n| [°]
-    stable: bool
-    diverged_time: Optional[float]
+    # The state stayed finite and below divergence_bound, and so did the controller's torque and
+    # internal state. Only that: a bounded run can still miss every performance limit.
+    bounded: bool
+    diverged_time: Optional[float]  # first time the state, torque or controller state diverged
     error_ok: bool
     torque_ok: bool
-    tolerant: bool  # Definition 1: stable, |e| within the margin, |τ| within the limit
-    first_violation: Optional[str]  # 'error' | 'torque' | 'stability' | None: which limit broke first
+    tolerant: bool  # Definition 1: bounded, |e| within the margin, |τ| within the limit
+    first_violation: Optional[str]  # 'error' | 'torque' | 'divergence' | None: which limit broke first
     first_violation_time: Optional[float]
     first_alarm_time: Optional[float]
     fault_onset: Optional[float]
@@ -33,7 +35,15 @@ class Summary:
     false_alarm: bool
     steps_run: int
     stopped_early: bool
-    non_finite_ticks: int
+    non_finite_ticks: int  # ticks held: NaN/inf measurement, torque or controller state
+    implausible_ticks: int  # ticks held: a measurement beyond Scenario.plausibility
+
+    @property
+    def stable(self) -> bool:
+        """Deprecated: the run stayed bounded (see ``bounded``); it never meant "performed well"."""
+        warnings.warn("Summary.stable is deprecated: it only ever meant bounded (state below divergence_bound); "
+                      "use Summary.bounded", DeprecationWarning, stacklevel=2)
+        return self.bounded
 
     @classmethod
     def from_core(cls, d: dict) -> "Summary":
@@ -73,11 +83,19 @@ class Result:
     def __repr__(self) -> str:
         s = self.summary
         return (f"Result(max_error_deg={s.max_error_deg:.4g}, max_tau={s.max_tau_commanded:.4g}, "
-                f"stable={s.stable}, tolerant={s.tolerant}, first_alarm_time={s.first_alarm_time})")
+                f"bounded={s.bounded}, tolerant={s.tolerant}, first_alarm_time={s.first_alarm_time})")
 
 
 class DivergenceWarning(RuntimeWarning):
-    """A simulation left the divergence bound or produced NaN."""
+    """A simulation left the divergence bound, or its state, torque or controller state went NaN/inf."""
+
+
+class ImplausibleMeasurementWarning(RuntimeWarning):
+    """The controller held its torque on samples beyond Scenario.plausibility (|q − q_n|, |q̇|)."""
+
+
+#: Default memory budget of a recorded trace [bytes] (2 GiB), from the C++ run specification.
+MAX_TRACE_BYTES = _core.RunSpec().max_trace_bytes
 
 
 def _check_observers(scenario: Scenario) -> None:
@@ -95,6 +113,10 @@ def _check_observers(scenario: Scenario) -> None:
                     RuntimeWarning, stacklevel=3)
 
 
+def _bounds(v) -> str:
+    return ", ".join(f"{x:g}" for x in v)
+
+
 def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, np.ndarray]:
     """The nominal closed loop alone: (q_n, τ_n), each (steps, n). It does not depend on any fault,
     so a tolerance search computes it once and passes it to every run."""
@@ -103,12 +125,14 @@ def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, 
 
 
 def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation: bool = False,
-             record: bool = True) -> Result:
+             record: bool = True, max_trace_bytes: Optional[float] = None) -> Result:
     """Run one scenario in one C++ call.
 
     nominal: optional (q_n, τ_n) from :func:`nominal_trajectory` (reused instead of recomputed).
     stop_on_violation: stop as soon as a Definition 1 limit breaks (the summary says which).
     record: False skips the trace (summary only).
+    max_trace_bytes: memory budget of the trace (default :data:`MAX_TRACE_BYTES`, 2 GiB). A run
+    whose trace would exceed it is refused with a ValueError before anything is allocated.
     """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
@@ -117,14 +141,26 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
     spec.stop_on_violation = bool(stop_on_violation)
     if not record:
         spec.decimation = 0
+    if max_trace_bytes is not None:
+        if isinstance(max_trace_bytes, bool) or not isinstance(max_trace_bytes, (int, float)) or \
+                not max_trace_bytes >= 0:
+            raise ValueError(f"max_trace_bytes must be a number >= 0, got {max_trace_bytes!r}")
+        spec.max_trace_bytes = float(max_trace_bytes)
+    _core.check_trace_budget(spec)  # before the reference and the trace are allocated
     q_d, qd_d, qdd_d = reference if reference is not None else scenario.reference()
     nq, ntau = nominal if nominal is not None else (None, None)
     raw = _core.simulate(spec, q_d, qd_d, qdd_d, nq, ntau)
     result = Result(scenario, raw)
-    if not result.summary.stable:
+    if not result.summary.bounded:
         s = result.summary
         when = s.diverged_time if s.diverged_time is not None else s.first_violation_time
         where = f" at t = {when:.6g} s" if when is not None else ""
-        warnings.warn(f"the simulation diverged{where} (state beyond divergence_bound={scenario.divergence_bound:g} "
-                      f"or a non-finite torque)", DivergenceWarning, stacklevel=2)
+        warnings.warn(f"the simulation diverged{where} (state beyond divergence_bound={scenario.divergence_bound:g}, "
+                      f"or a non-finite torque or controller state)", DivergenceWarning, stacklevel=2)
+    if result.summary.implausible_ticks:
+        p = scenario.plausibility
+        warnings.warn(f"the controller held its torque on {result.summary.implausible_ticks} ticks with "
+                      f"|q - q_n| > {_bounds(p.max_error)} rad or |qd| > {_bounds(p.max_velocity)} rad/s "
+                      f"(Scenario.plausibility): a measurement beyond belief, or a nominal model q_n that lost "
+                      f"the plant", ImplausibleMeasurementWarning, stacklevel=2)
     return result

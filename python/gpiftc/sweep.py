@@ -421,12 +421,12 @@ def _plain(v):
 _SUMMARY_FIELDS = [
     ("max_error_deg", "f8"), ("error_limit_deg", "f8"), ("error_margin_deg", "f8"),
     ("max_tau_commanded", "f8"), ("torque_limit", "f8"), ("torque_margin", "f8"), ("max_tau_applied", "f8"),
-    ("max_nominal_error_deg", "f8"), ("stable", "?"), ("error_ok", "?"), ("torque_ok", "?"), ("tolerant", "?"),
-    ("first_violation", "U9"), ("first_violation_time", "f8"), ("first_alarm_time", "f8"), ("fault_onset", "f8"),
+    ("max_nominal_error_deg", "f8"), ("bounded", "?"), ("error_ok", "?"), ("torque_ok", "?"), ("tolerant", "?"),
+    ("first_violation", "U10"), ("first_violation_time", "f8"), ("first_alarm_time", "f8"), ("fault_onset", "f8"),
     ("alarm_latency", "f8"), ("false_alarm", "?"), ("diverged_time", "f8"), ("steps_run", "i8"),
-    ("stopped_early", "?"), ("non_finite_ticks", "i8"),
+    ("stopped_early", "?"), ("non_finite_ticks", "i8"), ("implausible_ticks", "i8"),
 ]
-_VIOLATIONS = np.array(["", "error", "torque", "stability"])
+_VIOLATIONS = np.array(["", "error", "torque", "divergence"])
 
 
 def _dtype(defn: SweepDefinition) -> np.dtype:
@@ -776,7 +776,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     s_hi = run(hi, everyone)
     ok_lo = np.asarray(s_lo["tolerant"], bool)
     ok_hi = np.asarray(s_hi["tolerant"], bool)
-    limited = _VIOLATIONS[np.asarray(s_hi["first_violation"], int)].astype("U9")
+    limited = _VIOLATIONS[np.asarray(s_hi["first_violation"], int)].astype("U10")
     limited[ok_hi] = ""
     active = ok_lo & ~ok_hi
     steps = max(0, int(math.ceil(math.log2((high - low) / tol))))
@@ -798,7 +798,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     fields = [("index", "i8")] + [(p, a.dtype.str if a.dtype.kind == "U" else "f8") for p, a in defn.axes + defn.draws]
     if defn.samples:
         fields.append(("sample", "i8"))
-    fields += [("tolerated", "f8"), ("limited_by", "U9"), ("first_failing", "f8")]
+    fields += [("tolerated", "f8"), ("limited_by", "U10"), ("first_failing", "f8")]
     out = np.zeros(n, dtype=fields)
     out["index"] = everyone
     for p in params:
@@ -882,7 +882,7 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     zc = np.minimum(np.where(np.isfinite(z), z, vmax), vmax)  # diverged runs (inf/NaN) shown at the top colour
     mesh = ax.pcolormesh(xs, ys, zc, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis")
     fig.colorbar(mesh, ax=ax, label=value + (f" (clipped at {vmax:g})" if limit is not None else ""), extend="max")
-    if "tolerant" in c:  # cells where some run breaks Definition 1 (error, torque or stability)
+    if "tolerant" in c:  # cells where some run breaks Definition 1 (error, torque or divergence)
         bad = np.zeros_like(z, dtype=bool)
         np.logical_or.at(bad, (iy, ix), ~c["tolerant"].astype(bool))
         gx, gy = np.meshgrid(xs, ys)

@@ -71,6 +71,7 @@ class FtcLaw {
     else observer_.update(e, solve_inertia(model_, q, VecN(tau_applied - tau_nominal)));
   }
   VecN zhat1() const { return observer_.z(1); }
+  bool state_finite() const { return observer_.state_finite(); }
   void reset() {
     observer_.reset();
     w_.setZero();
@@ -83,6 +84,29 @@ class FtcLaw {
   ConfigStatus status_;
   VecN w_ = VecN::Zero();
 };
+
+/// Plausibility bounds on a finite measurement (a glitching encoder, a corrupted frame): a sample
+/// with |q − q_n| > max_error or |q̇| > max_velocity on some joint is held like a NaN sample (last
+/// torque, observers untouched, step_implausible_measurement). The defaults are far beyond any sane
+/// run; infinity disables a bound.
+template <class T, int N>
+struct Plausibility {
+  Vec<T, N> max_error = Vec<T, N>::Constant(T(100));      // |q − q_n| [rad] (about 16 turns)
+  Vec<T, N> max_velocity = Vec<T, N>::Constant(T(1000));  // |q̇| [rad/s]
+};
+
+namespace detail {
+template <class T, int N>
+void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p) {
+  for (int i = 0; i < N; ++i) {
+    if (!(p.max_error(i) > T(0)))  // NaN fails too; infinity (no bound) passes
+      s.fail("plausibility.max_error[%d] must be positive (or infinite: no bound), got %g", i, double(p.max_error(i)));
+    if (!(p.max_velocity(i) > T(0)))
+      s.fail("plausibility.max_velocity[%d] must be positive (or infinite: no bound), got %g", i,
+             double(p.max_velocity(i)));
+  }
+}
+}  // namespace detail
 
 /// What one tick of the FTC controller produced.
 template <class T, int N>
@@ -111,9 +135,11 @@ class FtcController {
   using Gains = FtcGains<T, N, MaxOrder>;
 
   /// model: the nominal model (α₀); inner: the nominal controller (copied twice: one drives the
-  /// plant, one the internal nominal model); ftc_enabled = false runs the inner loop alone.
+  /// plant, one the internal nominal model); ftc_enabled = false runs the inner loop alone;
+  /// plausibility: the bounds beyond which a finite measurement is held like a NaN one.
   FtcController(const Model& model, const Inner& inner, const Gains& gains, const Saturation<T, N>& saturation,
-                double dt, Integrator integrator = Integrator::rk4, bool ftc_enabled = true)
+                double dt, Integrator integrator = Integrator::rk4, bool ftc_enabled = true,
+                const Plausibility<T, N>& plausibility = Plausibility<T, N>())
       : model_(model),
         inner_(inner),
         law_(model, gains, dt),
@@ -122,15 +148,24 @@ class FtcController {
         detector_(gains.threshold),
         prefilter_(gains.prefilter, dt),
         dt_(dt),
-        ftc_enabled_(ftc_enabled) {
-    valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
-             detector_.status().ok && prefilter_.is_valid() && model_.is_valid();
+        ftc_enabled_(ftc_enabled),
+        plausibility_(plausibility) {
+    detail::validate_plausibility(status_, plausibility_);
+    detail::raise_if_failed(status_);
+    blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
+                    detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
     reset(VecN::Zero(), VecN::Zero());
   }
 
   /// False when any block was built from invalid parameters (only possible with -fno-exceptions,
-  /// where constructors cannot throw): step() then holds zero torque with step_invalid_controller.
+  /// where constructors cannot throw) or the last reset() was refused: step() then holds zero
+  /// torque with step_invalid_controller.
   bool is_valid() const { return valid_; }
+  /// The controller's own parameters (the plausibility bounds); each block has its own status().
+  const ConfigStatus& status() const { return status_; }
+  /// Why the last reset() was refused (ok when it was not).
+  const ConfigStatus& reset_status() const { return reset_status_; }
+  const Plausibility<T, N>& plausibility() const { return plausibility_; }
 
   const FtcLaw<Model, MaxOrder>& law() const { return law_; }
   const Inner& inner() const { return inner_; }
@@ -149,11 +184,19 @@ class FtcController {
   }
   double time() const { return double(tick_) * dt_; }
 
-  /// Back to time 0 with the nominal model at (q0, q̇0) and all observers at zero.
-  void reset(const VecN& q0, const VecN& qd0) {
+  /// Back to time 0 with the nominal model at (q0, q̇0) and all observers at zero. A non-finite
+  /// q0 or q̇0 is refused: reset() returns false, reset_status() names the value, and step() holds
+  /// zero torque with step_invalid_controller until a reset with finite values.
+  bool reset(const VecN& q0, const VecN& qd0) {
+    reset_status_ = ConfigStatus();
+    for (int i = 0; i < N; ++i) {
+      if (!is_finite(q0(i))) reset_status_.fail("reset: q0[%d] must be finite, got %g", i, double(q0(i)));
+      if (!is_finite(qd0(i))) reset_status_.fail("reset: qd0[%d] must be finite, got %g", i, double(qd0(i)));
+    }
+    valid_ = blocks_valid_ && reset_status_.ok;
     inner_.reset();
     law_.reset();
-    nominal_.reset(q0, qd0);
+    nominal_.reset(reset_status_.ok ? q0 : VecN::Zero(), reset_status_.ok ? qd0 : VecN::Zero());
     detector_.reset();
     prefilter_.reset();
     out_ = Output();
@@ -161,6 +204,7 @@ class FtcController {
     last_ref_ = Ref();
     tick_ = 0;
     blend_ = engaged_ ? T(1) : T(0);
+    return reset_status_.ok;
   }
 
   /// One tick with the internal nominal model.
@@ -184,9 +228,8 @@ class FtcController {
       hold(step_invalid_controller);
       return out_;
     }
-    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd) ||
-        !all_finite(q_n) || !all_finite(tau_n)) {
-      hold(step_non_finite_input);
+    if (const unsigned rejected = screen(q, qd, ref, q_n, tau_n)) {
+      hold(rejected);
       return out_;
     }
     out_.status = step_ok;
@@ -221,6 +264,21 @@ class FtcController {
   }
 
  private:
+  /// The checks made before any block sees this tick's sample: the status bits of a sample to
+  /// hold (0: use it). q_n and τ_n are the nominal model's state, supplied or internal.
+  unsigned screen(const VecN& q, const VecN& qd, const Ref& ref, const VecN& q_n, const VecN& tau_n) const {
+    unsigned bits = step_ok;
+    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd))
+      bits |= step_non_finite_input;
+    if (!all_finite(q_n) || !all_finite(tau_n) || !gpiftc::state_finite(inner_) || !law_.state_finite() ||
+        !prefilter_.state_finite())
+      bits |= step_non_finite_state;
+    if (bits == step_ok && (((q - q_n).cwiseAbs().array() > plausibility_.max_error.array()).any() ||
+                            (qd.cwiseAbs().array() > plausibility_.max_velocity.array()).any()))
+      bits |= step_implausible_measurement;
+    return bits;
+  }
+
   /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
   void hold(unsigned status) {
     out_.tau_applied = last_applied_;
@@ -239,7 +297,9 @@ class FtcController {
   Prefilter<T, N> prefilter_;
   double dt_;
   bool ftc_enabled_;
-  bool valid_ = true;
+  Plausibility<T, N> plausibility_;
+  ConfigStatus status_, reset_status_;
+  bool blocks_valid_ = true, valid_ = true;
   bool engaged_ = true;
   T blend_ = T(1), blend_step_ = T(1);
   Output out_;

@@ -64,6 +64,7 @@ class GpiController {
   const Gains& gains() const { return gains_; }
   const Observer& observer() const { return observer_; }
   const Model& model() const { return model_; }
+  bool state_finite() const { return observer_.state_finite(); }
 
   /// Torque at this tick (eq. 3), from the prior estimates and the current error.
   VecN output(const VecN& q, const VecN& /*qd*/, const Reference<T, N>& ref) {

@@ -82,6 +82,7 @@ class GpiObserver {
   void reset() { x_.setZero(); }
   void reset(const State& x) { x_ = x; }
   const State& state() const { return x_; }
+  bool state_finite() const { return all_finite(x_); }
 
   VecN e1() const { return x_.row(0).transpose(); }
   VecN e2() const { return x_.row(1).transpose(); }

@@ -33,6 +33,7 @@ class Prefilter {
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
   int order() const { return design_.order; }
+  bool state_finite() const { return all_finite(x_); }
 
   /// Filter this tick's input; returns the filtered value.
   VecN apply(const VecN& u) {

@@ -46,7 +46,9 @@ struct Scenario {
   long long decimation = 1;        // record every k-th tick (0: no trace)
 };
 
-enum class StopReason { none = 0, error = 1, torque = 2, stability = 3 };
+/// Which Definition 1 check broke first. divergence: the state left divergence_bound (or went
+/// NaN), or the controller's torque or internal state went non-finite.
+enum class StopReason { none = 0, error = 1, torque = 2, divergence = 3 };
 
 struct Summary {
   long long steps_run = 0;
@@ -56,21 +58,34 @@ struct Summary {
   double max_tau_commanded = 0.0, max_tau_applied = 0.0;
   double max_error_deg = 0.0;          // max |q − q_d| [°]
   double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
-  bool stable = true;
+  bool bounded = true;  // the state stayed finite and within divergence_bound, and so did the
+                        // controller's torque and internal state (only that: not "performed well")
   double diverged_time = std::numeric_limits<double>::quiet_NaN();
   bool error_ok = true, torque_ok = true, tolerant = true;
   double first_alarm_time = std::numeric_limits<double>::quiet_NaN();
   double fault_onset = std::numeric_limits<double>::quiet_NaN();
   double alarm_latency = std::numeric_limits<double>::quiet_NaN();
   bool false_alarm = false;  // an alarm before the fault onset (or with no fault at all)
-  long long non_finite_ticks = 0;
+  long long non_finite_ticks = 0;   // ticks held: NaN/inf measurement, torque or controller state
+  long long implausible_ticks = 0;  // ticks held: measurement beyond the plausibility bounds
 };
 
 /// Recorded signals, row-major (rows × n), every `decimation`-th tick.
 struct Trace {
+  static constexpr int joint_signals = 9;  // q … zhat1, n values per row each
   int n = 0;
   std::vector<double> t, q, qd, q_d, q_n, error, tau_cmd, tau_applied, tau_ftc, zhat1;
   std::vector<unsigned char> alarm;
+
+  /// Rows recorded by a run of `steps` ticks (ticks 0, decimation, 2·decimation, …).
+  static long long rows_for(long long steps, long long decimation) {
+    return decimation > 0 && steps > 0 ? (steps - 1) / decimation + 1 : 0;
+  }
+  /// Bytes such a trace takes for `dof` joints: checked against a memory budget before a run.
+  static double bytes_for(long long steps, long long decimation, int dof) {
+    return double(rows_for(steps, decimation)) *
+           (double(joint_signals * dof + 1) * sizeof(double) + sizeof(unsigned char));
+  }
   void reserve(long long rows, int dof) {
     n = dof;
     for (auto* v : {&q, &qd, &q_d, &q_n, &error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1}) v->reserve(size_t(rows * dof));
@@ -144,7 +159,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   std::mt19937_64 rng(sc.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const bool noisy = sc.noise_std.any();
-  if (trace && sc.decimation > 0) trace->reserve(sc.steps / sc.decimation + 1, N);
+  if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
   const double rad2deg = 180.0 / 3.14159265358979323846;
   bool violated = false, torque_broken = false;
 
@@ -161,7 +176,8 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
         nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
                                                detail::row<T, N>(nominal->tau, k))
                 : controller.step(q_meas, qd_meas, r);
-    if (u.status & (step_non_finite_input | step_diverged)) ++s.non_finite_ticks;
+    if (u.status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s.non_finite_ticks;
+    if (u.status & step_implausible_measurement) ++s.implausible_ticks;
 
     // Definition 1 bookkeeping on this tick.
     const double err = double((x.q - r.q).cwiseAbs().maxCoeff()) * rad2deg;
@@ -172,10 +188,10 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
     const bool torque_over = (u.tau_commanded.cwiseAbs().array() > sc.torque_limit.array()).any();
     torque_broken = torque_broken || torque_over;
     StopReason broke = StopReason::none;
-    if (u.status & step_diverged) {
-      broke = StopReason::stability;
-      s.stable = false;
-      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t;  // first non-finite torque
+    if (u.status & (step_diverged | step_non_finite_state)) {
+      broke = StopReason::divergence;
+      s.bounded = false;
+      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t;  // first non-finite torque or state
     }
     else if (err > sc.error_limit_deg) broke = StopReason::error;
     else if (torque_over) broke = StopReason::torque;
@@ -205,10 +221,10 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
 
     if (!all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > sc.divergence_bound ||
         x.qd.cwiseAbs().maxCoeff() > sc.divergence_bound) {
-      s.stable = false;
-      s.diverged_time = t + sc.dt;
+      s.bounded = false;
+      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t + sc.dt;
       if (s.first_violation == StopReason::none) {
-        s.first_violation = StopReason::stability;
+        s.first_violation = StopReason::divergence;
         s.first_violation_time = t + sc.dt;
       }
       s.stopped_early = k + 1 < sc.steps;
@@ -220,8 +236,8 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
       break;
     }
   }
-  s.error_ok = s.stable && !(s.max_error_deg > sc.error_limit_deg);
-  s.torque_ok = s.stable && !torque_broken;
+  s.error_ok = s.bounded && !(s.max_error_deg > sc.error_limit_deg);
+  s.torque_ok = s.bounded && !torque_broken;
   s.tolerant = s.error_ok && s.torque_ok;
   if (controller.detector().has_alarmed()) {
     s.first_alarm_time = controller.detector().first_alarm_time();
