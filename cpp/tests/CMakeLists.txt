@@ -10,6 +10,7 @@ set(GPIFTC_TEST_NAMES
     no_alloc      # step() allocates nothing and throws nothing
     float_double  # float vs double kernel, determinism
     no_exceptions # the -fno-exceptions build: status instead of ConfigError
+    guards        # model overflow, non-finite state, plausibility, refused reset, thread start, trace size
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)
