@@ -11,6 +11,7 @@ set(GPIFTC_TEST_NAMES
     float_double  # float vs double kernel, determinism
     no_exceptions # the -fno-exceptions build: status instead of ConfigError
     random        # the specified Gaussian noise source
+    guards        # model overflow, non-finite state, plausibility, refused reset, thread start, trace size
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)
