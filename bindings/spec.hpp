@@ -260,6 +260,7 @@ inline py::dict trace_dict(const Trace& trace) {
   tr["error"] = to_array(trace.error, n);
   tr["tau_cmd"] = to_array(trace.tau_cmd, n);
   tr["tau_applied"] = to_array(trace.tau_applied, n);
+  tr["tau_plant"] = to_array(trace.tau_plant, n);
   tr["tau_ftc"] = to_array(trace.tau_ftc, n);
   tr["zhat1"] = to_array(trace.zhat1, n);
   py::array_t<bool> alarm(py::ssize_t(trace.alarm.size()));

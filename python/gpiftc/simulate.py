@@ -1,10 +1,11 @@
 """Whole closed-loop simulations in one C++ call, and their results."""
 from __future__ import annotations
 
+import csv
 import math
 import warnings
 from dataclasses import dataclass, fields
-from typing import Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -43,14 +44,16 @@ class Summary:
         return cls(**{f.name: opt(d[f.name]) if f.type.startswith("Optional") else d[f.name] for f in fields(cls)})
 
 
-_TRACE = ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_ftc", "zhat1", "alarm")
+_TRACE = ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_plant", "tau_ftc", "zhat1",
+          "alarm")
 
 
 class Result:
     """Recorded signals (numpy arrays, one row per recorded tick) and the summary.
 
-    Arrays: t (k,), and (k, n) for q, qd, q_d, q_n, error (q − q_d), tau_cmd, tau_applied,
-    tau_ftc, zhat1; alarm (k,) bool.
+    Arrays: t (k,) [s], and (k, n) for q, q_d, q_n, error (q − q_d) [rad], qd [rad/s], tau_cmd
+    (commanded), tau_applied (after saturation), tau_plant (what the plant receives:
+    sat(τ) + f_a + Δd), tau_ftc [N·m], zhat1 [rad/s²]; alarm (k,) bool.
     """
 
     def __init__(self, scenario: Scenario, raw: dict):
@@ -64,8 +67,41 @@ class Result:
     def error_deg(self) -> np.ndarray:
         return np.degrees(self.error)
 
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The trace as named 1-D columns, in the order of the arrays above: 't', then 'q', 'qd', …
+        for one joint, or 'q[0]', 'q[1]', … (joint i) for several; 'alarm' last."""
+        if self.t.size == 0:
+            raise ValueError("this result has no trace: run simulate(..., record=True) with decimation > 0")
+        n = self.q.shape[1]
+        out: Dict[str, np.ndarray] = {"t": self.t}
+        for name in _TRACE[1:-1]:
+            a = getattr(self, name)
+            out.update({name: a[:, 0]} if n == 1 else {f"{name}[{i}]": a[:, i] for i in range(n)})
+        out["alarm"] = self.alarm
+        return out
+
+    def to_dataframe(self):
+        """The trace as a pandas DataFrame, one row per recorded tick (columns as :meth:`columns`).
+        pandas is optional: without it this raises ImportError."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("Result.to_dataframe() needs pandas (pip install pandas); "
+                              "Result.to_csv() and Result.columns() work without it") from None
+        return pd.DataFrame(self.columns())
+
+    def to_csv(self, path: str) -> None:
+        """Write the trace as CSV (columns as :meth:`columns`, floats to round-trip precision)."""
+        cols = self.columns()
+        with open(path, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f, lineterminator="\n")
+            w.writerow(cols)
+            for row in zip(*(c.tolist() for c in cols.values())):
+                w.writerow([repr(v) if isinstance(v, float) else v for v in row])
+
     def plot(self, path: Optional[str] = None, title: Optional[str] = None):
-        """Tracking error, torque and ẑ₁ with the detection threshold and the alarm."""
+        """Per joint: tracking error, commanded torque and the torque the plant receives, and ẑ₁
+        with the detection threshold, the fault onset and the alarm (gpiftc.plots.plot_result)."""
         from .plots import plot_result
 
         return plot_result(self, path=path, title=title)

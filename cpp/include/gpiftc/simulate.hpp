@@ -70,10 +70,11 @@ struct Summary {
 struct Trace {
   int n = 0;
   std::vector<double> t, q, qd, q_d, q_n, error, tau_cmd, tau_applied, tau_ftc, zhat1;
+  std::vector<double> tau_plant;  // sat(τ) + f_a + Δd: the torque the plant receives
   std::vector<unsigned char> alarm;
   void reserve(long long rows, int dof) {
     n = dof;
-    for (auto* v : {&q, &qd, &q_d, &q_n, &error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1}) v->reserve(size_t(rows * dof));
+    for (auto* v : {&q, &qd, &q_d, &q_n, &error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant}) v->reserve(size_t(rows * dof));
     t.reserve(size_t(rows));
     alarm.reserve(size_t(rows));
   }
@@ -199,6 +200,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
 
     // Last row of Fig. 3: τ_p = sat(τ) + f_a + Δd on the true (possibly faulty) plant.
     const V tau_plant = u.tau_applied + sc.actuator_fault.value(tt) + sc.disturbance.value(tt);
+    if (trace && sc.decimation > 0 && k % sc.decimation == 0) detail::push(trace->tau_plant, tau_plant);
     const Model& true_plant = (sc.parameter_fault.enabled() && t >= double(sc.parameter_fault.onset)) ? faulty : plant;
     integrate_step(sc.integrator, true_plant, x, tau_plant, T(sc.dt));
     s.steps_run = k + 1;
