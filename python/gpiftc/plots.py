@@ -1,9 +1,23 @@
-"""matplotlib figures of results: tracking error, torque, ẑ₁ with the detection threshold."""
+"""matplotlib figures of results: tracking error, torque, ẑ₁ with the detection threshold.
+
+The file name's extension (.png, .pdf, .svg) chooses the format.
+"""
 from __future__ import annotations
 
-from typing import Optional, Sequence
+import math
+import re
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
+
+# ẑ₁ is the observer's estimate of z₁ in the error dynamics it models, ë = u + z₁ (eq. 13): with
+# e in rad and u = H⁻¹τ in rad/s², ẑ₁ (and the detection threshold) are in rad/s².
+ZHAT_UNIT = "rad/s²"
+_OBSERVER_MODEL = {"ftc_output": "ë = H⁻¹τ_FTC + z₁", "applied_torque": "ë = H⁻¹(τ − τ_n) + z₁"}
+_PLANT_NAMES = {"pendulum": "pendulum", "planar_arm": "2-link planar arm"}
+_NOMINAL_NAMES = {"pd_plus": "PD+", "gpi": "GPI controller"}
+_FAULT_LINE = dict(color="gray", ls=":", lw=1.2)
+_ALARM_LINE = dict(color="tab:red", ls=":", lw=1.2)
 
 
 def _pyplot():
@@ -22,98 +36,247 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or os.name == "nt")
 
 
-def _mark_alarm(ax, time: Optional[float], label: bool = True):
-    if time is not None:
-        ax.axvline(time, color="tab:red", ls=":", lw=1.2, label=f"alarm at {time:.3f} s" if label else None)
+def _save(fig, path: Optional[str]):
+    if path:
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, dpi=120, bbox_inches="tight")
+        plt.close(fig)
+
+
+def _legend_outside(ax, fontsize=8):
+    """The legend to the right of the axes, where it covers no curve."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=fontsize, frameon=False)
+
+
+def _joint(vec, i: int) -> float:
+    """Entry i of a per-joint setting given as one value (every joint) or one value per joint."""
+    return float(vec[i] if len(vec) > 1 else vec[0])
+
+
+def _time_marks(ax, onset: Optional[float], alarm: Optional[float], label: bool = True):
+    if onset is not None:
+        ax.axvline(onset, **_FAULT_LINE, label=f"fault at t_f = {onset:g} s" if label else None)
+    if alarm is not None:
+        text = f"alarm at {alarm:.3f} s"
+        if onset is not None and alarm >= onset:
+            text += f" ({1e3 * (alarm - onset):.0f} ms after t_f)"
+        elif onset is not None:
+            text += " (false alarm: before t_f)"
+        ax.axvline(alarm, **_ALARM_LINE, label=text if label else None)
+
+
+def _pm_lines(ax, value: float, label: str, **style):
+    if math.isfinite(value):
+        ax.axhline(value, **style, label=label)
+        ax.axhline(-value, **style)
+
+
+def control_name(scenario) -> str:
+    """'pendulum, FTC around PD+' / '2-link planar arm, GPI controller alone'."""
+    plant = _PLANT_NAMES.get(scenario.plant.kind, scenario.plant.kind)
+    nominal = _NOMINAL_NAMES.get(scenario.nominal.kind, scenario.nominal.kind)
+    return f"{plant}, FTC around {nominal}" if scenario.ftc is not None else f"{plant}, {nominal} alone"
+
+
+def zhat_legend(scenario) -> str:
+    """The legend entry of ẑ₁: what it estimates, from the observer input in use."""
+    model = _OBSERVER_MODEL.get(scenario.ftc.observer_input, "the error dynamics")
+    return f"ẑ₁, the estimate of z₁ in {model}"
 
 
 def plot_result(result, path: Optional[str] = None, title: Optional[str] = None):
-    """Three panels: tracking error [°], commanded/applied torque [N m], ẑ₁ with ±threshold."""
+    """Stacked panels: the tracking error of every joint [°] with the error limit; per joint, the
+    commanded torque and the torque the plant receives (sat(τ) + f_a + Δd) with that joint's limit
+    [N·m]; with FTC, per joint, ẑ₁ [rad/s²] with that joint's threshold. The fault onset and the
+    first alarm are marked on every panel."""
     plt = _pyplot()
-    sc = result.scenario
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True, constrained_layout=True)
+    sc, s = result.scenario, result.summary
     n = result.q.shape[1] if result.q.ndim == 2 else 1
+    rows = 1 + n * (2 if sc.ftc is not None else 1)
+    fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True, squeeze=False,
+                             constrained_layout=True)
+    axes = axes[:, 0]
+    joint = (lambda i: f", joint {i + 1}") if n > 1 else (lambda i: "")
+    ax = axes[0]
     for i in range(n):
-        suffix = f" (joint {i + 1})" if n > 1 else ""
-        axes[0].plot(result.t, np.degrees(result.error[:, i]), lw=1, label=f"q − q_d{suffix}")
-        axes[1].plot(result.t, result.tau_cmd[:, i], lw=1, label=f"τ commanded{suffix}")
-        axes[1].plot(result.t, result.tau_applied[:, i], lw=1, ls="--", label=f"τ applied{suffix}")
-        axes[2].plot(result.t, result.zhat1[:, i], lw=1, label=f"ẑ₁{suffix}")
-    lim = sc.limits.error_deg
-    for s in (1, -1):
-        axes[0].axhline(s * lim, color="k", ls="--", lw=0.8, label=f"±{lim:g}° limit" if s > 0 else None)
-    tmax = max(sc.limits.torque)
-    if np.isfinite(tmax):
-        for s in (1, -1):
-            axes[1].axhline(s * tmax, color="k", ls="--", lw=0.8, label=f"±{tmax:g} N m limit" if s > 0 else None)
+        ax.plot(result.t, np.degrees(result.error[:, i]), lw=1, label=f"q − q_d{joint(i)}")
+    _pm_lines(ax, sc.limits.error_deg, f"±{sc.limits.error_deg:g}° limit", color="k", ls="--", lw=0.8)
+    ax.set_ylabel("tracking error [°]")
+    for i in range(n):
+        ax = axes[1 + i]
+        ax.plot(result.t, result.tau_cmd[:, i], lw=1, label="τ commanded")
+        if np.any(result.tau_applied[:, i] != result.tau_cmd[:, i]):
+            ax.plot(result.t, result.tau_applied[:, i], lw=1, ls="--", label="τ after saturation")
+        ax.plot(result.t, result.tau_plant[:, i], lw=1, alpha=0.8, label="τ the plant receives\n(sat(τ) + f_a + Δd)")
+        limit, sat = _joint(sc.limits.torque, i), _joint(sc.tau_max, i)
+        _pm_lines(ax, limit, f"±{limit:g} N·m limit", color="k", ls="--", lw=0.8)
+        if sat != limit:
+            _pm_lines(ax, sat, f"±{sat:g} N·m saturation", color="gray", ls="-.", lw=0.8)
+        ax.set_ylabel(f"torque{joint(i)} [N·m]")
     if sc.ftc is not None:
-        th = max(sc.ftc.threshold)
-        for s in (1, -1):
-            axes[2].axhline(s * th, color="tab:red", ls="--", lw=0.8, label=f"threshold ±{th:g}" if s > 0 else None)
-    _mark_alarm(axes[2], result.summary.first_alarm_time)
-    axes[0].set_ylabel("tracking error [°]")
-    axes[1].set_ylabel("torque [N m]")
-    axes[2].set_ylabel("ẑ₁ [rad/s²]")
-    axes[2].set_xlabel("time [s]")
-    for ax in axes:
+        for i in range(n):
+            ax = axes[1 + n + i]
+            ax.plot(result.t, result.zhat1[:, i], lw=1, label=zhat_legend(sc))
+            th = _joint(sc.ftc.threshold, i)
+            _pm_lines(ax, th, f"threshold ±{th:g} {ZHAT_UNIT}", color="tab:red", ls="--", lw=0.8)
+            ax.set_ylabel(f"ẑ₁{joint(i)} [{ZHAT_UNIT}]")
+    for k, ax in enumerate(axes):
+        _time_marks(ax, s.fault_onset, s.first_alarm_time if sc.ftc is not None else None, label=k == 0)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", fontsize=8)
-    fig.suptitle(title or f"{sc.plant.kind}, {'FTC(' if sc.ftc else ''}{sc.nominal.kind}{')' if sc.ftc else ''}")
-    if path:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
+        _legend_outside(ax)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title or control_name(sc))
+    _save(fig, path)
     return fig
 
 
-def plot_errors(results: Sequence, labels: Sequence[str], path: str, title: str, limit_deg: Optional[float] = 2.0,
-                onset: Optional[float] = None):
-    """Tracking errors of several runs on one axis (the paper's Figs. 9, 10, 12)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
-    for r, label in zip(results, labels):
-        ax.plot(r.t, np.degrees(r.error[:, 0]), lw=1, label=label)
+def _error_axis(ax, runs: Sequence, limit_deg: Optional[float], onset: Optional[float]):
+    """runs: (label, result, colour or None). Each legend entry gives the run's max |e|; the axis
+    spans the largest of them and, with a limit, at least ±1.6 × the limit."""
+    peak = 0.0
+    for label, r, color in runs:
+        e = r.summary.max_error_deg
+        peak = max(peak, e if math.isfinite(e) else 0.0)
+        ax.plot(r.t, np.degrees(r.error[:, 0]), lw=1, color=color, label=f"{label} (max |e| = {e:.3g}°)")
     if limit_deg is not None:
-        ax.axhline(limit_deg, color="k", ls="--", lw=0.8, label=f"±{limit_deg:g}° limit")
-        ax.axhline(-limit_deg, color="k", ls="--", lw=0.8)
-    if onset is not None:
-        ax.axvline(onset, color="gray", ls=":", lw=1, label=f"fault at t_f = {onset:g} s")
-    ax.set_xlabel("time [s]")
+        _pm_lines(ax, limit_deg, f"±{limit_deg:g}° limit", color="k", ls="--", lw=0.8)
+        span = max(1.6 * limit_deg, 1.05 * peak)
+        ax.set_ylim(-span, span)
+    _time_marks(ax, onset, None)
     ax.set_ylabel("tracking error q − q_d [°]")
-    ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _legend_outside(ax)
 
 
-def plot_zhat(result, path: str, title: str):
-    """ẑ₁ of the FTC observer with the ±threshold lines and the alarm time (Figs. 11, 13)."""
+def plot_errors(results: Sequence, labels: Sequence[str], path: str, title: str, limit_deg: Optional[float] = 2.0,
+                onset: Optional[float] = None, colors: Optional[Sequence[str]] = None):
+    """Tracking errors of several runs on one axis (the paper's Fig. 9)."""
+    return plot_error_panels([("", list(zip(labels, results, colors or [None] * len(results))))], path, title,
+                             limit_deg, onset)
+
+
+def plot_error_panels(panels: Sequence, path: str, title: str, limit_deg: Optional[float] = 2.0,
+                      onset: Optional[float] = None):
+    """Tracking errors, one axis per panel (the paper's Figs. 10, 12 with the GPI rows below).
+    panels: (panel title, [(label, result, colour or None), ...])."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
-    ax.plot(result.t, result.zhat1[:, 0], lw=1, label="ẑ₁ (FTC observer)")
-    th = max(result.scenario.ftc.threshold)
-    ax.axhline(th, color="tab:red", ls="--", lw=0.8, label=f"threshold ±{th:g}")
-    ax.axhline(-th, color="tab:red", ls="--", lw=0.8)
-    _mark_alarm(ax, result.summary.first_alarm_time)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("uncertain polynomial ẑ₁ [rad/s²]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 3.6 * len(panels) + 0.4), sharex=True, squeeze=False,
+                             constrained_layout=True)
+    for ax, (subtitle, runs) in zip(axes[:, 0], panels):
+        _error_axis(ax, runs, limit_deg, onset)
+        if subtitle:
+            ax.set_title(subtitle, fontsize=10)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title)
+    _save(fig, path)
+    return fig
 
 
-def plot_trajectory(result, path: str, title: str = "Nominal trajectory"):
-    """q_d and q_n (Fig. 8)."""
+def plot_zhat(result, path: Optional[str], title: str):
+    """ẑ₁ of the FTC observer with the ±threshold, t_f and the alarm (Figs. 11, 13): the whole run,
+    and beside it a zoom on the fault onset where the alarm latency shows."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
-    ax.plot(result.t, np.degrees(result.q_d[:, 0]), lw=1.5, label="desired q_d")
-    ax.plot(result.t, np.degrees(result.q_n[:, 0]), lw=1, ls="--", label="nominal output q_n")
+    sc, s = result.scenario, result.summary
+    onset, alarm = s.fault_onset, s.first_alarm_time
+    fig, (full, zoom) = plt.subplots(1, 2, figsize=(12, 4), width_ratios=(2.2, 1), constrained_layout=True)
+    th = max(sc.ftc.threshold)
+    for ax in (full, zoom):
+        ax.plot(result.t, result.zhat1[:, 0], lw=1, label=zhat_legend(sc))
+        _pm_lines(ax, th, f"threshold ±{th:g} {ZHAT_UNIT}", color="tab:red", ls="--", lw=0.8)
+        _time_marks(ax, onset, alarm, label=ax is full)
+        ax.set_xlabel("time [s]")
+        ax.grid(alpha=0.3)
+    full.set_ylabel(f"ẑ₁ [{ZHAT_UNIT}]")
+    if onset is not None:
+        end = (alarm if alarm is not None and alarm > onset else onset) + 0.25
+        lo = onset - 0.1
+        zoom.set_xlim(lo, end)
+        window = (result.t >= lo) & (result.t <= end)
+        if window.any():
+            z = result.zhat1[window, 0]
+            pad = 0.1 * (max(z.max(), th) - min(z.min(), -th))
+            zoom.set_ylim(min(z.min(), -th) - pad, max(z.max(), th) + pad)
+        zoom.set_title("zoom on t_f", fontsize=10)
+    full.set_title(title)
+    full.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, fontsize=8, frameon=False)
+    _save(fig, path)
+    return fig
+
+
+def plot_trajectory(result, path: str, title: str = "Nominal trajectory", label: str = "measured q"):
+    """q_d, q_n and the real q (Fig. 8); each legend entry gives its largest distance from q_d."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)
+    deg = np.degrees
+    ax.plot(result.t, deg(result.q_d[:, 0]), lw=3, color="0.75", label="desired q_d")
+    dn = np.max(np.abs(deg(result.q_n[:, 0] - result.q_d[:, 0])))
+    ax.plot(result.t, deg(result.q_n[:, 0]), lw=1.2, ls="--", color="tab:blue",
+            label=f"nominal output q_n (max |q_n − q_d| = {dn:.2g}°)")
+    ax.plot(result.t, deg(result.q[:, 0]), lw=1.2, ls=":", color="tab:orange",
+            label=f"{label} (max |q − q_d| = {result.summary.max_error_deg:.2g}°)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle θ [°]")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3, fontsize=8, frameon=False)
+    _save(fig, path)
+    return fig
+
+
+# ----------------------------------------------------------------------------- names and units of sweep columns
+_PARAMETER_UNITS = {
+    "L": ("length L", "m"), "l1": ("link 1 length l₁", "m"), "lc1": ("link 1 centre of mass l_c1", "m"),
+    "lc2": ("link 2 centre of mass l_c2", "m"), "M": ("bar mass M", "kg"), "m": ("extra mass m", "kg"),
+    "m1": ("link 1 mass m₁", "kg"), "m2": ("link 2 mass m₂", "kg"), "N": ("gear ratio N", ""),
+    "J": ("inertia J", "kg·m²"), "I1": ("link 1 inertia I₁", "kg·m²"), "I2": ("link 2 inertia I₂", "kg·m²"),
+    "g": ("gravity g", "m/s²"), "B": ("viscous friction B", "N·m·s/rad"), "B1": ("viscous friction B₁", "N·m·s/rad"),
+    "B2": ("viscous friction B₂", "N·m·s/rad"), "Fc": ("Coulomb friction F_c", "N·m"),
+    "Fc1": ("Coulomb friction F_c1", "N·m"), "Fc2": ("Coulomb friction F_c2", "N·m"),
+}
+_COLUMN_UNITS = {
+    "actuator_fault.magnitude": ("actuator fault magnitude a", "N·m; N·m/s for a ramp"),
+    "actuator_fault.onset": ("actuator fault onset t_f", "s"),
+    "actuator_fault.frequency": ("actuator fault frequency", "Hz"),
+    "sensor_fault.bias": ("sensor bias", "rad"), "sensor_fault.drift": ("sensor drift", "rad/s"),
+    "sensor_fault.onset": ("sensor fault onset t_f", "s"),
+    "parameter_fault.delta": ("parameter fault Δα", "unit of the parameter"),
+    "parameter_fault.onset": ("parameter fault onset t_f", "s"),
+    "nominal.kp": ("PD+ gain K_p", "N·m/rad"), "nominal.kv": ("PD+ gain K_v", "N·m·s/rad"),
+    "nominal.zeta": ("GPI controller ζ", ""), "nominal.omega_n": ("GPI controller ωₙ", "rad/s"),
+    "ftc.zeta": ("FTC ζ", ""), "ftc.omega_n": ("FTC ωₙ", "rad/s"), "ftc.threshold": ("detection threshold", ZHAT_UNIT),
+    "ftc.observer.order": ("FTC observer order p", ""), "ftc.observer.bandwidth": ("FTC observer bandwidth ω_o", "rad/s"),
+    "nominal.observer.order": ("GPI observer order p", ""),
+    "nominal.observer.bandwidth": ("GPI observer bandwidth ω_o", "rad/s"),
+    "limits.error_deg": ("error limit", "°"), "limits.torque": ("torque limit", "N·m"),
+    "tau_max": ("actuator saturation τ_max", "N·m"), "dt": ("time step dt", "s"), "duration": ("duration", "s"),
+    "noise_std": ("measurement noise σ", "rad"), "seed": ("noise seed", ""),
+    "trajectory.amplitude": ("trajectory amplitude", "rad"), "trajectory.frequency": ("trajectory frequency", "Hz"),
+    "trajectory.offset": ("trajectory offset", "rad"), "trajectory.phase": ("trajectory phase", "rad"),
+    "max_error_deg": ("max |q − q_d|", "°"), "error_margin_deg": ("error margin (limit − max |e|)", "°"),
+    "max_nominal_error_deg": ("max |q − q_n|", "°"), "max_tau_commanded": ("max |τ| commanded", "N·m"),
+    "max_tau_applied": ("max |τ| after saturation", "N·m"), "torque_margin": ("torque margin (limit − max |τ|)", "N·m"),
+    "first_alarm_time": ("first alarm", "s"), "alarm_latency": ("alarm latency", "s"),
+}
+
+
+def quantity(column: str) -> Tuple[str, str]:
+    """(name, unit) of a sweep column or Scenario path, e.g. ('actuator fault onset t_f', 's');
+    path[i] adds '(joint i+1)' to the name; an unknown column is its own name, without a unit."""
+    m = re.fullmatch(r"(.*)\[(\d+)\]", column)
+    path, joint = (m.group(1), f" (joint {int(m.group(2)) + 1})") if m else (column, "")
+    head, _, leaf = path.rpartition(".")
+    if path in _COLUMN_UNITS:
+        name, unit = _COLUMN_UNITS[path]
+    elif head in ("plant", "model") and leaf in _PARAMETER_UNITS:
+        name, unit = _PARAMETER_UNITS[leaf]
+        name += " (nominal model)" if head == "model" else ""
+    else:
+        return column, ""
+    return name + joint, unit
+
+
+def quantity_label(column: str) -> str:
+    """An axis label with the name and unit: 'actuator fault onset t_f [s]', 'max |q − q_d| [°]'."""
+    name, unit = quantity(column)
+    return f"{name} [{unit}]" if unit else name

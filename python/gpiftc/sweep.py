@@ -859,6 +859,8 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from .plots import quantity, quantity_label
+
     c = _cols(results)
     for name in (x, y, value):
         if name not in c:
@@ -881,7 +883,8 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     vmax = 3 * limit if limit is not None else (float(finite.max()) if finite.size else 1.0)
     zc = np.minimum(np.where(np.isfinite(z), z, vmax), vmax)  # diverged runs (inf/NaN) shown at the top colour
     mesh = ax.pcolormesh(xs, ys, zc, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label=value + (f" (clipped at {vmax:g})" if limit is not None else ""), extend="max")
+    fig.colorbar(mesh, ax=ax, label=f"worst-case {quantity_label(value)}" + (f", clipped at {vmax:g}" if limit is not None else ""),
+                 extend="max")
     if "tolerant" in c:  # cells where some run breaks Definition 1 (error, torque or stability)
         bad = np.zeros_like(z, dtype=bool)
         np.logical_or.at(bad, (iy, ix), ~c["tolerant"].astype(bool))
@@ -889,12 +892,13 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
         ax.scatter(gx[bad], gy[bad], marker="x", color="r", s=18, label="not tolerant (Definition 1)")
     if limit is not None and zc.min() < limit < zc.max():
         ax.contour(xs, ys, zc, levels=[limit], colors="m", linewidths=2)
-        ax.plot([], [], color="m", lw=2, label=f"{value} = {limit:g}")
+        name, unit = quantity(value)
+        ax.plot([], [], color="m", lw=2, label=f"{name} = {limit:g}{' ' + unit if unit not in ('', '°') else unit}")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
-    ax.set_title(title or f"worst-case {value}")
+    ax.set_xlabel(quantity_label(x))
+    ax.set_ylabel(quantity_label(y))
+    ax.set_title(title or f"worst-case {quantity(value)[0]} per cell")
     if path is not None:
         fig.savefig(path, dpi=120, bbox_inches="tight")
         if own:
@@ -912,6 +916,8 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from .plots import quantity, quantity_label
+
     c = _cols(results)
     tol = c["tolerated"] if "tolerated" in c else tolerated_magnitudes(results, magnitude, by)[1]
     own = ax is None
@@ -922,11 +928,14 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
     finite = tol[np.isfinite(tol)]
     ax.hist(finite, bins=bins, color="tab:blue", edgecolor="k")
     if len(finite) < len(tol):
-        ax.text(0.02, 0.95, f"{len(tol) - len(finite)} of {len(tol)} not tolerant at the smallest magnitude",
+        ax.text(0.02, 0.95, f"not drawn: {len(tol) - len(finite)} not tolerant at the smallest magnitude",
                 transform=ax.transAxes, va="top")
-    ax.set_xlabel(f"largest tolerated {magnitude}" + ("" if "tolerated" in c else " (grid resolution)"))
+    name = quantity(magnitude)[0]
+    ax.set_xlabel(f"largest tolerated {quantity_label(magnitude)}" + ("" if "tolerated" in c else " (grid resolution)"))
     ax.set_ylabel("samples")
-    ax.set_title(title or f"tolerated {magnitude} over {len(tol)} samples")
+    ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    drawn = f"{len(finite)} of {len(tol)} samples drawn" if len(finite) < len(tol) else f"{len(tol)} samples"
+    ax.set_title(title or f"largest tolerated {name}: {drawn}")
     if path is not None:
         fig.savefig(path, dpi=120, bbox_inches="tight")
         if own:
