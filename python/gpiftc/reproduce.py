@@ -31,7 +31,28 @@ PAPER = {
 TITLES = {1: "Nominal system with disturbances", 2: "System with an actuator fault (f1)",
           3: "System with a fault due to a mass increase (f2)"}
 FAMILY = {2: "actuator", 3: "mass"}
+FAULT_UNIT = {2: "N·m", 3: "kg"}
 ILLUSTRATION = {2: 3.4, 3: 26.0}  # the magnitudes of the paper's Figs. 10–13
+FORMATS = ("png", "pdf", "svg")
+COLORS = {"Cn PD+": "tab:blue", "FTC(Cn PD+)": "tab:orange", "Cn GPI": "tab:green", "FTC(Cn GPI)": "tab:purple"}
+
+# A cell more than DISAGREEMENT (relative) from the paper is flagged with the section of
+# docs/reproduction.md (anchor → title) that explains it; EXPLAINED maps (table, control, column) there.
+DISAGREEMENT = 0.10
+REPRODUCTION_DOC = "docs/reproduction.md"
+SECTIONS = {
+    "table-1-nominal": "Table 1: the nominal torques and errors depend on what the paper does not give",
+    "gpi-slow-loop": "Cn GPI under f₁ and f₂: the paper's gains make a slow loop",
+    "ftc-transient": "FTC(Cn PD+) at the tolerated fault: the error is the transient at t_f",
+    "pd-mass-fault": "Cn PD+ under f₂: eq. (19) cannot give 26.2 kg",
+}
+_COLUMNS = ("max_torque", "max_error_deg", "fault_magnitude")
+EXPLAINED = {
+    **{(1, c, col): "table-1-nominal" for c in ("Cn GPI", "Cn PD+", "FTC(Cn PD+)") for col in _COLUMNS[:2]},
+    **{(t, "Cn GPI", col): "gpi-slow-loop" for t in (2, 3) for col in _COLUMNS},
+    **{(t, "FTC(Cn PD+)", "max_error_deg"): "ftc-transient" for t in (2, 3)},
+    (3, "Cn PD+", "fault_magnitude"): "pd-mass-fault",
+}
 
 
 def control_scenario(base: Scenario, control: str) -> Scenario:
@@ -66,6 +87,7 @@ def _row(table: int, control: str, summary, magnitude, limited_by) -> dict:
         "table": table, "control": control,
         "max_torque": summary.max_tau_commanded, "max_error_deg": summary.max_error_deg,
         "fault_magnitude": magnitude, "limited_by": limited_by, "alarm_time": summary.first_alarm_time,
+        "false_alarm": summary.false_alarm,
         "paper": {"max_torque": paper[0] if paper else None, "max_error_deg": paper[1] if paper else None,
                   "fault_magnitude": paper[2] if paper else None},
     }
@@ -93,71 +115,141 @@ def _fmt(x, digits=3):
     return "—" if x is None else f"{x:.{digits}f}"
 
 
-def format_tables(rows: List[dict], markdown: bool = False) -> str:
+def disagrees(ours: Optional[float], paper: Optional[float]) -> bool:
+    """More than DISAGREEMENT (relative) away from the paper's value."""
+    return ours is not None and paper is not None and abs(ours - paper) > DISAGREEMENT * abs(paper)
+
+
+def _alarm(r: dict) -> str:
+    if not r["control"].startswith("FTC"):
+        return "n/a"
+    if r["alarm_time"] is None:
+        return "—"
+    return _fmt(r["alarm_time"]) + (" (false)" if r.get("false_alarm") else "")
+
+
+def _docs_target(out_dir: Optional[str]) -> Optional[str]:
+    """docs/reproduction.md relative to out_dir when out_dir lies inside a gpiftc source tree."""
+    if out_dir is None:
+        return None
+    d = os.path.abspath(out_dir)
+    while True:
+        if os.path.isfile(os.path.join(d, REPRODUCTION_DOC)) and os.path.isdir(os.path.join(d, "python", "gpiftc")):
+            return os.path.relpath(os.path.join(d, REPRODUCTION_DOC), os.path.abspath(out_dir)).replace(os.sep, "/")
+        parent = os.path.dirname(d)
+        if parent == d:
+            return None
+        d = parent
+
+
+def format_tables(rows: List[dict], markdown: bool = False, out_dir: Optional[str] = None) -> str:
+    """Tables 1–3 beside the paper's values, with units, the alarm time, and a note on every cell
+    more than 10 % from the paper pointing to the section of docs/reproduction.md that explains it.
+    In markdown the notes are links, relative to out_dir when it lies in a gpiftc source tree."""
+    target = _docs_target(out_dir) if markdown else None
+    notes: Dict[Optional[str], int] = {}  # anchor (None: not explained) → note number, over all tables
+
+    def note(anchor: Optional[str]) -> str:
+        k = notes.setdefault(anchor, len(notes) + 1)
+        return f"[[{k}]]({target}#{anchor})" if target and anchor else f"[{k}]"
+
     out = []
     for table in (1, 2, 3):
-        head = ["Control", "|T| [N·m]", "paper", "|e| [°]", "paper"]
+        head = ["Control", "max |T| [N·m]", "paper [N·m]", "max |e| [°]", "paper [°]"]
+        cols = list(_COLUMNS[:2])
         if table > 1:
-            head += [f"|f{table - 1}|", "paper", "limited by"]
-        lines = []
+            unit = FAULT_UNIT[table]
+            head += [f"|f{table - 1}| [{unit}]", f"paper [{unit}]", "limited by"]
+            cols.append("fault_magnitude")
+        head.append("alarm [s]")
+        lines, used = [], []
         for r in (r for r in rows if r["table"] == table):
-            cells = [r["control"], _fmt(r["max_torque"]), _fmt(r["paper"]["max_torque"]), _fmt(r["max_error_deg"]),
-                     _fmt(r["paper"]["max_error_deg"])]
+            cells = [r["control"]]
+            for col in cols:
+                ours, paper = r[col], r["paper"][col]
+                cell = _fmt(ours)
+                if disagrees(ours, paper):
+                    anchor = EXPLAINED.get((table, r["control"], col))
+                    cell += " " + note(anchor)
+                    used.append(anchor)
+                cells += [cell, _fmt(paper)]
             if table > 1:
-                cells += [_fmt(r["fault_magnitude"]), _fmt(r["paper"]["fault_magnitude"]), r["limited_by"] or "—"]
+                cells.append(r["limited_by"] or "—")
+            cells.append(_alarm(r))
             lines.append(cells)
         title = f"Table {table}. {TITLES[table]}."
+        legend = []
+        for anchor in sorted(set(used), key=notes.get):
+            where = f"{REPRODUCTION_DOC}#{anchor}"
+            if anchor is None:
+                text = f"not explained in {REPRODUCTION_DOC}"
+            elif target:
+                text = f"see [{SECTIONS[anchor]}]({target}#{anchor})"
+            else:
+                text = f"see {where} ({SECTIONS[anchor]})"
+            legend.append(f"[{notes[anchor]}] more than {100 * DISAGREEMENT:g} % from the paper: {text}")
         if markdown:
             out.append(f"### {title}\n")
             out.append("| " + " | ".join(h.replace("|", "\\|") for h in head) + " |")
             out.append("|" + "---|" * len(head))
             out += ["| " + " | ".join(c) + " |" for c in lines]
             out.append("")
+            out += [f"- {line}" for line in legend]
         else:
             widths = [max(len(h), *(len(c[i]) for c in lines)) for i, h in enumerate(head)]
             out.append(title)
-            out.append("  ".join(h.ljust(w) for h, w in zip(head, widths)))
-            out += ["  ".join(c.ljust(w) for c, w in zip(cells, widths)) for cells in lines]
-            out.append("")
-    return "\n".join(out)
+            out.append("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip())
+            out += ["  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip() for cells in lines]
+            out += legend
+        out.append("")
+    out.append("max |T|: the commanded torque, before saturation. Fault rows: the largest tolerated magnitude "
+               "(Definition 1) and the run at it. alarm: the first |ẑ₁| above the threshold "
+               "(— none; n/a without FTC; false: before the fault).")
+    return "\n".join(out) + "\n"
 
 
-def make_figures(base: Scenario, out_dir: str, progress: Callable[[str], None] = lambda s: None) -> List[str]:
+def make_figures(base: Scenario, out_dir: str, progress: Callable[[str], None] = lambda s: None,
+                 fmt: str = "png") -> List[str]:
     from . import plots
 
-    pd = control_scenario(base, "Cn PD+")
-    ftc = control_scenario(base, "FTC(Cn PD+)")
+    runs = {c: control_scenario(base, c) for c in ("Cn PD+", "FTC(Cn PD+)", "Cn GPI", "FTC(Cn GPI)")}
     files = []
 
     def path(name):
-        files.append(name)
-        return os.path.join(out_dir, name)
+        files.append(f"{name}.{fmt}")
+        return os.path.join(out_dir, files[-1])
 
     progress("figures: nominal case")
-    r_pd, r_ftc = simulate(pd), simulate(ftc)
-    plots.plot_trajectory(r_ftc, path("fig08_trajectory.png"), "Fig. 8: nominal trajectory")
-    plots.plot_errors([r_pd, r_ftc], ["Cn PD+", "FTC(Cn PD+)"], path("fig09_error_nominal.png"),
-                      "Fig. 9: tracking error, nominal conditions", limit_deg=None)
-    for table, (fig_e, fig_z) in ((2, ("fig10_error_f1.png", "fig11_zhat_f1.png")),
-                                  (3, ("fig12_error_f2.png", "fig13_zhat_f2.png"))):
+    r_pd, r_ftc = simulate(runs["Cn PD+"]), simulate(runs["FTC(Cn PD+)"])
+    plots.plot_trajectory(r_ftc, path("fig08_trajectory"), "Fig. 8: nominal trajectory",
+                          label="measured q, FTC(Cn PD+)")
+    plots.plot_errors([r_pd, r_ftc], ["Cn PD+", "FTC(Cn PD+)"], path("fig09_error_nominal"),
+                      "Fig. 9: tracking error, nominal conditions", limit_deg=None,
+                      colors=[COLORS["Cn PD+"], COLORS["FTC(Cn PD+)"]])
+    for table, (fig_e, fig_z) in ((2, ("fig10_error_f1", "fig11_zhat_f1")),
+                                  (3, ("fig12_error_f2", "fig13_zhat_f2"))):
         progress(f"figures: case {table}")
         if table == 2:
             fault = dict(actuator_fault=ActuatorFault(magnitude=ILLUSTRATION[2], onset=10.0))
-            what = f"f1 = {ILLUSTRATION[2]:g} N·m"
+            what = f"f₁ = {ILLUSTRATION[2]:g} N·m"
         else:
             fault = dict(parameter_fault=ParameterFault("m", ILLUSTRATION[3], 10.0))
-            what = f"f2 = +{ILLUSTRATION[3]:g} kg"
-        a, b = simulate(pd.replace(**fault)), simulate(ftc.replace(**fault))
+            what = f"f₂ = +{ILLUSTRATION[3]:g} kg"
+        results = {c: simulate(sc.replace(**fault)) for c, sc in runs.items()}
         n = 10 if table == 2 else 12
-        plots.plot_errors([a, b], ["Cn PD+", "FTC(Cn PD+)"], path(fig_e), f"Fig. {n}: tracking error with {what}",
-                          limit_deg=base.limits.error_deg, onset=10.0)
-        plots.plot_zhat(b, path(fig_z), f"Fig. {n + 1}: uncertain polynomial ẑ₁ of FTC(Cn PD+), {what}")
+        panels = [(f"{inner} inner loop", [(c, results[c], COLORS[c]) for c in (f"Cn {inner}", f"FTC(Cn {inner})")])
+                  for inner in ("PD+", "GPI")]
+        plots.plot_error_panels(panels, path(fig_e), f"Fig. {n}: tracking error with {what}",
+                                limit_deg=base.limits.error_deg, onset=10.0)
+        plots.plot_zhat(results["FTC(Cn PD+)"], path(fig_z), f"Fig. {n + 1}: ẑ₁ of FTC(Cn PD+), {what}")
     return files
 
 
 def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, tol: float = 1e-3,
-              figures: bool = True, quiet: bool = False) -> Dict:
-    """Run everything; write tables.json, tables.md and the figures into out_dir."""
+              figures: bool = True, quiet: bool = False, fmt: str = "png") -> Dict:
+    """Run everything; write tables.json, tables.md and the figures (fmt: png, pdf or svg) into out_dir."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     base = base or Scenario()
     try:
         os.makedirs(out_dir, exist_ok=True)
@@ -176,7 +268,7 @@ def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, to
     rows = compute_tables(base, tol=tol, progress=progress)
     data = {"rows": rows, "assumptions": assumptions(base),
             "command": "gpiftc reproduce", "elapsed_s": None}
-    files = make_figures(base, out_dir, progress) if figures else []
+    files = make_figures(base, out_dir, progress, fmt) if figures else []
     data["elapsed_s"] = time.perf_counter() - t0
     data["figures"] = files
 
@@ -194,9 +286,9 @@ def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, to
     with open(os.path.join(out_dir, "tables.md"), "w") as f:
         f.write("# gpiftc reproduction of Tables 1–3\n\nProduced by `gpiftc reproduce`; "
                 "each cell beside the paper's value.\n\n")
-        f.write(format_tables(rows, markdown=True))
+        f.write(format_tables(rows, markdown=True, out_dir=out_dir))
     if not quiet:
-        print(format_tables(rows))
+        print(format_tables(rows), end="")
         print(f"wrote {os.path.join(out_dir, 'tables.json')}, tables.md and {len(files)} figures "
               f"in {data['elapsed_s']:.1f} s")
     return data
