@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 
@@ -26,6 +27,18 @@ def _load_scenario(path: str):
     return Scenario.from_dict(_load_toml(path))
 
 
+def _check_writable(path: str, option: str) -> None:
+    """Refuse an output file that cannot be written, before anything runs."""
+    existed = os.path.exists(path)
+    try:
+        with open(path, "a"):
+            pass
+    except OSError as e:
+        raise ValueError(f"{option} {path!r} cannot be written: {e.strerror or e}") from None
+    if not existed:
+        os.remove(path)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="gpiftc", description="Cascade GPI fault-tolerant control (gpiftc)")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -33,6 +46,7 @@ def main(argv=None) -> int:
     rep.add_argument("--out", default="reproduction", help="output directory (default: ./reproduction)")
     rep.add_argument("--tol", type=float, default=1e-3, help="tolerance-search resolution (default 1e-3)")
     rep.add_argument("--no-figures", action="store_true", help="tables only")
+    rep.add_argument("--format", default="png", help="figure format: png (default), pdf or svg")
     rep.add_argument("--quiet", action="store_true")
     sen = sub.add_parser("sensitivity", help="how the tables move with each assumption (docs/reproduction.md)")
     sen.add_argument("--out", default="sensitivity", help="output directory (default: ./sensitivity)")
@@ -40,6 +54,7 @@ def main(argv=None) -> int:
     sim = sub.add_parser("simulate", help="run one scenario from a TOML file and print its summary")
     sim.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
     sim.add_argument("--plot", help="write the result's figure to this PNG")
+    sim.add_argument("--csv", help="write the recorded trace to this CSV file (columns as Result.columns())")
     tol = sub.add_parser("tolerance", help="largest tolerated fault magnitude for a scenario")
     tol.add_argument("config", nargs="?", help="scenario TOML file (default: the paper's scenario)")
     tol.add_argument("--family", default="actuator", help="actuator | mass | sensor_bias | parameter:NAME")
@@ -77,7 +92,7 @@ def _run(args) -> int:
 
         if not args.tol > 0:
             raise ValueError(f"--tol must be positive, got {args.tol}")
-        reproduce(args.out, tol=args.tol, figures=not args.no_figures, quiet=args.quiet)
+        reproduce(args.out, tol=args.tol, figures=not args.no_figures, quiet=args.quiet, fmt=args.format)
         return 0
     if args.command == "sensitivity":
         from .sensitivity import run
@@ -87,10 +102,17 @@ def _run(args) -> int:
         run(args.out, tol=args.tol)
         return 0
     if args.command == "simulate":
-        result = simulate(_load_scenario(args.config))
+        scenario = _load_scenario(args.config)
+        if args.csv:
+            _check_writable(args.csv, "--csv")
+            if scenario.decimation == 0:
+                raise ValueError("--csv needs a recorded trace, but the scenario has decimation = 0")
+        result = simulate(scenario)
         print(json.dumps(dataclasses.asdict(result.summary), indent=2))
         if args.plot:
             result.plot(args.plot)
+        if args.csv:
+            result.to_csv(args.csv)
         return 0
     if args.command == "tolerance":
         from .reproduce import control_scenario
