@@ -10,7 +10,7 @@ import pytest
 import gpiftc
 from gpiftc import ActuatorFault, Constant, Pendulum, PdPlus, Scenario
 from gpiftc.cli import main
-from gpiftc.reproduce import CONTROLS
+from gpiftc.reproduce import CONTROLS, EXPLAINED, disagrees
 from gpiftc.search import tolerance_limit
 
 
@@ -45,6 +45,18 @@ def test_reproduce_writes_all_rows_and_files(reproduction):
     for name in ("tables.md", "fig08_trajectory.png", "fig09_error_nominal.png", "fig10_error_f1.png",
                  "fig11_zhat_f1.png", "fig12_error_f2.png", "fig13_zhat_f2.png"):
         assert (out / name).stat().st_size > 1000, name
+
+
+def test_every_cell_far_from_the_paper_is_explained(reproduction):
+    """Each cell more than 10 % from the paper has a section of docs/reproduction.md, and the
+    tables say so; none is left unexplained."""
+    out, data = reproduction
+    flagged = [(r["table"], r["control"], col) for r in data["rows"]
+               for col in ("max_torque", "max_error_deg", "fault_magnitude") if disagrees(r[col], r["paper"][col])]
+    assert flagged and all(cell in EXPLAINED for cell in flagged), [c for c in flagged if c not in EXPLAINED]
+    md = (out / "tables.md").read_text(encoding="utf-8")
+    assert "not explained" not in md
+    assert md.count("more than 10 % from the paper: see docs/reproduction.md#") >= len({EXPLAINED[c] for c in flagged})
 
 
 def _row(data, table, control):
