@@ -37,6 +37,7 @@ import hashlib
 import json
 import math
 import os
+import warnings
 import zipfile
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -481,13 +482,43 @@ def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: 
 
 
 # ----------------------------------------------------------------------------- files
+_TMP = ".tmp-"  # a file being written is PATH.tmp-PID until os.replace moves it to PATH
+
+
 def _write_atomic(path: str, write: Callable[[Any], None], mode: str = "wb") -> None:
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
-        write(f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    tmp = f"{path}{_TMP}{os.getpid()}"
+    try:
+        with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists, owned by someone else
+    return True
+
+
+def _remove_stale_tmp(directory: str) -> List[str]:
+    """Remove the PATH.tmp-PID files of writers that are no longer running (a killed sweep)."""
+    removed = []
+    for name in os.listdir(directory):
+        head, sep, pid = name.rpartition(_TMP)
+        if not sep or not head or not pid.isdigit() or _pid_alive(int(pid)):
+            continue
+        os.remove(os.path.join(directory, name))
+        removed.append(name)
+    return removed
 
 
 def save_npz(path: str, results) -> None:
@@ -630,14 +661,10 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
         chunk_dir = _prepare_dir(out, defn, digest, n, chunk_size, len(bounds), overwrite)
         dtype = _dtype(defn)
         for i in range(len(bounds)):
-            p = os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz")
-            if os.path.exists(p):
-                try:
-                    arr = _load_npz(p)
-                except Exception:  # noqa: BLE001 - an unreadable chunk is simply redone
-                    continue
-                if arr.dtype == dtype and len(arr) == bounds[i][1] - bounds[i][0]:
-                    done[i] = arr
+            arr = _load_chunk(os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz"), dtype, *bounds[i],
+                              defn.columns(*bounds[i]))
+            if arr is not None:
+                done[i] = arr
 
     bar = _progress_bar(progress, n, sum(len(a) for a in done.values()))
 
@@ -687,15 +714,13 @@ def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_siz
     manifest = {"format": FORMAT, "hash": digest, "runs": n, "chunk_size": chunk_size, "chunks": chunks,
                 "parameters": defn.parameters, "grid_shape": list(defn.grid_shape), "samples": defn.samples,
                 "seed": defn.seed}
+    for d in (out, chunk_dir):
+        _remove_stale_tmp(d)
     if os.path.exists(manifest_path):
-        try:
-            with open(manifest_path, encoding="utf-8") as f:
-                old = json.load(f)
-        except (OSError, ValueError):
-            old = {}
-        if old.get("hash") != digest:
+        old = _read_manifest(manifest_path, overwrite)
+        if old is None or old["hash"] != digest:
             if not overwrite:
-                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old.get('hash'))[:12]}…, this "
+                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
                                  f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "
                                  f"--overwrite)")
             for name in os.listdir(chunk_dir):
@@ -705,7 +730,47 @@ def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_siz
     return chunk_dir
 
 
-def _progress_bar(progress: bool, total: int, initial: int):
+def _read_manifest(path: str, overwrite: bool) -> Optional[dict]:
+    """The manifest of a sweep directory; None when it is corrupt and overwrite is set (it is
+    rewritten then); a corrupt one without overwrite raises ValueError naming the file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+        if not isinstance(old, dict) or old.get("format") != FORMAT or not isinstance(old.get("hash"), str):
+            raise ValueError(f"not a {FORMAT} manifest")
+        return old
+    except (UnicodeDecodeError, ValueError) as e:  # json.JSONDecodeError is a ValueError
+        if overwrite:
+            return None
+        raise ValueError(f"{path} is corrupt ({e}); delete it, or overwrite=True (gpiftc sweep --overwrite) "
+                         f"to start this sweep afresh in that directory") from None
+    except OSError as e:
+        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def _load_chunk(path: str, dtype: np.dtype, start: int, stop: int,
+                columns: Mapping[str, np.ndarray]) -> Optional[np.ndarray]:
+    """Chunk rows start … stop−1 from `path`, or None (the chunk is redone) when the file is
+    missing, unreadable, or holds other rows: another dtype or length, or other run indices or
+    parameter values than `columns` (a chunk file copied over another one, with a warning)."""
+    if not os.path.exists(path):
+        return None
+    try:
+        arr = _load_npz(path)
+    except Exception:  # noqa: BLE001 - an unreadable chunk is simply redone
+        return None
+    if arr.dtype != dtype or len(arr) != stop - start:
+        return None
+    expected = {"index": np.arange(start, stop), **columns}
+    wrong = [name for name, col in expected.items() if not np.array_equal(arr[name], col)]
+    if wrong:
+        warnings.warn(f"{path} does not hold runs {start}…{stop - 1} of this sweep (its {wrong[0]!r} column "
+                      f"differs): the chunk is run again", RuntimeWarning, stacklevel=3)
+        return None
+    return arr
+
+
+def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep", unit: str = "run", **kw):
     if not progress:
         return None
     try:
