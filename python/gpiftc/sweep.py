@@ -335,7 +335,8 @@ class SweepDefinition:
 
     @classmethod
     def build(cls, base: Scenario, grid: Optional[Mapping] = None, random: Optional[Mapping] = None,
-              samples: Optional[int] = None, seed: int = 0) -> "SweepDefinition":
+              samples: Optional[int] = None, seed: int = 0, validate: bool = True) -> "SweepDefinition":
+        """The definition; validate=False leaves the values unchecked (call .validate())."""
         if not isinstance(base, Scenario):
             raise ValueError(f"base must be a gpiftc.Scenario, got {type(base).__name__}")
         grid = dict(grid or {})
@@ -354,17 +355,32 @@ class SweepDefinition:
         for path in list(grid) + list(random):
             check_path(base, path)
         axes = tuple((p, _axis(p, v)) for p, v in grid.items())
-        for p, arr in axes:  # every grid value alone on the base scenario: bad values fail early, by name
-            for v in arr:
-                _validated(base, {p: v})
         dists = tuple((p, _distribution(p, d)) for p, d in random.items())
         samples = int(samples) if samples is not None else 0
         children = np.random.SeedSequence(int(seed)).spawn(len(dists))
         draws = tuple((p, d.draw(np.random.default_rng(c), samples)) for (p, d), c in zip(dists, children))
-        for p, arr in draws:  # the extremes of every drawn column
-            for v in (arr.min(), arr.max()):
-                _validated(base, {p: v})
-        return cls(base, axes, dists, samples, int(seed), draws)
+        defn = cls(base, axes, dists, samples, int(seed), draws)
+        if validate:
+            defn.validate()
+        return defn
+
+    def values_to_check(self) -> List[Tuple[str, Any]]:
+        """(path, value) pairs that validate() checks: each distinct grid value once, and the
+        extremes of every drawn column. Their number is the sum of the axis lengths, not the
+        number of runs."""
+        out = [(p, v) for p, arr in self.axes for v in np.unique(arr)]
+        out += [(p, v) for p, arr in self.draws if arr.size for v in np.unique([arr.min(), arr.max()])]
+        return out
+
+    def validate(self, values: Optional[Sequence[Tuple[str, Any]]] = None,
+                 on_value: Optional[Callable[[], None]] = None) -> None:
+        """Each of `values` (default values_to_check()) alone on the base scenario, so that a bad
+        value fails before anything runs, by name. (The paths were checked in build; every run's
+        scenario is validated again when its chunk builds it.)"""
+        for p, v in self.values_to_check() if values is None else values:
+            _validated(self.base, {p: v}, check=False)
+            if on_value is not None:
+                on_value()
 
     @property
     def grid_shape(self) -> Tuple[int, ...]:
@@ -640,7 +656,8 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
     stop_on_violation: stop each run at its first broken Definition 1 limit (faster; the maxima
     then cover the run up to that point only). on_chunk(i, rows): called after chunk i is saved.
     """
-    defn = SweepDefinition.build(base, grid, random, samples, seed)
+    defn = SweepDefinition.build(base, grid, random, samples, seed, validate=False)
+    _validate_with_progress(defn, progress)
     n = defn.runs
     if chunk_size is None:
         chunk_size = _default_chunk(n)
@@ -777,7 +794,19 @@ def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep",
         from tqdm.auto import tqdm
     except ImportError:
         return None
-    return tqdm(total=total, initial=initial, unit="run", desc="sweep", smoothing=0.1)
+    return tqdm(total=total, initial=initial, unit=unit, desc=desc, smoothing=0.1, **kw)
+
+
+def _validate_with_progress(defn: SweepDefinition, progress: bool) -> None:
+    """defn.validate(), with a bar of its own that shows when checking takes more than a
+    second (a grid axis of 10⁶ values)."""
+    values = defn.values_to_check()
+    bar = _progress_bar(progress, len(values), 0, desc="checking values", unit="value", delay=1.0, leave=False)
+    try:
+        defn.validate(values, None if bar is None else lambda: bar.update(1))
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 # ----------------------------------------------------------------------------- tolerance limits per draw
