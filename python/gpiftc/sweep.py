@@ -46,6 +46,7 @@ import numpy as np
 
 from . import _core
 from .config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault
+from .search import check_onset_within_run as _check_onset
 
 __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
            "apply_point", "check_path", "load",
@@ -825,23 +826,30 @@ def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool)
     return _core.simulate_batch(specs, refs, ref_index, threads=int(threads))["summary"]
 
 
+_TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limits (bounds the memory of the specs)
+
+
 def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude", random: Optional[Mapping] = None,
                      samples: Optional[int] = None, seed: int = 0, grid: Optional[Mapping] = None, low: float = 0.0,
                      high: float = 10.0, tol: float = 1e-3, threads: int = 0, as_frame: Optional[bool] = None,
                      progress: bool = False):
     """The largest tolerated `magnitude` (Definition 1) for every point of a grid × Monte Carlo
     definition, by bisection on [low, high] to `tol`, all points in lockstep: each bisection step
-    is one simulate_batch call over every point (runs stop at their first broken limit).
+    is one simulate_batch call per 4096 points (runs stop at their first broken limit).
 
-    Columns: the parameters, 'sample', 'tolerated' (NaN when `low` already is not tolerated),
-    'limited_by' (the limit broken just above, '' when `high` is tolerated), 'first_failing'.
+    The fault acts from its onset in each point's scenario (the base's fault table, or a swept
+    onset); an onset at or after the end of a run is refused, naming the point.
+    Columns: the parameters, 'sample', 'tolerated' (NaN when `low` already is not tolerated;
+    `high` when every magnitude up to `high` is, then only a lower bound), 'limit_found' (False
+    when `high` is tolerated: no limit up to `high`), 'limited_by' (the limit broken just above,
+    '' when no limit was found), 'first_failing'.
     Assumes, like search.tolerance_limit, that the tolerated magnitudes form an interval from low.
     """
     check_path(base, magnitude)
     if grid and magnitude in grid or random and magnitude in random:
         raise ValueError(f"{magnitude!r} is the bisected parameter; do not also put it in grid or random")
     for name, v in (("low", low), ("high", high), ("tol", tol)):
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise ValueError(f"{name} must be a finite number, got {v!r}")
     if not low < high:
         raise ValueError(f"low ({low}) must be below high ({high}) (an empty range)")
@@ -850,31 +858,44 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     if not grid and not random:
         defn = SweepDefinition(base, (), (), 0, int(seed), ())
     else:
-        defn = SweepDefinition.build(base, grid, random, samples, seed)
+        defn = SweepDefinition.build(base, grid, random, samples, seed, validate=False)
+        _validate_with_progress(defn, progress)
     _validated(base, {magnitude: low})
     _validated(base, {magnitude: high})
     n = defn.runs
     cols = defn.columns(0, n)
     params = defn.parameters
-    points = [{p: cols[p][j] for p in params} for j in range(n)]
+    fault = magnitude.split(".")[0]  # the fault table that holds the bisected field
 
-    def run(mags: np.ndarray, which: np.ndarray) -> Dict[str, np.ndarray]:
-        scs = [_validated(base, {**points[j], magnitude: float(m)}, f" point {j}", check=False)
-               for j, m in zip(which, mags)]
-        return _batch(scs, threads, True)
+    def scenario(j: int, m: float, first: bool) -> Scenario:
+        sc = _validated(base, {**{p: cols[p][j] for p in params}, magnitude: m}, f" point {j}", check=False)
+        onset = getattr(getattr(sc, fault, None), "onset", None)
+        if first and onset is not None:
+            _check_onset(onset, sc.duration, f"tolerance_limits point {j}: {fault}.onset")
+        return sc
+
+    def run(mags: np.ndarray, which: np.ndarray, first: bool = False) -> Dict[str, np.ndarray]:
+        parts = []
+        for k in range(0, len(which), _TOLERANCE_BATCH):  # the points' scenarios are built per batch
+            scs = [scenario(j, float(m), first) for j, m in zip(which[k:k + _TOLERANCE_BATCH],
+                                                                  mags[k:k + _TOLERANCE_BATCH])]
+            parts.append(_batch(scs, threads, True))
+        return {key: np.concatenate([p[key] for p in parts]) for key in ("tolerant", "first_violation")}
 
     everyone = np.arange(n)
     lo = np.full(n, float(low))
     hi = np.full(n, float(high))
-    s_lo = run(lo, everyone)
+    steps = max(0, int(math.ceil(math.log2((high - low) / tol))))
+    bar = _progress_bar(progress, steps + 2, 0, desc="bisection", unit="step")
+    s_lo = run(lo, everyone, first=True)
     s_hi = run(hi, everyone)
+    if bar is not None:
+        bar.update(2)
     ok_lo = np.asarray(s_lo["tolerant"], bool)
     ok_hi = np.asarray(s_hi["tolerant"], bool)
     limited = _VIOLATIONS[np.asarray(s_hi["first_violation"], int)].astype("U9")
     limited[ok_hi] = ""
     active = ok_lo & ~ok_hi
-    steps = max(0, int(math.ceil(math.log2((high - low) / tol))))
-    bar = _progress_bar(progress, steps, 0)
     for _ in range(steps):
         idx = np.flatnonzero(active & (hi - lo > tol))
         if idx.size == 0:
@@ -892,7 +913,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     fields = [("index", "i8")] + [(p, a.dtype.str if a.dtype.kind == "U" else "f8") for p, a in defn.axes + defn.draws]
     if defn.samples:
         fields.append(("sample", "i8"))
-    fields += [("tolerated", "f8"), ("limited_by", "U9"), ("first_failing", "f8")]
+    fields += [("tolerated", "f8"), ("limit_found", "?"), ("limited_by", "U9"), ("first_failing", "f8")]
     out = np.zeros(n, dtype=fields)
     out["index"] = everyone
     for p in params:
@@ -900,6 +921,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     if defn.samples:
         out["sample"] = cols["sample"]
     out["tolerated"] = np.where(ok_lo, np.where(ok_hi, high, lo), np.nan)
+    out["limit_found"] = ~(ok_lo & ok_hi)
     out["limited_by"] = np.where(ok_lo, limited, _VIOLATIONS[np.asarray(s_lo["first_violation"], int)])
     out["first_failing"] = np.where(ok_lo, np.where(ok_hi, np.nan, hi), low)
     return _finish(out, as_frame)
