@@ -34,6 +34,7 @@ import concurrent.futures
 import csv
 import dataclasses
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -1109,10 +1110,64 @@ def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[st
     return base, kw
 
 
+_PLOT_FILES = {"map": "tolerance_map.png", "histogram": "tolerated_histogram.png"}  # default file names
+
+
+def _plot_default(function, name: str):
+    return inspect.signature(function).parameters[name].default
+
+
+def _check_plots(base: Scenario, kw: Mapping[str, Any], plot: Mapping[str, Mapping], where: str) -> None:
+    """Everything the [sweep.plot] tables need from the sweep, checked before it runs: a map's
+    x and y swept with at least 2 values each, a histogram's magnitude on the grid, known
+    columns, numbers where numbers go, and files that can be written."""
+    from .outputs import figure_file
+
+    grid, random, samples = kw.get("grid") or {}, kw.get("random") or {}, kw.get("samples")
+    for path in list(grid) + list(random):  # a typo in a swept path first, by name
+        check_path(base, path)
+
+    def values_of(path: str) -> int:  # distinct values the sweep gives `path`
+        if path in grid:
+            return len(np.unique(_axis(path, grid[path])))
+        return int(samples or 0) if path in random else 0
+
+    columns = set(grid) | set(random) | {n for n, t in _SUMMARY_FIELDS if t != "U9"} | {"index"}
+    for name, table in plot.items():
+        label = f"{where}: [sweep.plot.{name}]"
+        figure_file(f"{label} file", os.path.join(kw["out"], table.get("file", _PLOT_FILES[name])))
+        if name == "map":
+            for axis in ("x", "y"):
+                path = table.get(axis, _plot_default(plot_tolerance_map, axis))
+                if values_of(path) < 2:
+                    raise ValueError(f"{label} {axis} = {path!r}: a tolerance map needs at least 2 values of each "
+                                     f"axis; the sweep gives it {values_of(path)} (sweep it in [sweep.grid] with 2 or "
+                                     f"more values)")
+            value = table.get("value", _plot_default(plot_tolerance_map, "value"))
+            if value not in columns:
+                raise ValueError(f"{label} value = {value!r} is not a numeric column of the results "
+                                 f"(known: {', '.join(sorted(columns))})")
+            limit = table.get("limit")
+            if limit is not None and (isinstance(limit, bool) or not isinstance(limit, (int, float))
+                                      or not math.isfinite(limit)):
+                raise ValueError(f"{label} limit must be a finite number, got {limit!r}")
+        else:
+            path = table.get("magnitude", _plot_default(plot_tolerated_histogram, "magnitude"))
+            if path not in grid:
+                raise ValueError(f"{label} magnitude = {path!r} must be a [sweep.grid] parameter (the histogram reads "
+                                 f"the largest tolerated grid value of each other point)")
+            bins = table.get("bins")
+            if "bins" in table and (isinstance(bins, bool) or not isinstance(bins, int) or bins < 1):
+                raise ValueError(f"{label} bins must be an integer >= 1, got {bins!r}")
+
+
 def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, threads: Optional[int] = None,
                executor=None, progress: bool = True, chunk_size: Optional[int] = None,
                overwrite: bool = False) -> Dict[str, Any]:
-    """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report."""
+    """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report.
+    The output directory and the plots' configuration are checked before anything runs."""
+    from .outputs import writable_dir
+
     base, kw = from_config(data, where)
     plot = kw.pop("plot")
     if out is not None:
@@ -1122,17 +1177,15 @@ def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, 
         kw["threads"] = threads
     if chunk_size is not None:
         kw["chunk_size"] = chunk_size
+    writable_dir("out" if out is not None else f"{where}: [sweep] out", kw["out"])
+    _check_plots(base, kw, plot, where)
     res = sweep(base, executor=executor, progress=progress, as_frame=False, overwrite=overwrite, **kw)
     report = {"runs": int(len(res)), "tolerant": int(res["tolerant"].sum()), "out": kw["out"],
               "files": [os.path.join(kw["out"], f) for f in ("results.npz", "results.csv")]}
-    if "map" in plot:
-        p = dict(plot["map"])
-        f = os.path.join(kw["out"], p.pop("file", "tolerance_map.png"))
-        plot_tolerance_map(res, path=f, **p)
-        report["files"].append(f)
-    if "histogram" in plot:
-        p = dict(plot["histogram"])
-        f = os.path.join(kw["out"], p.pop("file", "tolerated_histogram.png"))
-        plot_tolerated_histogram(res, path=f, **p)
-        report["files"].append(f)
+    for name, function in (("map", plot_tolerance_map), ("histogram", plot_tolerated_histogram)):
+        if name in plot:
+            p = dict(plot[name])
+            f = os.path.join(kw["out"], p.pop("file", _PLOT_FILES[name]))
+            function(res, path=f, **p)
+            report["files"].append(f)
     return report

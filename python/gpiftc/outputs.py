@@ -1,0 +1,63 @@
+"""Checks of output paths before a long run: a directory that can be written (created if
+missing), a file whose directory exists and is writable, a figure format matplotlib can write.
+Each raises ValueError naming the option and the path."""
+from __future__ import annotations
+
+import os
+import tempfile
+
+
+def _probe(directory: str) -> None:
+    """Raise OSError unless a file can be created in `directory` (os.access is not enough as root)."""
+    fd, name = tempfile.mkstemp(prefix=".gpiftc-write-test-", dir=directory)
+    os.close(fd)
+    os.remove(name)
+
+
+def writable_dir(option: str, path) -> str:
+    """`path` as a directory that exists (created here when missing) and can be written."""
+    if not isinstance(path, str) or not path:
+        raise ValueError(f"{option} must be a directory path, got {path!r}")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"{option} {path!r} is not a directory")
+    try:
+        os.makedirs(path, exist_ok=True)
+        _probe(path)
+    except OSError as e:
+        raise ValueError(f"{option} {path!r} is not a writable directory: {e.strerror or e}") from None
+    return path
+
+
+def writable_file(option: str, path) -> str:
+    """`path` as a file that can be written: its directory exists and is writable, and the path
+    is not a directory (nor an existing file that cannot be overwritten)."""
+    if not isinstance(path, str) or not path:
+        raise ValueError(f"{option} must be a file path, got {path!r}")
+    if os.path.isdir(path):
+        raise ValueError(f"{option} {path!r} is a directory, not a file")
+    directory = os.path.dirname(path) or "."
+    if not os.path.isdir(directory):
+        raise ValueError(f"{option} {path!r}: the directory {directory!r} does not exist")
+    try:
+        if os.path.exists(path):
+            with open(path, "ab"):
+                pass
+        else:
+            _probe(directory)
+    except OSError as e:
+        raise ValueError(f"{option} {path!r} cannot be written: {e.strerror or e}") from None
+    return path
+
+
+def figure_file(option: str, path) -> str:
+    """writable_file, plus a file extension matplotlib can write (none: PNG)."""
+    writable_file(option, path)
+    ext = os.path.splitext(path)[1][1:].lower()
+    if ext:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        known = FigureCanvasBase.get_supported_filetypes()
+        if ext not in known:
+            raise ValueError(f"{option} {path!r}: matplotlib cannot write .{ext} files "
+                             f"(it writes {', '.join(sorted(known))})")
+    return path
