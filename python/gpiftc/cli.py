@@ -1,16 +1,42 @@
-"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep."""
+"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep.
+
+Exit status: 0 done, 2 a bad input (one line naming it), 130 interrupted (Ctrl-C; a second
+Ctrl-C exits at once), 141 when stdout is closed early (`gpiftc … | head`), as a tool killed by
+SIGPIPE would.
+"""
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
 import sys
+import threading
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+        return version("gpiftc")
+    except (ImportError, PackageNotFoundError):  # not installed (a source tree on sys.path)
+        from . import __version__
+        return __version__
+
+
+def _toml():
+    """tomllib (Python >= 3.11) or its backport tomli (a dependency on older Pythons)."""
+    try:
+        import tomllib
+    except ImportError:
+        try:
+            import tomli as tomllib
+        except ImportError:
+            raise ValueError("reading TOML on Python < 3.11 needs tomli (pip install tomli)") from None
+    return tomllib
 
 
 def _load_toml(path: str) -> dict:
-    try:
-        import tomllib
-    except ImportError:  # Python < 3.11
-        raise SystemExit("error: reading TOML needs Python >= 3.11")
+    tomllib = _toml()
     try:
         with open(path, "rb") as f:
             return tomllib.load(f)
@@ -26,8 +52,9 @@ def _load_scenario(path: str):
     return Scenario.from_dict(_load_toml(path))
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gpiftc", description="Cascade GPI fault-tolerant control (gpiftc)")
+    parser.add_argument("--version", action="version", version=f"gpiftc {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="the paper's Tables 1-3 and Figs. 8-13")
     rep.add_argument("--out", default="reproduction", help="output directory (default: ./reproduction)")
@@ -39,11 +66,18 @@ def main(argv=None) -> int:
     sen.add_argument("--tol", type=float, default=1e-2, help="tolerance-search resolution (default 1e-2)")
     sim = sub.add_parser("simulate", help="run one scenario from a TOML file and print its summary")
     sim.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
-    sim.add_argument("--plot", help="write the result's figure to this PNG")
+    sim.add_argument("--plot", help="write the result's figure to this file (.png, .pdf, .svg, …)")
     tol = sub.add_parser("tolerance", help="largest tolerated fault magnitude for a scenario")
     tol.add_argument("config", nargs="?", help="scenario TOML file (default: the paper's scenario)")
-    tol.add_argument("--family", default="actuator", help="actuator | mass | sensor_bias | parameter:NAME")
+    tol.add_argument("--family", default="actuator", help="actuator [N m] | mass [kg] | sensor_bias [rad] | "
+                                                          "parameter:NAME [the parameter's unit]")
     tol.add_argument("--control", help="Cn GPI | Cn PD+ | FTC(Cn PD+) | FTC(Cn GPI) (overrides the file)")
+    tol.add_argument("--onset", type=float, help="fault onset t_f [s] (default: the scenario's fault of that "
+                                                 "family, else 10)")
+    tol.add_argument("--joint", type=int, help="faulty joint, 0-based (default: the joint of the scenario's fault, "
+                                               "else 0)")
+    tol.add_argument("--max-magnitude", type=float,
+                     help="search up to this magnitude (default: tolerance_limit's, 1e4); beyond it: 'no limit found'")
     tol.add_argument("--tol", type=float, default=1e-3)
     tol.add_argument("--error-limit", type=float, help="max |q - q_d| [deg] (default 2)")
     tol.add_argument("--torque-limit", type=float, help="max |tau| [N m] (default 4.48)")
@@ -55,39 +89,115 @@ def main(argv=None) -> int:
     swp.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) to spread chunks over")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     swp.add_argument("--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory")
-    args = parser.parse_args(argv)
+    return parser
+
+
+_INTERRUPTED = {
+    "sweep": "interrupted; the finished chunks are kept in the output directory: rerun the same command to resume",
+    "reproduce": "interrupted; tables.json was not written (figures may be partial): rerun to start again",
+    "sensitivity": "interrupted; sensitivity.json was not written: rerun to start again",
+}
+
+
+class _Interrupts:
+    """SIGINT: the first raises KeyboardInterrupt (handled as exit 130 with one line); a second,
+    while the first unwinds, ends the process at once with that line; later ones are ignored."""
+
+    def __init__(self, command: str):
+        self.line = f"gpiftc {command}: {_INTERRUPTED.get(command, 'interrupted')}"
+        self.count = 0
+        self.told = False
+        self.previous = None
+
+    def tell(self) -> None:
+        if not self.told:
+            self.told = True
+            print(self.line, file=sys.stderr, flush=True)
+
+    def __call__(self, signum, frame):
+        self.count += 1
+        if self.count == 1:
+            raise KeyboardInterrupt
+        self.tell()
+        os._exit(130)
+
+    def install(self) -> None:
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when SIGINT is ignored
+            self.previous = signal.signal(signal.SIGINT, self)
+
+    def restore(self) -> None:
+        if self.previous is None:
+            return
+        # After an interrupt the process is exiting: ignore further Ctrl-C (Python's finalization
+        # would reset a handler to the default, and a late Ctrl-C would kill the process by signal).
+        signal.signal(signal.SIGINT, self.previous if self.count == 0 else signal.SIG_IGN)
+
+
+def _stdout_gone() -> int:
+    """stdout's reader left (`| head`): point stdout at devnull so that the exit flush is quiet."""
     try:
-        return _run(args)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return 141
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    interrupts = _Interrupts(args.command)
+    interrupts.install()
+    try:
+        code = _run(args)
+        sys.stdout.flush()
+        return code
     except KeyboardInterrupt:
-        print(f"gpiftc {args.command}: interrupted; rerun the same command to resume", file=sys.stderr)
+        interrupts.tell()
         return 130
+    except BrokenPipeError:
+        return _stdout_gone()
     except (ValueError, OSError) as e:
         print(f"gpiftc {args.command}: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        interrupts.restore()
+
+
+def _check_tol(value: float) -> None:
+    import math
+
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"--tol must be positive, got {value}")
 
 
 def _run(args) -> int:
     import dataclasses
 
+    from . import outputs
     from .config import Limits, Scenario
-    from .simulate import simulate
 
     if args.command == "reproduce":
+        _check_tol(args.tol)
+        outputs.writable_dir("--out", args.out)
         from .reproduce import reproduce
 
-        if not args.tol > 0:
-            raise ValueError(f"--tol must be positive, got {args.tol}")
         reproduce(args.out, tol=args.tol, figures=not args.no_figures, quiet=args.quiet)
         return 0
     if args.command == "sensitivity":
+        _check_tol(args.tol)
+        outputs.writable_dir("--out", args.out)
         from .sensitivity import run
 
-        if not args.tol > 0:
-            raise ValueError(f"--tol must be positive, got {args.tol}")
         run(args.out, tol=args.tol)
         return 0
     if args.command == "simulate":
-        result = simulate(_load_scenario(args.config))
+        sc = _load_scenario(args.config)
+        if args.plot:
+            outputs.figure_file("--plot", args.plot)
+        from .simulate import simulate
+
+        result = simulate(sc)
         print(json.dumps(dataclasses.asdict(result.summary), indent=2))
         if args.plot:
             result.plot(args.plot)
@@ -102,14 +212,17 @@ def _run(args) -> int:
         if args.error_limit is not None or args.torque_limit is not None:
             sc = sc.replace(limits=Limits(error_deg=args.error_limit if args.error_limit is not None else sc.limits.error_deg,
                                           torque=args.torque_limit if args.torque_limit is not None else sc.limits.torque))
-        r = tolerance_limit(sc, args.family, tol=args.tol)
-        out = r.as_dict()
-        out["at_limit"] = dataclasses.asdict(r.at_limit)
-        print(json.dumps(out, indent=2))
+        _check_tol(args.tol)
+        extra = {} if args.max_magnitude is None else {"max_magnitude": args.max_magnitude}
+        r = tolerance_limit(sc, args.family, tol=args.tol, onset=args.onset, joint=args.joint, **extra)
+        out = {"verdict": r.describe(), **r.as_dict(), "at_limit": dataclasses.asdict(r.at_limit)}
+        print(json.dumps(out, indent=2, ensure_ascii=False))
         return 0
     if args.command == "sweep":
         from .sweep import run_config
 
+        if args.out is not None:
+            outputs.writable_dir("--out", args.out)
         data = _load_toml(args.config)
         client = None
         if args.scheduler:
