@@ -34,9 +34,11 @@ import concurrent.futures
 import csv
 import dataclasses
 import hashlib
+import inspect
 import json
 import math
 import os
+import warnings
 import zipfile
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -45,6 +47,7 @@ import numpy as np
 
 from . import _core
 from .config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault
+from .search import check_onset_within_run as _check_onset
 
 __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
            "apply_point", "check_path", "load",
@@ -334,7 +337,8 @@ class SweepDefinition:
 
     @classmethod
     def build(cls, base: Scenario, grid: Optional[Mapping] = None, random: Optional[Mapping] = None,
-              samples: Optional[int] = None, seed: int = 0) -> "SweepDefinition":
+              samples: Optional[int] = None, seed: int = 0, validate: bool = True) -> "SweepDefinition":
+        """The definition; validate=False leaves the values unchecked (call .validate())."""
         if not isinstance(base, Scenario):
             raise ValueError(f"base must be a gpiftc.Scenario, got {type(base).__name__}")
         grid = dict(grid or {})
@@ -353,17 +357,32 @@ class SweepDefinition:
         for path in list(grid) + list(random):
             check_path(base, path)
         axes = tuple((p, _axis(p, v)) for p, v in grid.items())
-        for p, arr in axes:  # every grid value alone on the base scenario: bad values fail early, by name
-            for v in arr:
-                _validated(base, {p: v})
         dists = tuple((p, _distribution(p, d)) for p, d in random.items())
         samples = int(samples) if samples is not None else 0
         children = np.random.SeedSequence(int(seed)).spawn(len(dists))
         draws = tuple((p, d.draw(np.random.default_rng(c), samples)) for (p, d), c in zip(dists, children))
-        for p, arr in draws:  # the extremes of every drawn column
-            for v in (arr.min(), arr.max()):
-                _validated(base, {p: v})
-        return cls(base, axes, dists, samples, int(seed), draws)
+        defn = cls(base, axes, dists, samples, int(seed), draws)
+        if validate:
+            defn.validate()
+        return defn
+
+    def values_to_check(self) -> List[Tuple[str, Any]]:
+        """(path, value) pairs that validate() checks: each distinct grid value once, and the
+        extremes of every drawn column. Their number is the sum of the axis lengths, not the
+        number of runs."""
+        out = [(p, v) for p, arr in self.axes for v in np.unique(arr)]
+        out += [(p, v) for p, arr in self.draws if arr.size for v in np.unique([arr.min(), arr.max()])]
+        return out
+
+    def validate(self, values: Optional[Sequence[Tuple[str, Any]]] = None,
+                 on_value: Optional[Callable[[], None]] = None) -> None:
+        """Each of `values` (default values_to_check()) alone on the base scenario, so that a bad
+        value fails before anything runs, by name. (The paths were checked in build; every run's
+        scenario is validated again when its chunk builds it.)"""
+        for p, v in self.values_to_check() if values is None else values:
+            _validated(self.base, {p: v}, check=False)
+            if on_value is not None:
+                on_value()
 
     @property
     def grid_shape(self) -> Tuple[int, ...]:
@@ -481,13 +500,43 @@ def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: 
 
 
 # ----------------------------------------------------------------------------- files
+_TMP = ".tmp-"  # a file being written is PATH.tmp-PID until os.replace moves it to PATH
+
+
 def _write_atomic(path: str, write: Callable[[Any], None], mode: str = "wb") -> None:
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
-        write(f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    tmp = f"{path}{_TMP}{os.getpid()}"
+    try:
+        with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists, owned by someone else
+    return True
+
+
+def _remove_stale_tmp(directory: str) -> List[str]:
+    """Remove the PATH.tmp-PID files of writers that are no longer running (a killed sweep)."""
+    removed = []
+    for name in os.listdir(directory):
+        head, sep, pid = name.rpartition(_TMP)
+        if not sep or not head or not pid.isdigit() or _pid_alive(int(pid)):
+            continue
+        os.remove(os.path.join(directory, name))
+        removed.append(name)
+    return removed
 
 
 def save_npz(path: str, results) -> None:
@@ -609,7 +658,8 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
     stop_on_violation: stop each run at its first broken Definition 1 limit (faster; the maxima
     then cover the run up to that point only). on_chunk(i, rows): called after chunk i is saved.
     """
-    defn = SweepDefinition.build(base, grid, random, samples, seed)
+    defn = SweepDefinition.build(base, grid, random, samples, seed, validate=False)
+    _validate_with_progress(defn, progress)
     n = defn.runs
     if chunk_size is None:
         chunk_size = _default_chunk(n)
@@ -630,14 +680,10 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
         chunk_dir = _prepare_dir(out, defn, digest, n, chunk_size, len(bounds), overwrite)
         dtype = _dtype(defn)
         for i in range(len(bounds)):
-            p = os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz")
-            if os.path.exists(p):
-                try:
-                    arr = _load_npz(p)
-                except Exception:  # noqa: BLE001 - an unreadable chunk is simply redone
-                    continue
-                if arr.dtype == dtype and len(arr) == bounds[i][1] - bounds[i][0]:
-                    done[i] = arr
+            arr = _load_chunk(os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz"), dtype, *bounds[i],
+                              defn.columns(*bounds[i]))
+            if arr is not None:
+                done[i] = arr
 
     bar = _progress_bar(progress, n, sum(len(a) for a in done.values()))
 
@@ -687,15 +733,13 @@ def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_siz
     manifest = {"format": FORMAT, "hash": digest, "runs": n, "chunk_size": chunk_size, "chunks": chunks,
                 "parameters": defn.parameters, "grid_shape": list(defn.grid_shape), "samples": defn.samples,
                 "seed": defn.seed}
+    for d in (out, chunk_dir):
+        _remove_stale_tmp(d)
     if os.path.exists(manifest_path):
-        try:
-            with open(manifest_path, encoding="utf-8") as f:
-                old = json.load(f)
-        except (OSError, ValueError):
-            old = {}
-        if old.get("hash") != digest:
+        old = _read_manifest(manifest_path, overwrite)
+        if old is None or old["hash"] != digest:
             if not overwrite:
-                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old.get('hash'))[:12]}…, this "
+                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
                                  f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "
                                  f"--overwrite)")
             for name in os.listdir(chunk_dir):
@@ -705,14 +749,66 @@ def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_siz
     return chunk_dir
 
 
-def _progress_bar(progress: bool, total: int, initial: int):
+def _read_manifest(path: str, overwrite: bool) -> Optional[dict]:
+    """The manifest of a sweep directory; None when it is corrupt and overwrite is set (it is
+    rewritten then); a corrupt one without overwrite raises ValueError naming the file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+        if not isinstance(old, dict) or old.get("format") != FORMAT or not isinstance(old.get("hash"), str):
+            raise ValueError(f"not a {FORMAT} manifest")
+        return old
+    except (UnicodeDecodeError, ValueError) as e:  # json.JSONDecodeError is a ValueError
+        if overwrite:
+            return None
+        raise ValueError(f"{path} is corrupt ({e}); delete it, or overwrite=True (gpiftc sweep --overwrite) "
+                         f"to start this sweep afresh in that directory") from None
+    except OSError as e:
+        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def _load_chunk(path: str, dtype: np.dtype, start: int, stop: int,
+                columns: Mapping[str, np.ndarray]) -> Optional[np.ndarray]:
+    """Chunk rows start … stop−1 from `path`, or None (the chunk is redone) when the file is
+    missing, unreadable, or holds other rows: another dtype or length, or other run indices or
+    parameter values than `columns` (a chunk file copied over another one, with a warning)."""
+    if not os.path.exists(path):
+        return None
+    try:
+        arr = _load_npz(path)
+    except Exception:  # noqa: BLE001 - an unreadable chunk is simply redone
+        return None
+    if arr.dtype != dtype or len(arr) != stop - start:
+        return None
+    expected = {"index": np.arange(start, stop), **columns}
+    wrong = [name for name, col in expected.items() if not np.array_equal(arr[name], col)]
+    if wrong:
+        warnings.warn(f"{path} does not hold runs {start}…{stop - 1} of this sweep (its {wrong[0]!r} column "
+                      f"differs): the chunk is run again", RuntimeWarning, stacklevel=3)
+        return None
+    return arr
+
+
+def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep", unit: str = "run", **kw):
     if not progress:
         return None
     try:
         from tqdm.auto import tqdm
     except ImportError:
         return None
-    return tqdm(total=total, initial=initial, unit="run", desc="sweep", smoothing=0.1)
+    return tqdm(total=total, initial=initial, unit=unit, desc=desc, smoothing=0.1, **kw)
+
+
+def _validate_with_progress(defn: SweepDefinition, progress: bool) -> None:
+    """defn.validate(), with a bar of its own that shows when checking takes more than a
+    second (a grid axis of 10⁶ values)."""
+    values = defn.values_to_check()
+    bar = _progress_bar(progress, len(values), 0, desc="checking values", unit="value", delay=1.0, leave=False)
+    try:
+        defn.validate(values, None if bar is None else lambda: bar.update(1))
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 # ----------------------------------------------------------------------------- tolerance limits per draw
@@ -731,23 +827,30 @@ def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool)
     return _core.simulate_batch(specs, refs, ref_index, threads=int(threads))["summary"]
 
 
+_TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limits (bounds the memory of the specs)
+
+
 def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude", random: Optional[Mapping] = None,
                      samples: Optional[int] = None, seed: int = 0, grid: Optional[Mapping] = None, low: float = 0.0,
                      high: float = 10.0, tol: float = 1e-3, threads: int = 0, as_frame: Optional[bool] = None,
                      progress: bool = False):
     """The largest tolerated `magnitude` (Definition 1) for every point of a grid × Monte Carlo
     definition, by bisection on [low, high] to `tol`, all points in lockstep: each bisection step
-    is one simulate_batch call over every point (runs stop at their first broken limit).
+    is one simulate_batch call per 4096 points (runs stop at their first broken limit).
 
-    Columns: the parameters, 'sample', 'tolerated' (NaN when `low` already is not tolerated),
-    'limited_by' (the limit broken just above, '' when `high` is tolerated), 'first_failing'.
+    The fault acts from its onset in each point's scenario (the base's fault table, or a swept
+    onset); an onset at or after the end of a run is refused, naming the point.
+    Columns: the parameters, 'sample', 'tolerated' (NaN when `low` already is not tolerated;
+    `high` when every magnitude up to `high` is, then only a lower bound), 'limit_found' (False
+    when `high` is tolerated: no limit up to `high`), 'limited_by' (the limit broken just above,
+    '' when no limit was found), 'first_failing'.
     Assumes, like search.tolerance_limit, that the tolerated magnitudes form an interval from low.
     """
     check_path(base, magnitude)
     if grid and magnitude in grid or random and magnitude in random:
         raise ValueError(f"{magnitude!r} is the bisected parameter; do not also put it in grid or random")
     for name, v in (("low", low), ("high", high), ("tol", tol)):
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise ValueError(f"{name} must be a finite number, got {v!r}")
     if not low < high:
         raise ValueError(f"low ({low}) must be below high ({high}) (an empty range)")
@@ -756,31 +859,44 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     if not grid and not random:
         defn = SweepDefinition(base, (), (), 0, int(seed), ())
     else:
-        defn = SweepDefinition.build(base, grid, random, samples, seed)
+        defn = SweepDefinition.build(base, grid, random, samples, seed, validate=False)
+        _validate_with_progress(defn, progress)
     _validated(base, {magnitude: low})
     _validated(base, {magnitude: high})
     n = defn.runs
     cols = defn.columns(0, n)
     params = defn.parameters
-    points = [{p: cols[p][j] for p in params} for j in range(n)]
+    fault = magnitude.split(".")[0]  # the fault table that holds the bisected field
 
-    def run(mags: np.ndarray, which: np.ndarray) -> Dict[str, np.ndarray]:
-        scs = [_validated(base, {**points[j], magnitude: float(m)}, f" point {j}", check=False)
-               for j, m in zip(which, mags)]
-        return _batch(scs, threads, True)
+    def scenario(j: int, m: float, first: bool) -> Scenario:
+        sc = _validated(base, {**{p: cols[p][j] for p in params}, magnitude: m}, f" point {j}", check=False)
+        onset = getattr(getattr(sc, fault, None), "onset", None)
+        if first and onset is not None:
+            _check_onset(onset, sc.duration, f"tolerance_limits point {j}: {fault}.onset")
+        return sc
+
+    def run(mags: np.ndarray, which: np.ndarray, first: bool = False) -> Dict[str, np.ndarray]:
+        parts = []
+        for k in range(0, len(which), _TOLERANCE_BATCH):  # the points' scenarios are built per batch
+            scs = [scenario(j, float(m), first) for j, m in zip(which[k:k + _TOLERANCE_BATCH],
+                                                                  mags[k:k + _TOLERANCE_BATCH])]
+            parts.append(_batch(scs, threads, True))
+        return {key: np.concatenate([p[key] for p in parts]) for key in ("tolerant", "first_violation")}
 
     everyone = np.arange(n)
     lo = np.full(n, float(low))
     hi = np.full(n, float(high))
-    s_lo = run(lo, everyone)
+    steps = max(0, int(math.ceil(math.log2((high - low) / tol))))
+    bar = _progress_bar(progress, steps + 2, 0, desc="bisection", unit="step")
+    s_lo = run(lo, everyone, first=True)
     s_hi = run(hi, everyone)
+    if bar is not None:
+        bar.update(2)
     ok_lo = np.asarray(s_lo["tolerant"], bool)
     ok_hi = np.asarray(s_hi["tolerant"], bool)
     limited = _VIOLATIONS[np.asarray(s_hi["first_violation"], int)].astype("U10")
     limited[ok_hi] = ""
     active = ok_lo & ~ok_hi
-    steps = max(0, int(math.ceil(math.log2((high - low) / tol))))
-    bar = _progress_bar(progress, steps, 0)
     for _ in range(steps):
         idx = np.flatnonzero(active & (hi - lo > tol))
         if idx.size == 0:
@@ -798,7 +914,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     fields = [("index", "i8")] + [(p, a.dtype.str if a.dtype.kind == "U" else "f8") for p, a in defn.axes + defn.draws]
     if defn.samples:
         fields.append(("sample", "i8"))
-    fields += [("tolerated", "f8"), ("limited_by", "U10"), ("first_failing", "f8")]
+    fields += [("tolerated", "f8"), ("limit_found", "?"), ("limited_by", "U10"), ("first_failing", "f8")]
     out = np.zeros(n, dtype=fields)
     out["index"] = everyone
     for p in params:
@@ -806,6 +922,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     if defn.samples:
         out["sample"] = cols["sample"]
     out["tolerated"] = np.where(ok_lo, np.where(ok_hi, high, lo), np.nan)
+    out["limit_found"] = ~(ok_lo & ok_hi)
     out["limited_by"] = np.where(ok_lo, limited, _VIOLATIONS[np.asarray(s_lo["first_violation"], int)])
     out["first_failing"] = np.where(ok_lo, np.where(ok_hi, np.nan, hi), low)
     return _finish(out, as_frame)
@@ -1002,10 +1119,64 @@ def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[st
     return base, kw
 
 
+_PLOT_FILES = {"map": "tolerance_map.png", "histogram": "tolerated_histogram.png"}  # default file names
+
+
+def _plot_default(function, name: str):
+    return inspect.signature(function).parameters[name].default
+
+
+def _check_plots(base: Scenario, kw: Mapping[str, Any], plot: Mapping[str, Mapping], where: str) -> None:
+    """Everything the [sweep.plot] tables need from the sweep, checked before it runs: a map's
+    x and y swept with at least 2 values each, a histogram's magnitude on the grid, known
+    columns, numbers where numbers go, and files that can be written."""
+    from .outputs import figure_file
+
+    grid, random, samples = kw.get("grid") or {}, kw.get("random") or {}, kw.get("samples")
+    for path in list(grid) + list(random):  # a typo in a swept path first, by name
+        check_path(base, path)
+
+    def values_of(path: str) -> int:  # distinct values the sweep gives `path`
+        if path in grid:
+            return len(np.unique(_axis(path, grid[path])))
+        return int(samples or 0) if path in random else 0
+
+    columns = set(grid) | set(random) | {n for n, t in _SUMMARY_FIELDS if t != "U9"} | {"index"}
+    for name, table in plot.items():
+        label = f"{where}: [sweep.plot.{name}]"
+        figure_file(f"{label} file", os.path.join(kw["out"], table.get("file", _PLOT_FILES[name])))
+        if name == "map":
+            for axis in ("x", "y"):
+                path = table.get(axis, _plot_default(plot_tolerance_map, axis))
+                if values_of(path) < 2:
+                    raise ValueError(f"{label} {axis} = {path!r}: a tolerance map needs at least 2 values of each "
+                                     f"axis; the sweep gives it {values_of(path)} (sweep it in [sweep.grid] with 2 or "
+                                     f"more values)")
+            value = table.get("value", _plot_default(plot_tolerance_map, "value"))
+            if value not in columns:
+                raise ValueError(f"{label} value = {value!r} is not a numeric column of the results "
+                                 f"(known: {', '.join(sorted(columns))})")
+            limit = table.get("limit")
+            if limit is not None and (isinstance(limit, bool) or not isinstance(limit, (int, float))
+                                      or not math.isfinite(limit)):
+                raise ValueError(f"{label} limit must be a finite number, got {limit!r}")
+        else:
+            path = table.get("magnitude", _plot_default(plot_tolerated_histogram, "magnitude"))
+            if path not in grid:
+                raise ValueError(f"{label} magnitude = {path!r} must be a [sweep.grid] parameter (the histogram reads "
+                                 f"the largest tolerated grid value of each other point)")
+            bins = table.get("bins")
+            if "bins" in table and (isinstance(bins, bool) or not isinstance(bins, int) or bins < 1):
+                raise ValueError(f"{label} bins must be an integer >= 1, got {bins!r}")
+
+
 def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, threads: Optional[int] = None,
                executor=None, progress: bool = True, chunk_size: Optional[int] = None,
                overwrite: bool = False) -> Dict[str, Any]:
-    """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report."""
+    """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report.
+    The output directory and the plots' configuration are checked before anything runs."""
+    from .outputs import writable_dir
+
     base, kw = from_config(data, where)
     plot = kw.pop("plot")
     if out is not None:
@@ -1015,17 +1186,15 @@ def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, 
         kw["threads"] = threads
     if chunk_size is not None:
         kw["chunk_size"] = chunk_size
+    writable_dir("out" if out is not None else f"{where}: [sweep] out", kw["out"])
+    _check_plots(base, kw, plot, where)
     res = sweep(base, executor=executor, progress=progress, as_frame=False, overwrite=overwrite, **kw)
     report = {"runs": int(len(res)), "tolerant": int(res["tolerant"].sum()), "out": kw["out"],
               "files": [os.path.join(kw["out"], f) for f in ("results.npz", "results.csv")]}
-    if "map" in plot:
-        p = dict(plot["map"])
-        f = os.path.join(kw["out"], p.pop("file", "tolerance_map.png"))
-        plot_tolerance_map(res, path=f, **p)
-        report["files"].append(f)
-    if "histogram" in plot:
-        p = dict(plot["histogram"])
-        f = os.path.join(kw["out"], p.pop("file", "tolerated_histogram.png"))
-        plot_tolerated_histogram(res, path=f, **p)
-        report["files"].append(f)
+    for name, function in (("map", plot_tolerance_map), ("histogram", plot_tolerated_histogram)):
+        if name in plot:
+            p = dict(plot[name])
+            f = os.path.join(kw["out"], p.pop("file", _PLOT_FILES[name]))
+            function(res, path=f, **p)
+            report["files"].append(f)
     return report
