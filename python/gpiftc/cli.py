@@ -181,8 +181,11 @@ def _run(args) -> int:
 
     if args.command == "reproduce":
         _check_tol(args.tol)
+        from .reproduce import FORMATS, reproduce
+
+        if args.format not in FORMATS:  # before --out is created
+            raise ValueError(f"--format must be one of {', '.join(FORMATS)}, got {args.format!r}")
         outputs.writable_dir("--out", args.out)
-        from .reproduce import reproduce
 
         reproduce(args.out, tol=args.tol, figures=not args.no_figures, quiet=args.quiet, fmt=args.format)
         return 0

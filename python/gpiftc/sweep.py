@@ -1141,7 +1141,7 @@ def _check_plots(base: Scenario, kw: Mapping[str, Any], plot: Mapping[str, Mappi
             return len(np.unique(_axis(path, grid[path])))
         return int(samples or 0) if path in random else 0
 
-    columns = set(grid) | set(random) | {n for n, t in _SUMMARY_FIELDS if t != "U9"} | {"index"}
+    columns = set(grid) | set(random) | {n for n, t in _SUMMARY_FIELDS if not t.startswith("U")} | {"index"}
     for name, table in plot.items():
         label = f"{where}: [sweep.plot.{name}]"
         figure_file(f"{label} file", os.path.join(kw["out"], table.get("file", _PLOT_FILES[name])))
