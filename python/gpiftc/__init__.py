@@ -3,6 +3,7 @@ controller (the paper's eqs. 11–13), a C++17/Eigen kernel with a thin Python l
 from . import _core
 from .config import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, Limits, ObserverDesign,
                      ParameterFault, PdPlus, Pendulum, PlanarArm, RestToRest, Scenario, SensorFault, Sinusoid)
+from .analysis import LoopInstabilityWarning, SampledInstabilityWarning, UnstableReadingWarning
 from .simulate import DivergenceWarning, Result, Summary, nominal_trajectory, simulate
 from .controller import Controller
 from . import search, sweep
@@ -10,6 +11,6 @@ from .search import tolerance_limit
 
 __version__ = "0.1.0"
 __all__ = ["ActuatorFault", "Constant", "Controller", "Disturbance", "DivergenceWarning", "Ftc", "GpiController",
-           "Limits", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum", "PlanarArm", "RestToRest", "Result",
-           "Scenario", "SensorFault", "Sinusoid", "Summary", "nominal_trajectory", "search", "simulate", "sweep",
-           "tolerance_limit"]
+           "Limits", "LoopInstabilityWarning", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum", "PlanarArm",
+           "RestToRest", "Result", "SampledInstabilityWarning", "Scenario", "SensorFault", "Sinusoid", "Summary",
+           "UnstableReadingWarning", "nominal_trajectory", "search", "simulate", "sweep", "tolerance_limit"]

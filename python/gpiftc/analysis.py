@@ -1,29 +1,80 @@
-"""Linear analysis of the cascade: where τ_FTC enters through the nominal controller's gains, the
-input gain the outer observer assumes (1: ë = w + z) differs from the true one. This module
-linearizes the pendulum cascade with a PD+ inner loop and returns the closed-loop poles, so the
-admissible mismatch can be read off (docs/reproduction.md, "The three readings").
+"""Linear analysis of the cascade FTC loop (docs/reproduction.md, "The three readings").
 
-Linear model (PD+ cancels H q̈_d + g exactly, the nominal model tracks q_d):
-    H ë = K_p (r − e) − K_v ė + τ_inj + d,   r, τ_inj = (H w, 0) for injection "reference",
-                                                          (0, H w) for injection "torque",
+Two models, named for what they model:
+
+``continuous_cascade_*`` — the continuous-time error loop on a 1-DOF plant H q̈ = τ with a PD+
+inner loop, the nominal model assumed to track q_d exactly (PD+ cancels H q̈_d + g):
+    H ë = K_p (r − e) − K_v ė + τ_inj,   r, τ_inj = (H w, 0) for injection "reference",
+                                                      (0, H w) for injection "torque",
     w = −2ζωₙ ê₂ − ωₙ² e − ẑ₁,   x̂' = A_L x̂ + b u + L e,
     u = w ("ftc_output", eq. 13 read literally) or u = H⁻¹(τ − τ_n) ("applied_torque").
-With reference injection the true gain from w to ë is K_p (the observer assumes 1).
+With reference injection the true gain from w to ë is K_p (the observer assumes 1). These poles
+say what the readings of eqs. (12)–(13) do for an infinitely fast controller.
+
+``sampled_*`` — the whole loop as the kernel runs it (docs/discrete-equations.md): the plant,
+linearized at rest, integrated over each step by the kernel's integrator (RK4 or semi-implicit
+Euler) with the torque held; the inner controller (PD+ or GPI) computing that torque from the
+sample at t_k; the nominal model, a second sampled copy of that loop; the FTC observer (and the
+inner GPI observer) with the kernel's own discrete matrices (``_core.observer_matrices``, ZOH or
+Euler) in predictor form; the optional prefilter. One tick is the linear map X_{k+1} = M X_k of
+the stacked state; the loop is stable iff the spectral radius of M is < 1.
+
+``continuous_loop_matrix`` is the same whole loop in continuous time (every block continuous).
+
+Not modelled (the analysis is linear): saturation, Coulomb friction, the motion along the
+trajectory (each linearization is at rest at one configuration), measurement noise.
+
+The scenario-level functions (:func:`sampled_stability`, :func:`check_sampled_stability`,
+:func:`check_ftc_reading`) linearize a Scenario at rest at a few configurations of its reference
+(and, with a parameter fault, for the faulty plant too) and warn with
+:class:`SampledInstabilityWarning` / :class:`UnstableReadingWarning`.
 """
 from __future__ import annotations
 
-from typing import Dict, Sequence
+import functools
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
+from .config import Ftc, GpiController, ObserverDesign, PdPlus, Pendulum, PlanarArm
 
 
-def cascade_matrix(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
-                   lambdas: Sequence[float] = None, injection: str = "reference",
-                   observer_input: str = "ftc_output") -> np.ndarray:
-    """The continuous closed-loop matrix of the state (e, ė, ê₁, ê₂, ẑ₁ … ẑ_p)."""
-    lam = list(lambdas) if lambdas is not None else _core.paper_observer_coefficients(2.0, 10.0, 10.0)
+class LoopInstabilityWarning(RuntimeWarning):
+    """The linear analysis predicts that a configured loop is unstable."""
+
+
+class SampledInstabilityWarning(LoopInstabilityWarning):
+    """The loop sampled at the chosen dt is unstable: spectral radius ≥ 1.
+
+    Attributes: dt, radius, stable_dt (the largest dt ≤ dt found stable, None if none).
+    """
+
+    def __init__(self, message: str, dt: float = math.nan, radius: float = math.nan,
+                 stable_dt: Optional[float] = None):
+        super().__init__(message)
+        self.dt, self.radius, self.stable_dt = dt, radius, stable_dt
+
+
+class UnstableReadingWarning(LoopInstabilityWarning):
+    """A non-default reading of eqs. (12)–(13) (``ftc.injection``, ``ftc.observer_input``) gives a
+    loop that the linear analysis predicts unstable, in continuous time or sampled."""
+
+
+# ============================================================================ continuous error loop
+def _paper_lambdas() -> List[float]:
+    return list(_core.paper_observer_coefficients(2.0, 10.0, 10.0))
+
+
+def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
+                              lambdas: Optional[Sequence[float]] = None, injection: str = "reference",
+                              observer_input: str = "ftc_output") -> np.ndarray:
+    """The continuous-time error loop (module docstring): the matrix of the state
+    (e, ė, ê₁, ê₂, ẑ₁ … ẑ_p) of the FTC around a continuous PD+ on H q̈ = τ."""
+    lam = list(lambdas) if lambdas is not None else _paper_lambdas()
     m = len(lam)
     n = 2 + m
     H = float(inertia)
@@ -59,15 +110,21 @@ def cascade_matrix(kp: float, kv: float, inertia: float, zeta: float = 10.0, ome
     return A
 
 
-def cascade_poles(*args, **kwargs) -> np.ndarray:
-    return np.linalg.eigvals(cascade_matrix(*args, **kwargs))
+def continuous_cascade_poles(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
+                             lambdas: Optional[Sequence[float]] = None, injection: str = "reference",
+                             observer_input: str = "ftc_output") -> np.ndarray:
+    """Poles [rad/s] of the continuous-time error loop (:func:`continuous_cascade_matrix`)."""
+    return np.linalg.eigvals(continuous_cascade_matrix(kp, kv, inertia, zeta, omega_n, lambdas, injection,
+                                                       observer_input))
 
 
-def stable_kp_range(kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid=None, **kw) -> Dict[str, float]:
-    """Scan K_p (with K_v = kv_over_kp·K_p) and report the stable interval containing the
-    smallest stable K_p of the grid, and the slowest pole at the paper's K_p = 100."""
+def continuous_stable_kp_range(kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid=None,
+                               **loop) -> Dict[str, Optional[float]]:
+    """Scan K_p (with K_v = kv_over_kp·K_p) over the continuous-time error loop and report the
+    stable interval containing the smallest stable K_p of the grid. ``loop``: the keyword
+    arguments of :func:`continuous_cascade_poles` (zeta, omega_n, lambdas, injection, observer_input)."""
     grid = np.asarray(kp_grid if kp_grid is not None else np.logspace(-2, 5, 400))
-    stable = np.array([np.max(cascade_poles(k, kv_over_kp * k, inertia, **kw).real) < 0 for k in grid])
+    stable = np.array([np.max(continuous_cascade_poles(k, kv_over_kp * k, inertia, **loop).real) < 0 for k in grid])
     out = {"kp_min_stable": float(grid[stable][0]) if stable.any() else None,
            "kp_max_stable": None, "all_stable_on_grid": bool(stable.all())}
     if stable.any():
@@ -79,47 +136,475 @@ def stable_kp_range(kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid
     return out
 
 
-def sampled_cascade_matrix(dt: float, kp: float, kv: float, inertia: float, zeta: float = 10.0,
-                           omega_n: float = 60.0, lambdas: Sequence[float] = None, injection: str = "reference",
-                           observer_input: str = "ftc_output", discretization: str = "zoh") -> np.ndarray:
-    """The same loop as the kernel runs it: plant under a zero-order-held input, controller and
-    observer at the sample instants (predictor form). Stable iff the spectral radius is < 1."""
-    from scipy.linalg import expm
+# ============================================================================ the plant, linearized
+@dataclass(frozen=True)
+class RestLinearization:
+    """An Euler–Lagrange model at rest at q*: H δq̈ = δτ − K δq − D δq̇ (C(q, q̇)q̇ is quadratic in
+    q̇ and drops out; Coulomb friction is not linear and is left out).
 
-    lam = list(lambdas) if lambdas is not None else _core.paper_observer_coefficients(2.0, 10.0, 10.0)
-    m = len(lam)
-    n = 2 + m
-    H = float(inertia)
-    obs = _core.observer_matrices(lam, dt, discretization)
-    Phi, Gu, Gy = np.asarray(obs["phi"]), np.asarray(obs["gamma_u"]), np.asarray(obs["gamma_y"])
-    w = np.zeros(n)
-    w[0] = -omega_n**2
-    w[3] = -2 * zeta * omega_n
-    w[4] = -1.0
-    if injection not in ("reference", "torque"):
-        raise ValueError(f"injection must be 'reference' or 'torque', got {injection!r}")
-    gain = kp if injection == "reference" else 1.0  # ë = … + gain·w
-    Ap = np.array([[0.0, 1.0], [-kp / H, -kv / H]])
-    M = np.zeros((3, 3))
-    M[:2, :2], M[1, 2] = Ap * dt, dt
-    E = expm(M)
-    Ad, bd = E[:2, :2], E[:2, 2]  # ZOH of the plant with the held acceleration input gain·w_k
-    if observer_input == "ftc_output":
-        u = w
-    elif observer_input == "applied_torque":
-        u = np.zeros(n)
-        u[0], u[1] = -kp / H, -kv / H
-        u = u + gain * w
+    inertia H(q*), stiffness K = ∂g/∂q(q*), damping D (viscous friction), gravity g(q*) and
+    inertia_gradient[j] = ∂H/∂q_j(q*) (needed where a law multiplies a non-zero v* by H(q)).
+    """
+
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    gravity: np.ndarray
+    inertia_gradient: Tuple[np.ndarray, ...]
+
+    @property
+    def dof(self) -> int:
+        return self.inertia.shape[0]
+
+    @classmethod
+    def double_integrator(cls, inertia) -> "RestLinearization":
+        """H q̈ = τ: no gravity left (PD+ cancels it), no friction."""
+        H = np.atleast_2d(np.asarray(inertia, dtype=float))
+        z = np.zeros_like(H)
+        return cls(H, z, z, np.zeros(len(H)), tuple(z for _ in range(len(H))))
+
+
+def linearize_at_rest(model, q) -> RestLinearization:
+    """The pendulum (eq. 19) or the planar arm (docs/discrete-equations.md) at rest at q."""
+    q = np.atleast_1d(np.asarray(q, dtype=float))
+    if isinstance(model, Pendulum):
+        G = model.gravity_gain
+        one = np.ones((1, 1))
+        return RestLinearization(model.inertia * one, G * math.cos(q[0]) * one, model.B * one,
+                                 np.array([G * math.sin(q[0])]), (0 * one,))
+    if isinstance(model, PlanarArm):
+        p = model
+        c2, s2 = math.cos(q[1]), math.sin(q[1])
+        h11 = p.m1 * p.lc1**2 + p.m2 * (p.l1**2 + p.lc2**2 + 2 * p.l1 * p.lc2 * c2) + p.I1 + p.I2
+        h12 = p.m2 * (p.lc2**2 + p.l1 * p.lc2 * c2) + p.I2
+        h22 = p.m2 * p.lc2**2 + p.I2
+        a, b = (p.m1 * p.lc1 + p.m2 * p.l1) * p.g, p.m2 * p.lc2 * p.g
+        c1, c12 = math.cos(q[0]), math.cos(q[0] + q[1])
+        s1, s12 = math.sin(q[0]), math.sin(q[0] + q[1])
+        d = p.m2 * p.l1 * p.lc2 * s2
+        return RestLinearization(
+            np.array([[h11, h12], [h12, h22]]),
+            np.array([[a * c1 + b * c12, b * c12], [b * c12, b * c12]]),
+            np.diag([p.B1, p.B2]),
+            np.array([a * s1 + b * s12, b * s12]),
+            (np.zeros((2, 2)), np.array([[-2 * d, -d], [-d, 0.0]])))
+    raise ValueError(f"model must be a Pendulum or a PlanarArm, got {model!r}")
+
+
+# ============================================================================ held-input integrators
+def held_input_step(A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
+    """One integrator step of ẋ = A x + B u with u held: x⁺ = Φ x + Γ u, exactly as the kernel's
+    integrator computes it on a linear plant.
+
+    rk4: the four stages k₁ = f, k₂ = f + (h/2)A f, k₃ = f + (h/2)A k₂, k₄ = f + hA k₃ (f = Ax + Bu)
+    sum to x⁺ = x + S (A x + B u) with S = h (I + hA/2 + (hA)²/6 + (hA)³/24), so
+    Φ = I + S A = I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24 and Γ = S B.
+    semi_implicit_euler (x = (q, q̇), A = [[0, I], [A₂₁, A₂₂]], B = [[0], [B₂]]):
+    q̇⁺ = q̇ + h (A₂₁ q + A₂₂ q̇ + B₂ u), q⁺ = q + h q̇⁺.
+    """
+    h = float(dt)
+    size = A.shape[0]
+    eye = np.eye(size)
+    if integrator == "rk4":
+        hA = h * A
+        S = h * (eye + hA / 2 + hA @ hA / 6 + hA @ hA @ hA / 24)
+        return eye + S @ A, S @ B
+    if integrator == "semi_implicit_euler":
+        n = size // 2
+        if not (np.allclose(A[:n, :n], 0) and np.allclose(A[:n, n:], np.eye(n)) and np.allclose(B[:n], 0)):
+            raise ValueError("semi_implicit_euler: A, B must describe a mechanical system x = (q, q̇)")
+        vel_A, vel_B = A[n:], B[n:]  # q̇⁺ = q̇ + h (vel_A x + vel_B u)
+        Phi_v = eye[n:] + h * vel_A
+        Gam_v = h * vel_B
+        Phi = np.vstack([eye[:n] + h * Phi_v, Phi_v])  # q⁺ = q + h q̇⁺
+        Gam = np.vstack([h * Gam_v, Gam_v])
+        return Phi, Gam
+    raise ValueError(f"integrator must be 'rk4' or 'semi_implicit_euler', got {integrator!r}")
+
+
+def _expm(A: np.ndarray) -> np.ndarray:
+    """Matrix exponential (scaling and squaring, Taylor to order 20) for the small prefilter blocks."""
+    norm = np.max(np.sum(np.abs(A), axis=1)) if A.size else 0.0
+    s = max(0, int(math.ceil(math.log2(norm))) + 1) if norm > 0.5 else 0
+    X = A / 2**s
+    E, term = np.eye(len(A)), np.eye(len(A))
+    for j in range(1, 21):
+        term = term @ X / j
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+# ============================================================================ the whole loop
+def _per_channel(values, n: int) -> np.ndarray:
+    v = np.asarray(values, dtype=float).ravel()
+    return np.broadcast_to(v, (n,)).copy()
+
+
+class _Loop:
+    """The stacked state of the cascade and the linear maps of one tick (or of d/dt)."""
+
+    def __init__(self, n: int):
+        self.n, self.blocks, self.size = n, {}, 0
+
+    def add(self, name: str, size: int) -> None:
+        self.blocks[name] = (self.size, size)
+        self.size += size
+
+    def pick(self, name: str, index: Optional[Sequence[int]] = None) -> np.ndarray:
+        """Rows selecting a block (or some of its entries) from the stacked state."""
+        start, size = self.blocks[name]
+        idx = range(size) if index is None else index
+        P = np.zeros((len(idx), self.size))
+        for r, i in enumerate(idx):
+            P[r, start + i] = 1.0
+        return P
+
+    def component(self, name: str, j: int, m: int) -> np.ndarray:
+        """Entry j of every channel of an observer block of m states per channel."""
+        return self.pick(name, [i * m + j for i in range(self.n)])
+
+
+def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: str):
+    """Block-diagonal (Φ, Γ_u, Γ_y) over the channels (the kernel's discrete matrices), or the
+    continuous (A_L, b, L) when dt is None."""
+    lam = design.lambdas
+    m = len(lam[0])
+    F, Gu, Gy = np.zeros((n * m, n * m)), np.zeros((n * m, n)), np.zeros((n * m, n))
+    for i in range(n):
+        ch = list(lam[i] if len(lam) > 1 else lam[0])
+        s = slice(i * m, (i + 1) * m)
+        if dt is None:
+            L = np.asarray(ch)
+            A = np.diag(np.ones(m - 1), 1)
+            A[:, 0] -= L
+            F[s, s], Gu[i * m + 1, i], Gy[s, i] = A, 1.0, L
+        else:
+            d = _core.observer_matrices(ch, float(dt), discretization)
+            F[s, s], Gu[s, i], Gy[s, i] = np.asarray(d["phi"]), np.asarray(d["gamma_u"]), np.asarray(d["gamma_y"])
+    return F, Gu, Gy, m
+
+
+def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
+    """The FTC prefilter per channel: continuous (A, B) or ZOH (Φ, Γ) (prefilter.hpp), output C."""
+    w, order = ftc.prefilter_cutoff, ftc.prefilter_order
+    if order == 1:
+        A, B = np.array([[-w]]), np.array([[w]])
     else:
-        raise ValueError(f"observer_input must be 'ftc_output' or 'applied_torque', got {observer_input!r}")
-    A = np.zeros((n, n))
-    A[:2, :2] = Ad
-    A[:2] += np.outer(bd, gain * w)
-    A[2:, 2:] = Phi
-    A[2:] += np.outer(Gu, u)
-    A[2:, 0] += Gy
-    return A
+        A, B = np.array([[0.0, 1.0], [-w * w, -2 * ftc.prefilter_damping * w]]), np.array([[0.0], [w * w]])
+    if dt is not None:
+        Z = np.zeros((order + 1, order + 1))
+        Z[:order, :order], Z[:order, order:] = A, B
+        E = _expm(Z * dt)
+        A, B = E[:order, :order], E[:order, order:]
+    C = np.zeros((1, order))
+    C[0, 0] = 1.0
+    k = np.eye(n)
+    return np.kron(k, A), np.kron(k, B), np.kron(k, C)
 
 
-def sampled_spectral_radius(*args, **kwargs) -> float:
-    return float(np.max(np.abs(np.linalg.eigvals(sampled_cascade_matrix(*args, **kwargs)))))
+def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: str):
+    """The plant at rest, x = (δq, δq̇), input δτ: continuous (A, B) or one held-input step (Φ, Γ)."""
+    n = lin.dof
+    Hinv = np.linalg.inv(lin.inertia)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Hinv @ lin.stiffness, -Hinv @ lin.damping]])
+    B = np.vstack([np.zeros((n, n)), Hinv])
+    return (A, B) if dt is None else held_input_step(A, B, dt, integrator)
+
+
+def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc: Optional[Ftc],
+                dt: Optional[float], integrator: str = "rk4") -> np.ndarray:
+    """X_{k+1} = M X_k (dt given) or Ẋ = M X (dt None) for the stacked state
+    (q, q̇ | inner GPI observer | q_n, q̇_n | nominal GPI observer | FTC observer | prefilter),
+    each block present only where the configuration has it (docs/discrete-equations.md)."""
+    n = plant.dof
+    gpi = isinstance(nominal, GpiController)
+    if not gpi and not isinstance(nominal, PdPlus):
+        raise ValueError(f"nominal must be PdPlus or GpiController, got {nominal!r}")
+    loop = _Loop(n)
+    loop.add("x", 2 * n)
+    if gpi:
+        Fg, Gug, Gyg, mg = _observer_blocks(nominal.observer, n, dt, nominal.discretization)
+        loop.add("inner_obs", n * mg)
+    if ftc is not None:
+        loop.add("x_n", 2 * n)
+        if gpi:
+            loop.add("nominal_obs", n * mg)
+        Ff, Guf, Gyf, mf = _observer_blocks(ftc.observer, n, dt, ftc.discretization)
+        loop.add("ftc_obs", n * mf)
+        if ftc.prefilter_order:
+            loop.add("prefilter", n * ftc.prefilter_order)
+    M = np.zeros((loop.size, loop.size))
+
+    def rows(name):
+        start, size = loop.blocks[name]
+        return slice(start, start + size)
+
+    def inner_torque(x_name: str, obs_name: str, shift: np.ndarray, rest: RestLinearization) -> np.ndarray:
+        """The inner (nominal) controller at this tick as rows over the state; a GPI controller's
+        observer update goes into M. shift: the reference offset (τ_FTC for eq. 12); rest: the
+        loop's plant (its gravity sets the torque that holds it at rest)."""
+        pos, vel = loop.pick(x_name, range(n)), loop.pick(x_name, range(n, 2 * n))
+        if not gpi:  # eq. (21) at rest: K_p (r − q) − K_v q̇ + g_n(q)
+            kp, kv = np.diag(_per_channel(nominal.kp, n)), np.diag(_per_channel(nominal.kv, n))
+            return kp @ (shift - pos) - kv @ vel + model.stiffness @ pos
+        zeta, wn = _per_channel(nominal.zeta, n), _per_channel(nominal.omega_n, n)
+        e_in = pos - shift
+        v = (-np.diag(2 * zeta * wn) @ loop.component(obs_name, 1, mg) - np.diag(wn**2) @ e_in
+             - loop.component(obs_name, 2, mg))  # eq. (3)
+        M[rows(obs_name)] = Fg @ loop.pick(obs_name) + Gug @ v + Gyg @ e_in
+        v_rest = np.linalg.solve(model.inertia, rest.gravity)  # v* holding the plant at rest
+        dH = sum(np.outer(model.inertia_gradient[j] @ v_rest, np.eye(n)[j]) for j in range(n))
+        return model.inertia @ v + dH @ pos  # τ = H(q) v, linearized
+
+    def advance(x_name: str, lin: RestLinearization, tau: np.ndarray) -> None:
+        Phi, Gam = _mechanical(lin, dt, integrator)
+        M[rows(x_name)] = Phi @ loop.pick(x_name) + Gam @ tau
+
+    zero_shift = np.zeros((n, loop.size))
+    if ftc is None:
+        advance("x", plant, inner_torque("x", "inner_obs", zero_shift, plant))
+    else:
+        tau_n = inner_torque("x_n", "nominal_obs", zero_shift, model)  # the nominal model's own loop
+        advance("x_n", model, tau_n)
+        e = loop.pick("x", range(n)) - loop.pick("x_n", range(n))  # eq. (11)
+        if ftc.prefilter_order:
+            Pf, Gf, Cf = _prefilter_blocks(ftc, n, dt)
+            if dt is None:
+                M[rows("prefilter")] = Pf @ loop.pick("prefilter") + Gf @ e
+                e = Cf @ loop.pick("prefilter")
+            else:  # updated with this tick's input before its output is read
+                M[rows("prefilter")] = Pf @ loop.pick("prefilter") + Gf @ e
+                e = Cf @ M[rows("prefilter")]
+        zeta, wn = _per_channel(ftc.zeta, n), _per_channel(ftc.omega_n, n)
+        w = (-np.diag(2 * zeta * wn) @ loop.component("ftc_obs", 1, mf) - np.diag(wn**2) @ e
+             - loop.component("ftc_obs", 2, mf))  # eq. (13)
+        tau_ftc = model.inertia @ w
+        if ftc.injection == "reference":  # eq. (12)
+            tau = inner_torque("x", "inner_obs", tau_ftc, plant)
+        else:
+            tau = inner_torque("x", "inner_obs", zero_shift, plant) + tau_ftc
+        u = w if ftc.observer_input == "ftc_output" else np.linalg.solve(model.inertia, tau - tau_n)
+        M[rows("ftc_obs")] = Ff @ loop.pick("ftc_obs") + Guf @ u + Gyf @ e
+        advance("x", plant, tau)
+    return M
+
+
+def spectral_radius(M: np.ndarray) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def sampled_loop_matrix(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
+                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
+    """One tick of the sampled loop as the kernel runs it (module docstring), X_{k+1} = M X_k.
+
+    plant, model: the true plant and the nominal model linearized at rest (model defaults to the
+    plant); nominal: a PdPlus or GpiController; ftc: an Ftc, or None for the nominal loop alone.
+    """
+    dt = _positive_dt(dt)
+    return _build_loop(plant, model if model is not None else plant, nominal, ftc, dt, integrator)
+
+
+def continuous_loop_matrix(plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
+                           model: Optional[RestLinearization] = None) -> np.ndarray:
+    """The same loop as :func:`sampled_loop_matrix` with every block in continuous time, Ẋ = A X."""
+    return _build_loop(plant, model if model is not None else plant, nominal, ftc, None)
+
+
+def _positive_dt(dt) -> float:
+    try:
+        v = float(dt)
+    except (TypeError, ValueError):
+        raise ValueError(f"dt must be a number, got {dt!r}") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise ValueError(f"dt must be positive and finite, got {dt!r}")
+    return v
+
+
+# ============================================================================ 1-DOF, paper-style entry points
+def _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization) -> Ftc:
+    observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
+    return Ftc(zeta=zeta, omega_n=omega_n, observer=observer, injection=injection, observer_input=observer_input,
+               discretization=discretization)
+
+
+def sampled_cascade_matrix(dt: float, kp: float, kv: float, inertia: float, zeta: float = 10.0,
+                           omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None,
+                           injection: str = "reference", observer_input: str = "ftc_output",
+                           discretization: str = "zoh", integrator: str = "rk4") -> np.ndarray:
+    """One tick of FTC(PD+) on H q̈ = τ as the kernel samples it: the plant and the nominal model
+    each integrated over dt with the PD+ torque of t_k held, the FTC observer with the kernel's
+    discretization, the tick order of docs/discrete-equations.md. Stable iff its spectral radius < 1."""
+    lin = RestLinearization.double_integrator(inertia)
+    ftc = _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization)
+    return sampled_loop_matrix(dt, lin, PdPlus(kp, kv), ftc, integrator=integrator)
+
+
+def sampled_spectral_radius(dt: float, kp: float, kv: float, inertia: float, zeta: float = 10.0,
+                            omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None,
+                            injection: str = "reference", observer_input: str = "ftc_output",
+                            discretization: str = "zoh", integrator: str = "rk4") -> float:
+    """Spectral radius of :func:`sampled_cascade_matrix` (FTC(PD+) as the kernel samples it)."""
+    return spectral_radius(sampled_cascade_matrix(dt, kp, kv, inertia, zeta, omega_n, lambdas, injection,
+                                                  observer_input, discretization, integrator))
+
+
+def sampled_pd_plus_radius(dt: float, kp: float, kv: float, inertia: float, integrator: str = "rk4") -> float:
+    """Spectral radius of the PD+ loop alone on H q̈ = τ, torque of t_k held over the step."""
+    lin = RestLinearization.double_integrator(inertia)
+    return spectral_radius(sampled_loop_matrix(dt, lin, PdPlus(kp, kv), None, integrator=integrator))
+
+
+def sampled_gpi_radius(dt: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
+                       lambdas: Optional[Sequence[float]] = None, discretization: str = "zoh",
+                       integrator: str = "rk4") -> float:
+    """Spectral radius of the GPI loop alone (eq. 3) on H q̈ = τ as the kernel samples it."""
+    lin = RestLinearization.double_integrator(inertia)
+    observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
+    gpi = GpiController(zeta=zeta, omega_n=omega_n, observer=observer, discretization=discretization)
+    return spectral_radius(sampled_loop_matrix(dt, lin, gpi, None, integrator=integrator))
+
+
+def largest_stable_dt(radius: Callable[[float], float], dt: float, lowest: Optional[float] = None,
+                      rtol: float = 1e-4) -> Optional[float]:
+    """The largest step ≤ dt at which radius(step) < 1: steps down from dt by factors of 0.9 to the
+    first stable step (not below ``lowest``, default dt/10⁴), then bisects to relative precision
+    rtol. None when no step in [lowest, dt] tried is stable."""
+    dt = _positive_dt(dt)
+    lowest = dt * 1e-4 if lowest is None else _positive_dt(lowest)
+    if radius(dt) < 1.0:
+        return dt
+    hi = dt
+    lo = hi * 0.9
+    while radius(lo) >= 1.0:
+        hi, lo = lo, lo * 0.9
+        if lo < lowest:
+            return None
+    while hi - lo > rtol * lo:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if radius(mid) < 1.0 else (lo, mid)
+    return lo
+
+
+# ============================================================================ scenarios
+REST_POINTS = 9  # configurations of the reference at which a scenario is linearized
+
+
+@dataclass(frozen=True)
+class LoopStability:
+    """The linear analysis of one scenario at its dt (each over its rest configurations)."""
+
+    dt: float
+    radius: float  # max spectral radius of the sampled loop
+    abscissa: float  # max real part of the continuous-time loop's poles [rad/s]
+    stable_dt: Optional[float]  # the largest dt ≤ dt with radius < 1 (dt itself when stable)
+    observer_radii: Tuple[Tuple[str, float], ...]  # Euler observers alone: (which, radius)
+
+    @property
+    def sampled_stable(self) -> bool:
+        return self.radius < 1.0
+
+    @property
+    def continuous_stable(self) -> bool:
+        return self.abscissa < 0.0
+
+
+def _rest_configurations(trajectory, duration: float, dof: int) -> List[np.ndarray]:
+    t = np.linspace(0.0, duration, REST_POINTS)
+    q, _, _ = trajectory.sample(t, dof)
+    unique: Dict[tuple, np.ndarray] = {}
+    for row in np.asarray(q, dtype=float):
+        unique.setdefault(tuple(np.round(row, 12)), row)
+    return list(unique.values())
+
+
+def _plants(plant, parameter_fault, duration):
+    yield plant
+    if parameter_fault is not None and parameter_fault.onset < duration:
+        import dataclasses
+
+        name = parameter_fault.name
+        yield dataclasses.replace(plant, **{name: getattr(plant, name) + parameter_fault.delta})
+
+
+@functools.lru_cache(maxsize=512)
+def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration, parameter_fault) -> LoopStability:
+    configs = _rest_configurations(trajectory, duration, plant.dof)
+    pairs = [(linearize_at_rest(p, q), linearize_at_rest(model, q))
+             for p in _plants(plant, parameter_fault, duration) for q in configs]
+
+    def radius(step: float) -> float:
+        return max(spectral_radius(_build_loop(p, m, nominal, ftc, step, integrator)) for p, m in pairs)
+
+    rho = radius(dt)
+    abscissa = max(float(np.max(np.linalg.eigvals(_build_loop(p, m, nominal, ftc, None)).real)) for p, m in pairs)
+    stable_dt = dt if rho < 1.0 else largest_stable_dt(radius, dt)
+    radii = []
+    for where, block in (("nominal", nominal), ("ftc", ftc)):
+        if block is not None and getattr(block, "discretization", "zoh") == "euler":
+            for ch in block.observer.lambdas:
+                radii.append((where, _core.observer_matrices(list(ch), dt, "euler")["spectral_radius"]))
+    return LoopStability(dt, rho, abscissa, stable_dt, tuple(radii))
+
+
+def sampled_stability(scenario) -> LoopStability:
+    """The linear analysis of a Scenario's loop at its dt: the sampled loop (as the kernel runs
+    it) and the continuous-time loop, linearized at rest at REST_POINTS configurations of the
+    reference, for the plant and (with a parameter fault before the end) the faulty plant.
+    Cached per configuration (plant, model, controllers, dt, integrator, trajectory)."""
+    s = scenario
+    return _stability(s.plant, s.nominal_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration,
+                      s.parameter_fault)
+
+
+def _stable_dt_text(st: LoopStability) -> str:
+    if st.stable_dt is not None:
+        return f"the largest stable dt is about {st.stable_dt:.3g} s"
+    low = st.dt * 1e-4
+    why = " (the continuous-time loop is unstable too)" if not st.continuous_stable else ""
+    return f"no dt down to {low:.3g} s is stable{why}"
+
+
+def check_sampled_stability(scenario, stacklevel: int = 2) -> LoopStability:
+    """Warn (SampledInstabilityWarning) when the loop of this scenario, sampled at its dt, is
+    unstable by the linear analysis (:func:`sampled_stability`). The one check that Controller,
+    simulate and sweep make."""
+    st = sampled_stability(scenario)
+    if not st.sampled_stable:
+        loop = "FTC" if scenario.ftc is not None else "nominal"
+        msg = (f"the sampled {loop} loop is unstable at dt={st.dt:g} s: the linearized loop as the kernel runs it "
+               f"has spectral radius {st.radius:.6g} >= 1; {_stable_dt_text(st)}")
+        bad = [f"{where}.observer (spectral radius {r:.4g})" for where, r in st.observer_radii if r >= 1.0]
+        if bad:
+            msg += f"; the forward-Euler observer is unstable at this dt: {', '.join(bad)}, use discretization='zoh'"
+        warnings.warn(SampledInstabilityWarning(msg, st.dt, st.radius, st.stable_dt), stacklevel=stacklevel + 1)
+    return st
+
+
+def check_ftc_reading(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
+    """Warn (UnstableReadingWarning) when a non-default reading of eqs. (12)–(13) —
+    ftc.injection='torque' or ftc.observer_input='applied_torque' — gives a loop the linear
+    analysis predicts unstable, in continuous time or sampled at the scenario's dt."""
+    ftc = scenario.ftc
+    if ftc is None or (ftc.injection == "reference" and ftc.observer_input == "ftc_output"):
+        return None
+    st = sampled_stability(scenario)
+    if st.continuous_stable and st.sampled_stable:
+        return st
+    options = [f"ftc.{k}={getattr(ftc, k)!r}" for k, default in (("injection", "reference"),
+                                                                   ("observer_input", "ftc_output"))
+               if getattr(ftc, k) != default]
+    if not st.continuous_stable:
+        what = (f"unstable in continuous time (a pole with real part {st.abscissa:+.3g} rad/s: the error grows "
+                f"like exp({st.abscissa:.3g} t))")
+    else:
+        what = "stable in continuous time"
+    if not st.sampled_stable:
+        what += f", unstable sampled at dt={st.dt:g} s (spectral radius {st.radius:.6g}; {_stable_dt_text(st)})"
+    else:
+        what += f", spectral radius {st.radius:.6g} sampled at dt={st.dt:g} s"
+    warnings.warn(UnstableReadingWarning(f"{' with '.join(options)}: the linear analysis predicts this loop "
+                                         f"{what} (docs/reproduction.md, 'The three readings')"),
+                  stacklevel=stacklevel + 1)
+    return st
