@@ -136,7 +136,7 @@ def test_euler_observer_loop_diverges_and_says_so():
         warnings.simplefilter("always")
         r = gpiftc.simulate(sc)
     kinds = [type(w.message) for w in caught]
-    assert RuntimeWarning in kinds  # the design check
+    assert gpiftc.SampledInstabilityWarning in kinds  # the design check (a RuntimeWarning)
     assert gpiftc.DivergenceWarning in kinds  # and the outcome
     assert not r.summary.stable and not r.summary.tolerant
     assert r.summary.first_violation is not None
@@ -144,10 +144,13 @@ def test_euler_observer_loop_diverges_and_says_so():
 
 
 def test_no_instability_warning_for_a_stable_euler_observer():
-    """bandwidth(1900) at dt = 1e-3: Euler eigenvalues 1 - 1.9 = -0.9, inside the unit circle."""
-    sc = Scenario(dt=1e-3, duration=1e-3, nominal=PdPlus(100.0, 5.0),
-                  ftc=Ftc(observer=ObserverDesign.bandwidth(1900.0), discretization="euler"))
+    """bandwidth(300) at dt = 1e-3: Euler eigenvalues 1 - 0.3 = 0.7, inside the unit circle, in a
+    loop that is stable at this dt (the kernel run without saturation stays bounded)."""
+    sc = Scenario(dt=1e-3, duration=5.0, nominal=PdPlus(100.0, 5.0), tau_max=math.inf,
+                  ftc=Ftc(observer=ObserverDesign.bandwidth(300.0), discretization="euler", injection="torque",
+                          observer_input="applied_torque"))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        gpiftc.simulate(sc)
+        r = gpiftc.simulate(sc)
     assert not [w for w in caught if "unstable" in str(w.message)], [str(w.message) for w in caught]
+    assert r.summary.stable

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
+from .analysis import check_sampled_stability
 from .config import Scenario
 
 
@@ -21,6 +22,7 @@ class Controller:
     def __init__(self, scenario: Scenario):
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
+        check_sampled_stability(scenario, stacklevel=2)
         self.scenario = scenario
         self._c = _core.StepController(scenario.to_spec())
         self.dof = self._c.dof

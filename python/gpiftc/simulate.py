@@ -9,6 +9,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from . import _core
+from .analysis import check_sampled_stability
 from .config import Scenario
 
 
@@ -80,21 +81,6 @@ class DivergenceWarning(RuntimeWarning):
     """A simulation left the divergence bound or produced NaN."""
 
 
-def _check_observers(scenario: Scenario) -> None:
-    """Warn when an Euler-discretized observer is unstable at this dt (its poles leave the unit circle)."""
-    for where, block in (("nominal", scenario.nominal), ("ftc", scenario.ftc)):
-        obs = getattr(block, "observer", None)
-        if obs is None or getattr(block, "discretization", "zoh") != "euler":
-            continue
-        for ch in obs.lambdas:
-            rho = _core.observer_matrices(list(ch), scenario.dt, "euler")["spectral_radius"]
-            if rho >= 1.0:
-                warnings.warn(
-                    f"{where}.observer: the forward-Euler observer is unstable at dt={scenario.dt:g} "
-                    f"(discrete spectral radius {rho:.4g} >= 1); use discretization='zoh' or a smaller dt",
-                    RuntimeWarning, stacklevel=3)
-
-
 def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, np.ndarray]:
     """The nominal closed loop alone: (q_n, τ_n), each (steps, n). It does not depend on any fault,
     so a tolerance search computes it once and passes it to every run."""
@@ -112,7 +98,7 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
     """
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
-    _check_observers(scenario)
+    check_sampled_stability(scenario, stacklevel=2)
     spec = scenario.to_spec()
     spec.stop_on_violation = bool(stop_on_violation)
     if not record:

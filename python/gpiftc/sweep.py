@@ -44,6 +44,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from .analysis import check_sampled_stability
 from .config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault
 
 __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
@@ -450,6 +451,7 @@ def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: 
     for j in range(count):
         point = {p: cols[p][j] for p in params}
         sc = _validated(base, point, f" run {start + j}", check=j == 0)
+        check_sampled_stability(sc)  # cached per configuration
         key = (sc.trajectory, sc.dt, sc.steps, sc.plant.dof)
         if key not in ref_keys:
             ref_keys[key] = len(refs)

@@ -1,0 +1,76 @@
+"""Controller(...), simulate() and sweep() warn when the loop sampled at the chosen dt is unstable
+by the linear analysis, and a Scenario with a reading of eqs. (12)–(13) that the analysis predicts
+unstable warns when it is built. Each warning is checked against what the kernel then does."""
+import math
+import warnings
+
+import pytest
+
+import gpiftc
+from gpiftc import (ActuatorFault, Controller, Ftc, GpiController, LoopInstabilityWarning, PdPlus, Scenario,
+                    SampledInstabilityWarning, analysis, simulate)
+from gpiftc.sweep import sweep
+
+GRID = {"actuator_fault.magnitude": [0.0, 1.0]}
+
+
+def _caught(call):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = call()
+    return out, [w for w in caught if issubclass(w.category, LoopInstabilityWarning)]
+
+
+def _three_call_sites(sc):
+    """The loop-instability warnings of Controller(sc), simulate(sc) and sweep(sc, …)."""
+    return {"Controller": _caught(lambda: Controller(sc))[1],
+            "simulate": _caught(lambda: simulate(sc, record=False))[1],
+            "sweep": _caught(lambda: sweep(sc, grid=GRID, progress=False, as_frame=False))[1]}
+
+
+def test_paper_default_at_1e_4_does_not_warn():
+    sc = Scenario(duration=0.05)
+    assert analysis.sampled_stability(sc).radius < 1.0
+    for site, caught in _three_call_sites(sc).items():
+        assert not caught, (site, [str(w.message) for w in caught])
+
+
+@pytest.mark.parametrize("ftc", [None, Ftc()], ids=["PD+", "FTC(PD+)"])
+def test_pd_plus_100_50_at_1e_3_warns_at_every_call_site(ftc):
+    sc = Scenario(dt=1e-3, duration=0.5, nominal=PdPlus(100.0, 50.0), ftc=ftc)
+    for site, caught in _three_call_sites(sc).items():
+        assert len(caught) >= 1 and all(w.category is SampledInstabilityWarning for w in caught), site
+        w = caught[0].message
+        assert w.dt == 1e-3 and w.radius > 5.0, site
+        assert w.stable_dt == pytest.approx(2 * sc.plant.inertia / 50.0, rel=1e-3), site  # 2H/K_v
+        assert "dt=0.001 s" in str(w) and f"{w.radius:.6g}" in str(w) and "about 0.000316 s" in str(w), site
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert not simulate(sc.replace(tau_max=math.inf), record=False).summary.stable  # the kernel diverges
+        saturated = simulate(sc, record=False).summary  # saturation bounds it, in a torque limit cycle
+        assert not saturated.tolerant and saturated.max_tau_commanded > 4 * max(sc.tau_max)
+
+
+def test_warnings_point_at_the_callers_line():
+    sc = Scenario(dt=1e-3, duration=0.01)
+    for call in (lambda: Controller(sc), lambda: simulate(sc, record=False)):
+        _, caught = _caught(call)
+        assert caught[0].filename == __file__
+
+
+def test_sampled_check_is_cached_per_configuration():
+    sc = Scenario(dt=7e-4, duration=0.01)
+    analysis.sampled_stability(sc)
+    before = analysis._stability.cache_info()
+    analysis.sampled_stability(sc.replace(actuator_fault=ActuatorFault(2.0, onset=0.005), seed=3))
+    after = analysis._stability.cache_info()
+    assert after.hits == before.hits + 1 and after.misses == before.misses
+
+
+def test_euler_observer_named_when_it_is_the_cause():
+    sc = Scenario(dt=3e-3, duration=3e-3, nominal=PdPlus(20.0, 2.0),
+                  ftc=Ftc(zeta=1.0, omega_n=10.0, observer=gpiftc.ObserverDesign.bandwidth(800.0, 1),
+                          discretization="euler", injection="torque", observer_input="applied_torque"))
+    _, caught = _caught(lambda: simulate(sc, record=False))
+    sampled = [w for w in caught if w.category is SampledInstabilityWarning]
+    assert sampled and "forward-Euler observer is unstable" in str(sampled[0].message)
