@@ -8,7 +8,7 @@ import pytest
 
 import gpiftc
 from gpiftc import (ActuatorFault, Controller, Ftc, GpiController, LoopInstabilityWarning, PdPlus, Scenario,
-                    SampledInstabilityWarning, analysis, simulate)
+                    SampledInstabilityWarning, UnstableReadingWarning, analysis, simulate)
 from gpiftc.sweep import sweep
 
 GRID = {"actuator_fault.magnitude": [0.0, 1.0]}
@@ -74,3 +74,36 @@ def test_euler_observer_named_when_it_is_the_cause():
     _, caught = _caught(lambda: simulate(sc, record=False))
     sampled = [w for w in caught if w.category is SampledInstabilityWarning]
     assert sampled and "forward-Euler observer is unstable" in str(sampled[0].message)
+
+
+# ----------------------------------------------------------------------------- readings of eqs. (12)–(13)
+def test_applied_torque_reading_warns_at_construction():
+    """Reference injection with the observer fed H⁻¹(τ − τ_n): stable in continuous time,
+    unstable sampled at 10 kHz (test_analysis checks the kernel diverges there)."""
+    _, caught = _caught(lambda: Scenario(ftc=Ftc(observer_input="applied_torque")))
+    assert [w.category for w in caught] == [UnstableReadingWarning]
+    msg = str(caught[0].message)
+    assert "ftc.observer_input='applied_torque'" in msg and "unstable sampled at dt=0.0001 s" in msg
+    assert "stable in continuous time" in msg
+    assert caught[0].filename == __file__
+
+
+def test_torque_injection_reading_warns_at_construction():
+    """τ_FTC added as a torque with the literal observer input: a slowly growing continuous-time
+    mode (test_analysis checks the simulated growth rate)."""
+    _, caught = _caught(lambda: Scenario(ftc=Ftc(injection="torque")))
+    assert [w.category for w in caught] == [UnstableReadingWarning]
+    msg = str(caught[0].message)
+    assert "ftc.injection='torque'" in msg and "unstable in continuous time" in msg
+    st = analysis.sampled_stability(Scenario(ftc=Ftc(injection="torque"), duration=1.0))
+    assert 0.2 < st.abscissa < 0.3
+
+
+@pytest.mark.parametrize("ftc,dt", [(Ftc(), 1e-4), (Ftc(injection="torque", observer_input="applied_torque"), 1e-4),
+                                    (Ftc(observer_input="applied_torque"), 1e-5), (None, 1e-4)],
+                         ids=["default reading", "torque + applied torque", "applied torque at 1e-5", "no FTC"])
+def test_stable_readings_do_not_warn_at_construction(ftc, dt):
+    """The default reading, and the other readings where the analysis finds them stable."""
+    sc, caught = _caught(lambda: Scenario(ftc=ftc, dt=dt, duration=0.5))
+    assert not caught, [str(w.message) for w in caught]
+    assert analysis.sampled_stability(sc).sampled_stable

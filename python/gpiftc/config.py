@@ -535,6 +535,8 @@ class Scenario:
                                  f"is not a valid plant ({e})") from None
         for label, vec in self._vectors():
             _check_dof(label, vec, n)
+        from .analysis import check_ftc_reading  # the linear analysis of a non-default reading
+        check_ftc_reading(self, stacklevel=3)
 
     def _vectors(self):
         yield "tau_max", self.tau_max
