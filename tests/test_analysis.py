@@ -113,31 +113,44 @@ def test_rk4_held_input_is_the_4th_order_truncation_of_the_exact_step():
     assert 25 < gap(0.02) / gap(0.01) < 40
 
 
+@pytest.mark.parametrize("dt", [1e-5, 1e-4, 1e-3, 3e-2])
 @pytest.mark.parametrize("discretization", ["zoh", "euler"])
-def test_observer_matrices_the_analysis_uses_match_scipy(discretization):
-    """The kernel's discrete observer (used by the analysis) is the ZOH / forward-Euler map of
-    dx̂/dt = A_L x̂ + b u + L y computed here with scipy."""
+def test_observer_discretization_is_the_kernels_and_scipys(discretization, dt):
+    """The analysis's own discrete observer (increment form) is the kernel's _core.observer_matrices
+    and the ZOH / forward-Euler map of dx̂/dt = A_L x̂ + b u + L y computed with scipy."""
     lam = np.array(_core.paper_observer_coefficients(2.0, 10.0, 10.0))
-    m, dt = len(lam), 1e-3
+    m = len(lam)
+    D, G = analysis.observer_increment(lam, dt, discretization)
+    ours = np.eye(m) + dt * D, dt * G[:, 0], dt * G[:, 1]
+    k = _core.observer_matrices(list(lam), dt, discretization)
     A = np.diag(np.ones(m - 1), 1)
     A[:, 0] -= lam
-    Bu = np.zeros(m)
-    Bu[1] = 1.0
-    d = _core.observer_matrices(list(lam), dt, discretization)
+    Bu = np.eye(m)[1]
     if discretization == "zoh":
         Z = np.zeros((m + 2, m + 2))
         Z[:m, :m], Z[:m, m], Z[:m, m + 1] = A * dt, Bu * dt, lam * dt
         E = expm(Z)
-        want = E[:m, :m], E[:m, m], E[:m, m + 1]
+        ref = E[:m, :m], E[:m, m], E[:m, m + 1]
     else:
-        want = np.eye(m) + dt * A, dt * Bu, dt * lam
-    for got, ref in zip((d["phi"], d["gamma_u"], d["gamma_y"]), want):
-        np.testing.assert_allclose(np.asarray(got), ref, rtol=1e-9, atol=1e-12)
+        ref = np.eye(m) + dt * A, dt * Bu, dt * lam
+    for got, kernel, want in zip(ours, (k["phi"], k["gamma_u"], k["gamma_y"]), ref):
+        scale = np.abs(want).max()
+        np.testing.assert_allclose(got, np.asarray(kernel), rtol=1e-9, atol=1e-12 * scale)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12 * scale)
 
 
-def test_prefilter_expm_matches_scipy():
-    A = np.array([[0.0, 1.0, 0.0], [-1e4, -141.4, 1e4], [0.0, 0.0, 0.0]]) * 1e-3
-    np.testing.assert_allclose(analysis._expm(A), expm(A), rtol=1e-12, atol=1e-14)
+@pytest.mark.parametrize("order", [1, 2])
+def test_prefilter_discretization_is_the_kernels(order):
+    """The prefilter block (ZOH, updated before it is read) reproduces _core.prefilter_response."""
+    ftc = Ftc(prefilter_order=order, prefilter_cutoff=300.0, prefilter_damping=0.4)
+    dt = 1e-3
+    A, B, C = analysis._prefilter_blocks(ftc, 1, dt)
+    u = np.random.default_rng(2).normal(size=50)
+    x, ys = np.zeros(order), []
+    for uk in u:
+        x = x + dt * (A @ x + B[:, 0] * uk)
+        ys.append((C @ x)[0])
+    np.testing.assert_allclose(ys, _core.prefilter_response(order, 300.0, 0.4, dt, list(u)), rtol=1e-10, atol=1e-13)
 
 
 @pytest.mark.parametrize("plant", [Pendulum(Fc=0.0), PlanarArm(Fc1=0.0, Fc2=0.0)])
@@ -187,7 +200,7 @@ def test_sampled_eigenvalues_tend_to_exp_of_the_continuous_poles(nominal, ftc):
     dt = 1e-7
     cont = np.linalg.eigvals(continuous_loop_matrix(lin, nominal, ftc))
     z = np.linalg.eigvals(sampled_loop_matrix(dt, lin, nominal, ftc))
-    lam = np.log(z.astype(complex)) / dt
+    lam = np.log(z.astype(complex)) / dt  # z − 1 = O(dt): fine at 1e-7, the increment form covers smaller
     assert len(lam) == len(cont)
     for p in cont:
         assert np.min(np.abs(lam - p)) < 1e-3 * max(1.0, abs(p)) + 2 * abs(p)**2 * dt, p
@@ -289,19 +302,34 @@ def _simulated_boundary(kw, lo, hi, rel=2e-3):
 def test_predicted_boundary_dt_matches_simulation_bisection(loop):
     """The largest stable dt of the analysis against a bisection on the kernel runs alone."""
     kw = LOOPS[loop]
-    predicted = largest_stable_dt(lambda dt: analysis.sampled_stability(_probe(dt, **kw)).radius, 5e-3)
+    predicted = largest_stable_dt(lambda dt: analysis.sampled_stability(_probe(dt, **kw)).sampled_stable, 5e-3)
     simulated = _simulated_boundary(kw, 0.8 * predicted, 1.25 * predicted)
     assert simulated == pytest.approx(predicted, rel=5e-3), (loop, predicted, simulated)
 
 
 def test_pd_plus_boundary_is_2H_over_kv():
     """The sampled PD+ loop on H q̈ = τ (RK4 exact there) loses stability at dt = 2H/K_v."""
-    boundary = largest_stable_dt(lambda dt: sampled_pd_plus_radius(dt, 100.0, 50.0, PAPER_H), 1e-3, rtol=1e-7)
+    boundary = largest_stable_dt(lambda dt: sampled_pd_plus_radius(dt, 100.0, 50.0, PAPER_H) < 1.0, 1e-3, rtol=1e-7)
     assert boundary == pytest.approx(2 * PAPER_H / 50.0, rel=1e-5)
 
 
-def test_gpi_radius_matches_loop_builder():
+def test_radius_helpers_agree_with_the_tick_matrix():
     lin = RestLinearization.double_integrator(H)
-    assert sampled_gpi_radius(1e-3, H) == pytest.approx(spectral_radius(sampled_loop_matrix(1e-3, lin,
-                                                                                            GpiController())))
-    assert spectral_radius(sampled_cascade_matrix(1e-4, 100, 50, H)) == sampled_spectral_radius(1e-4, 100, 50, H)
+    for dt in (1e-4, 1e-3, 2e-3):
+        assert sampled_gpi_radius(dt, H) == pytest.approx(spectral_radius(sampled_loop_matrix(dt, lin,
+                                                                                              GpiController())))
+        assert sampled_spectral_radius(dt, 100, 50, H) == pytest.approx(
+            spectral_radius(sampled_cascade_matrix(dt, 100, 50, H)), rel=1e-9)
+
+
+@pytest.mark.parametrize("dt", [1e-9, 1e-30, 1e-300])
+def test_tiny_dt_is_stable_exactly_where_the_continuous_loop_is(dt):
+    """1 − 0.77·dt rounds to 1 for a tiny dt: the increment form still sees each mode's sign."""
+    stable = analysis.sampled_stability(Scenario(dt=dt, duration=dt))
+    unstable = analysis.sampled_stability(Scenario(dt=dt, duration=dt, ftc=Ftc(injection="torque")))
+    assert stable.sampled_stable and stable.growth_rate == pytest.approx(-0.7713, rel=1e-3)
+    assert not unstable.sampled_stable and unstable.growth_rate == pytest.approx(0.2526, rel=1e-3)
+
+
+def test_a_step_that_overflows_is_unstable():
+    assert analysis.sampled_stability(Scenario(dt=1e200, duration=1e200)).radius == math.inf

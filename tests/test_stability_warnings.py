@@ -43,7 +43,7 @@ def test_pd_plus_100_50_at_1e_3_warns_at_every_call_site(ftc):
         w = caught[0].message
         assert w.dt == 1e-3 and w.radius > 5.0, site
         assert w.stable_dt == pytest.approx(2 * sc.plant.inertia / 50.0, rel=1e-3), site  # 2H/K_v
-        assert "dt=0.001 s" in str(w) and f"{w.radius:.6g}" in str(w) and "about 0.000316 s" in str(w), site
+        assert "dt=0.001 s" in str(w) and f"radius {w.radius:.6g} > 1" in str(w) and "about 0.000316 s" in str(w), site
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert not simulate(sc.replace(tau_max=math.inf), record=False).summary.stable  # the kernel diverges

@@ -15,9 +15,10 @@ say what the readings of eqs. (12)–(13) do for an infinitely fast controller.
 linearized at rest, integrated over each step by the kernel's integrator (RK4 or semi-implicit
 Euler) with the torque held; the inner controller (PD+ or GPI) computing that torque from the
 sample at t_k; the nominal model, a second sampled copy of that loop; the FTC observer (and the
-inner GPI observer) with the kernel's own discrete matrices (``_core.observer_matrices``, ZOH or
-Euler) in predictor form; the optional prefilter. One tick is the linear map X_{k+1} = M X_k of
-the stacked state; the loop is stable iff the spectral radius of M is < 1.
+inner GPI observers) discretized by ZOH or forward Euler as the kernel does (the same matrices
+as ``_core.observer_matrices``, computed here), in predictor form; the optional prefilter. One
+tick is the linear map X_{k+1} = M X_k = X_k + dt·D X_k of the stacked state; the loop is stable
+iff the spectral radius of M is < 1 (read from the eigenvalues of D, exact for any dt).
 
 ``continuous_loop_matrix`` is the same whole loop in continuous time (every block continuous).
 
@@ -31,6 +32,7 @@ The scenario-level functions (:func:`sampled_stability`, :func:`check_sampled_st
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import warnings
@@ -192,13 +194,17 @@ def linearize_at_rest(model, q) -> RestLinearization:
 
 
 # ============================================================================ held-input integrators
-def held_input_step(A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
-    """One integrator step of ẋ = A x + B u with u held: x⁺ = Φ x + Γ u, exactly as the kernel's
-    integrator computes it on a linear plant.
+# Each discrete block is kept in increment form x⁺ = x + dt (Δ x + Γ̄ u): the tick map is
+# M = I + dt·D, and its eigenvalues z = 1 + dt μ are read from those μ of D, which stay accurate
+# for any dt (forming I + dt·D would round away a slow mode for a small dt).
+def held_input_increment(A: np.ndarray, B: np.ndarray, dt: float,
+                         integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
+    """One integrator step of ẋ = A x + B u with u held, exactly as the kernel's integrator
+    computes it on a linear plant, as x⁺ = x + dt (Δ x + Γ̄ u); returns (Δ, Γ̄).
 
     rk4: the four stages k₁ = f, k₂ = f + (h/2)A f, k₃ = f + (h/2)A k₂, k₄ = f + hA k₃ (f = Ax + Bu)
-    sum to x⁺ = x + S (A x + B u) with S = h (I + hA/2 + (hA)²/6 + (hA)³/24), so
-    Φ = I + S A = I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24 and Γ = S B.
+    sum to x⁺ = x + h S̄ (A x + B u) with S̄ = I + hA/2 + (hA)²/6 + (hA)³/24, so Δ = S̄ A,
+    Γ̄ = S̄ B and Φ = I + hA + (hA)²/2 + (hA)³/6 + (hA)⁴/24.
     semi_implicit_euler (x = (q, q̇), A = [[0, I], [A₂₁, A₂₂]], B = [[0], [B₂]]):
     q̇⁺ = q̇ + h (A₂₁ q + A₂₂ q̇ + B₂ u), q⁺ = q + h q̇⁺.
     """
@@ -207,23 +213,26 @@ def held_input_step(A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "
     eye = np.eye(size)
     if integrator == "rk4":
         hA = h * A
-        S = h * (eye + hA / 2 + hA @ hA / 6 + hA @ hA @ hA / 24)
-        return eye + S @ A, S @ B
+        S = eye + hA / 2 + hA @ hA / 6 + hA @ hA @ hA / 24
+        return S @ A, S @ B
     if integrator == "semi_implicit_euler":
         n = size // 2
         if not (np.allclose(A[:n, :n], 0) and np.allclose(A[:n, n:], np.eye(n)) and np.allclose(B[:n], 0)):
             raise ValueError("semi_implicit_euler: A, B must describe a mechanical system x = (q, q̇)")
-        vel_A, vel_B = A[n:], B[n:]  # q̇⁺ = q̇ + h (vel_A x + vel_B u)
-        Phi_v = eye[n:] + h * vel_A
-        Gam_v = h * vel_B
-        Phi = np.vstack([eye[:n] + h * Phi_v, Phi_v])  # q⁺ = q + h q̇⁺
-        Gam = np.vstack([h * Gam_v, Gam_v])
-        return Phi, Gam
+        vel_A, vel_B = A[n:], B[n:]  # (q̇⁺ − q̇)/h = vel_A x + vel_B u
+        pos_A = eye[n:] + h * vel_A  # (q⁺ − q)/h = q̇⁺
+        return np.vstack([pos_A, vel_A]), np.vstack([h * vel_B, vel_B])
     raise ValueError(f"integrator must be 'rk4' or 'semi_implicit_euler', got {integrator!r}")
 
 
+def held_input_step(A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
+    """x⁺ = Φ x + Γ u of :func:`held_input_increment`: (Φ, Γ) = (I + dt Δ, dt Γ̄)."""
+    D, G = held_input_increment(A, B, dt, integrator)
+    return np.eye(A.shape[0]) + dt * D, dt * G
+
+
 def _expm(A: np.ndarray) -> np.ndarray:
-    """Matrix exponential (scaling and squaring, Taylor to order 20) for the small prefilter blocks."""
+    """Matrix exponential (scaling and squaring, Taylor to order 20) for the small blocks here."""
     norm = np.max(np.sum(np.abs(A), axis=1)) if A.size else 0.0
     s = max(0, int(math.ceil(math.log2(norm))) + 1) if norm > 0.5 else 0
     X = A / 2**s
@@ -234,6 +243,23 @@ def _expm(A: np.ndarray) -> np.ndarray:
     for _ in range(s):
         E = E @ E
     return E
+
+
+def _phi1(X: np.ndarray) -> np.ndarray:
+    """φ₁(X) = Σ X^k/(k+1)! = ∫₀¹ e^{Xs} ds, the top-right block of exp([[X, I], [0, 0]])."""
+    m = len(X)
+    Z = np.zeros((2 * m, 2 * m))
+    Z[:m, :m], Z[:m, m:] = X, np.eye(m)
+    return _expm(Z)[:m, m:]
+
+
+def zoh_increment(A: np.ndarray, B: np.ndarray, dt: float, scale: Optional[np.ndarray] = None):
+    """Exact zero-order hold of ẋ = A x + B u in increment form: Δ = φ₁(A dt) A, Γ̄ = φ₁(A dt) B.
+    scale: a diagonal similarity d (x = d ∘ x̃) in which A is well balanced (the observer chain)."""
+    d = np.ones(len(A)) if scale is None else np.asarray(scale, dtype=float)
+    As = A * d[None, :] / d[:, None]
+    P = _phi1(As * dt)
+    return (P @ As) * d[:, None] / d[None, :], (P @ (B / d[:, None])) * d[:, None]
 
 
 # ============================================================================ the whole loop
@@ -266,38 +292,45 @@ class _Loop:
         return self.pick(name, [i * m + j for i in range(self.n)])
 
 
+def observer_increment(lambdas: Sequence[float], dt: Optional[float], discretization: str = "zoh"):
+    """One observer channel: continuous (A_L, [b L]) (dt None), or its ZOH / forward-Euler
+    discretization in increment form (Δ, [Γ̄_u Γ̄_y]): x̂⁺ = x̂ + dt (Δ x̂ + Γ̄_u u + Γ̄_y y)
+    (docs/discrete-equations.md; the kernel's _core.observer_matrices give Φ = I + dt Δ, Γ = dt Γ̄)."""
+    L = np.asarray(lambdas, dtype=float)
+    m = len(L)
+    A = np.diag(np.ones(m - 1), 1)
+    A[:, 0] -= L  # A_L = S − L cᵀ
+    B = np.zeros((m, 2))
+    B[1, 0], B[:, 1] = 1.0, L
+    if dt is None or discretization == "euler":
+        return A, B
+    if discretization != "zoh":
+        raise ValueError(f"discretization must be 'zoh' or 'euler', got {discretization!r}")
+    c = L[-1] ** (1.0 / m)  # λ₀^(1/m): the chain's coefficients grow like c^(r+1)
+    return zoh_increment(A, B, dt, c ** np.arange(m))
+
+
 def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: str):
-    """Block-diagonal (Φ, Γ_u, Γ_y) over the channels (the kernel's discrete matrices), or the
-    continuous (A_L, b, L) when dt is None."""
+    """Block-diagonal (Δ, Γ̄_u, Γ̄_y) over the channels (continuous A_L, b, L when dt is None)."""
     lam = design.lambdas
     m = len(lam[0])
     F, Gu, Gy = np.zeros((n * m, n * m)), np.zeros((n * m, n)), np.zeros((n * m, n))
     for i in range(n):
-        ch = list(lam[i] if len(lam) > 1 else lam[0])
+        A, B = observer_increment(lam[i] if len(lam) > 1 else lam[0], dt, discretization)
         s = slice(i * m, (i + 1) * m)
-        if dt is None:
-            L = np.asarray(ch)
-            A = np.diag(np.ones(m - 1), 1)
-            A[:, 0] -= L
-            F[s, s], Gu[i * m + 1, i], Gy[s, i] = A, 1.0, L
-        else:
-            d = _core.observer_matrices(ch, float(dt), discretization)
-            F[s, s], Gu[s, i], Gy[s, i] = np.asarray(d["phi"]), np.asarray(d["gamma_u"]), np.asarray(d["gamma_y"])
+        F[s, s], Gu[s, i], Gy[s, i] = A, B[:, 0], B[:, 1]
     return F, Gu, Gy, m
 
 
 def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
-    """The FTC prefilter per channel: continuous (A, B) or ZOH (Φ, Γ) (prefilter.hpp), output C."""
+    """The FTC prefilter per channel: continuous (A, B) or ZOH (Δ, Γ̄) (prefilter.hpp), output C."""
     w, order = ftc.prefilter_cutoff, ftc.prefilter_order
     if order == 1:
         A, B = np.array([[-w]]), np.array([[w]])
     else:
         A, B = np.array([[0.0, 1.0], [-w * w, -2 * ftc.prefilter_damping * w]]), np.array([[0.0], [w * w]])
     if dt is not None:
-        Z = np.zeros((order + 1, order + 1))
-        Z[:order, :order], Z[:order, order:] = A, B
-        E = _expm(Z * dt)
-        A, B = E[:order, :order], E[:order, order:]
+        A, B = zoh_increment(A, B, dt)
     C = np.zeros((1, order))
     C[0, 0] = 1.0
     k = np.eye(n)
@@ -305,17 +338,23 @@ def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
 
 
 def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: str):
-    """The plant at rest, x = (δq, δq̇), input δτ: continuous (A, B) or one held-input step (Φ, Γ)."""
+    """The plant at rest, x = (δq, δq̇), input δτ: continuous (A, B) or one held-input step (Δ, Γ̄)."""
     n = lin.dof
     Hinv = np.linalg.inv(lin.inertia)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Hinv @ lin.stiffness, -Hinv @ lin.damping]])
     B = np.vstack([np.zeros((n, n)), Hinv])
-    return (A, B) if dt is None else held_input_step(A, B, dt, integrator)
+    return (A, B) if dt is None else held_input_increment(A, B, dt, integrator)
 
 
 def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc: Optional[Ftc],
                 dt: Optional[float], integrator: str = "rk4") -> np.ndarray:
-    """X_{k+1} = M X_k (dt given) or Ẋ = M X (dt None) for the stacked state
+    with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows gives inf: unstable
+        return _loop_matrix(plant, model, nominal, ftc, dt, integrator)
+
+
+def _loop_matrix(plant: RestLinearization, model: RestLinearization, nominal, ftc: Optional[Ftc],
+                 dt: Optional[float], integrator: str) -> np.ndarray:
+    """D with X_{k+1} = X_k + dt D X_k (dt given) or Ẋ = D X (dt None) for the stacked state
     (q, q̇ | inner GPI observer | q_n, q̇_n | nominal GPI observer | FTC observer | prefilter),
     each block present only where the configuration has it (docs/discrete-equations.md)."""
     n = plant.dof
@@ -359,8 +398,8 @@ def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc
         return model.inertia @ v + dH @ pos  # τ = H(q) v, linearized
 
     def advance(x_name: str, lin: RestLinearization, tau: np.ndarray) -> None:
-        Phi, Gam = _mechanical(lin, dt, integrator)
-        M[rows(x_name)] = Phi @ loop.pick(x_name) + Gam @ tau
+        A, B = _mechanical(lin, dt, integrator)
+        M[rows(x_name)] = A @ loop.pick(x_name) + B @ tau
 
     zero_shift = np.zeros((n, loop.size))
     if ftc is None:
@@ -371,12 +410,11 @@ def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc
         e = loop.pick("x", range(n)) - loop.pick("x_n", range(n))  # eq. (11)
         if ftc.prefilter_order:
             Pf, Gf, Cf = _prefilter_blocks(ftc, n, dt)
+            M[rows("prefilter")] = Pf @ loop.pick("prefilter") + Gf @ e
             if dt is None:
-                M[rows("prefilter")] = Pf @ loop.pick("prefilter") + Gf @ e
                 e = Cf @ loop.pick("prefilter")
             else:  # updated with this tick's input before its output is read
-                M[rows("prefilter")] = Pf @ loop.pick("prefilter") + Gf @ e
-                e = Cf @ M[rows("prefilter")]
+                e = Cf @ (loop.pick("prefilter") + dt * M[rows("prefilter")])
         zeta, wn = _per_channel(ftc.zeta, n), _per_channel(ftc.omega_n, n)
         w = (-np.diag(2 * zeta * wn) @ loop.component("ftc_obs", 1, mf) - np.diag(wn**2) @ e
              - loop.component("ftc_obs", 2, mf))  # eq. (13)
@@ -392,18 +430,47 @@ def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc
 
 
 def spectral_radius(M: np.ndarray) -> float:
+    """max |eigenvalue| of a matrix (inf if it has non-finite entries: the map overflows)."""
+    if not np.all(np.isfinite(M)):
+        return math.inf
     return float(np.max(np.abs(np.linalg.eigvals(M))))
 
 
-def sampled_loop_matrix(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
-                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
-    """One tick of the sampled loop as the kernel runs it (module docstring), X_{k+1} = M X_k.
+def sampled_growth_rate(D: np.ndarray, dt: float) -> float:
+    """log ρ(I + dt D) / dt [1/s]: < 0 iff the tick map M = I + dt D is stable. From the
+    eigenvalues μ of D, |1 + dt μ|² = 1 + dt (2 Re μ + dt |μ|²), which stays exact for a small dt.
+    inf when D has non-finite entries (the step overflows)."""
+    if not np.all(np.isfinite(D)):
+        return math.inf
+    mu = np.linalg.eigvals(D)
+    s = float(np.max(2 * mu.real + dt * np.abs(mu) ** 2))
+    return math.log1p(dt * s) / (2 * dt) if dt * s > -1.0 else -math.inf
+
+
+def sampled_loop_increment(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
+                           model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
+    """D of one tick of the sampled loop as the kernel runs it (module docstring):
+    X_{k+1} = X_k + dt D X_k.
 
     plant, model: the true plant and the nominal model linearized at rest (model defaults to the
     plant); nominal: a PdPlus or GpiController; ftc: an Ftc, or None for the nominal loop alone.
     """
     dt = _positive_dt(dt)
     return _build_loop(plant, model if model is not None else plant, nominal, ftc, dt, integrator)
+
+
+def sampled_loop_matrix(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
+                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
+    """M = I + dt D of :func:`sampled_loop_increment`: one tick, X_{k+1} = M X_k."""
+    D = sampled_loop_increment(dt, plant, nominal, ftc, model, integrator)
+    return np.eye(len(D)) + dt * D
+
+
+def sampled_loop_radius(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
+                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> float:
+    """Spectral radius of :func:`sampled_loop_matrix` (computed as exp(dt·sampled_growth_rate))."""
+    dt = _positive_dt(dt)
+    return math.exp(dt * sampled_growth_rate(sampled_loop_increment(dt, plant, nominal, ftc, model, integrator), dt))
 
 
 def continuous_loop_matrix(plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
@@ -445,15 +512,16 @@ def sampled_spectral_radius(dt: float, kp: float, kv: float, inertia: float, zet
                             omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None,
                             injection: str = "reference", observer_input: str = "ftc_output",
                             discretization: str = "zoh", integrator: str = "rk4") -> float:
-    """Spectral radius of :func:`sampled_cascade_matrix` (FTC(PD+) as the kernel samples it)."""
-    return spectral_radius(sampled_cascade_matrix(dt, kp, kv, inertia, zeta, omega_n, lambdas, injection,
-                                                  observer_input, discretization, integrator))
+    """Spectral radius of :func:`sampled_cascade_matrix` (FTC(PD+) on H q̈ = τ as the kernel samples it)."""
+    lin = RestLinearization.double_integrator(inertia)
+    ftc = _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization)
+    return sampled_loop_radius(dt, lin, PdPlus(kp, kv), ftc, integrator=integrator)
 
 
 def sampled_pd_plus_radius(dt: float, kp: float, kv: float, inertia: float, integrator: str = "rk4") -> float:
     """Spectral radius of the PD+ loop alone on H q̈ = τ, torque of t_k held over the step."""
     lin = RestLinearization.double_integrator(inertia)
-    return spectral_radius(sampled_loop_matrix(dt, lin, PdPlus(kp, kv), None, integrator=integrator))
+    return sampled_loop_radius(dt, lin, PdPlus(kp, kv), None, integrator=integrator)
 
 
 def sampled_gpi_radius(dt: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
@@ -463,47 +531,48 @@ def sampled_gpi_radius(dt: float, inertia: float, zeta: float = 10.0, omega_n: f
     lin = RestLinearization.double_integrator(inertia)
     observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
     gpi = GpiController(zeta=zeta, omega_n=omega_n, observer=observer, discretization=discretization)
-    return spectral_radius(sampled_loop_matrix(dt, lin, gpi, None, integrator=integrator))
+    return sampled_loop_radius(dt, lin, gpi, None, integrator=integrator)
 
 
-def largest_stable_dt(radius: Callable[[float], float], dt: float, lowest: Optional[float] = None,
+def largest_stable_dt(is_stable: Callable[[float], bool], dt: float, lowest: Optional[float] = None,
                       rtol: float = 1e-4) -> Optional[float]:
-    """The largest step ≤ dt at which radius(step) < 1: steps down from dt by factors of 0.9 to the
+    """The largest step ≤ dt at which is_stable(step): steps down from dt by factors of 0.8 to the
     first stable step (not below ``lowest``, default dt/10⁴), then bisects to relative precision
-    rtol. None when no step in [lowest, dt] tried is stable."""
+    rtol. None when no step tried in [lowest, dt] is stable."""
     dt = _positive_dt(dt)
     lowest = dt * 1e-4 if lowest is None else _positive_dt(lowest)
-    if radius(dt) < 1.0:
+    if is_stable(dt):
         return dt
-    hi = dt
-    lo = hi * 0.9
-    while radius(lo) >= 1.0:
-        hi, lo = lo, lo * 0.9
+    hi, lo = dt, dt * 0.8
+    while not is_stable(lo):
+        hi, lo = lo, lo * 0.8
         if lo < lowest:
             return None
     while hi - lo > rtol * lo:
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if radius(mid) < 1.0 else (lo, mid)
+        lo, hi = (mid, hi) if is_stable(mid) else (lo, mid)
     return lo
 
 
 # ============================================================================ scenarios
 REST_POINTS = 9  # configurations of the reference at which a scenario is linearized
+STABLE_DT_SEARCH = 1e-4  # largest_stable_dt looks down to dt·STABLE_DT_SEARCH
 
 
 @dataclass(frozen=True)
 class LoopStability:
-    """The linear analysis of one scenario at its dt (each over its rest configurations)."""
+    """The linear analysis of one scenario at its dt (the worst over its rest configurations)."""
 
     dt: float
-    radius: float  # max spectral radius of the sampled loop
-    abscissa: float  # max real part of the continuous-time loop's poles [rad/s]
-    stable_dt: Optional[float]  # the largest dt ≤ dt with radius < 1 (dt itself when stable)
-    observer_radii: Tuple[Tuple[str, float], ...]  # Euler observers alone: (which, radius)
+    radius: float  # spectral radius of the sampled loop's tick map
+    growth_rate: float  # log(radius)/dt [1/s]: < 0 iff the sampled loop is stable
+    abscissa: float  # largest real part of the continuous-time loop's poles [1/s]
+    stable_dt: Optional[float]  # the largest dt ≤ dt found stable (dt itself when stable), None if none
+    observer_radii: Tuple[Tuple[str, float], ...]  # forward-Euler observers alone: (which, radius)
 
     @property
     def sampled_stable(self) -> bool:
-        return self.radius < 1.0
+        return self.growth_rate < 0.0
 
     @property
     def continuous_stable(self) -> bool:
@@ -522,59 +591,82 @@ def _rest_configurations(trajectory, duration: float, dof: int) -> List[np.ndarr
 def _plants(plant, parameter_fault, duration):
     yield plant
     if parameter_fault is not None and parameter_fault.onset < duration:
-        import dataclasses
-
         name = parameter_fault.name
         yield dataclasses.replace(plant, **{name: getattr(plant, name) + parameter_fault.delta})
+
+
+def _finite_linearization(model, q) -> RestLinearization:
+    lin = linearize_at_rest(model, q)
+    parts = (lin.inertia, lin.stiffness, lin.damping, lin.gravity, *lin.inertia_gradient)
+    if not all(np.all(np.isfinite(a)) for a in parts) or not np.linalg.cond(lin.inertia) < 1e15:
+        raise ValueError(f"the linear analysis needs a finite model with an invertible inertia, got {model!r}")
+    return lin
 
 
 @functools.lru_cache(maxsize=512)
 def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration, parameter_fault) -> LoopStability:
     configs = _rest_configurations(trajectory, duration, plant.dof)
-    pairs = [(linearize_at_rest(p, q), linearize_at_rest(model, q))
+    pairs = [(_finite_linearization(p, q), _finite_linearization(model, q))
              for p in _plants(plant, parameter_fault, duration) for q in configs]
 
-    def radius(step: float) -> float:
-        return max(spectral_radius(_build_loop(p, m, nominal, ftc, step, integrator)) for p, m in pairs)
+    def growth(step: float) -> float:
+        return max(sampled_growth_rate(_build_loop(p, m, nominal, ftc, step, integrator), step) for p, m in pairs)
 
-    rho = radius(dt)
+    g = growth(dt)
     abscissa = max(float(np.max(np.linalg.eigvals(_build_loop(p, m, nominal, ftc, None)).real)) for p, m in pairs)
-    stable_dt = dt if rho < 1.0 else largest_stable_dt(radius, dt)
+    stable_dt = largest_stable_dt(lambda step: growth(step) < 0.0, dt, lowest=dt * STABLE_DT_SEARCH)
     radii = []
     for where, block in (("nominal", nominal), ("ftc", ftc)):
         if block is not None and getattr(block, "discretization", "zoh") == "euler":
             for ch in block.observer.lambdas:
-                radii.append((where, _core.observer_matrices(list(ch), dt, "euler")["spectral_radius"]))
-    return LoopStability(dt, rho, abscissa, stable_dt, tuple(radii))
+                A, _ = observer_increment(ch, dt, "euler")
+                radii.append((where, spectral_radius(np.eye(len(A)) + dt * A)))
+    return LoopStability(dt, math.exp(dt * g), g, abscissa, stable_dt, tuple(radii))
 
 
 def sampled_stability(scenario) -> LoopStability:
     """The linear analysis of a Scenario's loop at its dt: the sampled loop (as the kernel runs
     it) and the continuous-time loop, linearized at rest at REST_POINTS configurations of the
-    reference, for the plant and (with a parameter fault before the end) the faulty plant.
-    Cached per configuration (plant, model, controllers, dt, integrator, trajectory)."""
+    reference, for the plant and (with a parameter fault before the end) the faulty plant; the
+    worst of them. Cached per configuration (plant, model, controllers, dt, integrator, trajectory,
+    duration, parameter fault). ValueError if the model is not finite."""
     s = scenario
     return _stability(s.plant, s.nominal_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration,
                       s.parameter_fault)
 
 
+def _analysable(scenario) -> Optional[LoopStability]:
+    """sampled_stability, or None for a model the analysis cannot linearize (non-finite; such a
+    model is refused where it is built, and a warning hook must not raise)."""
+    try:
+        return sampled_stability(scenario)
+    except (ValueError, OverflowError, np.linalg.LinAlgError):
+        return None
+
+
+def _radius_text(st: LoopStability) -> str:
+    """ρ to 6 digits, or 1 ± |log ρ| when that would print as 1."""
+    if abs(st.radius - 1.0) < 1e-5:
+        return f"1 {'+' if st.growth_rate > 0 else '-'} {abs(st.growth_rate) * st.dt:.3g}"
+    return f"{st.radius:.6g}"
+
+
 def _stable_dt_text(st: LoopStability) -> str:
     if st.stable_dt is not None:
         return f"the largest stable dt is about {st.stable_dt:.3g} s"
-    low = st.dt * 1e-4
     why = " (the continuous-time loop is unstable too)" if not st.continuous_stable else ""
-    return f"no dt down to {low:.3g} s is stable{why}"
+    return f"no dt down to {st.dt * STABLE_DT_SEARCH:.3g} s is stable{why}"
 
 
-def check_sampled_stability(scenario, stacklevel: int = 2) -> LoopStability:
+def check_sampled_stability(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     """Warn (SampledInstabilityWarning) when the loop of this scenario, sampled at its dt, is
     unstable by the linear analysis (:func:`sampled_stability`). The one check that Controller,
-    simulate and sweep make."""
-    st = sampled_stability(scenario)
-    if not st.sampled_stable:
+    simulate and sweep make; cached per configuration."""
+    st = _analysable(scenario)
+    if st is not None and not st.sampled_stable:
         loop = "FTC" if scenario.ftc is not None else "nominal"
         msg = (f"the sampled {loop} loop is unstable at dt={st.dt:g} s: the linearized loop as the kernel runs it "
-               f"has spectral radius {st.radius:.6g} >= 1; {_stable_dt_text(st)}")
+               f"has spectral radius {_radius_text(st)} > 1; {_stable_dt_text(st)}")
         bad = [f"{where}.observer (spectral radius {r:.4g})" for where, r in st.observer_radii if r >= 1.0]
         if bad:
             msg += f"; the forward-Euler observer is unstable at this dt: {', '.join(bad)}, use discretization='zoh'"
@@ -589,8 +681,8 @@ def check_ftc_reading(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     ftc = scenario.ftc
     if ftc is None or (ftc.injection == "reference" and ftc.observer_input == "ftc_output"):
         return None
-    st = sampled_stability(scenario)
-    if st.continuous_stable and st.sampled_stable:
+    st = _analysable(scenario)
+    if st is None or (st.continuous_stable and st.sampled_stable):
         return st
     options = [f"ftc.{k}={getattr(ftc, k)!r}" for k, default in (("injection", "reference"),
                                                                    ("observer_input", "ftc_output"))
@@ -601,9 +693,9 @@ def check_ftc_reading(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     else:
         what = "stable in continuous time"
     if not st.sampled_stable:
-        what += f", unstable sampled at dt={st.dt:g} s (spectral radius {st.radius:.6g}; {_stable_dt_text(st)})"
+        what += f", unstable sampled at dt={st.dt:g} s (spectral radius {_radius_text(st)}; {_stable_dt_text(st)})"
     else:
-        what += f", spectral radius {st.radius:.6g} sampled at dt={st.dt:g} s"
+        what += f", spectral radius {_radius_text(st)} sampled at dt={st.dt:g} s"
     warnings.warn(UnstableReadingWarning(f"{' with '.join(options)}: the linear analysis predicts this loop "
                                          f"{what} (docs/reproduction.md, 'The three readings')"),
                   stacklevel=stacklevel + 1)
