@@ -264,6 +264,9 @@ LOOPS = {
     "FTC(PD+), torque injection + applied torque": dict(ftc=Ftc(injection="torque", observer_input="applied_torque")),
     "FTC(PD+) on the arm": dict(ftc=Ftc(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=(0.3, 0.6)),
     "FTC(GPI) on the arm": dict(ftc=Ftc(), nominal=GpiController(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=0.0),
+    "FTC(PD+), 2nd-order prefilter": dict(ftc=Ftc(prefilter_order=2)),
+    "FTC(PD+), 1st-order prefilter, on the arm": dict(ftc=Ftc(prefilter_order=1), plant=PlanarArm(Fc1=0.0, Fc2=0.0),
+                                                      at=(0.3, 0.6)),
 }
 
 

@@ -614,6 +614,8 @@ def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration,
 
     g = growth(dt)
     abscissa = max(float(np.max(np.linalg.eigvals(_build_loop(p, m, nominal, ftc, None)).real)) for p, m in pairs)
+    if math.isnan(g) or math.isnan(abscissa):
+        raise ValueError("the linear analysis of this loop is not finite (gains or model out of range)")
     stable_dt = largest_stable_dt(lambda step: growth(step) < 0.0, dt, lowest=dt * STABLE_DT_SEARCH)
     radii = []
     for where, block in (("nominal", nominal), ("ftc", ftc)):
