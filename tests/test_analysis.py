@@ -262,6 +262,7 @@ LOOPS = {
     "GPI": dict(ftc=None, nominal=GpiController(), at=0.0),
     "FTC(GPI)": dict(ftc=Ftc(), nominal=GpiController(), at=0.0),
     "FTC(PD+), torque injection + applied torque": dict(ftc=Ftc(injection="torque", observer_input="applied_torque")),
+    "FTC(PD+), reference + applied torque": dict(ftc=Ftc(observer_input="applied_torque")),
     "FTC(PD+) on the arm": dict(ftc=Ftc(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=(0.3, 0.6)),
     "FTC(GPI) on the arm": dict(ftc=Ftc(), nominal=GpiController(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=0.0),
     "FTC(PD+), 2nd-order prefilter": dict(ftc=Ftc(prefilter_order=2)),
@@ -276,7 +277,8 @@ def test_sampled_radius_predicts_growth_or_decay_of_the_kernel_run(loop):
     decays, > 1 iff it grows; where it decays, q − q_d decays at the predicted rate, log ρ per tick
     (up to 4/steps for the polynomial factors of nearly repeated modes over a finite window)."""
     kw = LOOPS[loop]
-    grid = GRID + ((1.2e-3, 1.6e-3, 1.7e-3) if "GPI" in loop else ())
+    grid = GRID + ((1.2e-3, 1.6e-3, 1.7e-3) if "GPI" in loop else ()) + (
+        (1e-5, 1.5e-5, 1.7e-5, 2e-5) if "reference + applied" in loop else ())
     for dt in grid:
         sc = _probe(dt, **kw)
         rho = analysis.sampled_stability(sc).radius
@@ -301,7 +303,7 @@ def _simulated_boundary(kw, lo, hi, rel=2e-3):
 
 
 @pytest.mark.parametrize("loop", ["PD+", "FTC(PD+)", "FTC(PD+), semi-implicit Euler", "GPI", "FTC(GPI)",
-                                  "FTC(PD+), torque injection + applied torque"])
+                                  "FTC(PD+), torque injection + applied torque", "FTC(PD+), reference + applied torque"])
 def test_predicted_boundary_dt_matches_simulation_bisection(loop):
     """The largest stable dt of the analysis against a bisection on the kernel runs alone."""
     kw = LOOPS[loop]
@@ -336,3 +338,15 @@ def test_tiny_dt_is_stable_exactly_where_the_continuous_loop_is(dt):
 
 def test_a_step_that_overflows_is_unstable():
     assert analysis.sampled_stability(Scenario(dt=1e200, duration=1e200)).radius == math.inf
+
+
+def test_readings_table_is_the_entry_points():
+    """The table docs/reproduction.md prints (print_readings_table) is the functions tested above."""
+    rows = {r["loop"]: r for r in analysis.readings_table(1e-4)}
+    literal = rows["FTC(PD+), literal: τ_FTC into the reference, observer fed H⁻¹τ_FTC (default)"]
+    assert literal["radius"] == pytest.approx(sampled_spectral_radius(1e-4, 100, 50, PAPER_H), rel=1e-12)
+    assert literal["largest_stable_dt"] == pytest.approx(2 * PAPER_H / 50, rel=1e-3)
+    assert rows["PD+ alone"]["radius"] == pytest.approx(sampled_pd_plus_radius(1e-4, 100, 50, PAPER_H), rel=1e-12)
+    assert rows["GPI alone"]["radius"] == pytest.approx(sampled_gpi_radius(1e-4, PAPER_H), rel=1e-12)
+    torque = rows["FTC(PD+), τ_FTC added as a torque, observer fed H⁻¹τ_FTC"]
+    assert torque["largest_stable_dt"] is None and torque["slowest_pole"].real > 0
