@@ -310,13 +310,18 @@ def observer_increment(lambdas: Sequence[float], dt: Optional[float], discretiza
     return zoh_increment(A, B, dt, c ** np.arange(m))
 
 
+@functools.lru_cache(maxsize=256)
+def _observer_increment_cached(lambdas: tuple, dt: Optional[float], discretization: str):
+    return observer_increment(lambdas, dt, discretization)  # the same for every rest configuration
+
+
 def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: str):
     """Block-diagonal (Δ, Γ̄_u, Γ̄_y) over the channels (continuous A_L, b, L when dt is None)."""
     lam = design.lambdas
     m = len(lam[0])
     F, Gu, Gy = np.zeros((n * m, n * m)), np.zeros((n * m, n)), np.zeros((n * m, n))
     for i in range(n):
-        A, B = observer_increment(lam[i] if len(lam) > 1 else lam[0], dt, discretization)
+        A, B = _observer_increment_cached(tuple(lam[i] if len(lam) > 1 else lam[0]), dt, discretization)
         s = slice(i * m, (i + 1) * m)
         F[s, s], Gu[s, i], Gy[s, i] = A, B[:, 0], B[:, 1]
     return F, Gu, Gy, m
@@ -642,7 +647,7 @@ def _analysable(scenario) -> Optional[LoopStability]:
     model is refused where it is built, and a warning hook must not raise)."""
     try:
         return sampled_stability(scenario)
-    except (ValueError, OverflowError, np.linalg.LinAlgError):
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
         return None
 
 
