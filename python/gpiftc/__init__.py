@@ -4,6 +4,7 @@ from . import _core
 from .config import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, Limits, ObserverDesign,
                      ParameterFault, PdPlus, Pendulum, PlanarArm, Plausibility, RestToRest, Scenario, SensorFault,
                      Sinusoid)
+from .analysis import LoopInstabilityWarning, SampledInstabilityWarning, UnstableReadingWarning
 from .simulate import DivergenceWarning, ImplausibleMeasurementWarning, Result, Summary, nominal_trajectory, simulate
 from .controller import Controller
 from . import search, sweep
@@ -11,6 +12,7 @@ from .search import tolerance_limit
 
 __version__ = "0.1.0"
 __all__ = ["ActuatorFault", "Constant", "Controller", "Disturbance", "DivergenceWarning", "Ftc", "GpiController",
-           "ImplausibleMeasurementWarning", "Limits", "ObserverDesign", "ParameterFault", "PdPlus", "Pendulum",
-           "PlanarArm", "Plausibility", "RestToRest", "Result", "Scenario", "SensorFault", "Sinusoid", "Summary",
-           "nominal_trajectory", "search", "simulate", "sweep", "tolerance_limit"]
+           "ImplausibleMeasurementWarning", "Limits", "LoopInstabilityWarning", "ObserverDesign", "ParameterFault",
+           "PdPlus", "Pendulum", "PlanarArm", "Plausibility", "RestToRest", "Result", "SampledInstabilityWarning",
+           "Scenario", "SensorFault", "Sinusoid", "Summary", "UnstableReadingWarning", "nominal_trajectory", "search",
+           "simulate", "sweep", "tolerance_limit"]
