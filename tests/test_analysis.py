@@ -281,7 +281,9 @@ def test_sampled_radius_predicts_growth_or_decay_of_the_kernel_run(loop):
         (1e-5, 1.5e-5, 1.7e-5, 2e-5) if "reference + applied" in loop else ())
     for dt in grid:
         sc = _probe(dt, **kw)
-        rho = analysis.sampled_stability(sc).radius
+        st = analysis.sampled_stability(sc)
+        assert st.neutral_modes == 0
+        rho = st.radius
         steps = _steps_for(rho)
         rate_q, rate_e = _simulated_rates(sc, steps)
         assert (rho < 1.0) == (max(rate_q, rate_e) < 0.0), (loop, dt, rho, rate_q, rate_e)
@@ -303,7 +305,8 @@ def _simulated_boundary(kw, lo, hi, rel=2e-3):
 
 
 @pytest.mark.parametrize("loop", ["PD+", "FTC(PD+)", "FTC(PD+), semi-implicit Euler", "GPI", "FTC(GPI)",
-                                  "FTC(PD+), torque injection + applied torque", "FTC(PD+), reference + applied torque"])
+                                  "FTC(PD+), torque injection + applied torque",
+                                  "FTC(PD+), reference + applied torque"])
 def test_predicted_boundary_dt_matches_simulation_bisection(loop):
     """The largest stable dt of the analysis against a bisection on the kernel runs alone."""
     kw = LOOPS[loop]

@@ -107,3 +107,18 @@ def test_stable_readings_do_not_warn_at_construction(ftc, dt):
     sc, caught = _caught(lambda: Scenario(ftc=ftc, dt=dt, duration=0.5))
     assert not caught, [str(w.message) for w in caught]
     assert analysis.sampled_stability(sc).sampled_stable
+
+
+def test_redundant_observers_are_a_neutral_mode_not_an_instability():
+    """Torque injection around a GPI inner loop: both observers estimate the same perturbation, and
+    the split between them is free (a mode at s = 0 to rounding). That is no growth: no warning,
+    and the kernel run decays."""
+    linear = dict(plant=gpiftc.Pendulum(Fc=0.0), trajectory=gpiftc.Constant(0.0), q0=0.01, disturbance=None,
+                  tau_max=math.inf, duration=20.0, decimation=1)  # the linear regime
+    sc, caught = _caught(lambda: Scenario(nominal=GpiController(), ftc=Ftc(injection="torque"), **linear))
+    assert not caught, [str(w.message) for w in caught]
+    st = analysis.sampled_stability(sc)
+    assert st.neutral_modes == 1 and st.sampled_stable and st.continuous_stable
+    r = simulate(sc)
+    e = abs(r.q - r.q_d)[:, 0]
+    assert r.summary.stable and e[-1000:].max() < 1e-6 * e.max()

@@ -447,9 +447,27 @@ def sampled_growth_rate(D: np.ndarray, dt: float) -> float:
     inf when D has non-finite entries (the step overflows)."""
     if not np.all(np.isfinite(D)):
         return math.inf
-    mu = np.linalg.eigvals(D)
+    return _growth(np.linalg.eigvals(D), dt)
+
+
+def _growth(mu: np.ndarray, dt: float) -> float:
+    if len(mu) == 0:
+        return -math.inf
     s = float(np.max(2 * mu.real + dt * np.abs(mu) ** 2))
     return math.log1p(dt * s) / (2 * dt) if dt * s > -1.0 else -math.inf
+
+
+def neutral_tolerance(X: np.ndarray) -> float:
+    """|λ| below which an eigenvalue of X cannot be told from 0 in double precision: rounding of
+    size ε·n·max|X| moves a zero eigenvalue of a Jordan block of up to 3 by (ε n max|X|)^(1/3)."""
+    return float((np.finfo(float).eps * len(X) * np.abs(X).max()) ** (1.0 / 3.0))
+
+
+def _split_neutral(X: np.ndarray) -> Tuple[np.ndarray, int]:
+    """The eigenvalues of X that are not at 0 (to neutral_tolerance), and how many are."""
+    ev = np.linalg.eigvals(X)
+    neutral = np.abs(ev) < neutral_tolerance(X)
+    return ev[~neutral], int(neutral.sum())
 
 
 def sampled_loop_increment(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
@@ -569,18 +587,21 @@ class LoopStability:
     """The linear analysis of one scenario at its dt (the worst over its rest configurations)."""
 
     dt: float
-    radius: float  # spectral radius of the sampled loop's tick map
-    growth_rate: float  # log(radius)/dt [1/s]: < 0 iff the sampled loop is stable
-    abscissa: float  # largest real part of the continuous-time loop's poles [1/s]
+    radius: float  # spectral radius of the sampled loop's tick map (1 with neutral modes)
+    growth_rate: float  # log ρ / dt [1/s] over the modes that are not neutral: < 0 iff they decay
+    abscissa: float  # largest real part of the continuous-time poles that are not neutral [1/s]
+    neutral_modes: int  # modes at z = 1 (s = 0) to rounding: redundant states that neither grow nor decay
     stable_dt: Optional[float]  # the largest dt ≤ dt found stable (dt itself when stable), None if none
     observer_radii: Tuple[Tuple[str, float], ...]  # forward-Euler observers alone: (which, radius)
 
     @property
     def sampled_stable(self) -> bool:
+        """No mode of the sampled loop grows (neutral modes, if any, neither grow nor decay)."""
         return self.growth_rate < 0.0
 
     @property
     def continuous_stable(self) -> bool:
+        """No mode of the continuous-time loop grows (neutral modes aside)."""
         return self.abscissa < 0.0
 
 
@@ -614,21 +635,33 @@ def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration,
     pairs = [(_finite_linearization(p, q), _finite_linearization(model, q))
              for p in _plants(plant, parameter_fault, duration) for q in configs]
 
-    def growth(step: float) -> float:
-        return max(sampled_growth_rate(_build_loop(p, m, nominal, ftc, step, integrator), step) for p, m in pairs)
+    def sampled(step: float) -> Tuple[float, int]:
+        """Growth rate of the modes that are not neutral, and the neutral ones, worst configuration."""
+        g, neutral = -math.inf, 0
+        for p, m in pairs:
+            D = _build_loop(p, m, nominal, ftc, step, integrator)
+            if not np.all(np.isfinite(D)):
+                return math.inf, 0
+            mu, k = _split_neutral(D)
+            g, neutral = max(g, _growth(mu, step)), max(neutral, k)
+        return g, neutral
 
-    g = growth(dt)
-    abscissa = max(float(np.max(np.linalg.eigvals(_build_loop(p, m, nominal, ftc, None)).real)) for p, m in pairs)
+    g, neutral = sampled(dt)
+    abscissa = -math.inf
+    for p, m in pairs:
+        ev, _ = _split_neutral(_build_loop(p, m, nominal, ftc, None))
+        abscissa = max(abscissa, float(np.max(ev.real)) if len(ev) else -math.inf)
     if math.isnan(g) or math.isnan(abscissa):
         raise ValueError("the linear analysis of this loop is not finite (gains or model out of range)")
-    stable_dt = largest_stable_dt(lambda step: growth(step) < 0.0, dt, lowest=dt * STABLE_DT_SEARCH)
+    stable_dt = largest_stable_dt(lambda step: sampled(step)[0] < 0.0, dt, lowest=dt * STABLE_DT_SEARCH)
     radii = []
     for where, block in (("nominal", nominal), ("ftc", ftc)):
         if block is not None and getattr(block, "discretization", "zoh") == "euler":
             for ch in block.observer.lambdas:
                 A, _ = observer_increment(ch, dt, "euler")
                 radii.append((where, spectral_radius(np.eye(len(A)) + dt * A)))
-    return LoopStability(dt, math.exp(dt * g), g, abscissa, stable_dt, tuple(radii))
+    radius = max(math.exp(dt * g), 1.0 if neutral else 0.0)
+    return LoopStability(dt, radius, g, abscissa, neutral, stable_dt, tuple(radii))
 
 
 def sampled_stability(scenario) -> LoopStability:
