@@ -121,4 +121,4 @@ def test_redundant_observers_are_a_neutral_mode_not_an_instability():
     assert st.neutral_modes == 1 and st.sampled_stable and st.continuous_stable
     r = simulate(sc)
     e = abs(r.q - r.q_d)[:, 0]
-    assert r.summary.stable and e[-1000:].max() < 1e-6 * e.max()
+    assert r.summary.diverged_time is None and e[-1000:].max() < 1e-6 * e.max()
