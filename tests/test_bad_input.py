@@ -103,11 +103,11 @@ def test_roots_not_in_the_left_half_plane(roots, index, shown):
 
 
 def test_bad_bandwidth_and_paper_design():
-    raises(lambda: ObserverDesign.bandwidth(-5.0), "observer.omega_o", "-5")
+    raises(lambda: ObserverDesign.bandwidth(-5.0), "observer.bandwidth", "-5")
     raises(lambda: ObserverDesign.bandwidth(10.0, order=0), "observer.order", "0")
     raises(lambda: ObserverDesign.bandwidth(10.0, order=7), "observer.order", "7")
-    raises(lambda: ObserverDesign.paper(zeta_o=0.0), "observer.zeta_o", "0")
-    raises(lambda: ObserverDesign.paper(p_o=NAN), "observer.p_o", "nan")
+    raises(lambda: ObserverDesign.paper(zeta_o=0.0), "observer.paper.zeta_o", "0")
+    raises(lambda: ObserverDesign.paper(p_o=NAN), "observer.paper.p_o", "nan")
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -277,3 +277,213 @@ def test_non_finite_controller_output_is_reported():
     assert div, "no DivergenceWarning"
     assert not r.summary.stable and r.summary.non_finite_ticks > 0
     assert np.all(np.isfinite(r.tau_applied))
+
+
+# ----------------------------------------------------------------------------- observer tables: every key honoured or refused
+def test_observer_order_is_honoured_or_refused():
+    ftc = lambda obs: Scenario.from_dict({"ftc": {"observer": obs}}).ftc.observer  # noqa: E731
+    assert ftc({"bandwidth": 20.0, "order": 2}) == ObserverDesign.bandwidth(20.0, 2)
+    assert ftc({"bandwidth": 20.0}).order == 3
+    # order with another design: accepted when it agrees with it, refused by name when not
+    assert ftc({"roots": [-1, -2, -3], "order": 1}) == ObserverDesign.from_roots([-1, -2, -3])
+    assert ftc({"order": 3}) == ObserverDesign.paper()  # no design given: the paper's, p = 3
+    raises(lambda: ftc({"order": 2}), "ftc.observer", "order = 2", "paper", "3")
+    raises(lambda: ftc({"roots": [-1, -2, -3], "order": 3}), "ftc.observer", "order = 3", "roots", "1")
+    raises(lambda: ftc({"lambdas": [3, 3, 1], "order": 2}), "ftc.observer", "order = 2", "lambdas")
+    raises(lambda: ftc({"bandwidth": 20.0, "order": 2.5}), "ftc.observer.order", "2.5")
+    raises(lambda: ftc({"bandwidth": 20.0, "order": True}), "ftc.observer.order", "True")
+
+
+@pytest.mark.parametrize("obs,first,second", [
+    ({"roots": [-1, -2, -3], "bandwidth": 5.0}, "roots", "bandwidth"),
+    ({"lambdas": [3, 3, 1], "roots": [-1, -2, -3]}, "lambdas", "roots"),
+    ({"lambdas": [3, 3, 1], "paper": {}}, "lambdas", "paper"),
+    ({"paper": {"omega_o": 5.0}, "bandwidth": 5.0}, "paper", "bandwidth"),
+])
+def test_conflicting_observer_keys_are_refused_by_name(obs, first, second):
+    msg = raises(lambda: Scenario.from_dict({"ftc": {"observer": obs}}), "ftc.observer")
+    assert msg == f"ftc.observer: {first!r} and {second!r} conflict; give one"
+    raises(lambda: GpiController(observer=obs), "nominal.observer", "conflict")
+
+
+@pytest.mark.parametrize("obs,field,shown", [
+    ({"lambdas": 5}, "ftc.observer.lambdas", "5"),
+    ({"lambdas": []}, "ftc.observer.lambdas", "[]"),
+    ({"lambdas": ["a", 1, 2]}, "ftc.observer.lambdas[0][0]", "'a'"),
+    ({"roots": "abc"}, "ftc.observer.roots", "'abc'"),
+    ({"roots": ["a", -1, -2]}, "ftc.observer.roots[0]", "'a'"),
+    ({"roots": [-1, -1 + 1j, -2]}, "ftc.observer.roots", "conjugate pairs"),
+    ({"paper": {"bad": 1}}, "ftc.observer.paper", "'bad'"),
+    ({"paper": 5}, "ftc.observer.paper", "5"),
+    ({"paper": {"omega_o": "10"}}, "ftc.observer.paper.omega_o", "'10'"),
+    ({"bandwidth": "20"}, "ftc.observer.bandwidth", "'20'"),
+    ({"bandwidth": 1e200}, "ftc.observer.bandwidth", "overflow"),
+])
+def test_bad_observer_tables_name_the_key(obs, field, shown):
+    raises(lambda: Scenario.from_dict({"ftc": {"observer": obs}}), field, shown)
+
+
+# ----------------------------------------------------------------------------- faults after the end of the run
+@pytest.mark.parametrize("name,fault", [
+    ("actuator_fault", ActuatorFault(1.0, onset=5.0)),
+    ("sensor_fault", SensorFault(bias=0.1, onset=5.0)),
+    ("parameter_fault", ParameterFault("m", 1.0, onset=5.0)),
+])
+@pytest.mark.parametrize("duration", [5.0, 4.0])
+def test_fault_after_the_end_of_the_run_is_refused(name, fault, duration):
+    raises(lambda: Scenario(duration=duration, **{name: fault}), f"{name}.onset", "5 s", f"duration = {duration:g} s")
+    assert getattr(Scenario(duration=5.1, **{name: fault}), name).onset == 5.0  # acts from 5 s to the end
+
+
+# ----------------------------------------------------------------------------- wrong types are refused, not coerced
+@pytest.mark.parametrize("data,field,shown", [
+    ({"nominal": {"kp": "5"}}, "nominal.kp", "'5'"),
+    ({"nominal": {"kp": [100, "5"]}}, "nominal.kp[1]", "'5'"),
+    ({"nominal": {"kv": True}}, "nominal.kv", "True"),
+    ({"ftc": {"prefilter_order": True}}, "ftc.prefilter_order", "True"),
+    ({"ftc": {"prefilter_order": 1.5}}, "ftc.prefilter_order", "1.5"),
+    ({"ftc": {"threshold": [[1.0]]}}, "ftc.threshold[0]", "[1.0]"),
+    ({"decimation": True}, "decimation", "True"),
+    ({"decimation": 2.5}, "decimation", "2.5"),
+    ({"duration": "12"}, "duration", "'12'"),
+    ({"dt": True}, "dt", "True"),
+    ({"noise_std": b"1"}, "noise_std", "b'1'"),
+    ({"seed": 1.5}, "seed", "1.5"),
+    ({"seed": True}, "seed", "True"),
+    ({"seed": -1}, "seed", "-1"),
+    ({"seed": 2**64}, "seed", str(2**64)),
+    ({"tau_max": "4.48"}, "tau_max", "'4.48'"),
+    ({"q0": [[0.1]]}, "q0[0]", "[0.1]"),
+    ({"plant": {"L": "0.24"}}, "pendulum.L", "'0.24'"),
+    ({"plant": {"J": 10**400}}, "pendulum.J", "finite"),
+    ({"integrator": 5}, "integrator", "5"),
+    ({"actuator_fault": {"shape": ["step"]}}, "actuator_fault.shape", "['step']"),
+    ({"parameter_fault": {"name": 5}}, "parameter_fault.name", "5"),
+    ({"trajectory": {"kind": ["sinusoid"]}}, "trajectory.kind", "['sinusoid']"),
+])
+def test_wrong_types_are_refused_not_coerced(data, field, shown):
+    raises(lambda: Scenario.from_dict(data), field, shown)
+
+
+def test_integral_and_numpy_numbers_are_accepted():
+    sc = Scenario(seed=np.int64(3), decimation=5.0, duration=np.float32(1.5), nominal=PdPlus(kp=np.float64(80.0)))
+    assert (sc.seed, sc.decimation) == (3, 5) and type(sc.seed) is int and type(sc.decimation) is int
+    assert sc.duration == 1.5 and sc.nominal.kp == (80.0,)
+    assert Ftc(prefilter_order=2.0).prefilter_order == 2
+    assert Scenario(q0=np.array([0.1])).q0 == (0.1,)
+
+
+@pytest.mark.parametrize("kw,field", [
+    ({"trajectory": "sinusoid"}, "trajectory"), ({"disturbance": "x"}, "disturbance"),
+    ({"actuator_fault": 3.0}, "actuator_fault"), ({"sensor_fault": {"bias": 1.0}}, "sensor_fault"),
+    ({"parameter_fault": "m"}, "parameter_fault"), ({"ftc": True}, "ftc"), ({"nominal": "pd_plus"}, "nominal"),
+    ({"limits": 2.0}, "limits"), ({"plant": 5}, "plant"), ({"model": "pendulum"}, "model"),
+])
+def test_every_scenario_field_is_type_checked_at_construction(kw, field):
+    raises(lambda: Scenario(**kw), field, repr(next(iter(kw.values()))))
+
+
+@pytest.mark.parametrize("data,field", [
+    ({"trajectory": "sinusoid"}, "trajectory"), ({"trajectory": False}, "trajectory"), ({"limits": False}, "limits"),
+    ({"plant": 5}, "plant"), ({"model": False}, "model"), ({"ftc": 0}, "ftc"), ({"actuator_fault": 0}, "actuator_fault"),
+    ({"seed": NAN}, "seed"), ({"seed": INF}, "seed"), ({"decimation": INF}, "decimation"),
+])
+def test_tables_and_scalars_from_a_config_file_name_the_key(data, field):
+    raises(lambda: Scenario.from_dict(data), field)
+
+
+def test_step_count_is_bounded():
+    raises(lambda: Scenario(dt=1e-300), "duration / dt", "1e-300", "20", "steps")
+    raises(lambda: Scenario(dt=1e-9, duration=1000.0), "duration / dt", "1e+12")
+    assert Scenario(dt=1e-4, duration=1e4).steps == 10**8  # 10⁴ s at 1e-4 s is still a run
+
+
+def test_reference_overflow_is_refused_at_construction():
+    raises(lambda: Sinusoid(amplitude=1e300, frequency=1e10), "trajectory.amplitude", "overflows")
+    raises(lambda: RestToRest(goal=1e300, duration=1e-10), "trajectory.goal", "overflows")
+
+
+# ----------------------------------------------------------------------------- sweep definitions
+from gpiftc import sweep as sweep_module  # noqa: E402
+
+SHORT = Scenario(duration=0.01, dt=1e-3, actuator_fault=ActuatorFault(0.0, onset=0.005))
+
+
+def sweep_config(**sweep_table):
+    return {"scenario": {"duration": 0.01, "dt": 1e-3}, "sweep": sweep_table}
+
+
+@pytest.mark.parametrize("table,fragments", [
+    ({"grid": {"plant.B": [0.0]}, "stop_on_violation": "false"}, ("[sweep] stop_on_violation", "'false'")),
+    ({"grid": {"plant.B": [0.0]}, "out": ""}, ("[sweep] out", "''")),
+    ({"grid": {"plant.B": [0.0]}, "out": 5}, ("[sweep] out", "5")),
+    ({"grid": {"plant.B": [0.0]}, "threads": 1.5}, ("[sweep] threads", "1.5")),
+    ({"grid": {"plant.B": [0.0]}, "chunk_size": True}, ("[sweep] chunk_size", "True")),
+    ({"grid": {"plant.B": [0.0]}, "samples": 2000000000}, ("[sweep] samples", "2000000000")),
+    ({"grid": 5}, ("[sweep] grid", "5")),
+    ({"random": [1, 2]}, ("[sweep] random", "[1, 2]")),
+    ({"plot": 5}, ("[sweep] plot", "5")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": "a"}}}, ("[sweep.plot.map] limit", "'a'")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"x": 5}}}, ("[sweep.plot.map] x", "5")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"value": "tolerant"}}}, ("[sweep.plot.map] value", "'tolerant'")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"histogram": {"bins": 0}}}, ("[sweep.plot.histogram] bins", "0")),
+])
+def test_sweep_config_values_are_checked_by_name(table, fragments):
+    raises(lambda: sweep_module.from_config(sweep_config(**table), where="s.toml"), "s.toml", *fragments)
+
+
+@pytest.mark.parametrize("grid,fragments", [
+    ({"plant.B": {"start": 0.0, "stop": INF, "step": 1.0}}, ("grid 'plant.B'", "stop", "inf")),
+    ({"plant.B": {"stop": INF, "step": 1.0}}, ("grid 'plant.B'", "'start'")),
+    ({"plant.B": {"start": 0.0, "stop": 1.0, "step": 1e-9}}, ("grid 'plant.B'", "values", "at most")),
+    ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 3, "step": 0.5}}, ("grid 'plant.B'", "num or step")),
+    ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 2.5}}, ("grid 'plant.B'", "num", "2.5")),
+    ({"plant.B": {"start": "0", "stop": 1.0, "num": 2}}, ("grid 'plant.B'", "start", "'0'")),
+    ({"plant.B": [True, False]}, ("grid 'plant.B'", "True")),
+    ({"plant.B": [0.0, 10**400]}, ("grid 'plant.B'[1]", "finite")),
+    ({"plant.B": [[0.0, 1.0]]}, ("grid 'plant.B'", "[[0.0, 1.0]]")),
+    ({"seed": [1.5]}, ("seed = 1.5", "seed must be an integer")),
+    ({"plant.B": [0.0] * 5000, "plant.Fc": [0.0] * 5000}, ("2.5e+07 runs", "at most")),
+])
+def test_sweep_grids_are_checked_by_name(grid, fragments):
+    raises(lambda: sweep_module.sweep(SHORT, grid=grid, progress=False), *fragments)
+
+
+def test_sweep_random_and_output_checks():
+    raises(lambda: sweep_module.sweep(SHORT, random={"plant.B": sweep_module.Uniform(-1e308, 1e308)}, samples=2),
+           "Uniform", "wider than the largest float")
+    raises(lambda: sweep_module.Normal(True, 1.0), "Normal: mean", "True")
+    raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, out=""), "out", "''")
+    raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, stop_on_violation="false"),
+           "stop_on_violation", "'false'")
+    raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, samples=2.5), "samples", "2.5")
+
+
+def test_swept_seed_is_the_seed_that_runs():
+    sc = sweep_module.apply_point(SHORT, {"seed": np.float64(2.0)})
+    assert sc.seed == 2 and type(sc.seed) is int
+    raises(lambda: sweep_module.apply_point(SHORT, {"seed": 1.5}), "seed", "1.5")
+
+
+def test_swept_initial_velocity_keeps_the_other_joints_reference():
+    """q̇(0) left at None is q̇_d(0) on every joint; sweeping one joint keeps the others there."""
+    arm = Scenario(plant=PlanarArm(), duration=0.01, dt=1e-3)
+    qd_d0 = arm.trajectory.sample(np.array([0.0]), 2)[1][0]
+    assert qd_d0[1] != 0.0
+    sc = sweep_module.apply_point(arm, {"qd0[0]": 0.5})
+    assert sc.qd0 == (0.5, qd_d0[1])
+    q_d0 = arm.trajectory.sample(np.array([0.0]), 2)[0][0]
+    assert sweep_module.apply_point(arm, {"q0[1]": 0.3}).q0 == (q_d0[0], 0.3)
+
+
+def test_grid_values_are_checked_with_the_other_axes():
+    """A grid value is checked with the other axes at their first value: a magnitude axis next to
+    an onset axis on a short run is valid, an onset axis past the end of the run is not."""
+    base = Scenario(duration=0.01, dt=1e-3)
+    rows = sweep_module.sweep(base, grid={"actuator_fault.magnitude": [0.0, 1.0], "actuator_fault.onset": [0.002]},
+                              progress=False, as_frame=False)
+    assert len(rows) == 2
+    raises(lambda: sweep_module.sweep(base, grid={"actuator_fault.magnitude": [1.0]}, progress=False),
+           "actuator_fault.onset = 10 s", "duration = 0.01 s")
+    raises(lambda: sweep_module.sweep(base, grid={"actuator_fault.onset": [0.002, 0.02]}, progress=False),
+           "actuator_fault.onset = 0.02", "duration = 0.01 s")

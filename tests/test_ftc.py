@@ -125,7 +125,7 @@ def test_zoh_observer_loop_stays_stable_at_slow_sampling():
 
 
 def test_euler_observer_at_slow_sampling_warns_before_running():
-    sc = _slow_scenario("euler").replace(duration=DT_SLOW)  # one tick: only the design check
+    sc = _slow_scenario("euler").replace(duration=DT_SLOW, actuator_fault=None)  # one tick: only the design check
     with pytest.warns(RuntimeWarning, match="forward-Euler observer is unstable"):
         gpiftc.simulate(sc)
 

@@ -17,6 +17,7 @@ from gpiftc.sweep import (LogUniform, Normal, Uniform, apply_point, load, plot_t
                           sweep, tolerated_magnitudes, valid_paths)
 
 BASE = Scenario(duration=1.0, dt=2e-4)
+FAULTED = BASE.replace(actuator_fault=ActuatorFault(magnitude=0.0, onset=0.5))  # a swept magnitude acts from 0.5 s
 SUMMARY = ("max_error_deg", "max_tau_commanded", "max_tau_applied", "max_nominal_error_deg", "stable", "tolerant",
            "first_alarm_time", "alarm_latency", "steps_run", "false_alarm")
 
@@ -92,7 +93,7 @@ def test_batch_errors_name_the_run():
 def test_paths_apply_and_unknown_paths_list_the_valid_ones():
     sc = apply_point(BASE, {"actuator_fault.magnitude": 1.5, "actuator_fault.onset": 0.4, "plant.B": 0.02,
                             "nominal.kp": 80.0, "ftc.omega_n": 40.0, "ftc.observer.order": 2,
-                            "parameter_fault.delta": 3.0})
+                            "parameter_fault.delta": 3.0, "parameter_fault.onset": 0.5})
     assert sc.actuator_fault.magnitude == (1.5,) and sc.actuator_fault.onset == 0.4
     assert sc.plant.B == 0.02 and sc.nominal.kp == (80.0,) and sc.ftc.omega_n == (40.0,)
     assert sc.ftc.observer.order == 2 and sc.parameter_fault.delta == 3.0
@@ -147,35 +148,35 @@ def test_grid_and_monte_carlo_rows_match_single_runs():
 def test_resume_after_a_failing_chunk_callback(tmp_path):
     kw = dict(grid={"actuator_fault.magnitude": np.linspace(0, 5, 6), "plant.B": [0.0, 0.02]}, chunk_size=3,
               progress=False, as_frame=False)
-    ref = sweep(BASE, out=str(tmp_path / "ref"), **kw)
+    ref = sweep(FAULTED, out=str(tmp_path / "ref"), **kw)
 
     def boom(i, rows):
         if i == 1:
             raise RuntimeError("interrupted")
 
     with pytest.raises(RuntimeError, match="interrupted"):
-        sweep(BASE, out=str(tmp_path / "run"), on_chunk=boom, **kw)
+        sweep(FAULTED, out=str(tmp_path / "run"), on_chunk=boom, **kw)
     assert sorted(f[-10:] for f in os.listdir(tmp_path / "run" / "chunks")) == ["000000.npz", "000001.npz"]
     seen = []
-    again = sweep(BASE, out=str(tmp_path / "run"), on_chunk=lambda i, r: seen.append(i), **kw)
+    again = sweep(FAULTED, out=str(tmp_path / "run"), on_chunk=lambda i, r: seen.append(i), **kw)
     assert seen == [2, 3]  # finished chunks are not redone
     _same(again, ref)
     for f in ("results.npz", "results.csv"):
         assert (tmp_path / "run" / f).read_bytes() == (tmp_path / "ref" / f).read_bytes()
     _same(load(str(tmp_path / "run"), as_frame=False), ref)
     with pytest.raises(ValueError, match="holds a different sweep"):
-        sweep(BASE, out=str(tmp_path / "run"), **{**kw, "chunk_size": 4})
+        sweep(FAULTED, out=str(tmp_path / "run"), **{**kw, "chunk_size": 4})
 
 
 def test_killed_sweep_resumes_to_the_same_file(tmp_path):
     script = textwrap.dedent(f"""
         import os, signal, numpy as np
-        from gpiftc import Scenario
+        from gpiftc import ActuatorFault, Scenario
         from gpiftc.sweep import sweep
         def kill(i, rows):
             if i == 2:
                 os.kill(os.getpid(), signal.SIGKILL)
-        sweep(Scenario(duration=1.0, dt=2e-4), grid={{"actuator_fault.magnitude": np.linspace(0, 5, 12)}},
+        sweep(Scenario(duration=1.0, dt=2e-4, actuator_fault=ActuatorFault(magnitude=0.0, onset=0.5)), grid={{"actuator_fault.magnitude": np.linspace(0, 5, 12)}},
               chunk_size=2, out={str(tmp_path / 'run')!r}, progress=False, on_chunk=kill)
     """)
     p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
@@ -184,8 +185,8 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path):
     assert len(os.listdir(tmp_path / "run" / "chunks")) == 3
     kw = dict(grid={"actuator_fault.magnitude": np.linspace(0, 5, 12)}, chunk_size=2, progress=False)
     seen = []
-    sweep(BASE, out=str(tmp_path / "run"), on_chunk=lambda i, r: seen.append(i), **kw)
-    sweep(BASE, out=str(tmp_path / "ref"), **kw)
+    sweep(FAULTED, out=str(tmp_path / "run"), on_chunk=lambda i, r: seen.append(i), **kw)
+    sweep(FAULTED, out=str(tmp_path / "ref"), **kw)
     assert seen == [3, 4, 5]
     assert (tmp_path / "run" / "results.npz").read_bytes() == (tmp_path / "ref" / "results.npz").read_bytes()
     assert (tmp_path / "run" / "results.csv").read_bytes() == (tmp_path / "ref" / "results.csv").read_bytes()
@@ -194,11 +195,11 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path):
 def test_executors_give_the_in_process_results():
     kw = dict(grid={"actuator_fault.magnitude": [0.0, 3.0, 5.0]}, random={"plant.B": Uniform(0.0, 0.04)}, samples=2,
               seed=3, chunk_size=2, progress=False, as_frame=False)
-    local = sweep(BASE, **kw)
+    local = sweep(FAULTED, **kw)
     with concurrent.futures.ThreadPoolExecutor(2) as ex:
-        _same(sweep(BASE, executor=ex, **kw), local)
+        _same(sweep(FAULTED, executor=ex, **kw), local)
     with concurrent.futures.ProcessPoolExecutor(2) as ex:
-        _same(sweep(BASE, executor=ex, **kw), local)
+        _same(sweep(FAULTED, executor=ex, **kw), local)
 
 
 def test_dask_local_cluster_with_two_worker_processes():

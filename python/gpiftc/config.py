@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -21,21 +21,30 @@ VectorLike = Union[Number, Sequence[Number]]
 
 
 # ----------------------------------------------------------------------------- helpers
-def _finite(name: str, value: Any) -> float:
+# Every field goes through one of these: a number is an int or a float (numpy scalars too), never
+# a bool, a string or bytes; an integer is an integral number; a flag is a bool.
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
+def _number(name: str, value: Any) -> float:
+    if not _is_number(value):
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        return float(value)
+    except OverflowError:  # an int beyond the float range
+        raise ValueError(f"{name} must be finite, got {value!r}") from None
+
+
+def _finite(name: str, value: Any) -> float:
+    v = _number(name, value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return v
 
 
 def _positive(name: str, value: Any, allow_inf: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    v = _number(name, value)
     if math.isnan(v) or v <= 0 or (math.isinf(v) and not allow_inf):
         raise ValueError(f"{name} must be positive{'' if allow_inf else ' and finite'}, got {value!r}")
     return v
@@ -48,19 +57,61 @@ def _nonnegative(name: str, value: Any) -> float:
     return v
 
 
+def _integer(name: str, value: Any, low: Optional[int] = None, high: Optional[int] = None) -> int:
+    """An integral number (3 or 3.0; not True, 1.5, inf or nan) in [low, high]."""
+    integral = _is_number(value) and (isinstance(value, (int, np.integer)) or
+                                      (math.isfinite(value) and float(value).is_integer()))
+    if not integral:
+        raise ValueError(f"{name} must be an integer{f' >= {low}' if low is not None else ''}, got {value!r}")
+    v = int(value)
+    if low is not None and high is not None and high - low <= 100 and not low <= v <= high:
+        raise ValueError(f"{name} must be an integer in {low}..{high}, got {value!r}")
+    if low is not None and v < low:
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    if high is not None and v > high:
+        raise ValueError(f"{name} must be an integer <= {high}, got {value!r}")
+    return v
+
+
+def _bool(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+    return bool(value)
+
+
+def _string(name: str, value: Any) -> str:
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{name} must be a non-empty string, got {value!r}")
+    return value
+
+
 def _vector(name: str, value: VectorLike, check=_finite) -> Tuple[float, ...]:
-    """A scalar (same on every joint) or a sequence, each entry checked."""
-    if np.ndim(value) == 0:
+    """A scalar (same on every joint) or a flat list/tuple/1-D array, each entry checked."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    if not isinstance(value, (list, tuple, np.ndarray)):
         return (check(name, value),)
-    seq = list(np.asarray(value, dtype=object).ravel())
+    if isinstance(value, np.ndarray) and value.ndim > 1:
+        raise ValueError(f"{name} must be a scalar or a flat list, got an array of shape {value.shape}")
+    seq = list(value)
     if not seq:
         raise ValueError(f"{name} must not be empty")
     return tuple(check(f"{name}[{i}]", v) for i, v in enumerate(seq))
 
 
 def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
-    if value not in choices:
+    if not isinstance(value, str) or value not in choices:
         raise ValueError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}")
+    return value
+
+
+def _instance(name: str, value: Any, classes: tuple, optional: bool = False):
+    """value is one of the config classes (or None when optional)."""
+    if value is None and optional:
+        return None
+    if not isinstance(value, classes):
+        names = " or ".join(c.__name__ for c in classes) + (" or None" if optional else "")
+        raise ValueError(f"{name} must be {names}, got {value!r}")
     return value
 
 
@@ -69,14 +120,20 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
-def _from_dict(cls, data: dict, where: str):
+def _keys(data: Mapping) -> str:
+    return ", ".join(sorted(map(str, data)))
+
+
+def _from_dict(cls, data: Any, where: str):
     """Build a dataclass from a dict, naming any unknown key."""
-    if not isinstance(data, dict):
+    if isinstance(data, cls):
+        return data
+    if not isinstance(data, Mapping):
         raise ValueError(f"{where} must be a table/dict, got {data!r}")
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - names)
+    names = {f.name for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(map(str, set(data) - names))
     if unknown:
-        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: {', '.join(sorted(names))})")
+        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: {_keys(names)})")
     return cls(**data)
 
 
@@ -163,20 +220,27 @@ PLANTS = {"pendulum": Pendulum, "planar_arm": PlanarArm}
 class ObserverDesign:
     """Coefficients λ_{p+1} … λ₀ of s^(p+2) + λ_{p+1} s^(p+1) + … + λ₀ (eq. 4), highest first.
 
-    ``lambdas`` is one list (every channel) or one list per channel. Build it from the paper's
-    pattern (:meth:`paper`), from desired roots (:meth:`from_roots`), or give it directly.
+    ``lambdas`` is one list (every channel) or one list per channel; None (the default) is the
+    paper's design (:meth:`paper`). Build it from the paper's pattern, from desired roots
+    (:meth:`from_roots`), from one bandwidth (:meth:`bandwidth`), or give it directly.
     Non-Hurwitz coefficients are rejected.
     """
 
-    lambdas: Tuple[Tuple[float, ...], ...] = ()
+    lambdas: Optional[Tuple[Tuple[float, ...], ...]] = None
 
     def __post_init__(self):
         lam = self.lambdas
-        if len(lam) and np.ndim(lam[0]) == 0:  # a single channel given flat
-            lam = (tuple(lam),)
-        lam = tuple(tuple(_finite(f"observer.lambdas[{i}][{j}]", c) for j, c in enumerate(ch)) for i, ch in enumerate(lam))
-        if not lam:
+        if lam is None:
             lam = (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
+        if not isinstance(lam, (list, tuple, np.ndarray)) or len(lam) == 0:
+            raise ValueError(f"observer.lambdas must be a non-empty list of coefficients (or one list per "
+                             f"channel), got {lam!r}")
+        if not any(isinstance(c, (list, tuple, np.ndarray)) for c in lam):  # a single channel given flat
+            lam = (lam,)
+        for i, ch in enumerate(lam):
+            if not isinstance(ch, (list, tuple, np.ndarray)):
+                raise ValueError(f"observer.lambdas[{i}] must be a list of coefficients, got {ch!r}")
+        lam = tuple(tuple(_finite(f"observer.lambdas[{i}][{j}]", c) for j, c in enumerate(ch)) for i, ch in enumerate(lam))
         for i, ch in enumerate(lam):
             if len(ch) < 3 or len(ch) > 8:
                 raise ValueError(f"observer.lambdas[{i}] must have p+2 coefficients with 1 <= p <= 6, got {len(ch)}")
@@ -198,51 +262,99 @@ class ObserverDesign:
     @classmethod
     def paper(cls, zeta_o: float = 2.0, omega_o: float = 10.0, p_o: float = 10.0) -> "ObserverDesign":
         """§4.3: p_o(s) = (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), p = 3."""
-        _positive("observer.zeta_o", zeta_o)
-        _positive("observer.omega_o", omega_o)
-        _positive("observer.p_o", p_o)
-        return cls((tuple(_core.paper_observer_coefficients(zeta_o, omega_o, p_o)),))
+        args = [_positive(f"observer.paper.{n}", v) for n, v in (("zeta_o", zeta_o), ("omega_o", omega_o), ("p_o", p_o))]
+        return cls._coefficients("observer.paper", _core.paper_observer_coefficients(*args))
 
     @classmethod
     def from_roots(cls, roots: Sequence[complex]) -> "ObserverDesign":
         """Any p+2 roots (real, or complex-conjugate pairs) in the open left half-plane."""
-        roots = [complex(r) for r in roots]
+        if not isinstance(roots, (list, tuple, np.ndarray)) or not 3 <= len(roots) <= 8:
+            raise ValueError(f"observer.roots must be a list of p+2 roots with 1 <= p <= 6, got {roots!r}")
+        out = []
         for i, r in enumerate(roots):
+            if not (_is_number(r) or isinstance(r, (complex, np.complexfloating))):
+                raise ValueError(f"observer.roots[{i}] must be a number, got {r!r}")
+            r = complex(r)
             if not (math.isfinite(r.real) and math.isfinite(r.imag)):
                 raise ValueError(f"observer.roots[{i}] must be finite, got {r!r}")
             if r.real >= 0:
                 raise ValueError(f"observer.roots[{i}] = {r!r} is not in the open left half-plane")
-        return cls((tuple(_core.polynomial_from_roots(roots)),))
+            out.append(r)
+        try:
+            coefficients = _core.polynomial_from_roots(out)
+        except ValueError as e:
+            raise ValueError(f"observer.roots = {list(roots)!r}: {e}") from None
+        return cls._coefficients("observer.roots", coefficients)
 
     @classmethod
     def bandwidth(cls, omega_o: float, order: int = 3) -> "ObserverDesign":
         """All p+2 roots at −ωₒ (the usual ADRC 'bandwidth' tuning)."""
-        _positive("observer.omega_o", omega_o)
-        if int(order) != order or not 1 <= order <= 6:
-            raise ValueError(f"observer.order must be an integer in 1..6, got {order!r}")
-        return cls.from_roots([-omega_o] * (int(order) + 2))
+        omega_o = _positive("observer.bandwidth", omega_o)
+        order = _integer("observer.order", order, 1, 6)
+        return cls._coefficients("observer.bandwidth", _core.polynomial_from_roots([-omega_o] * (order + 2)))
+
+    @classmethod
+    def _coefficients(cls, where: str, coefficients) -> "ObserverDesign":
+        """The design's λ's, refused by the name of the input when they overflow."""
+        if not all(math.isfinite(c) for c in coefficients):
+            raise ValueError(f"{where}: the coefficients overflow ({list(coefficients)})")
+        return cls((tuple(coefficients),))
 
     def roots(self) -> np.ndarray:
         return np.array([np.roots([1.0, *ch]) for ch in self.lambdas])
 
 
+_OBSERVER_DESIGNS = ("lambdas", "roots", "paper", "bandwidth")
+_PAPER_KEYS = ("zeta_o", "omega_o", "p_o")
+
+
 def _observer(value, where: str) -> ObserverDesign:
+    """An ObserverDesign, a coefficient list, or a table with one of lambdas, roots, paper (a
+    table of zeta_o, omega_o, p_o) or bandwidth, plus an optional order. ``order`` sets p for
+    ``bandwidth``; with the other designs (or alone, meaning the paper's p = 3) it must agree
+    with the design's order, else it is refused."""
     if isinstance(value, ObserverDesign):
         return value
-    if isinstance(value, dict):
-        unknown = sorted(set(value) - {"lambdas", "roots", "paper", "bandwidth", "order"})
-        if unknown:
-            raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: bandwidth, lambdas, order, paper, roots)")
-        if "roots" in value:
-            return ObserverDesign.from_roots(value["roots"])
-        if "lambdas" in value:
-            return ObserverDesign(tuple(value["lambdas"]))
-        if "bandwidth" in value:
-            return ObserverDesign.bandwidth(value["bandwidth"], value.get("order", 3))
-        return ObserverDesign.paper(**value.get("paper", {}))
     if isinstance(value, (list, tuple)):
-        return ObserverDesign(tuple(value))
-    raise ValueError(f"{where} must be an ObserverDesign, a coefficient list or a table, got {value!r}")
+        return _named(where, lambda: ObserverDesign(tuple(value)))
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{where} must be an ObserverDesign, a coefficient list or a table, got {value!r}")
+    unknown = sorted(map(str, set(value) - {*_OBSERVER_DESIGNS, "order"}))
+    if unknown:
+        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: bandwidth, lambdas, order, paper, roots)")
+    given = [k for k in _OBSERVER_DESIGNS if k in value]
+    if len(given) > 1:
+        raise ValueError(f"{where}: {given[0]!r} and {given[1]!r} conflict; give one")
+    kind = given[0] if given else "paper"
+    if kind == "bandwidth":
+        return _named(where, lambda: ObserverDesign.bandwidth(value["bandwidth"], value.get("order", 3)))
+    if kind == "roots":
+        design = _named(where, lambda: ObserverDesign.from_roots(value["roots"]))
+    elif kind == "lambdas":
+        design = _named(where, lambda: ObserverDesign(value["lambdas"]))
+    else:
+        paper = value.get("paper", {})
+        if not isinstance(paper, Mapping):
+            raise ValueError(f"{where}.paper must be a table of {', '.join(_PAPER_KEYS)}, got {paper!r}")
+        bad = sorted(map(str, set(paper) - set(_PAPER_KEYS)))
+        if bad:
+            raise ValueError(f"{where}.paper: unknown key {bad[0]!r} (known: {', '.join(_PAPER_KEYS)})")
+        design = _named(where, lambda: ObserverDesign.paper(**paper))
+    if "order" in value:
+        order = _integer(f"{where}.order", value["order"], 1, 6)
+        if order != design.order:
+            raise ValueError(f"{where}: order = {order} disagrees with the {kind} design, whose order is "
+                             f"{design.order}; give the order with bandwidth, or drop it")
+    return design
+
+
+def _named(where: str, build):
+    """build(), its ValueError said from where (ftc.observer, nominal.observer)."""
+    try:
+        return build()
+    except ValueError as e:
+        msg = str(e)
+        raise ValueError(where + msg[len("observer"):] if msg.startswith("observer") else f"{where}: {msg}") from None
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -302,8 +414,7 @@ class Ftc:
     prefilter_damping: float = 0.7071067811865476  # ζ of the 2nd-order prefilter
 
     def __post_init__(self):
-        if self.prefilter_order not in (0, 1, 2):
-            raise ValueError(f"ftc.prefilter_order must be 0, 1 or 2, got {self.prefilter_order!r}")
+        object.__setattr__(self, "prefilter_order", _integer("ftc.prefilter_order", self.prefilter_order, 0, 2))
         object.__setattr__(self, "prefilter_cutoff", _positive("ftc.prefilter_cutoff", self.prefilter_cutoff))
         object.__setattr__(self, "prefilter_damping", _positive("ftc.prefilter_damping", self.prefilter_damping))
         object.__setattr__(self, "zeta", _vector("ftc.zeta", self.zeta, _positive))
@@ -355,8 +466,7 @@ class ParameterFault:
     onset: float = 10.0
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"parameter_fault.name must be a parameter name, got {self.name!r}")
+        _string("parameter_fault.name", self.name)
         object.__setattr__(self, "delta", _finite("parameter_fault.delta", self.delta))
         object.__setattr__(self, "onset", _nonnegative("parameter_fault.onset", self.onset))
 
@@ -392,6 +502,8 @@ class Sinusoid:
         object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset))
         object.__setattr__(self, "frequency", _positive("trajectory.frequency", self.frequency))
         object.__setattr__(self, "phase", _finite("trajectory.phase", self.phase))
+        w = 2 * math.pi * self.frequency
+        _check_peak("trajectory.amplitude", self.amplitude, w * w)
 
     def sample(self, t: np.ndarray, n: int):
         a = np.broadcast_to(np.asarray(self.amplitude), (n,))
@@ -416,6 +528,10 @@ class RestToRest:
         object.__setattr__(self, "goal", _vector("trajectory.goal", self.goal))
         object.__setattr__(self, "duration", _positive("trajectory.duration", self.duration))
         object.__setattr__(self, "t0", _nonnegative("trajectory.t0", self.t0))
+        if not math.isfinite(self.t0 + self.duration):
+            raise ValueError(f"trajectory.t0 + trajectory.duration overflows ({self.t0!r} + {self.duration!r})")
+        distance = max(map(abs, self.goal)) + max(map(abs, self.start))  # bounds |goal − start|
+        _check_peak("trajectory.goal - trajectory.start", (distance,), 5.78 / self.duration / self.duration)  # peak q̈_d
 
     def sample(self, t: np.ndarray, n: int):
         q0 = np.broadcast_to(np.asarray(self.start), (n,))
@@ -445,6 +561,13 @@ class Constant:
         return q, z, z.copy()
 
 
+def _check_peak(name: str, values: Tuple[float, ...], gain: float) -> None:
+    """The reference's peak acceleration (gain · |value|) must be a finite number."""
+    peak = max(abs(v) for v in values)
+    if peak > 0 and not math.isfinite(peak * gain):
+        raise ValueError(f"{name} = {values!r}: the reference's acceleration overflows")
+
+
 TRAJECTORIES = {"sinusoid": Sinusoid, "rest_to_rest": RestToRest, "constant": Constant}
 
 
@@ -461,6 +584,11 @@ class Limits:
         object.__setattr__(self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True)))
 
 
+MAX_STEPS = 10**8  # the most steps one run may take (10⁴ s at dt = 1e-4 s)
+_TRAJECTORY_CLASSES = (Sinusoid, RestToRest, Constant)
+_PLANT_CLASSES = (Pendulum, PlanarArm)
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One closed-loop experiment. ``ftc=None`` runs the nominal loop alone.
@@ -469,8 +597,9 @@ class Scenario:
     controllers and by the nominal closed loop that gives q_n (default: the plant without friction).
 
     Defaults where the paper is silent (see docs/reproduction.md): a sinusoid of amplitude π/2
-    rad at 0.2 Hz, 20 s at dt = 1e-4 s with RK4, disturbance 0.02 sin(2π·1 t) N m, the true plant
-    starting on the reference.
+    rad at 0.2 Hz, 20 s at dt = 1e-4 s with RK4,
+    disturbance 0.02 sin(2π·1 t) N m, the true plant starting on the reference. A fault must start
+    before the end of the run, and a run takes at most MAX_STEPS steps.
     """
 
     plant: Union[Pendulum, PlanarArm] = field(default_factory=Pendulum)
@@ -495,31 +624,39 @@ class Scenario:
     divergence_bound: float = 1e4
 
     def __post_init__(self):
-        if not isinstance(self.plant, (Pendulum, PlanarArm)):
-            raise ValueError(f"plant must be Pendulum or PlanarArm, got {self.plant!r}")
+        _instance("plant", self.plant, _PLANT_CLASSES)
         if self.model is not None and type(self.model) is not type(self.plant):
             raise ValueError(f"model must be a {type(self.plant).__name__} like plant, got {self.model!r}")
-        if not isinstance(self.nominal, (PdPlus, GpiController)):
-            raise ValueError(f"nominal must be PdPlus or GpiController, got {self.nominal!r}")
-        if self.ftc is not None and not isinstance(self.ftc, Ftc):
-            raise ValueError(f"ftc must be an Ftc or None, got {self.ftc!r}")
+        _instance("nominal", self.nominal, (PdPlus, GpiController))
+        _instance("ftc", self.ftc, (Ftc,), optional=True)
+        _instance("trajectory", self.trajectory, _TRAJECTORY_CLASSES)
+        for name, cls in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
+                          ("parameter_fault", ParameterFault), ("disturbance", Disturbance)):
+            _instance(name, getattr(self, name), (cls,), optional=True)
+        _instance("limits", self.limits, (Limits,))
         n = self.plant.dof
         object.__setattr__(self, "dt", _positive("dt", self.dt))
         object.__setattr__(self, "duration", _positive("duration", self.duration))
         if self.duration < self.dt:
             raise ValueError(f"duration ({self.duration}) must be at least one step dt ({self.dt})")
+        if self.duration / self.dt > MAX_STEPS:
+            raise ValueError(f"duration / dt = {self.duration:g} / {self.dt:g} = {self.duration / self.dt:.3g} steps; "
+                             f"a run takes at most {MAX_STEPS:.0e} (raise dt or shorten duration)")
         _choice("integrator", self.integrator, ("rk4", "semi_implicit_euler"))
         object.__setattr__(self, "tau_max", _vector("tau_max", self.tau_max, lambda a, v: _positive(a, v, True)))
         object.__setattr__(self, "noise_std", _vector("noise_std", self.noise_std, _nonnegative))
         object.__setattr__(self, "divergence_bound", _positive("divergence_bound", self.divergence_bound))
-        if int(self.decimation) != self.decimation or self.decimation < 0:
-            raise ValueError(f"decimation must be an integer >= 0, got {self.decimation!r}")
-        if int(self.seed) != self.seed or self.seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        object.__setattr__(self, "decimation", _integer("decimation", self.decimation, 0, 2**62))
+        object.__setattr__(self, "seed", _integer("seed", self.seed, 0, 2**64 - 1))
         for name in ("q0", "qd0"):
             v = getattr(self, name)
             if v is not None:
                 object.__setattr__(self, name, _vector(name, v))
+        for name in ("actuator_fault", "sensor_fault", "parameter_fault"):
+            fault = getattr(self, name)
+            if fault is not None and fault.onset >= self.duration:
+                raise ValueError(f"{name}.onset = {fault.onset:g} s is at or after the end of the run "
+                                 f"(duration = {self.duration:g} s): the fault would never act")
         names = _core.parameter_names(self.plant.kind)
         if self.parameter_fault is not None and self.parameter_fault.name not in names:
             raise ValueError(
@@ -582,46 +719,58 @@ class Scenario:
         return (np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float),
                 np.ascontiguousarray(qdd, dtype=float))
 
+    def initial_state(self) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+        """(q(0), q̇(0)) of the true plant, one entry per joint: q0 and qd0, or where None the
+        reference's q_d(0) and q̇_d(0)."""
+        n = self.plant.dof
+        q_d, qd_d, _ = self.trajectory.sample(np.array([0.0]), n)
+        q0 = self.q0 if self.q0 is not None else q_d[0]
+        qd0 = self.qd0 if self.qd0 is not None else qd_d[0]
+        return (tuple(float(v) for v in np.broadcast_to(q0, (n,))), tuple(float(v) for v in np.broadcast_to(qd0, (n,))))
+
     # -- dict / TOML configuration ---------------------------------------------------------------
     @classmethod
-    def from_dict(cls, data: dict) -> "Scenario":
+    def from_dict(cls, data: Mapping) -> "Scenario":
         """Build from nested dicts (a parsed TOML file). Unknown keys raise ValueError naming them.
 
         Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi), ftc (or
         ftc = false), trajectory (kind = sinusoid|rest_to_rest|constant), actuator_fault,
-        sensor_fault, parameter_fault, disturbance, true_plant, limits; plus the scalar fields.
+        sensor_fault, parameter_fault, disturbance (each also = false: none), model, limits;
+        plus the scalar fields. A table may also be given as the config object itself.
         """
-        if not isinstance(data, dict):
+        if not isinstance(data, Mapping):
             raise ValueError(f"scenario must be a table/dict, got {data!r}")
         names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - names)
+        unknown = sorted(map(str, set(data) - names))
         if unknown:
-            raise ValueError(f"scenario: unknown key {unknown[0]!r} (known: {', '.join(sorted(names))})")
+            raise ValueError(f"scenario: unknown key {unknown[0]!r} (known: {_keys(names)})")
         kw = dict(data)
 
         def kinded(key, registry, default):
+            if kw[key] is None or isinstance(kw[key], tuple(registry.values())):  # None: the default
+                return kw[key]
+            if not isinstance(kw[key], Mapping):
+                raise ValueError(f"{key} must be a table/dict, got {kw[key]!r}")
             table = dict(kw[key])
             kind = table.pop("kind", default)
-            if kind not in registry:
+            if not isinstance(kind, str) or kind not in registry:
                 raise ValueError(f"{key}.kind must be one of {', '.join(registry)}, got {kind!r}")
             return _from_dict(registry[kind], table, key)
 
         if "plant" in kw:
             kw["plant"] = kinded("plant", PLANTS, "pendulum")
-        if "model" in kw and kw["model"] is not None:
-            kw["model"] = kinded("model", PLANTS, kw.get("plant", Pendulum()).kind)
+        if "model" in kw:
+            kw["model"] = kinded("model", PLANTS, getattr(kw.get("plant"), "kind", "pendulum"))
         if "nominal" in kw:
             kw["nominal"] = kinded("nominal", NOMINALS, "pd_plus")
         if "trajectory" in kw:
             kw["trajectory"] = kinded("trajectory", TRAJECTORIES, "sinusoid")
-        if "ftc" in kw:
-            kw["ftc"] = None if kw["ftc"] in (False, None) else _from_dict(Ftc, kw["ftc"], "ftc")
-        for key, klass in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
-                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits)):
-            if key in kw and kw[key] not in (None, False):
-                kw[key] = _from_dict(klass, kw[key], key)
-            elif key in kw:
-                kw[key] = None
+        if kw.get("limits") is not None:
+            kw["limits"] = _from_dict(Limits, kw["limits"], "limits")
+        for key, klass in (("ftc", Ftc), ("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
+                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance)):
+            if key in kw:
+                kw[key] = None if kw[key] is False or kw[key] is None else _from_dict(klass, kw[key], key)
         return cls(**kw)
 
     # -- the C++ run specification ----------------------------------------------------------------
@@ -633,9 +782,8 @@ class Scenario:
         s.integrator = self.integrator
         s.dt = self.dt
         s.steps = self.steps
-        q_d, qd_d, _ = self.trajectory.sample(np.array([0.0]), self.plant.dof)
-        s.q0 = list(self.q0) if self.q0 is not None else list(q_d[0])
-        s.qd0 = list(self.qd0) if self.qd0 is not None else list(qd_d[0])
+        q0, qd0 = self.initial_state()
+        s.q0, s.qd0 = list(q0), list(qd0)
         nom = self.nominal
         s.nominal = nom.kind
         if isinstance(nom, PdPlus):

@@ -44,7 +44,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
-from .config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault
+from .config import (ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault, _bool, _finite,
+                     _integer, _is_number, _positive, _string)
 
 __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
            "apply_point", "check_path", "load",
@@ -52,6 +53,7 @@ __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "toler
            "from_config", "run_config"]
 
 FORMAT = "gpiftc-sweep/1"
+MAX_RUNS = 10**7  # the most runs one sweep may define (grid points × samples)
 
 # ----------------------------------------------------------------------------- distributions
 @dataclass(frozen=True)
@@ -94,12 +96,12 @@ class Normal:
     high: float = math.inf
 
     def __post_init__(self):
-        for name in ("mean", "std"):
+        _finite("Normal: mean", self.mean)
+        _positive("Normal: std", self.std)
+        for name in ("low", "high"):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"Normal: {name} must be a finite number, got {v!r}")
-        if not self.std > 0:
-            raise ValueError(f"Normal: std must be positive, got {self.std!r}")
+            if not _is_number(v) or math.isnan(v):
+                raise ValueError(f"Normal: {name} must be a number, got {v!r}")
         if not self.low < self.high:
             raise ValueError(f"Normal: low ({self.low!r}) must be below high ({self.high!r})")
 
@@ -118,10 +120,11 @@ DISTRIBUTIONS = {"uniform": Uniform, "normal": Normal, "loguniform": LogUniform}
 
 def _check_interval(name, low, high):
     for label, v in (("low", low), ("high", high)):
-        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-            raise ValueError(f"{name}: {label} must be a finite number, got {v!r}")
+        _finite(f"{name}: {label}", v)
     if not low < high:
         raise ValueError(f"{name}: low ({low!r}) must be below high ({high!r}) (an empty range)")
+    if not math.isfinite(high - low):
+        raise ValueError(f"{name}: the range [{low!r}, {high!r}] is wider than the largest float")
 
 
 # ----------------------------------------------------------------------------- parameter paths
@@ -198,8 +201,6 @@ def _current(base: Scenario, head: str):
 
 
 def _vector_with(current, n: int, i: int, value):
-    if current is None:
-        current = (0.0,)
     v = list(np.broadcast_to(np.asarray(current, dtype=object), (n,)))
     v[i] = value
     return v
@@ -230,7 +231,7 @@ def apply_point(base: Scenario, values: Mapping[str, Any], check: bool = True) -
             value = value.item()
         parts = head.split(".")
         if len(parts) == 1:
-            top[head] = _vector_with(top.get(head, getattr(base, head)), n, idx, value) if idx is not None else value
+            top[head] = _vector_with(top.get(head, _current_vector(base, head)), n, idx, value) if idx is not None else value
         elif len(parts) == 3:  # <section>.observer.<order|bandwidth>
             observers.setdefault(parts[0], {})[parts[2]] = value
         else:
@@ -246,54 +247,60 @@ def apply_point(base: Scenario, values: Mapping[str, Any], check: bool = True) -
     kw = dict(top)
     for sec, changes in sections.items():
         kw[sec] = dataclasses.replace(_section(base, sec), **changes)
-    if "plant" in kw and base.model is None and "model" not in kw:
-        pass  # the nominal model follows the plant (Scenario.nominal_model: the plant without friction)
-    if "seed" in kw:
-        kw["seed"] = int(kw["seed"])
     return base.replace(**kw)
+
+
+def _current_vector(base: Scenario, name: str):
+    """A top-level vector field as the run uses it: q0 / qd0 left at None are q_d(0) / q̇_d(0)."""
+    if name in ("q0", "qd0") and getattr(base, name) is None:
+        return base.initial_state()[0 if name == "q0" else 1]
+    return getattr(base, name)
 
 
 # ----------------------------------------------------------------------------- the definition
 def _axis(path: str, values) -> np.ndarray:
+    where = f"grid {path!r}"
     if isinstance(values, Mapping):
-        unknown = sorted(set(values) - {"start", "stop", "num", "step", "values"})
+        unknown = sorted(map(str, set(values) - {"start", "stop", "num", "step", "values"}))
         if unknown:
-            raise ValueError(f"grid {path!r}: unknown key {unknown[0]!r} (known: num, start, step, stop, values)")
+            raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: num, start, step, stop, values)")
         if "values" in values:
+            if len(values) > 1:
+                raise ValueError(f"{where}: 'values' and {sorted(set(values) - {'values'})[0]!r} conflict; give one")
             values = values["values"]
         else:
-            try:
-                start, stop = float(values["start"]), float(values["stop"])
-            except KeyError as e:
-                raise ValueError(f"grid {path!r}: a range needs {e.args[0]!r} (start, stop and num or step)") from None
-            except (TypeError, ValueError):
-                raise ValueError(f"grid {path!r}: start and stop must be numbers, got {values!r}") from None
+            for key in ("start", "stop"):
+                if key not in values:
+                    raise ValueError(f"{where}: a range needs {key!r} (start, stop and num or step)")
+            start, stop = _finite(f"{where}: start", values["start"]), _finite(f"{where}: stop", values["stop"])
+            if ("num" in values) == ("step" in values):
+                raise ValueError(f"{where}: a range needs one of num or step")
             if "num" in values:
-                num = values["num"]
-                if not isinstance(num, int) or isinstance(num, bool) or num < 1:
-                    raise ValueError(f"grid {path!r}: num must be an integer >= 1, got {num!r}")
+                num = _integer(f"{where}: num", values["num"], 1, MAX_RUNS)
                 values = np.linspace(start, stop, num)
-            elif "step" in values:
-                step = float(values["step"])
-                if not step > 0 or stop < start:
-                    raise ValueError(f"grid {path!r}: an empty range (start={start}, stop={stop}, step={step})")
-                values = start + step * np.arange(int(math.floor((stop - start) / step + 1e-9)) + 1)
             else:
-                raise ValueError(f"grid {path!r}: a range needs num or step")
+                step = _positive(f"{where}: step", values["step"])
+                if stop < start:
+                    raise ValueError(f"{where}: an empty range (start={start}, stop={stop}, step={step})")
+                count = math.floor((stop - start) / step + 1e-9) + 1
+                if not count <= MAX_RUNS:
+                    raise ValueError(f"{where}: {start} to {stop} by {step} is {count:.3g} values; at most {MAX_RUNS:.0e}")
+                values = start + step * np.arange(int(count))
     if isinstance(values, (str, bytes)) or np.ndim(values) == 0:
         values = [values]
-    arr = np.asarray(list(values))
-    if arr.size == 0:
-        raise ValueError(f"grid {path!r} is empty")
-    if arr.ndim != 1:
-        raise ValueError(f"grid {path!r}: give one value per grid point (scalars; use {path}[i] for a joint)")
-    if arr.dtype.kind in "iub":
-        arr = arr.astype(float)
-    if arr.dtype.kind not in "fU":
-        raise ValueError(f"grid {path!r}: values must be numbers or strings, got {values!r}")
-    if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
-        raise ValueError(f"grid {path!r}: values must be finite")
-    return arr
+    if not isinstance(values, (list, tuple, np.ndarray)):
+        raise ValueError(f"{where}: give a list of values or a range table, got {values!r}")
+    values = list(values)
+    if not values:
+        raise ValueError(f"{where} is empty")
+    if len(values) > MAX_RUNS:
+        raise ValueError(f"{where}: {len(values)} values; at most {MAX_RUNS:.0e}")
+    numbers = all(_is_number(v) for v in values)
+    if not numbers and not all(isinstance(v, str) for v in values):
+        raise ValueError(f"{where}: values must be numbers (not booleans) or strings, all of one kind, got {values!r}")
+    if numbers:
+        return np.array([_finite(f"{where}[{i}]", v) for i, v in enumerate(values)])
+    return np.asarray(values, dtype=str)
 
 
 def _distribution(path: str, d) -> Any:
@@ -337,14 +344,16 @@ class SweepDefinition:
               samples: Optional[int] = None, seed: int = 0) -> "SweepDefinition":
         if not isinstance(base, Scenario):
             raise ValueError(f"base must be a gpiftc.Scenario, got {type(base).__name__}")
+        for name, table in (("grid", grid), ("random", random)):
+            if table is not None and not isinstance(table, Mapping):
+                raise ValueError(f"{name} must be a table of parameter paths, got {table!r}")
         grid = dict(grid or {})
         random = dict(random or {})
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+        seed = _integer("seed", seed, 0, 2**128)
         if random and samples is None:
             raise ValueError("random parameters need samples = the number of Monte Carlo draws")
-        if samples is not None and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1):
-            raise ValueError(f"samples must be an integer >= 1, got {samples!r}")
+        if samples is not None:
+            samples = _integer("samples", samples, 1, MAX_RUNS)
         if not grid and not random and samples is None:
             raise ValueError("nothing to sweep: give grid and/or random parameters")
         both = sorted(set(grid) & set(random))
@@ -353,16 +362,20 @@ class SweepDefinition:
         for path in list(grid) + list(random):
             check_path(base, path)
         axes = tuple((p, _axis(p, v)) for p, v in grid.items())
-        for p, arr in axes:  # every grid value alone on the base scenario: bad values fail early, by name
+        points = math.prod(len(a) for _, a in axes) * max(samples or 1, 1)
+        if points > MAX_RUNS:
+            raise ValueError(f"the sweep defines {points:.3g} runs (grid points × samples); at most {MAX_RUNS:.0e}")
+        firsts = {p: arr[0] for p, arr in axes}
+        for p, arr in axes:  # every grid value, the other axes at their first: bad values fail early, by name
             for v in arr:
-                _validated(base, {p: v})
+                _validated(base, {**firsts, p: v})
         dists = tuple((p, _distribution(p, d)) for p, d in random.items())
         samples = int(samples) if samples is not None else 0
         children = np.random.SeedSequence(int(seed)).spawn(len(dists))
         draws = tuple((p, d.draw(np.random.default_rng(c), samples)) for (p, d), c in zip(dists, children))
         for p, arr in draws:  # the extremes of every drawn column
             for v in (arr.min(), arr.max()):
-                _validated(base, {p: v})
+                _validated(base, {**firsts, p: v})
         return cls(base, axes, dists, samples, int(seed), draws)
 
     @property
@@ -609,6 +622,9 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
     stop_on_violation: stop each run at its first broken Definition 1 limit (faster; the maxima
     then cover the run up to that point only). on_chunk(i, rows): called after chunk i is saved.
     """
+    stop_on_violation = _bool("stop_on_violation", stop_on_violation)
+    if out is not None:
+        out = _directory("out", out)
     defn = SweepDefinition.build(base, grid, random, samples, seed)
     n = defn.runs
     if chunk_size is None:
@@ -677,6 +693,13 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
         save_npz(os.path.join(out, "results.npz"), results)
         save_csv(os.path.join(out, "results.csv"), results)
     return _finish(results, as_frame)
+
+
+def _directory(name: str, value) -> str:
+    """An output directory: a non-empty path (str or os.PathLike)."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    return _string(name, value)
 
 
 def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_size: int, chunks: int,
@@ -953,44 +976,76 @@ def _flatten(table: Mapping, leaf: Callable[[Any], bool], prefix: str = "") -> D
 def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[str, Any]]:
     """A parsed sweep TOML: ``[scenario]`` (keys of Scenario.from_dict) and ``[sweep]`` (grid,
     random, samples, seed, chunk_size, out, stop_on_violation, threads, plot). Returns
-    (base scenario, keyword arguments of sweep() plus 'plot')."""
+    (base scenario, keyword arguments of sweep() plus 'plot'). Every key is checked here, by name."""
     if not isinstance(data, Mapping):
         raise ValueError(f"{where} must be a table")
-    unknown = sorted(set(data) - {"scenario", "sweep"})
+    unknown = sorted(map(str, set(data) - {"scenario", "sweep"}))
     if unknown:
         raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, sweep)")
     if "sweep" not in data:
         raise ValueError(f"{where}: a [sweep] table is required")
     try:
-        base = Scenario.from_dict(dict(data.get("scenario", {})))
+        scenario = data.get("scenario", {})
+        if not isinstance(scenario, Mapping):
+            raise ValueError(f"must be a table, got {scenario!r}")
+        base = Scenario.from_dict(dict(scenario))
     except ValueError as e:
         raise ValueError(f"{where}: [scenario] {e}") from None
     sw = data["sweep"]
     if not isinstance(sw, Mapping):
         raise ValueError(f"{where}: sweep must be a table")
-    unknown = sorted(set(sw) - set(_SWEEP_KEYS))
+    unknown = sorted(map(str, set(sw) - set(_SWEEP_KEYS)))
     if unknown:
         raise ValueError(f"{where}: [sweep] unknown key {unknown[0]!r} (known: {', '.join(sorted(_SWEEP_KEYS))})")
-    kw = {k: v for k, v in sw.items() if k not in ("grid", "random", "plot")}
-    range_keys = {"start", "stop", "num", "step", "values"}
-    kw["grid"] = _flatten(sw.get("grid", {}), lambda v: bool(set(v) & range_keys))
-    # a distribution table holds numbers and lists only; a table holding tables is a dotted path
-    kw["random"] = _flatten(sw.get("random", {}), lambda v: not any(isinstance(x, Mapping) for x in v.values()))
-    plot = dict(sw.get("plot", {}))
-    for name, table in plot.items():
-        if name not in _PLOT_KEYS:
-            raise ValueError(f"{where}: [sweep.plot] unknown key {name!r} (known: {', '.join(_PLOT_KEYS)})")
-        if not isinstance(table, Mapping):
-            raise ValueError(f"{where}: [sweep.plot.{name}] must be a table")
-        bad = sorted(set(table) - set(_PLOT_KEYS[name]))
-        if bad:
-            raise ValueError(f"{where}: [sweep.plot.{name}] unknown key {bad[0]!r} "
-                             f"(known: {', '.join(_PLOT_KEYS[name])})")
-        for p in ("x", "y", "magnitude"):
-            if p in table:
-                check_path(base, table[p])
-    kw["plot"] = plot
+    try:
+        kw = _sweep_options(sw)
+        for name in ("grid", "random", "plot"):
+            if not isinstance(sw.get(name, {}), Mapping):
+                raise ValueError(f"[sweep] {name} must be a table, got {sw[name]!r}")
+        range_keys = {"start", "stop", "num", "step", "values"}
+        kw["grid"] = _flatten(sw.get("grid", {}), lambda v: bool(set(v) & range_keys))
+        # a distribution table holds numbers and lists only; a table holding tables is a dotted path
+        kw["random"] = _flatten(sw.get("random", {}), lambda v: not any(isinstance(x, Mapping) for x in v.values()))
+        kw["plot"] = _plot_options(base, sw.get("plot", {}))
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from None
     return base, kw
+
+
+def _sweep_options(sw: Mapping) -> Dict[str, Any]:
+    """The scalar [sweep] keys, each checked."""
+    checks = {"samples": lambda n, v: _integer(n, v, 1, MAX_RUNS), "seed": lambda n, v: _integer(n, v, 0, 2**128),
+              "chunk_size": lambda n, v: _integer(n, v, 1, MAX_RUNS), "threads": lambda n, v: _integer(n, v, 0, 4096),
+              "out": _directory, "stop_on_violation": _bool}
+    return {k: checks[k](f"[sweep] {k}", v) for k, v in sw.items() if k in checks}
+
+
+def _plot_options(base: Scenario, plot: Mapping) -> Dict[str, Dict[str, Any]]:
+    numeric = [n for n, t in _SUMMARY_FIELDS if t in ("f8", "i8")]
+    out = {}
+    for name, table in plot.items():
+        where = f"[sweep.plot.{name}]"
+        if name not in _PLOT_KEYS:
+            raise ValueError(f"[sweep.plot] unknown key {name!r} (known: {', '.join(_PLOT_KEYS)})")
+        if not isinstance(table, Mapping):
+            raise ValueError(f"{where} must be a table, got {table!r}")
+        bad = sorted(map(str, set(table) - set(_PLOT_KEYS[name])))
+        if bad:
+            raise ValueError(f"{where} unknown key {bad[0]!r} (known: {', '.join(_PLOT_KEYS[name])})")
+        opts = dict(table)
+        for key in ("x", "y", "magnitude"):
+            if key in opts:
+                check_path(base, _string(f"{where} {key}", opts[key]))
+        if "value" in opts and opts["value"] not in numeric:
+            raise ValueError(f"{where} value must be a numeric result column ({', '.join(numeric)}), got {opts['value']!r}")
+        if "limit" in opts:
+            opts["limit"] = _finite(f"{where} limit", opts["limit"])
+        if "bins" in opts:
+            opts["bins"] = _integer(f"{where} bins", opts["bins"], 1, 10**6)
+        if "file" in opts:
+            _string(f"{where} file", opts["file"])
+        out[name] = opts
+    return out
 
 
 def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, threads: Optional[int] = None,
