@@ -139,6 +139,18 @@ def _from_dict(cls, data: Any, where: str):
 
 # ----------------------------------------------------------------------------- plants
 @dataclass(frozen=True)
+class PlantDefaults:
+    """What a Scenario takes from its plant's class for the fields left at None: the actuator
+    saturation (``tau_max``), the Definition 1 limits (``limits.torque``, ``limits.error_deg``) and
+    the reference (``trajectory``). Each plant class states them once, in ``defaults()``."""
+
+    tau_max: Tuple[float, ...]  # actuator saturation per joint [N m]
+    torque_limit: Tuple[float, ...]  # Definition 1: max |τ| per joint [N m]
+    error_deg: float  # Definition 1: max |q − q_d| [°]
+    trajectory: Any  # q_d(t): a Sinusoid, RestToRest or Constant
+
+
+@dataclass(frozen=True)
 class Pendulum:
     """The paper's geared pendulum, eq. (19). B and Fc are not given in the paper (our defaults)."""
 
@@ -160,6 +172,13 @@ class Pendulum:
         for name in ("M", "m", "B", "Fc"):
             object.__setattr__(self, name, _nonnegative(f"pendulum.{name}", getattr(self, name)))
         object.__setattr__(self, "g", _finite("pendulum.g", self.g))
+
+    @classmethod
+    def defaults(cls) -> PlantDefaults:
+        """§4.4: the actuator saturates at 4.48 N m, which is also the Definition 1 torque limit,
+        and the error margin is 2°. The reference (π/2 rad at 0.2 Hz, ``Sinusoid()``) is our
+        choice where the paper is silent."""
+        return PlantDefaults(tau_max=(4.48,), torque_limit=(4.48,), error_deg=2.0, trajectory=Sinusoid())
 
     @property
     def inertia(self) -> float:
@@ -197,6 +216,17 @@ class PlanarArm:
 
     kind = "planar_arm"
     dof = 2
+
+    @classmethod
+    def defaults(cls) -> PlantDefaults:
+        """The Pelican's motors deliver at most 150 N m (shoulder) and 15 N m (elbow) (Kelly &
+        Santibáñez); these are the saturation and the Definition 1 torque limits. The reference is
+        ±45° on both joints at 0.2 Hz: its gravity torque is at most (m1 lc1 + m2 l1) g sin 45° +
+        m2 lc2 g ≈ 8.6 N m at the shoulder and 0.46 N m at the elbow. The error margin is the
+        pendulum's 2°: with the same K_p = 100, PD+ turns a constant torque f into an error of
+        f/K_p on any plant, so 2° means the same 3.5 N m of uncompensated torque."""
+        return PlantDefaults(tau_max=(150.0, 15.0), torque_limit=(150.0, 15.0), error_deg=2.0,
+                             trajectory=Sinusoid(amplitude=(math.pi / 4, math.pi / 4), frequency=0.2))
 
     def __post_init__(self):
         for name in ("m1", "m2", "l1"):
@@ -574,14 +604,18 @@ TRAJECTORIES = {"sinusoid": Sinusoid, "rest_to_rest": RestToRest, "constant": Co
 # ----------------------------------------------------------------------------- scenario
 @dataclass(frozen=True)
 class Limits:
-    """Definition 1: max |q − q_d| ≤ error_deg [°] and max |τ| ≤ torque [N m] (§4.4)."""
+    """Definition 1: max |q − q_d| ≤ error_deg [°] and max |τ| ≤ torque [N m] per joint (§4.4).
+    None: the plant's default (``Pendulum.defaults()``, ``PlanarArm.defaults()``), filled in by
+    the Scenario."""
 
-    error_deg: float = 2.0
-    torque: VectorLike = 4.48
+    error_deg: Optional[float] = None
+    torque: Optional[VectorLike] = None
 
     def __post_init__(self):
-        object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
-        object.__setattr__(self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True)))
+        if self.error_deg is not None:
+            object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
+        if self.torque is not None:
+            object.__setattr__(self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True)))
 
 
 MAX_STEPS = 10**8  # the most steps one run may take (10⁴ s at dt = 1e-4 s)
@@ -596,8 +630,11 @@ class Scenario:
     ``plant`` is the simulated (true) plant, ``model`` the designer's nominal model used by the
     controllers and by the nominal closed loop that gives q_n (default: the plant without friction).
 
-    Defaults where the paper is silent (see docs/reproduction.md): a sinusoid of amplitude π/2
-    rad at 0.2 Hz, 20 s at dt = 1e-4 s with RK4,
+    ``trajectory``, ``tau_max`` and ``limits`` (or either of its fields) left at None are the
+    plant's defaults (``Pendulum.defaults()``: the paper's 4.48 N m and 2°; ``PlanarArm.defaults()``:
+    the Pelican's 150 / 15 N m motors). :meth:`replace` fills them in again from the new plant.
+
+    Defaults where the paper is silent (see docs/reproduction.md): 20 s at dt = 1e-4 s with RK4,
     disturbance 0.02 sin(2π·1 t) N m, the true plant starting on the reference. A fault must start
     before the end of the run, and a run takes at most MAX_STEPS steps.
     """
@@ -605,14 +642,14 @@ class Scenario:
     plant: Union[Pendulum, PlanarArm] = field(default_factory=Pendulum)
     nominal: Union[PdPlus, GpiController] = field(default_factory=PdPlus)
     ftc: Optional[Ftc] = field(default_factory=Ftc)
-    trajectory: Union[Sinusoid, RestToRest, Constant] = field(default_factory=Sinusoid)
+    trajectory: Optional[Union[Sinusoid, RestToRest, Constant]] = None  # None: the plant's default
     actuator_fault: Optional[ActuatorFault] = None
     sensor_fault: Optional[SensorFault] = None
     parameter_fault: Optional[ParameterFault] = None
     disturbance: Optional[Disturbance] = field(default_factory=lambda: Disturbance(amplitude=0.02, frequency=1.0))
     model: Optional[Union[Pendulum, PlanarArm]] = None  # the designer's model; None: plant without friction
-    tau_max: VectorLike = 4.48  # actuator saturation; math.inf disables it
-    limits: Limits = field(default_factory=Limits)
+    tau_max: Optional[VectorLike] = None  # actuator saturation (math.inf disables it); None: the plant's default
+    limits: Optional[Limits] = None  # None (or a None field): the plant's default
     dt: float = 1e-4
     duration: float = 20.0
     integrator: str = "rk4"
@@ -629,11 +666,11 @@ class Scenario:
             raise ValueError(f"model must be a {type(self.plant).__name__} like plant, got {self.model!r}")
         _instance("nominal", self.nominal, (PdPlus, GpiController))
         _instance("ftc", self.ftc, (Ftc,), optional=True)
-        _instance("trajectory", self.trajectory, _TRAJECTORY_CLASSES)
+        _instance("trajectory", self.trajectory, _TRAJECTORY_CLASSES, optional=True)
         for name, cls in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
-                          ("parameter_fault", ParameterFault), ("disturbance", Disturbance)):
+                          ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits)):
             _instance(name, getattr(self, name), (cls,), optional=True)
-        _instance("limits", self.limits, (Limits,))
+        self._fill_plant_defaults()
         n = self.plant.dof
         object.__setattr__(self, "dt", _positive("dt", self.dt))
         object.__setattr__(self, "duration", _positive("duration", self.duration))
@@ -673,6 +710,24 @@ class Scenario:
         for label, vec in self._vectors():
             _check_dof(label, vec, n)
 
+    def _fill_plant_defaults(self) -> None:
+        """Replace the None fields by the plant's defaults; remember which were None (for replace)."""
+        d = self.plant.defaults()
+        given = {}
+        if self.trajectory is None:
+            given["trajectory"] = None
+            object.__setattr__(self, "trajectory", d.trajectory)
+        if self.tau_max is None:
+            given["tau_max"] = None
+            object.__setattr__(self, "tau_max", d.tau_max)
+        limits = self.limits if self.limits is not None else Limits()
+        if limits.error_deg is None or limits.torque is None:
+            given["limits"] = self.limits
+            object.__setattr__(self, "limits", Limits(
+                error_deg=limits.error_deg if limits.error_deg is not None else d.error_deg,
+                torque=limits.torque if limits.torque is not None else d.torque_limit))
+        object.__setattr__(self, "_plant_defaulted", given)
+
     def _vectors(self):
         yield "tau_max", self.tau_max
         yield "noise_std", self.noise_std
@@ -708,7 +763,9 @@ class Scenario:
         return int(round(self.duration / self.dt))
 
     def replace(self, **changes) -> "Scenario":
-        return dataclasses.replace(self, **changes)
+        """A copy with `changes`; the fields that were None (the plant's defaults) stay None, so
+        they follow a new plant."""
+        return dataclasses.replace(self, **{**self._plant_defaulted, **changes})
 
     def time(self) -> np.ndarray:
         return np.arange(self.steps) * self.dt
