@@ -10,17 +10,20 @@ by the C++ kernel (``_core.simulate_batch``: a thread pool, GIL released, summar
 
 A parameter is named by its path in :class:`gpiftc.Scenario` (``valid_paths(base)`` lists them):
 ``plant.B``, ``actuator_fault.onset``, ``nominal.kp``, ``ftc.omega_n``, ``limits.error_deg``,
-``dt``… A vector field takes a scalar (every joint) or ``path[i]`` (joint i only). A fault table
-that is ``None`` in the base scenario is created with its defaults when one of its fields is
-swept. ``ftc.observer.order`` and ``ftc.observer.bandwidth`` (and ``nominal.observer.*`` for a GPI
+``dt``… A vector field takes a scalar (every joint) or ``path[i]`` (joint i only; ``q0[i]`` and
+``qd0[i]`` left at None keep the other joints at q_d(0), q̇_d(0)). A fault table that is ``None``
+in the base scenario is created with its defaults when one of its fields is swept (its onset,
+10 s, must then fall inside the run: sweep or set the onset for shorter runs).
+``ftc.observer.order`` and ``ftc.observer.bandwidth`` (and ``nominal.observer.*`` for a GPI
 nominal controller) replace the observer by ``ObserverDesign.bandwidth(ω_o, order)``: all p+2
 roots at −ω_o. ω_o is the swept bandwidth, or else the geometric mean of the base observer's root
 magnitudes (λ₀^(1/(p+2)); 10 rad/s for the paper's design), so only the order changes.
 
-The grid is the Cartesian product of its axes (the first axis varies slowest); Monte Carlo
-``samples`` draws are repeated at every grid point (common random numbers: draw s is the same
-plant at every grid point). Results are one row per run, a pandas DataFrame when pandas is
-installed (``as_frame``), else a numpy structured array.
+Every value is checked before anything runs: each grid value with the other axes at their first
+value, and at most MAX_RUNS runs in all. The grid is the Cartesian product of its axes (the first
+axis varies slowest); Monte Carlo ``samples`` draws are repeated at every grid point (common
+random numbers: draw s is the same plant at every grid point). Results are one row per run, a
+pandas DataFrame when pandas is installed (``as_frame``), else a numpy structured array.
 
 With ``out=DIR`` every finished chunk is written atomically (tmp file + ``os.replace``) under
 ``DIR/chunks`` next to a manifest keyed by a hash of the sweep definition; rerunning the same
@@ -769,9 +772,8 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     check_path(base, magnitude)
     if grid and magnitude in grid or random and magnitude in random:
         raise ValueError(f"{magnitude!r} is the bisected parameter; do not also put it in grid or random")
-    for name, v in (("low", low), ("high", high), ("tol", tol)):
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{name} must be a finite number, got {v!r}")
+    low, high, tol = _finite("low", low), _finite("high", high), _finite("tol", tol)
+    threads = _integer("threads", threads, 0, 4096)
     if not low < high:
         raise ValueError(f"low ({low}) must be below high ({high}) (an empty range)")
     if not tol > 0:
