@@ -215,7 +215,7 @@ def test_sampled_radius_at_1e_3_is_unstable_as_the_kernel_is():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             s = simulate(_probe(dt, Ftc()).replace(duration=0.5), record=False).summary
-        assert not s.stable
+        assert not s.bounded
     assert sampled_spectral_radius(1e-4, 100, 50, PAPER_H) < 1.0
 
 
@@ -243,7 +243,7 @@ def _simulated_rates(sc, steps):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = simulate(sc.replace(duration=steps * sc.dt))
-    if not r.summary.stable:
+    if not r.summary.bounded:
         return math.inf, math.inf
     return _envelope_rate(r.q - r.q_d), _envelope_rate(r.q - r.q_n)
 

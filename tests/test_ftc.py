@@ -125,7 +125,7 @@ def test_zoh_observer_loop_stays_stable_at_slow_sampling():
 
 
 def test_euler_observer_at_slow_sampling_warns_before_running():
-    sc = _slow_scenario("euler").replace(duration=DT_SLOW)  # one tick: only the design check
+    sc = _slow_scenario("euler").replace(duration=DT_SLOW, actuator_fault=None)  # one tick: only the design check
     with pytest.warns(RuntimeWarning, match="forward-Euler observer is unstable"):
         gpiftc.simulate(sc)
 
@@ -153,4 +153,4 @@ def test_no_instability_warning_for_a_stable_euler_observer():
         warnings.simplefilter("always")
         r = gpiftc.simulate(sc)
     assert not [w for w in caught if "unstable" in str(w.message)], [str(w.message) for w in caught]
-    assert r.summary.stable
+    assert r.summary.bounded

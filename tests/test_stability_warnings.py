@@ -46,7 +46,7 @@ def test_pd_plus_100_50_at_1e_3_warns_at_every_call_site(ftc):
         assert "dt=0.001 s" in str(w) and f"radius {w.radius:.6g} > 1" in str(w) and "about 0.000316 s" in str(w), site
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        assert not simulate(sc.replace(tau_max=math.inf), record=False).summary.stable  # the kernel diverges
+        assert not simulate(sc.replace(tau_max=math.inf), record=False).summary.bounded  # the kernel diverges
         saturated = simulate(sc, record=False).summary  # saturation bounds it, in a torque limit cycle
         assert not saturated.tolerant and saturated.max_tau_commanded > 4 * max(sc.tau_max)
 
