@@ -28,7 +28,9 @@ def test_values_are_checked_once_per_distinct_axis_value_not_per_point(monkeypat
                                     random={"plant.Fc": Uniform(0.0, 0.03)}, samples=30, seed=1)
     assert defn.runs == 50 * 4 * 30
     assert len(calls) == 50 + 3 + 2  # each distinct grid value, and the extremes of the drawn column
-    assert all(len(c) == 1 for c in calls)
+    # each check sets one value, with the other grid axes at their first value
+    assert all(set(c) - {"plant.Fc"} == {"actuator_fault.magnitude", "plant.B"} for c in calls)
+    assert all(c["plant.B"] == 0.0 for c in calls if c["actuator_fault.magnitude"] != 0.0)
     assert sorted(paths) == ["actuator_fault.magnitude", "plant.B", "plant.Fc"]  # each path once
 
 

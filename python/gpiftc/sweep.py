@@ -392,11 +392,13 @@ class SweepDefinition:
 
     def validate(self, values: Optional[Sequence[Tuple[str, Any]]] = None,
                  on_value: Optional[Callable[[], None]] = None) -> None:
-        """Each of `values` (default values_to_check()) alone on the base scenario, so that a bad
-        value fails before anything runs, by name. (The paths were checked in build; every run's
-        scenario is validated again when its chunk builds it.)"""
+        """Each of `values` (default values_to_check()) on the base scenario with the other grid
+        axes at their first value (a magnitude axis beside an onset axis is checked at that onset),
+        so that a bad value fails before anything runs, by name. (The paths were checked in build;
+        every run's scenario is validated again when its chunk builds it.)"""
+        firsts = {p: arr[0] for p, arr in self.axes}
         for p, v in self.values_to_check() if values is None else values:
-            _validated(self.base, {p: v}, check=False)
+            _validated(self.base, {**firsts, p: v}, check=False)
             if on_value is not None:
                 on_value()
 
