@@ -50,19 +50,18 @@ def test_an_explicit_onset_overrides_the_scenarios():
 
 
 @pytest.mark.parametrize("kw, needle", [
-    (dict(scenario=dict(duration=5.0)), "the default actuator_fault.onset = 10 s is at or after the end of the run "
+    (dict(scenario=dict(duration=5.0)), "actuator_fault.onset = 10 s is at or after the end of the run "
                                         "(duration = 5 s)"),
     (dict(scenario=dict(duration=5.0, actuator_fault=ActuatorFault(onset=6.0))),
-     "the scenario's actuator_fault.onset = 6 s"),
+     "actuator_fault.onset = 6 s is at or after the end of the run"),
     (dict(scenario=dict(duration=5.0), onset=5.0), "onset = 5 s is at or after the end of the run"),
     (dict(scenario=dict(duration=5.0), family="mass", onset=7.0), "onset = 7 s"),
-    (dict(scenario=dict(duration=5.0), family="sensor_bias"), "the default sensor_fault.onset = 10 s"),
+    (dict(scenario=dict(duration=5.0), family="sensor_bias"), "sensor_fault.onset = 10 s is at or after the end of the run"),
     (dict(scenario=dict(duration=5.0), onset=-1.0), "actuator_fault.onset must be >= 0"),
 ])
 def test_a_fault_that_never_acts_is_refused(kw, needle):
-    sc = _pd(**kw.pop("scenario"))
-    with pytest.raises(ValueError) as e:
-        tolerance_limit(sc, kw.pop("family", "actuator"), **kw)
+    with pytest.raises(ValueError) as e:  # by the Scenario itself, or by the search
+        tolerance_limit(_pd(**kw.pop("scenario")), kw.pop("family", "actuator"), **kw)
     assert needle in str(e.value)
 
 
@@ -129,10 +128,10 @@ def test_units_and_the_scenarios_other_fault_fields_are_kept():
 
 def test_the_lockstep_search_refuses_a_fault_that_never_acts():
     base = Scenario(duration=1.5, dt=2e-4)  # no actuator fault: its default onset (10 s) is after the run
-    with pytest.raises(ValueError, match=r"point 0: actuator_fault.onset = 10 s is at or after the end of the run "
+    with pytest.raises(ValueError, match=r"actuator_fault.onset = 10 s is at or after the end of the run "
                                          r"\(duration = 1.5 s\)"):
         tolerance_limits(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=2, high=8.0, tol=1e-1)
-    with pytest.raises(ValueError, match=r"point 1: actuator_fault.onset = 2 s"):
+    with pytest.raises(ValueError, match=r"actuator_fault.onset = 2 s is at or after the end of the run"):
         tolerance_limits(base.replace(actuator_fault=ActuatorFault(onset=0.5)), grid={"actuator_fault.onset": [0.5, 2.0]},
                          high=8.0, tol=1e-1)
 

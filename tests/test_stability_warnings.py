@@ -11,7 +11,7 @@ from gpiftc import (ActuatorFault, Controller, Ftc, GpiController, LoopInstabili
                     SampledInstabilityWarning, UnstableReadingWarning, analysis, simulate)
 from gpiftc.sweep import sweep
 
-GRID = {"actuator_fault.magnitude": [0.0, 1.0]}
+GRID = {"plant.B": [0.0, 0.01]}
 
 
 def _caught(call):
