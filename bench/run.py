@@ -52,7 +52,7 @@ def eigen_include() -> str:
     for c in candidates:
         if c and os.path.isfile(os.path.join(c, "Eigen", "Dense")):
             return c
-    sys.exit("bench/run.py: Eigen not found (pip install cmeel-eigen, apt install libeigen3-dev, or set EIGEN3_INCLUDE_DIR)")
+    sys.exit("bench/run.py: Eigen not found (pip install '.[bench]', apt install libeigen3-dev, or set EIGEN3_INCLUDE_DIR)")
 
 
 def compile_benches(cxx: str, flags: list[str], build_dir: Path) -> dict[int, Path]:
@@ -180,7 +180,7 @@ def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dic
         try:
             q = fn(prob)
         except ImportError as e:  # a peer's package is not installed: say so, keep the others
-            print(f"[bench] peer {name} skipped: {e} (pip install scipy control)", file=sys.stderr)
+            print(f"[bench] peer {name} skipped: {e} (pip install '.[bench]')", file=sys.stderr)
             out[name] = {"ns_per_step": None, "ratio": None, "skipped": str(e)}
             continue
         wall = time.perf_counter() - t0
