@@ -1,6 +1,8 @@
 // gpiftc/core.hpp: vector types, configuration errors, finiteness guards.
 #pragma once
 
+#include "target.h"
+
 #include <Eigen/Dense>
 
 #include <cmath>
@@ -25,27 +27,33 @@ using Mat = Eigen::Matrix<T, N, N>;
 
 /// A configuration problem found while building a block. The message names the field and value.
 /// Blocks are built (and may fail) before the real-time loop; step() never produces one.
-#ifndef GPIFTC_STATUS_MESSAGE_SIZE
-#define GPIFTC_STATUS_MESSAGE_SIZE 256  // every block holds one; firmware may shrink it
-#endif
+/// Hosted builds format the message with the offending values into GPIFTC_STATUS_MESSAGE_SIZE
+/// bytes per block; with GPIFTC_NO_VSNPRINTF (the default on bare-metal targets, target.h) the
+/// message is its template, a pointer into flash.
 struct ConfigStatus {
   bool ok = true;
+#if defined(GPIFTC_NO_VSNPRINTF)
+  const char* message = "";
+
+  /// Records the first failure only: its template (the values are not kept).
+  void fail(const char* fmt, ...) {
+    if (!ok) return;
+    ok = false;
+    message = fmt;
+  }
+#else
   char message[GPIFTC_STATUS_MESSAGE_SIZE] = {0};
 
   /// Records the first failure only (printf-style message).
   void fail(const char* fmt, ...) {
     if (!ok) return;
     ok = false;
-#if defined(GPIFTC_NO_VSNPRINTF)
-    // Small targets: the message template without its values (no printf, no heap in newlib).
-    std::strncpy(message, fmt, sizeof(message) - 1);
-#else
     va_list args;
     va_start(args, fmt);
     std::vsnprintf(message, sizeof(message), fmt, args);
     va_end(args);
-#endif
   }
+#endif
 };
 
 #if GPIFTC_HAS_EXCEPTIONS
@@ -80,6 +88,17 @@ inline bool is_finite(float x) {
   std::memcpy(&bits, &x, sizeof bits);
   return (bits & 0x7f800000U) != 0x7f800000U;
 }
+namespace detail {
+/// x > 0 and finite, and a and b equal, tested on the bit pattern: no double arithmetic (which is
+/// software on single-precision FPUs such as the Cortex-M4F's).
+inline bool positive_finite_bits(double x) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  return is_finite(x) && !(bits >> 63) && bits != 0;
+}
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace detail
+
 template <class Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& m) {
   for (Eigen::Index j = 0; j < m.cols(); ++j)

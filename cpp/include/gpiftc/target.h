@@ -1,0 +1,20 @@
+/* gpiftc/target.h: build-target choices shared by the C++ kernel (core.hpp) and the C API
+ * (c_api.h, whose object sizes depend on them). Plain C, no includes.
+ *
+ * GPIFTC_NO_VSNPRINTF: a block's construction message is its template without the offending
+ *   values (a pointer into flash; no buffer, no printf, whose newlib version links the heap).
+ *   The default on bare-metal targets (no __unix__, __APPLE__ or _WIN32); define GPIFTC_VSNPRINTF
+ *   for formatted messages there too.
+ * GPIFTC_STATUS_MESSAGE_SIZE: the bytes of each block's formatted message (default 256). */
+#ifndef GPIFTC_TARGET_H
+#define GPIFTC_TARGET_H
+
+#if !defined(GPIFTC_NO_VSNPRINTF) && !defined(GPIFTC_VSNPRINTF) && \
+    !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
+#define GPIFTC_NO_VSNPRINTF 1
+#endif
+#ifndef GPIFTC_STATUS_MESSAGE_SIZE
+#define GPIFTC_STATUS_MESSAGE_SIZE 256
+#endif
+
+#endif /* GPIFTC_TARGET_H */
