@@ -38,6 +38,15 @@ struct FtcGains {
   PrefilterDesign prefilter;                 // low-pass on e before the outer loop (default: none)
 };
 
+/// Everything of an FTC controller that is discretized once for its dt (with expm): the outer
+/// observer and the prefilter. FtcController::discretization() returns it; computed on a host, it
+/// builds the same controller on firmware with no expm and no double-precision arithmetic.
+template <class T, int N, int MaxOrder = 6>
+struct FtcDiscretization {
+  DiscreteObserver<T, N, MaxOrder> observer;
+  DiscretePrefilter<T> prefilter;
+};
+
 /// The outer loop alone: GPI observer-based control law on e = q − q_n (eq. 13).
 template <class Model, int MaxOrder = 6>
 class FtcLaw {
@@ -50,9 +59,12 @@ class FtcLaw {
 
   FtcLaw(const Model& model, const Gains& gains, double dt)
       : model_(model), gains_(gains), observer_(gains.observer, dt, gains.discretization, false) {
-    detail::validate_pc(status_, "ftc", gains_.zeta, gains_.omega_n);
-    if (!observer_.is_valid()) status_.fail("ftc.%s", observer_.status().message);
-    detail::raise_if_failed(status_);
+    validate();
+  }
+  /// With the observer's matrices computed elsewhere (GpiObserver's precomputed constructor).
+  FtcLaw(const Model& model, const Gains& gains, double dt, const typename Observer::Discrete& observer)
+      : model_(model), gains_(gains), observer_(gains.observer, dt, gains.discretization, observer, false) {
+    validate();
   }
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
@@ -77,6 +89,12 @@ class FtcLaw {
   }
 
  private:
+  void validate() {
+    detail::validate_pc(status_, "ftc", gains_.zeta, gains_.omega_n);
+    if (!observer_.is_valid()) status_.fail("ftc.%s", observer_.status().message);
+    detail::raise_if_failed(status_);
+  }
+
   Model model_;
   Gains gains_;
   Observer observer_;
@@ -123,9 +141,24 @@ class FtcController {
         prefilter_(gains.prefilter, dt),
         dt_(dt),
         ftc_enabled_(ftc_enabled) {
-    valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
-             detector_.status().ok && prefilter_.is_valid() && model_.is_valid();
-    reset(VecN::Zero(), VecN::Zero());
+    finish_construction();
+  }
+  /// The same controller with its discretization computed elsewhere (discretization() of one
+  /// built from the same gains and dt, on a host): no expm. Matrices of another design or dt are
+  /// refused like any invalid parameter.
+  FtcController(const Model& model, const Inner& inner, const Gains& gains, const FtcDiscretization<T, N, MaxOrder>& d,
+                const Saturation<T, N>& saturation, double dt, Integrator integrator = Integrator::rk4,
+                bool ftc_enabled = true)
+      : model_(model),
+        inner_(inner),
+        law_(model, gains, dt, d.observer),
+        nominal_(model, inner, saturation, T(dt), integrator),
+        saturation_(saturation),
+        detector_(gains.threshold),
+        prefilter_(gains.prefilter, dt, d.prefilter),
+        dt_(dt),
+        ftc_enabled_(ftc_enabled) {
+    finish_construction();
   }
 
   /// False when any block was built from invalid parameters (only possible with -fno-exceptions,
@@ -135,7 +168,11 @@ class FtcController {
   const FtcLaw<Model, MaxOrder>& law() const { return law_; }
   const Inner& inner() const { return inner_; }
   const FaultDetector<T, N>& detector() const { return detector_; }
+  const Saturation<T, N>& saturation() const { return saturation_; }
+  const Prefilter<T, N>& prefilter() const { return prefilter_; }
   bool ftc_enabled() const { return ftc_enabled_; }
+  /// The observer's and the prefilter's discrete matrices, for building this controller without expm.
+  FtcDiscretization<T, N, MaxOrder> discretization() const { return {law_.observer().discrete(), prefilter_.discrete()}; }
   /// Share of τ_FTC currently injected (0 … 1).
   T blend() const { return blend_; }
   bool engaged() const { return engaged_; }
@@ -221,6 +258,12 @@ class FtcController {
   }
 
  private:
+  void finish_construction() {
+    valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
+             detector_.status().ok && prefilter_.is_valid() && model_.is_valid();
+    reset(VecN::Zero(), VecN::Zero());
+  }
+
   /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
   void hold(unsigned status) {
     out_.tau_applied = last_applied_;

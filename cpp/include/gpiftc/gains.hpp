@@ -58,7 +58,7 @@ inline bool polynomial_from_roots(const std::complex<double>* roots, int m, doub
 }
 
 /// The paper's p = 3 pattern, §4.3: p_o(s) = (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), in closed form.
-inline void paper_observer_coefficients(double zeta_o, double omega_o, double p_o, double coeffs[5]) {
+constexpr void paper_observer_coefficients(double zeta_o, double omega_o, double p_o, double coeffs[5]) {
   const double w = omega_o, z = zeta_o;
   coeffs[0] = p_o + 4 * z * w;                                           // λ4
   coeffs[1] = 2 * w * w + 4 * z * z * w * w + 4 * z * w * p_o;           // λ3
@@ -66,5 +66,18 @@ inline void paper_observer_coefficients(double zeta_o, double omega_o, double p_
   coeffs[3] = 4 * z * w * w * w * p_o + w * w * w * w;                   // λ1
   coeffs[4] = w * w * w * w * p_o;                                       // λ0
 }
+
+namespace detail {
+struct PaperObserverCoefficients {
+  double c[5];
+};
+constexpr PaperObserverCoefficients paper_observer_default() {
+  PaperObserverCoefficients p{};
+  paper_observer_coefficients(2.0, 10.0, 10.0, p.c);  // ζₒ = 2, ωₙₒ = pₒ = 10 (§4.3)
+  return p;
+}
+/// The §4.3 coefficients at compile time: default gains cost no double arithmetic on the target.
+inline constexpr PaperObserverCoefficients kPaperObserver = paper_observer_default();
+}  // namespace detail
 
 }  // namespace gpiftc

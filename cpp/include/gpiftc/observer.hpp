@@ -36,19 +36,50 @@ struct ObserverGains {
       for (int j = 0; j < order + 2 && j < max_states; ++j) g.coeffs(j, i) = c[j];
     return g;
   }
-  /// The paper's §4.3 design (p = 3): (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ).
-  static ObserverGains paper(double zeta_o = 2.0, double omega_o = 10.0, double p_o = 10.0) {
+  /// The paper's §4.3 design (p = 3): (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), with ζₒ = 2, ωₙₒ = pₒ = 10.
+  static ObserverGains paper() { return uniform(3, detail::kPaperObserver.c); }
+  static ObserverGains paper(double zeta_o, double omega_o = 10.0, double p_o = 10.0) {
     double c[5];
     paper_observer_coefficients(zeta_o, omega_o, p_o, c);
     return uniform(3, c);
   }
 };
 
+/// The discrete observer of one design at one dt: x̂⁺ = Φ x̂ + Γ_u u + Γ_y y per channel, padded to
+/// MaxOrder + 2 like GpiObserver's own. GpiObserver::discrete() returns it; computed on a host, it
+/// builds the same observer on firmware with no expm and no double-precision arithmetic.
+template <class T, int N, int MaxOrder = 6>
+struct DiscreteObserver {
+  static constexpr int max_states = MaxOrder + 2;
+  ObserverGains<N, MaxOrder> gains;  // the design the matrices were computed from
+  double dt = 0.0;
+  Discretization method = Discretization::zoh;
+  double spectral_radius = std::numeric_limits<double>::quiet_NaN();  // ρ(Φ), as computed on the host
+  Eigen::Matrix<T, max_states, max_states> phi[N];
+  Eigen::Matrix<T, max_states, N> gamma_u = Eigen::Matrix<T, max_states, N>::Zero();
+  Eigen::Matrix<T, max_states, N> gamma_y = Eigen::Matrix<T, max_states, N>::Zero();
+  DiscreteObserver() {
+    for (auto& p : phi) p.setZero();
+  }
+};
+
+namespace detail {
+template <int N, int MaxOrder>
+bool same_design(const ObserverGains<N, MaxOrder>& a, const ObserverGains<N, MaxOrder>& b) {
+  if (a.order != b.order) return false;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < MaxOrder + 2; ++j)
+      if (!same_bits(a.coeffs(j, i), b.coeffs(j, i))) return false;
+  return true;
+}
+}  // namespace detail
+
 template <class T, int N, int MaxOrder = 6>
 class GpiObserver {
  public:
   static constexpr int max_states = MaxOrder + 2;
   using Gains = ObserverGains<N, MaxOrder>;
+  using Discrete = DiscreteObserver<T, N, MaxOrder>;
   using State = Eigen::Matrix<T, max_states, N>;
   using VecN = Vec<T, N>;
 
@@ -64,6 +95,40 @@ class GpiObserver {
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok) discretize();
     reset();
+  }
+
+  /// The same observer from matrices computed elsewhere (discrete() of one built from the same
+  /// gains, dt and method, on a host): no discretization. Matrices made for another design or dt,
+  /// non-finite entries or a non-zero padding beyond (p+2)×(p+2) are refused; the design itself is
+  /// not re-checked (it was where the matrices were made).
+  GpiObserver(const Gains& gains, double dt, Discretization method, const Discrete& d, bool raise_on_error = true)
+      : gains_(gains), dt_(dt), method_(method) {
+    for (int i = 0; i < N; ++i) phi_[i] = d.phi[i];
+    gamma_u_ = d.gamma_u;
+    gamma_y_ = d.gamma_y;
+    spectral_radius_ = d.spectral_radius;
+    validate_matrices();
+    if (status_.ok && !(detail::same_bits(d.dt, dt) && d.method == method && detail::same_design(d.gains, gains)))
+      status_.fail("observer: the precomputed matrices are not those of this design and dt");
+    if (raise_on_error) detail::raise_if_failed(status_);
+    if (!status_.ok) {
+      for (auto& phi : phi_) phi.setZero();
+      gamma_u_.setZero();
+      gamma_y_.setZero();
+    }
+    reset();
+  }
+  /// The discrete matrices, for building the same observer where expm is not wanted.
+  Discrete discrete() const {
+    Discrete d;
+    d.gains = gains_;
+    d.dt = dt_;
+    d.method = method_;
+    d.spectral_radius = spectral_radius_;
+    for (int i = 0; i < N; ++i) d.phi[i] = phi_[i];
+    d.gamma_u = gamma_u_;
+    d.gamma_y = gamma_y_;
+    return d;
   }
 
   const ConfigStatus& status() const { return status_; }
@@ -132,6 +197,29 @@ class GpiObserver {
             "non-negative real part",
             i, p + 2, c[0], p + 1, c[p + 1]);
     }
+  }
+
+  void validate_matrices() {
+    const int p = gains_.order;
+    if (p < 1 || p > MaxOrder) {
+      status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
+      return;
+    }
+    if (!detail::positive_finite_bits(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
+    for (int i = 0; i < N && status_.ok; ++i)
+      for (int r = 0; r < max_states; ++r) {  // row r of [Φ Γ_u Γ_y]
+        const bool in_block = r < p + 2;
+        bool ok = is_finite(gamma_u_(r, i)) && is_finite(gamma_y_(r, i)) &&
+                  (in_block || (gamma_u_(r, i) == T(0) && gamma_y_(r, i) == T(0)));
+        for (int c = 0; c < max_states; ++c)
+          ok = ok && is_finite(phi_[i](r, c)) && ((in_block && c < p + 2) || phi_[i](r, c) == T(0));
+        if (!ok) {
+          status_.fail("observer matrices of channel %d, row %d: entries must be finite, and zero outside the "
+                       "(p+2)x(p+2) block",
+                       i, r);
+          return;
+        }
+      }
   }
 
   // The chain's coefficients grow like ω^(r+1) (λ₀ ~ ω^m), so A_L is discretized in the scaled

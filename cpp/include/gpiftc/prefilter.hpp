@@ -15,12 +15,23 @@ struct PrefilterDesign {
   double damping = 0.7071067811865476;  // ζ (order 2)
 };
 
+/// The prefilter's discrete matrices for one design and dt (x⁺ = Φ x + Γ u, per channel): what its
+/// constructor computes with expm; computed on a host, they build the same filter without it.
+template <class T>
+struct DiscretePrefilter {
+  PrefilterDesign design;  // the design the matrices were computed from
+  double dt = 0.0;
+  Eigen::Matrix<T, 2, 2> phi = Eigen::Matrix<T, 2, 2>::Zero();
+  Eigen::Matrix<T, 2, 1> gamma = Eigen::Matrix<T, 2, 1>::Zero();
+};
+
 template <class T, int N>
 class Prefilter {
  public:
   using VecN = Vec<T, N>;
+  using Discrete = DiscretePrefilter<T>;
   Prefilter() = default;
-  Prefilter(const PrefilterDesign& d, double dt, bool raise_on_error = true) : design_(d) {
+  Prefilter(const PrefilterDesign& d, double dt, bool raise_on_error = true) : design_(d), dt_(dt) {
     if (d.order < 0 || d.order > 2) status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
     if (d.order > 0 && (!(d.cutoff > 0.0) || !is_finite(d.cutoff)))
       status_.fail("prefilter.cutoff must be positive and finite, got %g", d.cutoff);
@@ -30,6 +41,33 @@ class Prefilter {
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok && d.order > 0) discretize(dt);
   }
+  /// The same filter from matrices computed elsewhere (discrete() of one built from the same
+  /// design and dt, on a host): no expm. Matrices made for another design or dt, or non-finite
+  /// ones, are refused (an order-1 filter has only its first state: phi(0,1) = phi(1,0) = 0).
+  Prefilter(const PrefilterDesign& d, double dt, const Discrete& m, bool raise_on_error = true) : design_(d), dt_(dt) {
+    if (d.order < 0 || d.order > 2) status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
+    else if (!(detail::same_bits(m.dt, dt) && m.design.order == d.order &&
+               (d.order == 0 || (detail::same_bits(m.design.cutoff, d.cutoff) && detail::same_bits(m.design.damping, d.damping)))))
+      status_.fail("prefilter: the precomputed matrices are not those of this design and dt");
+    else if (d.order > 0 && !(all_finite(m.phi) && all_finite(m.gamma) &&
+                              (d.order == 2 || (m.phi(0, 1) == T(0) && m.phi(1, 0) == T(0)))))
+      status_.fail("prefilter matrices must be finite (order 1: phi(0,1) = phi(1,0) = 0)");
+    if (raise_on_error) detail::raise_if_failed(status_);
+    if (status_.ok) {
+      phi_ = m.phi;
+      gamma_ = m.gamma;
+    }
+  }
+  /// The discrete matrices (zero for order 0), for building the same filter without expm.
+  Discrete discrete() const {
+    Discrete d;
+    d.design = design_;
+    d.dt = dt_;
+    d.phi = phi_;
+    d.gamma = gamma_;
+    return d;
+  }
+
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
   int order() const { return design_.order; }
@@ -72,6 +110,7 @@ class Prefilter {
   }
 
   PrefilterDesign design_;
+  double dt_ = 0.0;
   ConfigStatus status_;
   Eigen::Matrix<T, 2, 2> phi_ = Eigen::Matrix<T, 2, 2>::Zero();
   Eigen::Matrix<T, 2, 1> gamma_ = Eigen::Matrix<T, 2, 1>::Zero();
