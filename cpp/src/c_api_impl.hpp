@@ -1,0 +1,223 @@
+// cpp/src/c_api_impl.hpp: what the two translation units of the C API share (c_api.cpp: building
+// from host-computed matrices and the tick; c_api_design.cpp: building from the design, which
+// links the discretization). Two objects, so that firmware calling only *_init_discrete links
+// neither expm nor, through Eigen's product kernels, the heap.
+#pragma once
+
+#include <gpiftc/c_api.h>
+
+#include <gpiftc/ftc.hpp>
+#include <gpiftc/model/pendulum.hpp>
+#include <gpiftc/model/planar_arm.hpp>
+#include <gpiftc/pd_plus.hpp>
+
+#include <cstring>
+#include <new>
+
+namespace gpiftc_c {
+
+using namespace gpiftc;
+
+
+using namespace gpiftc;
+
+template <class Model>
+using Controller = FtcController<Model, PdPlus<Model>, GPIFTC_C_MAX_ORDER>;
+
+/// What a C controller object holds: the controller (once built) and why init refused.
+template <class Model>
+struct Slot {
+  alignas(Controller<Model>) unsigned char storage[sizeof(Controller<Model>)];
+  ConfigStatus status;
+  bool built = false;
+  Controller<Model>& controller() { return *std::launder(reinterpret_cast<Controller<Model>*>(storage)); }
+  const Controller<Model>& controller() const {
+    return *std::launder(reinterpret_cast<const Controller<Model>*>(storage));
+  }
+};
+
+inline const char* const kErrorNames[] = {"ok", "argument", "model", "pd_plus", "saturation", "ftc", "detector", "prefilter"};
+
+/// Records a refused init. `lasting`: the message outlives this call (a block's message in flash).
+inline int refuse(ConfigStatus& status, int code, const char* message, bool lasting) {
+  status.ok = false;
+#if defined(GPIFTC_NO_VSNPRINTF)
+  status.message = lasting ? message : kErrorNames[code];
+#else
+  (void)lasting;
+  std::strncpy(status.message, message, sizeof status.message - 1);
+  status.message[sizeof status.message - 1] = '\0';
+#endif
+  return code;
+}
+
+/// The block a kernel message comes from, by the field it names first.
+inline int code_of_message(const char* message) {
+  if (std::strncmp(message, "detector.", 9) == 0) return GPIFTC_ERROR_DETECTOR;
+  if (std::strncmp(message, "prefilter", 9) == 0) return GPIFTC_ERROR_PREFILTER;
+  return GPIFTC_ERROR_FTC;  // "ftc.…" and "nominal_model.dt"
+}
+
+template <class T, int N>
+Vec<T, N> vec(const T* v) {
+  Vec<T, N> out;
+  for (int i = 0; i < N; ++i) out(i) = v[i];
+  return out;
+}
+
+/// Precomputed: the observer's and prefilter's matrices from the config (no expm linked); otherwise
+/// the kernel discretizes the design (a compile-time choice, so that firmware links one path only).
+template <bool Precomputed, class Model, class Config>
+int build(Slot<Model>& s, const Config& cfg) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  constexpr int S = GPIFTC_C_STATES;
+  if (cfg.integrator != GPIFTC_RK4 && cfg.integrator != GPIFTC_SEMI_IMPLICIT_EULER)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "integrator must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER", true);
+  if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "injection must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE", true);
+  if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  "observer_input must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE", true);
+  if (cfg.discretization != GPIFTC_ZOH && cfg.discretization != GPIFTC_EULER)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "discretization must be GPIFTC_ZOH or GPIFTC_EULER", true);
+
+  typename Model::Parameters parameters;
+  for (int i = 0; i < Model::num_parameters; ++i) *Model::parameter_field(parameters, i) = cfg.model[i];
+  PdPlusGains<T, N> pd_gains;
+  pd_gains.kp = vec<T, N>(cfg.kp);
+  pd_gains.kv = vec<T, N>(cfg.kv);
+  FtcGains<T, N, GPIFTC_C_MAX_ORDER> gains;
+  gains.zeta = vec<T, N>(cfg.zeta);
+  gains.omega_n = vec<T, N>(cfg.omega_n);
+  gains.threshold = vec<T, N>(cfg.threshold);
+  gains.discretization = cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler;
+  gains.injection = cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque;
+  gains.observer_input =
+      cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? FtcObserverInput::ftc_output : FtcObserverInput::applied_torque;
+  gains.observer.order = cfg.order;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < S; ++j) gains.observer.coeffs(j, i) = cfg.lambdas[i][j];
+  gains.prefilter.order = cfg.prefilter_order;
+  gains.prefilter.cutoff = cfg.prefilter_cutoff;
+  gains.prefilter.damping = cfg.prefilter_damping;
+  const Integrator integrator = cfg.integrator == GPIFTC_RK4 ? Integrator::rk4 : Integrator::semi_implicit_euler;
+
+  int code = GPIFTC_ERROR_MODEL;
+#if GPIFTC_HAS_EXCEPTIONS
+  try {
+#endif
+    const Model model(parameters);
+    if (!model.is_valid()) return refuse(s.status, code, model.status().message, true);
+    code = GPIFTC_ERROR_PD_PLUS;
+    const PdPlus<Model> pd(model, pd_gains);
+    if (!pd.is_valid()) return refuse(s.status, code, pd.status().message, true);
+    code = GPIFTC_ERROR_SATURATION;
+    const Saturation<T, N> saturation(vec<T, N>(cfg.tau_max));
+    if (!saturation.is_valid()) return refuse(s.status, code, saturation.status().message, true);
+    code = GPIFTC_ERROR_FTC;
+    Controller<Model>* c;
+    if constexpr (Precomputed) {
+      FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d;
+      d.observer.gains = gains.observer;
+      d.observer.dt = cfg.matrices_dt;
+      d.observer.method = gains.discretization;
+      d.observer.spectral_radius = cfg.spectral_radius;
+      for (int i = 0; i < N; ++i)
+        for (int r = 0; r < S; ++r) {
+          for (int k = 0; k < S; ++k) d.observer.phi[i](r, k) = cfg.phi[i][r][k];
+          d.observer.gamma_u(r, i) = cfg.gamma_u[i][r];
+          d.observer.gamma_y(r, i) = cfg.gamma_y[i][r];
+        }
+      d.prefilter.design = gains.prefilter;
+      d.prefilter.dt = cfg.matrices_dt;
+      for (int r = 0; r < 2; ++r) {
+        for (int k = 0; k < 2; ++k) d.prefilter.phi(r, k) = cfg.prefilter_phi[r][k];
+        d.prefilter.gamma(r) = cfg.prefilter_gamma[r];
+      }
+      c = new (s.storage) Controller<Model>(model, pd, gains, d, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
+    } else {
+      c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
+    }
+    // Without exceptions every block was built; report the first that refused, in build order.
+    const ConfigStatus* refused = !c->law().is_valid()        ? &c->law().status()
+                                  : !c->detector().status().ok ? &c->detector().status()
+                                  : !c->prefilter().is_valid() ? &c->prefilter().status()
+                                                               : nullptr;
+    if (refused || !c->is_valid()) {
+      const char* message = refused ? refused->message : "ftc: invalid controller";
+      const int refused_code = refused ? code_of_message(message) : GPIFTC_ERROR_FTC;
+      const int result = refuse(s.status, refused_code, message, true);
+      c->~Controller<Model>();
+      return result;
+    }
+    s.built = true;
+    return GPIFTC_OK;
+#if GPIFTC_HAS_EXCEPTIONS
+  } catch (const ConfigError& e) {
+    return refuse(s.status, code == GPIFTC_ERROR_FTC ? code_of_message(e.what()) : code, e.what(), false);
+  }
+#endif
+}
+
+template <class Model, bool Precomputed, class C, class Config>
+int init(C* c, const Config* cfg) {
+  if (!c) return GPIFTC_ERROR_ARGUMENT;
+  static_assert(sizeof(Slot<Model>) <= sizeof(C::opaque), "c_api.h: the object size is too small for this target");
+  static_assert(alignof(Slot<Model>) <= 16, "c_api.h: the object alignment is too small for this target");
+  auto* s = new (c->opaque) Slot<Model>();
+  if (!cfg) return refuse(s->status, GPIFTC_ERROR_ARGUMENT, "config must not be NULL", true);
+  return build<Precomputed>(*s, *cfg);
+}
+
+template <class Model, class C>
+Slot<Model>* slot(C* c) {
+  return c ? std::launder(reinterpret_cast<Slot<Model>*>(c->opaque)) : nullptr;
+}
+template <class Model, class C>
+const Slot<Model>* slot(const C* c) {
+  return c ? std::launder(reinterpret_cast<const Slot<Model>*>(c->opaque)) : nullptr;
+}
+
+template <class Model, class C, class T>
+unsigned step(C* c, const T* q, const T* dq, const T* q_ref, const T* dq_ref, const T* ddq_ref, T* tau) {
+  constexpr int N = Model::dof;
+  Slot<Model>* s = slot<Model>(c);
+  if (!s || !s->built || !q || !dq || !q_ref || !dq_ref || !ddq_ref || !tau) {
+    if (tau)
+      for (int i = 0; i < N; ++i) tau[i] = T(0);
+    return GPIFTC_STEP_INVALID_CONTROLLER;
+  }
+  const Reference<T, N> ref{vec<T, N>(q_ref), vec<T, N>(dq_ref), vec<T, N>(ddq_ref)};
+  const ControlOutput<T, N>& out = s->controller().step(vec<T, N>(q), vec<T, N>(dq), ref);
+  for (int i = 0; i < N; ++i) tau[i] = out.tau_applied(i);
+  return out.status | (out.alarm ? GPIFTC_STEP_ALARM : 0u);
+}
+
+template <class Model, class C, class T>
+void reset(C* c, const T* q0, const T* dq0) {
+  Slot<Model>* s = slot<Model>(c);
+  if (s && s->built && q0 && dq0) s->controller().reset(vec<T, Model::dof>(q0), vec<T, Model::dof>(dq0));
+}
+
+template <class Model, class C>
+void engage(C* c, int on, double ramp_time) {
+  Slot<Model>* s = slot<Model>(c);
+  if (s && s->built && ramp_time >= 0.0 && is_finite(ramp_time)) s->controller().set_engaged(on != 0, ramp_time);
+}
+
+template <class Model, class C, class T>
+void zhat1(const C* c, T* out) {
+  const Slot<Model>* s = slot<Model>(c);
+  if (!out) return;
+  for (int i = 0; i < Model::dof; ++i) out[i] = s && s->built ? s->controller().law().zhat1()(i) : T(0);
+}
+
+template <class Model, class C>
+const char* message(const C* c) {
+  const Slot<Model>* s = slot<Model>(c);
+  return s ? s->status.message : "controller must not be NULL";
+}
+
+
+}  // namespace gpiftc_c
