@@ -2,6 +2,8 @@
 // cpp/include/gpiftc; the Python layer (python/gpiftc) validates configurations and builds RunSpec.
 #include "spec.hpp"
 
+#include <gpiftc/c_api.h>  // GPIFTC_C_MAX_ORDER
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -319,6 +321,39 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("lambdas"), py::arg("dt"), py::arg("discretization") = "zoh",
         "Discrete observer matrices of one channel: phi, gamma_u, gamma_y, error_matrix, spectral_radius.");
+
+  m.def("firmware_matrices",
+        [](const std::vector<double>& coeffs, double dt, const std::string& method, int prefilter_order,
+           double prefilter_cutoff, double prefilter_damping) {
+          // The discretization of the C API's controller (observer padded to GPIFTC_C_MAX_ORDER),
+          // computed here exactly as it would be on the target: one observer channel, the prefilter.
+          constexpr int kOrder = GPIFTC_C_MAX_ORDER, kStates = kOrder + 2;
+          ObserverGains<1, kOrder> g;
+          g.order = int(coeffs.size()) - 2;
+          if (g.order < 1 || g.order > kOrder)
+            fail("lambdas: the firmware observer order p must be in 1.." + std::to_string(kOrder) + ", got " +
+                 std::to_string(g.order));
+          for (int j = 0; j < g.order + 2; ++j) g.coeffs(j, 0) = coeffs[size_t(j)];
+          const GpiObserver<double, 1, kOrder> obs(g, dt, discretization(method, "discretization"));
+          PrefilterDesign pd;
+          pd.order = prefilter_order;
+          pd.cutoff = prefilter_cutoff;
+          pd.damping = prefilter_damping;
+          const Prefilter<double, 1> pf(pd, dt);
+          const auto d = obs.discrete();
+          const auto f = pf.discrete();
+          py::dict out;
+          out["phi"] = py::array_t<double>({kStates, kStates}, Eigen::Matrix<double, kStates, kStates, Eigen::RowMajor>(d.phi[0]).data());
+          out["gamma_u"] = py::array_t<double>(kStates, d.gamma_u.data());
+          out["gamma_y"] = py::array_t<double>(kStates, d.gamma_y.data());
+          out["spectral_radius"] = obs.spectral_radius();
+          out["prefilter_phi"] = py::array_t<double>({2, 2}, Eigen::Matrix<double, 2, 2, Eigen::RowMajor>(f.phi).data());
+          out["prefilter_gamma"] = py::array_t<double>(2, f.gamma.data());
+          return out;
+        },
+        py::arg("lambdas"), py::arg("dt"), py::arg("discretization"), py::arg("prefilter_order"),
+        py::arg("prefilter_cutoff"), py::arg("prefilter_damping"),
+        "Discrete matrices of one channel of the C API's controller (gpiftc/c_api.h), for export-firmware.");
 
   py::class_<StepController>(m, "StepController")
       .def(py::init(&make_step_controller), py::arg("spec"))

@@ -1,4 +1,4 @@
-"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep."""
+"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep, export-firmware."""
 from __future__ import annotations
 
 import argparse
@@ -55,6 +55,11 @@ def main(argv=None) -> int:
     swp.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) to spread chunks over")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     swp.add_argument("--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory")
+    exp = sub.add_parser("export-firmware", help="a C header with every constant of a scenario's controller (C API)")
+    exp.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
+    exp.add_argument("--out", required=True, help="header to write, e.g. gains.h")
+    exp.add_argument("--scalar", default="float", choices=("float", "double"), help="the target's scalar (default float)")
+    exp.add_argument("--name", default="gpiftc_config", help="name of the config constant (default gpiftc_config)")
     args = parser.parse_args(argv)
     try:
         return _run(args)
@@ -107,6 +112,8 @@ def _run(args) -> int:
         out["at_limit"] = dataclasses.asdict(r.at_limit)
         print(json.dumps(out, indent=2))
         return 0
+    if args.command == "export-firmware":
+        return _export_firmware(args)
     if args.command == "sweep":
         from .sweep import run_config
 
@@ -127,6 +134,15 @@ def _run(args) -> int:
         print(json.dumps(report, indent=2))
         return 0
     return 2
+
+
+def _export_firmware(args) -> int:
+    from .firmware import controller_type, write_header
+
+    sc = _load_scenario(args.config)
+    path = write_header(sc, args.out, scalar=args.scalar, name=args.name, source=args.config)
+    print(f"wrote {path}: {controller_type(sc, args.scalar)}_config {args.name}")
+    return 0
 
 
 if __name__ == "__main__":
