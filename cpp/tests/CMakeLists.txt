@@ -10,6 +10,7 @@ set(GPIFTC_TEST_NAMES
     no_alloc      # step() allocates nothing and throws nothing
     float_double  # float vs double kernel, determinism
     no_exceptions # the -fno-exceptions build: status instead of ConfigError
+    precomputed   # the controller built from another's discretization (host-to-firmware hand-off)
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)
@@ -43,4 +44,25 @@ target_compile_definitions(gpiftc_test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 # throwing ConfigError); this test is compiled that way.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(gpiftc_test_no_exceptions PRIVATE -fno-exceptions)
+endif()
+
+# The C API from C (compiled as C99, not C++), with the generated header of examples/firmware_mcu.
+if(TARGET gpiftc_c_api)
+  add_executable(gpiftc_test_c_api test_c_api.c)
+  target_link_libraries(gpiftc_test_c_api PRIVATE gpiftc::c_api)
+  target_include_directories(gpiftc_test_c_api PRIVATE ${PROJECT_SOURCE_DIR}/examples/firmware_mcu)
+  set_target_properties(gpiftc_test_c_api PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(gpiftc_test_c_api PRIVATE -Wall -Wextra -pedantic)
+    if(GPIFTC_SANITIZE)
+      target_compile_options(gpiftc_test_c_api PRIVATE ${_gpiftc_san})
+      target_link_options(gpiftc_test_c_api PRIVATE ${_gpiftc_san})
+    endif()
+  endif()
+  find_library(GPIFTC_LIBM m)
+  if(GPIFTC_LIBM)
+    target_link_libraries(gpiftc_test_c_api PRIVATE ${GPIFTC_LIBM})
+  endif()
+  add_test(NAME gpiftc.c_api COMMAND gpiftc_test_c_api)
+  set_tests_properties(gpiftc.c_api PROPERTIES TIMEOUT 600)
 endif()
