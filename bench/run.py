@@ -8,7 +8,9 @@
    per-tick latency of FtcController::step (p50/p99/p99.9/max), closed-loop ns per simulation step.
 2. From Python: one Controller step() call, the wall time of the paper's 20 s scenario through
    gpiftc.simulate().
-3. Peers, the same closed loop by the same equations (bench/peers.py): plain Python, numpy,
+3. The floor: the same closed loop as plain folded scalar C (bench/floor.c, same flags), checked
+   against gpiftc's trajectory; floor_ratio = C++ simulate() ns/step / floor ns/step.
+4. Peers, the same closed loop by the same equations (bench/peers.py): plain Python, numpy,
    scipy solve_ivp, python-control input_output_response; each checked against gpiftc's trajectory
    and timed per step. ratio = peer time per step / gpiftc time per step (gpiftc.simulate from
    Python, same scenario, same run); ratio_vs_kernel uses the C++ simulate() figure instead.
@@ -189,6 +191,34 @@ def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dic
     return out
 
 
+def run_floor(cc: str, cxx_flags: list[str], build_dir: Path, quick: bool) -> dict:
+    """bench/floor.c, the same closed loop as plain folded scalar C, with the gains of the paper's
+    scenario exported in double; its trajectory checked against gpiftc.simulate()."""
+    import gpiftc
+    import numpy as np
+    from gpiftc.firmware import write_header
+
+    sc = paper_scenario()
+    gains_dir = build_dir / "floor"
+    gains_dir.mkdir(parents=True, exist_ok=True)
+    write_header(sc, gains_dir / "gains.h", scalar="double")
+    flags = [f for f in cxx_flags if not f.startswith("-std=")] + ["-std=c99"]
+    exe = gains_dir / "floor"
+    cmd = [cc, *flags, '-DGAINS="gains.h"', "-I", str(gains_dir), "-I", str(INCLUDE), str(HERE / "floor.c"), "-lm",
+           "-o", str(exe)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"bench/run.py: compiling the floor failed:\n{shlex.join(cmd)}\n{r.stderr[-4000:]}")
+    trajectory = gains_dir / "q.bin"
+    print(f"[bench] floor {exe}", file=sys.stderr)
+    out = json.loads(subprocess.run([str(exe), "--reps", "3" if quick else "7", "--trajectory", str(trajectory)],
+                                    capture_output=True, text=True, check=True).stdout)
+    q_ref = gpiftc.simulate(sc.replace(decimation=1)).q[:, 0]
+    out["max_abs_dev_from_gpiftc_rad"] = float(np.max(np.abs(np.fromfile(trajectory) - q_ref)))
+    out["flags"] = flags
+    return out
+
+
 def versions() -> dict:
     v = {"python": platform.python_version()}
     for mod in ("numpy", "scipy", "control", "gpiftc"):
@@ -232,6 +262,10 @@ def table(res: dict) -> str:
         if key in sim:
             rows.append(f"| closed-loop simulate() {key} [ns/step] | {sim[key]['ns_per_step']:.0f} | "
                         f"{'≤ 200 ns' if key == 'n1_double' else ''} |")
+    if res.get("floor"):
+        f = res["floor"]
+        rows.append(f"| plain folded scalar C, same loop (bench/floor.c) [ns/step] | {f['ns_per_step']:.0f} | |")
+        rows.append(f"| closed-loop simulate() n1_double / floor | {res['floor_ratio']:.2f} | ≤ 1.25 |")
     rows.append(f"| paper's 20 s scenario, C++ simulate() [s] | {res['scenario_wall_s_cpp']:.4f} | |")
     rows.append(f"| paper's 20 s scenario, gpiftc.simulate() from Python [s] | {res['scenario_wall_s']:.4f} | |")
     ps = res["python"]
@@ -244,6 +278,10 @@ def table(res: dict) -> str:
             "|---|---:|---:|---:|---:|---:|"]
     g = res["gpiftc_python_ns_per_step"]
     rows.append(f"| gpiftc.simulate() | {g / 1e3:.3f} | 20 s | 1 | {g / res['sim_ns_per_step']:.2f} | 0 |")
+    if res.get("floor"):
+        f = res["floor"]
+        rows.append(f"| plain folded scalar C (bench/floor.c) | {f['ns_per_step'] / 1e3:.3f} | 20 s | {f['ns_per_step'] / g:.2f} | "
+                    f"{f['ns_per_step'] / res['sim_ns_per_step']:.2f} | {f['max_abs_dev_from_gpiftc_rad']:.1e} |")
     for name, p in res["peers"].items():
         if p["ns_per_step"] is None:
             rows.append(f"| {name} | skipped: {p['skipped']} | | | | |")
@@ -260,6 +298,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="FILE", help="write the results as JSON")
     ap.add_argument("--md", metavar="FILE", help="write the tables as Markdown")
     ap.add_argument("--cxx", default=os.environ.get("CXX", "g++"))
+    ap.add_argument("--cc", default=os.environ.get("CC", "gcc"), help="C compiler for the floor (bench/floor.c)")
     ap.add_argument("--flags", default="-std=c++17 -O2 -march=native -DNDEBUG",
                     help="compiler flags for the C++ bench (default: %(default)s)")
     ap.add_argument("--build-dir", default=str(ROOT / "build" / "bench"))
@@ -284,6 +323,9 @@ def main(argv=None) -> int:
     res["sim"] = cpp["sim"]
     res["sim_ns_per_step"] = cpp["sim"]["n1_double"]["ns_per_step"]
     res["scenario_wall_s_cpp"] = cpp["sim"]["n1_double"]["wall_traced_s"]
+
+    res["floor"] = run_floor(args.cc, flags, Path(args.build_dir), args.quick)
+    res["floor_ratio"] = res["sim_ns_per_step"] / res["floor"]["ns_per_step"]
 
     print("[bench] Python: Controller step() calls, gpiftc.simulate()", file=sys.stderr)
     res["python"] = python_step(args.quick)
