@@ -23,6 +23,7 @@ Prints a summary, writes --json, and exits 1 when a check fails (2 when a tool i
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import hashlib
 import json
 import os
@@ -148,8 +149,9 @@ def main(argv=None) -> int:
     export_gains(gains_dir)
 
     t0 = time.perf_counter()
-    image = build(bd, gains_dir, mcu=True)
-    host = build(bd, gains_dir, mcu=False)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:  # the two builds in parallel
+        image_f, host_f = (pool.submit(build, bd, gains_dir, mcu) for mcu in (True, False))
+        image, host = image_f.result(), host_f.result()
     build_s = time.perf_counter() - t0
     print(f"[mcu] image {image}, host reference {host} (built in {build_s:.0f} s)", file=sys.stderr)
 

@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "bench"
 # import name -> distribution name on PyPI
 DISTRIBUTION = {"numpy": "numpy", "scipy": "scipy", "control": "control", "matplotlib": "matplotlib"}
-LOCAL = {"gpiftc", "peers"}
+LOCAL = {"gpiftc"} | {p.stem for p in BENCH.glob("*.py")}  # gpiftc itself and bench/ modules
 
 
 def _name(requirement: str) -> str:
