@@ -116,7 +116,7 @@ def test_tolerance_says_no_limit_found_up_to_x_with_the_unit(tmp_path):
 
 def test_tolerance_refuses_a_fault_after_the_end(tmp_path):
     cfg = _toml(tmp_path, PD.format(duration=5.0))
-    _one_line_error(_cli("tolerance", cfg), "the default actuator_fault.onset = 10 s is at or after the end of the "
+    _one_line_error(_cli("tolerance", cfg), "actuator_fault.onset = 10 s is at or after the end of the "
                                             "run (duration = 5 s)")
     _one_line_error(_cli("tolerance", cfg, "--onset", 5), "onset = 5 s")
 
