@@ -1,5 +1,6 @@
 """Every bad input raises ValueError whose message names the field and the value; a diverging
 simulation says so instead of returning silent NaN."""
+import math
 import re
 import warnings
 
@@ -423,9 +424,11 @@ def sweep_config(**sweep_table):
     ({"grid": 5}, ("[sweep] grid", "5")),
     ({"random": [1, 2]}, ("[sweep] random", "[1, 2]")),
     ({"plot": 5}, ("[sweep] plot", "5")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": "a"}}}, ("[sweep.plot.map] limit", "'a'")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": "a"}}}, ("[sweep.plot.map] limit must be a finite number", "'a'")),
     ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"x": 5}}}, ("[sweep.plot.map] x", "5")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"value": "tolerant"}}}, ("[sweep.plot.map] value", "'tolerant'")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"value": "first_violation"}}},
+     ("[sweep.plot.map] value = 'first_violation'", "not a numeric column")),
+    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": math.inf}}}, ("[sweep.plot.map] limit", "finite")),
     ({"grid": {"plant.B": [0.0]}, "plot": {"histogram": {"bins": 0}}}, ("[sweep.plot.histogram] bins", "0")),
 ])
 def test_sweep_config_values_are_checked_by_name(table, fragments):

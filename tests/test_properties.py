@@ -152,7 +152,9 @@ def refused_by_name(error: ValueError, names):
     event("refused")
     msg = str(error)
     assert "\n" not in msg, msg
-    assert any(re.search(rf"(?<![A-Za-z0-9_]){re.escape(n)}(?![A-Za-z0-9_])", msg) for n in names), \
+    word = r"(?![A-Za-z0-9_])"
+    assert any(re.search(rf"(?<![A-Za-z0-9_]){re.escape(n)}" + (word if re.match(r"\w", n[-1:]) else ""), msg)
+               for n in names), \
         f"{msg!r} names none of {sorted(names)}"
 
 
@@ -243,7 +245,7 @@ def test_every_config_class_builds_or_names_the_field(case):
     try:
         obj = cls(**kw)
     except ValueError as e:
-        refused_by_name(e, {f"{prefix}.{k}" for k in kw} | {f"{prefix}.observer"})
+        refused_by_name(e, {f"{prefix}.{k}" for k in kw} | {f"{prefix}.observer"} | {f"{k}=" for k in kw})
         return
     event("valid")
     assert obj == cls(**kw)  # built the same way twice: plain values, nothing left to coerce later

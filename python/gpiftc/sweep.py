@@ -1008,7 +1008,7 @@ def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[st
         kw["grid"] = _flatten(sw.get("grid", {}), lambda v: bool(set(v) & range_keys))
         # a distribution table holds numbers and lists only; a table holding tables is a dotted path
         kw["random"] = _flatten(sw.get("random", {}), lambda v: not any(isinstance(x, Mapping) for x in v.values()))
-        kw["plot"] = _plot_options(base, sw.get("plot", {}))
+        kw["plot"] = _plot_options(base, sw.get("plot", {}), set(kw["grid"]) | set(kw["random"]))
     except ValueError as e:
         raise ValueError(f"{where}: {e}") from None
     return base, kw
@@ -1022,8 +1022,9 @@ def _sweep_options(sw: Mapping) -> Dict[str, Any]:
     return {k: checks[k](f"[sweep] {k}", v) for k, v in sw.items() if k in checks}
 
 
-def _plot_options(base: Scenario, plot: Mapping) -> Dict[str, Dict[str, Any]]:
-    numeric = [n for n, t in _SUMMARY_FIELDS if t in ("f8", "i8")]
+def _plot_options(base: Scenario, plot: Mapping, swept: set) -> Dict[str, Dict[str, Any]]:
+    """The [sweep.plot] tables, each key checked (known keys, paths, a result column, numbers)."""
+    columns = swept | {n for n, t in _SUMMARY_FIELDS if np.dtype(t).kind in "fiub"} | {"index"}
     out = {}
     for name, table in plot.items():
         where = f"[sweep.plot.{name}]"
@@ -1038,10 +1039,13 @@ def _plot_options(base: Scenario, plot: Mapping) -> Dict[str, Dict[str, Any]]:
         for key in ("x", "y", "magnitude"):
             if key in opts:
                 check_path(base, _string(f"{where} {key}", opts[key]))
-        if "value" in opts and opts["value"] not in numeric:
-            raise ValueError(f"{where} value must be a numeric result column ({', '.join(numeric)}), got {opts['value']!r}")
+        if "value" in opts and opts["value"] not in columns:
+            raise ValueError(f"{where} value = {opts['value']!r} is not a numeric column of the results "
+                             f"(known: {', '.join(sorted(columns))})")
         if "limit" in opts:
-            opts["limit"] = _finite(f"{where} limit", opts["limit"])
+            if not _is_number(opts["limit"]) or not math.isfinite(opts["limit"]):
+                raise ValueError(f"{where} limit must be a finite number, got {opts['limit']!r}")
+            opts["limit"] = float(opts["limit"])
         if "bins" in opts:
             opts["bins"] = _integer(f"{where} bins", opts["bins"], 1, 10**6)
         if "file" in opts:
