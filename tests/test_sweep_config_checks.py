@@ -55,9 +55,9 @@ def _sweep(tmp_path, onsets="[0.05, 0.1]", file="map.png", extra="", *args):
     (dict(file="nodir/map.png"), ["[sweep.plot.map] file", "does not exist"]),
     (dict(file="map.xyz"), ["[sweep.plot.map] file", "cannot write .xyz files"]),
     (dict(onsets="[0.1]"), ["[sweep.plot.map] x = 'actuator_fault.onset': a tolerance map needs at least 2 values"]),
-    (dict(extra=', value = "max_errr_deg"'), ["[sweep.plot.map] value must be a numeric result column", "got 'max_errr_deg'"]),
-    (dict(extra=', value = "first_violation"'), ["[sweep.plot.map] value must be a numeric result column", "got 'first_violation'"]),
-    (dict(extra=', limit = "a"'), ["[sweep.plot.map] limit must be a number, got 'a'"]),
+    (dict(extra=', value = "max_errr_deg"'), ["[sweep.plot.map] value = 'max_errr_deg' is not a numeric column"]),
+    (dict(extra=', value = "first_violation"'), ["value = 'first_violation' is not a numeric column"]),
+    (dict(extra=', limit = "a"'), ["[sweep.plot.map] limit must be a finite number, got 'a'"]),
 ])
 def test_sweep_plots_are_checked_before_the_sweep_runs(tmp_path, kw, needles):
     p = _sweep(tmp_path, **kw)
