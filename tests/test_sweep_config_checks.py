@@ -14,19 +14,11 @@ except ImportError:  # Python < 3.11
     import tomli as tomllib
 
 ROOT = os.path.join(os.path.dirname(__file__), os.pardir)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_run import assert_one_line_error, run_cli  # noqa: E402
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "gpiftc.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
-
-
-def _one_line_error(p, *needles):
-    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
-    assert "Traceback" not in p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1, p.stderr
-    for n in needles:
-        assert n in p.stderr, p.stderr
+_cli, _one_line_error = run_cli, assert_one_line_error
 
 
 SWEEP = """
