@@ -139,6 +139,41 @@ def _bounds(v) -> str:
     return ", ".join(f"{x:g}" for x in v)
 
 
+def run_spec(scenario: Scenario, stop_on_violation: bool = False, record: bool = True,
+             max_trace_bytes: Optional[float] = None):
+    """The kernel's run specification of `scenario`: the one place a spec is built, for single runs
+    (:func:`simulate`) and batched ones (:func:`simulate_batch`)."""
+    spec = scenario.to_spec()
+    spec.stop_on_violation = bool(stop_on_violation)
+    if not record:
+        spec.decimation = 0
+    if max_trace_bytes is not None:
+        if isinstance(max_trace_bytes, bool) or not isinstance(max_trace_bytes, (int, float)) or \
+                not max_trace_bytes >= 0:
+            raise ValueError(f"max_trace_bytes must be a number >= 0, got {max_trace_bytes!r}")
+        spec.max_trace_bytes = float(max_trace_bytes)
+    return spec
+
+
+def simulate_batch(scenarios, threads: int = 0, stop_on_violation: bool = False,
+                   share_nominal: bool = True) -> Dict[str, np.ndarray]:
+    """Run many scenarios in one C++ call on a thread pool (GIL released), summaries only.
+
+    Returns the summary as column arrays (``first_violation`` as codes 0 none, 1 error, 2 torque,
+    3 divergence). Runs with the same trajectory, dt, steps and dof share one reference table, and
+    runs whose nominal closed loop is the same share one nominal trajectory (share_nominal). The
+    results are the same for any thread count."""
+    specs, refs, ref_index, keys = [], [], [], {}
+    for sc in scenarios:
+        key = (sc.trajectory, sc.dt, sc.steps, sc.plant.dof)
+        if key not in keys:
+            keys[key] = len(refs)
+            refs.append(sc.reference())
+        specs.append(run_spec(sc, stop_on_violation=stop_on_violation, record=False))
+        ref_index.append(keys[key])
+    return _core.simulate_batch(specs, refs, ref_index, threads=int(threads), share_nominal=bool(share_nominal))["summary"]
+
+
 def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, np.ndarray]:
     """The nominal closed loop alone: (q_n, τ_n), each (steps, n). It does not depend on any fault,
     so a tolerance search computes it once and passes it to every run."""
@@ -159,15 +194,7 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
     check_sampled_stability(scenario, stacklevel=2)
-    spec = scenario.to_spec()
-    spec.stop_on_violation = bool(stop_on_violation)
-    if not record:
-        spec.decimation = 0
-    if max_trace_bytes is not None:
-        if isinstance(max_trace_bytes, bool) or not isinstance(max_trace_bytes, (int, float)) or \
-                not max_trace_bytes >= 0:
-            raise ValueError(f"max_trace_bytes must be a number >= 0, got {max_trace_bytes!r}")
-        spec.max_trace_bytes = float(max_trace_bytes)
+    spec = run_spec(scenario, stop_on_violation=stop_on_violation, record=record, max_trace_bytes=max_trace_bytes)
     _core.check_trace_budget(spec)  # before the reference and the trace are allocated
     q_d, qd_d, qdd_d = reference if reference is not None else scenario.reference()
     nq, ntau = nominal if nominal is not None else (None, None)

@@ -53,6 +53,7 @@ from .analysis import check_sampled_stability
 from .config import (ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault, _bool, _finite,
                      _integer, _is_number, _positive, _string)
 from .search import check_onset_within_run as _check_onset
+from .simulate import simulate_batch
 
 __all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
            "apply_point", "check_path", "load",
@@ -481,26 +482,17 @@ def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: 
     structured row per run. Module-level and given only picklable values, for any executor."""
     count = len(next(iter(cols.values()))) if cols else 0
     stop = start + count
-    specs, ref_index, refs, ref_keys = [], [], [], {}
+    scenarios = []
     err_limit = np.empty(count)
     tq_limit = np.empty(count)
     for j in range(count):
         point = {p: cols[p][j] for p in params}
         sc = _validated(base, point, f" run {start + j}", check=j == 0)
         check_sampled_stability(sc)  # cached per configuration
-        key = (sc.trajectory, sc.dt, sc.steps, sc.plant.dof)
-        if key not in ref_keys:
-            ref_keys[key] = len(refs)
-            refs.append(sc.reference())
-        spec = sc.to_spec()
-        spec.decimation = 0
-        spec.stop_on_violation = bool(stop_on_violation)
-        specs.append(spec)
-        ref_index.append(ref_keys[key])
+        scenarios.append(sc)
         err_limit[j] = sc.limits.error_deg
         tq_limit[j] = min(sc.limits.torque)
-    raw = _core.simulate_batch(specs, refs, ref_index, threads=int(threads), share_nominal=share_nominal)
-    s = raw["summary"]
+    s = simulate_batch(scenarios, threads=threads, stop_on_violation=stop_on_violation, share_nominal=share_nominal)
     out = np.zeros(count, dtype=dtype)
     out["index"] = np.arange(start, stop)
     for p in params:
@@ -842,18 +834,7 @@ def _validate_with_progress(defn: SweepDefinition, progress: bool) -> None:
 
 # ----------------------------------------------------------------------------- tolerance limits per draw
 def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool) -> Dict[str, np.ndarray]:
-    specs, refs, ref_index, keys = [], [], [], {}
-    for sc in scenarios:
-        key = (sc.trajectory, sc.dt, sc.steps, sc.plant.dof)
-        if key not in keys:
-            keys[key] = len(refs)
-            refs.append(sc.reference())
-        spec = sc.to_spec()
-        spec.decimation = 0
-        spec.stop_on_violation = bool(stop_on_violation)
-        specs.append(spec)
-        ref_index.append(keys[key])
-    return _core.simulate_batch(specs, refs, ref_index, threads=int(threads))["summary"]
+    return simulate_batch(scenarios, threads=threads, stop_on_violation=stop_on_violation)
 
 
 _TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limits (bounds the memory of the specs)
