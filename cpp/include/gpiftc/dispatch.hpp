@@ -1,0 +1,195 @@
+// gpiftc/dispatch.hpp: from a RunConfig to the typed blocks, in one place. dispatch_plant picks
+// the model type of a PlantKind and dispatch_nominal the inner controller of a NominalKind; every
+// entry point (run_simulation, run_nominal_trajectory, integrate_open_loop, the batch, the Python
+// step controller) goes through them. Adding a plant or a nominal controller is one enum value and
+// one case here (docs/design.md, "How to add").
+#pragma once
+
+#include "model/pendulum.hpp"
+#include "model/planar_arm.hpp"
+#include "run_config.hpp"
+#include "simulate.hpp"
+
+#include <string>
+#include <vector>
+
+namespace gpiftc {
+
+inline const char* plant_kind_name(PlantKind k) {
+  switch (k) {
+    case PlantKind::pendulum: return "pendulum";
+    case PlantKind::planar_arm: return "planar_arm";
+  }
+  return "?";
+}
+
+/// f(Model{}) with the double-precision model type of `kind` (a tag: its default parameters).
+template <class F>
+decltype(auto) dispatch_plant(PlantKind kind, F&& f) {
+  switch (kind) {
+    case PlantKind::pendulum: return f(Pendulum<double>());
+    case PlantKind::planar_arm: return f(PlanarArm<double>());
+  }
+  config_error("plant kind " + std::to_string(int(kind)) + " is not a plant");
+}
+
+/// f(inner) with the inner controller of `c` built on `model` at sample time dt.
+template <class Model, class F>
+decltype(auto) dispatch_nominal(const NominalControllerConfig& c, const Model& model, double dt, F&& f) {
+  switch (c.kind) {
+    case NominalKind::pd_plus: return f(make_inner(c.pd_plus, model, dt));
+    case NominalKind::gpi: return f(make_inner(c.gpi, model, dt));
+  }
+  config_error("nominal controller kind " + std::to_string(int(c.kind)) + " is not a controller");
+}
+
+inline int dof_of(PlantKind kind) {
+  return dispatch_plant(kind, [](auto tag) { return int(decltype(tag)::dof); });
+}
+
+/// The names of a model's parameters, in the order of PlantConfig::parameters.
+inline std::vector<std::string> parameter_names(PlantKind kind) {
+  return dispatch_plant(kind, [](auto tag) {
+    using Model = decltype(tag);
+    std::vector<std::string> out;
+    for (int i = 0; i < Model::num_parameters; ++i) out.push_back(Model::parameter_name(i));
+    return out;
+  });
+}
+
+/// The model's default parameters (its Parameters struct), in the same order.
+inline Values parameter_defaults(PlantKind kind) {
+  return dispatch_plant(kind, [](auto tag) {
+    using Model = decltype(tag);
+    typename Model::Parameters p;
+    Values out;
+    for (int i = 0; i < Model::num_parameters; ++i) out.push_back(double(*Model::parameter_field(p, i)));
+    return out;
+  });
+}
+
+/// Builds the model (field checks, H(q) and the gravity gains finite); throws ConfigError if refused.
+inline void check_plant(const PlantConfig& c) {
+  dispatch_plant(c.kind, [&](auto tag) {
+    (void)make_model<decltype(tag)>(c.parameters, "plant_parameters");
+    return 0;
+  });
+}
+
+/// The blocks of one run that do not depend on the inner controller's type.
+template <class Model>
+struct RunBlocks {
+  using model_type = Model;
+  static constexpr int N = Model::dof;
+  Model nominal_model, true_plant;
+  Scenario<double, N> scenario;
+  Saturation<double, N> saturation;
+  FtcGains<double, N> ftc_gains;
+  Plausibility<double, N> plausibility;
+
+  explicit RunBlocks(const RunConfig& c)
+      : nominal_model(make_model<Model>(c.nominal.model.parameters, "plant_parameters")),
+        true_plant(make_model<Model>(c.plant.parameters.empty() ? c.nominal.model.parameters : c.plant.parameters,
+                                     "true_plant_parameters")),
+        scenario(to_scenario<Model>(c)),
+        saturation(per_joint<N>(c.nominal.tau_max, "tau_max")),
+        ftc_gains(to_ftc_gains<N>(c.ftc)),
+        plausibility(to_plausibility<N>(c.plausibility)) {
+    const auto& pf = scenario.parameter_fault;
+    if (pf.enabled()) (void)true_plant.with_parameter(pf.index, true_plant.parameter(pf.index) + pf.delta);  // α₀ + Δα valid
+  }
+};
+
+/// f(blocks, inner) for the run's plant and nominal controller: the one dispatch of plant ×
+/// nominal controller that every entry point uses.
+template <class F>
+decltype(auto) dispatch(const RunConfig& c, F&& f) {
+  return dispatch_plant(c.nominal.model.kind, [&](auto tag) -> decltype(auto) {
+    using Model = decltype(tag);
+    const RunBlocks<Model> blocks(c);
+    return dispatch_nominal(c.nominal.controller, blocks.nominal_model, c.nominal.dt,
+                            [&](const auto& inner) -> decltype(auto) { return f(blocks, inner); });
+  });
+}
+
+/// The FTC controller of a run (its FtcGains, saturation, plausibility; FTC on or off).
+template <class Model, class Inner>
+FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<Model>& b, const Inner& inner) {
+  return FtcController<Model, Inner>(b.nominal_model, inner, b.ftc_gains, b.saturation, c.nominal.dt,
+                                     b.scenario.integrator, c.ftc.enabled, b.plausibility);
+}
+
+inline std::string format_bytes(double b) {
+  char buf[32];
+  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
+  else if (b >= 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
+  else std::snprintf(buf, sizeof buf, "%.0f bytes", b);
+  return buf;
+}
+
+/// Refuses, before anything is allocated, a trace of `bytes` (default: this run's) beyond the
+/// run's max_trace_bytes.
+inline void check_trace_budget(const RunConfig& c, double bytes = -1.0,
+                               const std::string& subject = "the recorded trace") {
+  const RecordConfig& r = c.record;
+  const NominalConfig& n = c.nominal;
+  const int dof = dof_of(n.model.kind);
+  if (bytes < 0) bytes = r.decimation > 0 ? Trace::bytes_for(n.steps, r.decimation, dof) : 0.0;
+  if (!(r.max_trace_bytes >= 0)) config_error("max_trace_bytes must be >= 0, got " + show(r.max_trace_bytes));
+  if (bytes <= r.max_trace_bytes) return;
+  char what[200];
+  std::snprintf(what, sizeof what, "decimation=%lld, duration=%g s at dt=%g s (%lld steps), %d joint%s", r.decimation,
+                double(n.steps) * n.dt, n.dt, n.steps, dof, dof == 1 ? "" : "s");
+  config_error(subject + " would take " + format_bytes(bytes) + " (" + what + "), over the budget of " +
+               format_bytes(r.max_trace_bytes) +
+               " (max_trace_bytes): raise decimation, shorten duration, record no trace, or raise max_trace_bytes");
+}
+
+/// One closed-loop run (the trace when `trace` is given and decimation > 0; the shared nominal
+/// trajectory when `nominal` is given).
+inline Summary run_simulation(const RunConfig& c, const ReferenceTable& ref, Trace* trace = nullptr,
+                              const NominalTable* nominal = nullptr) {
+  return dispatch(c, [&](const auto& blocks, const auto& inner) {
+    auto controller = make_controller(c, blocks, inner);
+    return simulate(controller, blocks.true_plant, blocks.scenario, ref, c.record.decimation > 0 ? trace : nullptr,
+                    nominal);
+  });
+}
+
+/// The nominal closed loop alone: q_n and τ_n, steps × n row-major.
+inline void run_nominal_trajectory(const RunConfig& c, const ReferenceTable& ref, std::vector<double>& q_n,
+                                   std::vector<double>& tau_n) {
+  dispatch(c, [&](const auto& blocks, const auto& inner) {
+    run_nominal(blocks.nominal_model, inner, blocks.saturation, blocks.scenario, ref, q_n, tau_n);
+    return 0;
+  });
+}
+
+/// The bare plant under a torque held over each step (tau: steps × n row-major): q and q̇ at the
+/// steps + 1 sample times, row-major.
+inline void integrate_open_loop(const PlantConfig& plant, Integrator method, double dt, const Values& q0,
+                                const Values& dq0, const double* tau, long long steps, std::vector<double>& q,
+                                std::vector<double>& dq) {
+  if (!(dt > 0) || !is_finite(dt)) config_error("dt must be positive and finite, got " + show(dt));
+  dispatch_plant(plant.kind, [&](auto tag) {
+    using Model = decltype(tag);
+    constexpr int N = Model::dof;
+    const Model model = make_model<Model>(plant.parameters, "plant_parameters");
+    MechanicalState<double, N> x;
+    x.q = per_joint<N>(q0, "q0");
+    x.qd = per_joint<N>(dq0, "dq0");
+    q.assign(size_t((steps + 1) * N), 0.0);
+    dq.assign(size_t((steps + 1) * N), 0.0);
+    for (long long k = 0;; ++k) {
+      for (int i = 0; i < N; ++i) {
+        q[size_t(k * N + i)] = x.q(i);
+        dq[size_t(k * N + i)] = x.qd(i);
+      }
+      if (k == steps) break;
+      integrate_step(method, model, x, detail::row<double, N>(tau, k), dt);
+    }
+    return 0;
+  });
+}
+
+}  // namespace gpiftc

@@ -1,0 +1,495 @@
+// gpiftc/run_config.hpp: one closed-loop run in typed, runtime-sized values. This is the schema:
+// the Python layer binds these structs and enums one-to-one (bindings/module.cpp), TOML files fill
+// them, and the batch keys its shared nominal trajectories on NominalConfig.
+//
+// Each struct lists its fields once, in fields(v): v(name, &Struct::member) per member. The
+// binding, the nominal-sharing key and the messages all walk that list, so a field cannot be bound
+// and forgotten by the key. The defaults are the kernel blocks' own (PdPlusGains, FtcGains,
+// Scenario, ...), read from them here, never restated. Conversions to the blocks' fixed-size types
+// (to_*) check every size and choice and throw ConfigError naming the field and the value; the
+// blocks' constructors check the values. Host-side only (std::vector, std::string, exceptions).
+#pragma once
+
+#include "ftc.hpp"
+#include "gpi_controller.hpp"
+#include "pd_plus.hpp"
+#include "simulate.hpp"
+
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace gpiftc {
+
+enum class PlantKind { pendulum, planar_arm };
+enum class NominalKind { pd_plus, gpi };
+
+/// Per-joint values: one entry (the same on every joint) or one per joint.
+using Values = std::vector<double>;
+/// Observer coefficients λ_{p+1} … λ₀ (eq. 4): one list (every channel) or one per channel.
+using Polynomials = std::vector<Values>;
+
+namespace defaults {
+template <class V>
+Values per_joint(const V& v) {  // a block's per-joint default, the same on every joint
+  return Values{double(v(0))};
+}
+inline Polynomials observer(const ObserverGains<1>& g) {
+  Values c(size_t(g.order + 2));
+  for (int j = 0; j < g.order + 2; ++j) c[size_t(j)] = g.coeffs(j, 0);
+  return Polynomials{c};
+}
+inline const Scenario<double, 1>& scenario() {
+  static const Scenario<double, 1> s;
+  return s;
+}
+}  // namespace defaults
+
+/// A model's kind and its parameters α in the order of Model::parameter_name (empty: the
+/// model's defaults).
+struct PlantConfig {
+  PlantKind kind = PlantKind::pendulum;
+  Values parameters;
+  template <class V>
+  static void fields(V&& v) {
+    v("kind", &PlantConfig::kind);
+    v("parameters", &PlantConfig::parameters);
+  }
+};
+
+/// PD+, eqs. (20)–(21).
+struct PdPlusConfig {
+  Values kp = defaults::per_joint(PdPlusGains<double, 1>().kp);
+  Values kv = defaults::per_joint(PdPlusGains<double, 1>().kv);
+  template <class V>
+  static void fields(V&& v) {
+    v("kp", &PdPlusConfig::kp);
+    v("kv", &PdPlusConfig::kv);
+  }
+};
+
+/// The GPI observer-based controller, eq. (3).
+struct GpiConfig {
+  Values zeta = defaults::per_joint(GpiControllerGains<double, 1>().zeta);
+  Values omega_n = defaults::per_joint(GpiControllerGains<double, 1>().omega_n);
+  Polynomials lambdas = defaults::observer(GpiControllerGains<double, 1>().observer);
+  Discretization discretization = GpiControllerGains<double, 1>().discretization;
+  ObserverInput observer_input = GpiControllerGains<double, 1>().observer_input;
+  template <class V>
+  static void fields(V&& v) {
+    v("zeta", &GpiConfig::zeta);
+    v("omega_n", &GpiConfig::omega_n);
+    v("lambdas", &GpiConfig::lambdas);
+    v("discretization", &GpiConfig::discretization);
+    v("observer_input", &GpiConfig::observer_input);
+  }
+};
+
+/// The nominal (inner) controller: `kind` chooses which of the configurations is used.
+struct NominalControllerConfig {
+  NominalKind kind = NominalKind::pd_plus;
+  PdPlusConfig pd_plus;
+  GpiConfig gpi;
+  template <class V>
+  static void fields(V&& v) {
+    v("kind", &NominalControllerConfig::kind);
+    v("pd_plus", &NominalControllerConfig::pd_plus);
+    v("gpi", &NominalControllerConfig::gpi);
+  }
+};
+
+/// Everything the nominal closed loop (the upper rows of Fig. 3: q_n, τ_n) depends on. Runs with
+/// equal NominalConfigs (and the same reference) share one nominal trajectory in a batch.
+struct NominalConfig {
+  PlantConfig model;  // the designer's model α₀
+  NominalControllerConfig controller;
+  Values tau_max = Values{infinity<double>()};  // actuator saturation [N m] (inf: none)
+  Integrator integrator = defaults::scenario().integrator;
+  double dt = defaults::scenario().dt;           // [s]
+  long long steps = defaults::scenario().steps;  // ticks
+  Values q0 = Values{0.0}, dq0 = Values{0.0};    // initial state of the plant and the nominal model
+  template <class V>
+  static void fields(V&& v) {
+    v("model", &NominalConfig::model);
+    v("controller", &NominalConfig::controller);
+    v("tau_max", &NominalConfig::tau_max);
+    v("integrator", &NominalConfig::integrator);
+    v("dt", &NominalConfig::dt);
+    v("steps", &NominalConfig::steps);
+    v("q0", &NominalConfig::q0);
+    v("dq0", &NominalConfig::dq0);
+  }
+};
+
+/// The outer FTC loop, eq. (13), with its detector and optional prefilter.
+struct FtcConfig {
+  bool enabled = true;
+  Values zeta = defaults::per_joint(FtcGains<double, 1>().zeta);
+  Values omega_n = defaults::per_joint(FtcGains<double, 1>().omega_n);
+  Polynomials lambdas = defaults::observer(FtcGains<double, 1>().observer);
+  Discretization discretization = FtcGains<double, 1>().discretization;
+  Injection injection = FtcGains<double, 1>().injection;
+  FtcObserverInput observer_input = FtcGains<double, 1>().observer_input;
+  Values threshold = defaults::per_joint(FtcGains<double, 1>().threshold);
+  int prefilter_order = PrefilterDesign().order;
+  double prefilter_cutoff = PrefilterDesign().cutoff;
+  double prefilter_damping = PrefilterDesign().damping;
+  template <class V>
+  static void fields(V&& v) {
+    v("enabled", &FtcConfig::enabled);
+    v("zeta", &FtcConfig::zeta);
+    v("omega_n", &FtcConfig::omega_n);
+    v("lambdas", &FtcConfig::lambdas);
+    v("discretization", &FtcConfig::discretization);
+    v("injection", &FtcConfig::injection);
+    v("observer_input", &FtcConfig::observer_input);
+    v("threshold", &FtcConfig::threshold);
+    v("prefilter_order", &FtcConfig::prefilter_order);
+    v("prefilter_cutoff", &FtcConfig::prefilter_cutoff);
+    v("prefilter_damping", &FtcConfig::prefilter_damping);
+  }
+};
+
+/// Measurement plausibility bounds (Plausibility in ftc.hpp).
+struct PlausibilityConfig {
+  Values max_error = defaults::per_joint(Plausibility<double, 1>().max_error);        // |q − q_n| [rad]
+  Values max_velocity = defaults::per_joint(Plausibility<double, 1>().max_velocity);  // |q̇| [rad/s]
+  template <class V>
+  static void fields(V&& v) {
+    v("max_error", &PlausibilityConfig::max_error);
+    v("max_velocity", &PlausibilityConfig::max_velocity);
+  }
+};
+
+/// f_a, eq. (8).
+struct ActuatorFaultConfig {
+  FaultShape shape = ActuatorFault<double, 1>().shape;
+  Values magnitude = defaults::per_joint(ActuatorFault<double, 1>().magnitude);
+  double onset = ActuatorFault<double, 1>().onset;
+  double frequency = ActuatorFault<double, 1>().frequency;
+  template <class V>
+  static void fields(V&& v) {
+    v("shape", &ActuatorFaultConfig::shape);
+    v("magnitude", &ActuatorFaultConfig::magnitude);
+    v("onset", &ActuatorFaultConfig::onset);
+    v("frequency", &ActuatorFaultConfig::frequency);
+  }
+};
+
+/// f_s, eq. (9).
+struct SensorFaultConfig {
+  Values bias = defaults::per_joint(SensorFault<double, 1>().bias);
+  Values drift = defaults::per_joint(SensorFault<double, 1>().drift);
+  double onset = SensorFault<double, 1>().onset;
+  template <class V>
+  static void fields(V&& v) {
+    v("bias", &SensorFaultConfig::bias);
+    v("drift", &SensorFaultConfig::drift);
+    v("onset", &SensorFaultConfig::onset);
+  }
+};
+
+/// α = α₀ + Δα on the parameter called `name` (empty: none), eq. (10).
+struct ParameterFaultConfig {
+  std::string name;
+  double delta = ParameterFault<double>().delta;
+  double onset = ParameterFault<double>().onset;
+  template <class V>
+  static void fields(V&& v) {
+    v("name", &ParameterFaultConfig::name);
+    v("delta", &ParameterFaultConfig::delta);
+    v("onset", &ParameterFaultConfig::onset);
+  }
+};
+
+/// Δd(t) = d₀ + d₁ sin(2π f_d t + φ).
+struct DisturbanceConfig {
+  Values offset = defaults::per_joint(Disturbance<double, 1>().offset);
+  Values amplitude = defaults::per_joint(Disturbance<double, 1>().amplitude);
+  double frequency = Disturbance<double, 1>().frequency;
+  double phase = Disturbance<double, 1>().phase;
+  template <class V>
+  static void fields(V&& v) {
+    v("offset", &DisturbanceConfig::offset);
+    v("amplitude", &DisturbanceConfig::amplitude);
+    v("frequency", &DisturbanceConfig::frequency);
+    v("phase", &DisturbanceConfig::phase);
+  }
+};
+
+/// The last row of Fig. 3: the true plant (its kind is the model's), its faults, disturbance and
+/// measurement noise.
+struct FaultyPlantConfig {
+  Values parameters;  // the simulated plant's α (empty: the nominal model's)
+  ActuatorFaultConfig actuator_fault;
+  SensorFaultConfig sensor_fault;
+  ParameterFaultConfig parameter_fault;
+  DisturbanceConfig disturbance;
+  Values noise_std = defaults::per_joint(defaults::scenario().noise_std);  // white noise on q [rad]
+  unsigned long long seed = defaults::scenario().seed;
+  template <class V>
+  static void fields(V&& v) {
+    v("parameters", &FaultyPlantConfig::parameters);
+    v("actuator_fault", &FaultyPlantConfig::actuator_fault);
+    v("sensor_fault", &FaultyPlantConfig::sensor_fault);
+    v("parameter_fault", &FaultyPlantConfig::parameter_fault);
+    v("disturbance", &FaultyPlantConfig::disturbance);
+    v("noise_std", &FaultyPlantConfig::noise_std);
+    v("seed", &FaultyPlantConfig::seed);
+  }
+};
+
+/// Definition 1's limits and how a run ends.
+struct MonitorConfig {
+  double error_limit_deg = defaults::scenario().error_limit_deg;
+  Values torque_limit = defaults::per_joint(defaults::scenario().torque_limit);
+  double divergence_bound = defaults::scenario().divergence_bound;
+  bool stop_on_violation = defaults::scenario().stop_on_violation;
+  template <class V>
+  static void fields(V&& v) {
+    v("error_limit_deg", &MonitorConfig::error_limit_deg);
+    v("torque_limit", &MonitorConfig::torque_limit);
+    v("divergence_bound", &MonitorConfig::divergence_bound);
+    v("stop_on_violation", &MonitorConfig::stop_on_violation);
+  }
+};
+
+/// The recorded trace: every `decimation`-th tick (0: none), within a memory budget.
+struct RecordConfig {
+  long long decimation = defaults::scenario().decimation;
+  double max_trace_bytes = 2.0 * 1024 * 1024 * 1024;  // 2 GiB: a larger trace is refused up front
+  template <class V>
+  static void fields(V&& v) {
+    v("decimation", &RecordConfig::decimation);
+    v("max_trace_bytes", &RecordConfig::max_trace_bytes);
+  }
+};
+
+/// One run: the blocks of Fig. 3 and what is recorded of it.
+struct RunConfig {
+  NominalConfig nominal;
+  FtcConfig ftc;
+  PlausibilityConfig plausibility;
+  FaultyPlantConfig plant;
+  MonitorConfig monitor;
+  RecordConfig record;
+  template <class V>
+  static void fields(V&& v) {
+    v("nominal", &RunConfig::nominal);
+    v("ftc", &RunConfig::ftc);
+    v("plausibility", &RunConfig::plausibility);
+    v("plant", &RunConfig::plant);
+    v("monitor", &RunConfig::monitor);
+    v("record", &RunConfig::record);
+  }
+};
+
+/// The fields of a run's Summary (simulate.hpp), for the bindings' dicts and columns.
+template <class V>
+void summary_fields(V&& v) {
+  v("steps_run", &Summary::steps_run);
+  v("stopped_early", &Summary::stopped_early);
+  v("first_violation", &Summary::first_violation);
+  v("first_violation_time", &Summary::first_violation_time);
+  v("max_tau_commanded", &Summary::max_tau_commanded);
+  v("max_tau_applied", &Summary::max_tau_applied);
+  v("max_error_deg", &Summary::max_error_deg);
+  v("max_nominal_error_deg", &Summary::max_nominal_error_deg);
+  v("bounded", &Summary::bounded);
+  v("diverged_time", &Summary::diverged_time);
+  v("error_ok", &Summary::error_ok);
+  v("torque_ok", &Summary::torque_ok);
+  v("tolerant", &Summary::tolerant);
+  v("first_alarm_time", &Summary::first_alarm_time);
+  v("fault_onset", &Summary::fault_onset);
+  v("alarm_latency", &Summary::alarm_latency);
+  v("false_alarm", &Summary::false_alarm);
+  v("non_finite_ticks", &Summary::non_finite_ticks);
+  v("implausible_ticks", &Summary::implausible_ticks);
+}
+
+// ---- walking the fields ------------------------------------------------------------------------
+template <class S, class = void>
+struct has_fields : std::false_type {};
+template <class S>
+struct has_fields<S, std::void_t<decltype(S::fields(std::declval<void (*)(const char*, int S::*)>()))>>
+    : std::true_type {};
+
+/// The bytes of a configuration, field by field in fields() order: equal bytes, equal configs.
+class ConfigKey {
+ public:
+  template <class S>
+  static std::string of(const S& s) {
+    ConfigKey k;
+    k.add(s);
+    return k.bytes_;
+  }
+
+ private:
+  template <class X>
+  void raw(const X& x) {
+    bytes_.append(reinterpret_cast<const char*>(&x), sizeof x);
+  }
+  template <class X>
+  void add(const X& x) {
+    if constexpr (std::is_enum_v<X>) raw((long long)x);
+    else if constexpr (std::is_arithmetic_v<X>) raw(x);
+    else if constexpr (std::is_same_v<X, std::string>) {
+      raw((long long)x.size());
+      bytes_ += x;
+    } else if constexpr (has_fields<X>::value) {
+      X::fields([&](const char*, auto member) { add(x.*member); });
+    } else {  // a vector
+      raw((long long)x.size());
+      for (const auto& e : x) add(e);
+    }
+  }
+  std::string bytes_;
+};
+
+inline bool operator<(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) < ConfigKey::of(b); }
+inline bool operator==(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) == ConfigKey::of(b); }
+
+// ---- conversion to the blocks' fixed-size types ---------------------------------------------------
+[[noreturn]] inline void config_error(const std::string& message) { throw ConfigError(message); }
+
+inline std::string show(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+/// `field` (one entry, or one per joint) as a fixed-size vector.
+template <int N>
+Vec<double, N> per_joint(const Values& v, const char* field) {
+  if (v.size() == 1) return Vec<double, N>::Constant(v[0]);
+  if (int(v.size()) != N)
+    config_error(std::string(field) + (N == 1 ? std::string(" must have 1 entry") : " must have 1 or " + std::to_string(N) + " entries") +
+                 ", got " + std::to_string(v.size()));
+  Vec<double, N> out;
+  for (int i = 0; i < N; ++i) out(i) = v[size_t(i)];
+  return out;
+}
+
+template <int N>
+ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field) {
+  if (lambdas.size() != 1 && int(lambdas.size()) != N)
+    config_error(std::string(field) + " must give 1 or " + std::to_string(N) + " channels, got " +
+                 std::to_string(lambdas.size()));
+  ObserverGains<N> g;
+  const int m = int(lambdas[0].size());
+  g.order = m - 2;
+  if (g.order < 1 || g.order > 6)
+    config_error(std::string(field) + ": observer order p must be in 1..6, got " + std::to_string(g.order));
+  for (int i = 0; i < N; ++i) {
+    const Values& c = lambdas[lambdas.size() == 1 ? 0 : size_t(i)];
+    if (int(c.size()) != m) config_error(std::string(field) + ": every channel needs the same number of coefficients");
+    for (int j = 0; j < m; ++j) g.coeffs(j, i) = c[size_t(j)];
+  }
+  return g;
+}
+
+/// The model of `kind` with parameters `values` (empty: its defaults); the constructor checks them.
+template <class Model>
+Model make_model(const Values& values, const char* field) {
+  typename Model::Parameters p;
+  if (!values.empty()) {
+    if (int(values.size()) != Model::num_parameters)
+      config_error(std::string(field) + " must have " + std::to_string(Model::num_parameters) + " values, got " +
+                   std::to_string(values.size()));
+    for (int i = 0; i < Model::num_parameters; ++i) *Model::parameter_field(p, i) = values[size_t(i)];
+  }
+  return Model(p);  // throws ConfigError naming the field and the value
+}
+
+template <class Model>
+PdPlus<Model> make_inner(const PdPlusConfig& c, const Model& model, double) {
+  constexpr int N = Model::dof;
+  PdPlusGains<double, N> g;
+  g.kp = per_joint<N>(c.kp, "nominal.kp");
+  g.kv = per_joint<N>(c.kv, "nominal.kv");
+  return PdPlus<Model>(model, g);
+}
+
+template <class Model>
+GpiController<Model> make_inner(const GpiConfig& c, const Model& model, double dt) {
+  constexpr int N = Model::dof;
+  GpiControllerGains<double, N> g;
+  g.zeta = per_joint<N>(c.zeta, "nominal.zeta");
+  g.omega_n = per_joint<N>(c.omega_n, "nominal.omega_n");
+  g.observer = observer_gains<N>(c.lambdas, "nominal.lambdas");
+  g.discretization = c.discretization;
+  g.observer_input = c.observer_input;
+  return GpiController<Model>(model, g, dt);
+}
+
+template <int N>
+FtcGains<double, N> to_ftc_gains(const FtcConfig& c) {
+  FtcGains<double, N> f;
+  f.zeta = per_joint<N>(c.zeta, "ftc.zeta");
+  f.omega_n = per_joint<N>(c.omega_n, "ftc.omega_n");
+  f.observer = observer_gains<N>(c.lambdas, "ftc.lambdas");
+  f.discretization = c.discretization;
+  f.injection = c.injection;
+  f.observer_input = c.observer_input;
+  f.threshold = per_joint<N>(c.threshold, "ftc.threshold");
+  f.prefilter.order = c.prefilter_order;
+  f.prefilter.cutoff = c.prefilter_cutoff;
+  f.prefilter.damping = c.prefilter_damping;
+  return f;
+}
+
+template <int N>
+Plausibility<double, N> to_plausibility(const PlausibilityConfig& c) {
+  Plausibility<double, N> p;
+  p.max_error = per_joint<N>(c.max_error, "plausibility.max_error");
+  p.max_velocity = per_joint<N>(c.max_velocity, "plausibility.max_velocity");
+  return p;
+}
+
+inline void check_timing(const NominalConfig& c) {
+  if (!(c.dt > 0) || !is_finite(c.dt)) config_error("dt must be positive and finite, got " + show(c.dt));
+  if (c.steps < 1) config_error("steps must be >= 1, got " + std::to_string(c.steps));
+}
+
+/// The simulator's scenario of a run (the model's parameter index for a parameter fault).
+template <class Model>
+Scenario<double, Model::dof> to_scenario(const RunConfig& c) {
+  constexpr int N = Model::dof;
+  check_timing(c.nominal);
+  Scenario<double, N> sc;
+  sc.dt = c.nominal.dt;
+  sc.steps = c.nominal.steps;
+  sc.integrator = c.nominal.integrator;
+  sc.q0 = per_joint<N>(c.nominal.q0, "q0");
+  sc.qd0 = per_joint<N>(c.nominal.dq0, "dq0");
+  const FaultyPlantConfig& p = c.plant;
+  sc.actuator_fault.shape = p.actuator_fault.shape;
+  sc.actuator_fault.magnitude = per_joint<N>(p.actuator_fault.magnitude, "actuator_fault.magnitude");
+  sc.actuator_fault.onset = p.actuator_fault.onset;
+  sc.actuator_fault.frequency = p.actuator_fault.frequency;
+  sc.sensor_fault.bias = per_joint<N>(p.sensor_fault.bias, "sensor_fault.bias");
+  sc.sensor_fault.drift = per_joint<N>(p.sensor_fault.drift, "sensor_fault.drift");
+  sc.sensor_fault.onset = p.sensor_fault.onset;
+  if (!p.parameter_fault.name.empty()) {
+    const int idx = parameter_index<Model>(p.parameter_fault.name.c_str());
+    if (idx < 0) config_error("parameter_fault.name: the model has no parameter '" + p.parameter_fault.name + "'");
+    sc.parameter_fault.index = idx;
+    sc.parameter_fault.delta = p.parameter_fault.delta;
+    sc.parameter_fault.onset = p.parameter_fault.onset;
+  }
+  sc.disturbance.offset = per_joint<N>(p.disturbance.offset, "disturbance.offset");
+  sc.disturbance.amplitude = per_joint<N>(p.disturbance.amplitude, "disturbance.amplitude");
+  sc.disturbance.frequency = p.disturbance.frequency;
+  sc.disturbance.phase = p.disturbance.phase;
+  sc.noise_std = per_joint<N>(p.noise_std, "noise_std");
+  sc.seed = p.seed;
+  sc.error_limit_deg = c.monitor.error_limit_deg;
+  sc.torque_limit = per_joint<N>(c.monitor.torque_limit, "torque_limit");
+  sc.divergence_bound = c.monitor.divergence_bound;
+  sc.stop_on_violation = c.monitor.stop_on_violation;
+  sc.decimation = c.record.decimation;
+  return sc;
+}
+
+}  // namespace gpiftc
