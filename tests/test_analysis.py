@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+from core_calls import integrate_plant
 from scipy.linalg import expm
 
 from gpiftc import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, ParameterFault, PdPlus, Pendulum,
@@ -88,7 +89,7 @@ def test_held_input_step_is_the_kernels_integrator(integrator):
     p = Pendulum(g=0.0, Fc=0.0, B=0.3)
     dt, steps = 2e-3, 200
     tau = np.random.default_rng(1).normal(size=(steps, 1))
-    q, qd = _core.integrate_plant("pendulum", p.values(), integrator, dt, [0.1], [-0.2], tau)
+    q, qd = integrate_plant("pendulum", p.values(), integrator, dt, [0.1], [-0.2], tau)
     lin = linearize_at_rest(p, [0.0])
     A = np.block([[np.zeros((1, 1)), np.eye(1)], [-lin.stiffness / p.inertia, -lin.damping / p.inertia]])
     Phi, Gam = held_input_step(A, np.array([[0.0], [1.0 / p.inertia]]), dt, integrator)
@@ -162,7 +163,7 @@ def test_linearization_matches_the_kernel_plant(plant):
     lin = linearize_at_rest(plant, q0)
 
     def accel(q, qd, tau):
-        _, v = _core.integrate_plant(plant.kind, plant.values(), "rk4", h, list(q), list(qd), np.array([tau]))
+        _, v = integrate_plant(plant.kind, plant.values(), "rk4", h, list(q), list(qd), np.array([tau]))
         return (v[-1] - np.asarray(qd)) / h
 
     a0 = accel(q0, np.zeros(n), lin.gravity)

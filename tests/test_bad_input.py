@@ -62,8 +62,8 @@ def test_kernel_rejects_bad_parameters_too():
     """The C++ models validate on their own (ConfigError is a ValueError)."""
     assert issubclass(gpiftc._core.ConfigError, ValueError)
     spec = Scenario(duration=0.01).to_spec()
-    spec.plant_parameters = [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0]
-    q = np.zeros((spec.steps, 1))
+    spec.nominal.model.parameters = [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0]
+    q = np.zeros((spec.nominal.steps, 1))
     raises(lambda: gpiftc._core.simulate(spec, q, q, q), "pendulum.J", "-1")
 
 

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from gpiftc import ActuatorFault, Controller, Constant, Pendulum, Scenario, _core
+from core_calls import integrate_plant
 
 DT = 1e-4
 
@@ -24,7 +25,7 @@ def run(engage_at, ramp, fault_at=0.5, duration=2.0):
         blends.append(c.blend)
         alarms.append(out["alarm"])
         f = 2.0 if t >= fault_at else 0.0
-        qs, qds = _core.integrate_plant("pendulum", params, "rk4", DT, list(q), list(qd), np.array([[tau[0] + f]]))
+        qs, qds = integrate_plant("pendulum", params, "rk4", DT, list(q), list(qd), np.array([[tau[0] + f]]))
         q, qd = qs[-1], qds[-1]
     return np.array(taus), np.array(blends), np.array(alarms)
 

@@ -6,6 +6,7 @@ import pytest
 
 import gpiftc
 from gpiftc import ActuatorFault, Controller, Ftc, GpiController, PlanarArm, Scenario, _core
+from core_calls import integrate_plant
 
 NON_FINITE, DIVERGED, SATURATED = 1, 2, 4
 
@@ -35,7 +36,7 @@ def drive(sc: Scenario, steps=None):
     steps = sc.steps if steps is None else steps
     q_d, qd_d, qdd_d = sc.reference()
     spec = sc.to_spec()
-    q, qd = np.array(spec.q0, dtype=float).reshape(n), np.array(spec.qd0, dtype=float).reshape(n)
+    q, qd = np.array(spec.nominal.q0, dtype=float).reshape(n), np.array(spec.nominal.dq0, dtype=float).reshape(n)
     c = Controller(sc)
     rec = {k: [] for k in ("q", "tau", "tau_commanded", "tau_ftc", "q_nominal", "zhat1", "alarm", "status")}
     for k in range(steps):
@@ -45,7 +46,7 @@ def drive(sc: Scenario, steps=None):
         for key in ("tau", "tau_commanded", "tau_ftc", "q_nominal", "zhat1", "alarm", "status"):
             rec[key].append(out[key])
         tau_p = out["tau"] + _actuator_fault(sc.actuator_fault, t, n) + _disturbance(sc.disturbance, t, n)
-        qs, qds = _core.integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
+        qs, qds = integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
                                         tau_p.reshape(1, n))
         q, qd = qs[1].copy(), qds[1].copy()
     return c, {k: np.asarray(v) for k, v in rec.items()}

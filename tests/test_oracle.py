@@ -8,6 +8,7 @@ import pytest
 
 import gpiftc
 from gpiftc import _core
+from core_calls import parameter_names
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference_impl as ref  # noqa: E402
@@ -21,7 +22,7 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
     """The oracle configuration of a gpiftc.Scenario."""
     n = sc.plant.dof
     kind = sc.plant.kind
-    names = _core.parameter_names(kind)
+    names = parameter_names(kind)
     spec = sc.to_spec()
     q_d, qd_d, qdd_d = sc.reference()
     cfg = {
@@ -33,8 +34,8 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
         "q_d": q_d.tolist(),
         "qd_d": qd_d.tolist(),
         "qdd_d": qdd_d.tolist(),
-        "q0": _vec(spec.q0, n),
-        "qd0": _vec(spec.qd0, n),
+        "q0": _vec(spec.nominal.q0, n),
+        "qd0": _vec(spec.nominal.dq0, n),
         "tau_max": _vec(sc.tau_max, n),
         "noise_std": _vec(sc.noise_std, n),
         "seed": int(sc.seed),
@@ -207,4 +208,4 @@ def test_scenario_to_cfg_uses_the_nominal_model():
     assert cfg["steps"] == 5000 and len(cfg["q_d"]) == 5000
     model = gpiftc.Pendulum(m=0.07)
     assert scenario_to_cfg(sc.replace(model=model))["model"]["params"] == dict(
-        zip(_core.parameter_names("pendulum"), model.values()))
+        zip(parameter_names("pendulum"), model.values()))

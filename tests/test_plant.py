@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 
 import gpiftc
 from gpiftc import _core
+from core_calls import integrate_plant, parameter_names, plant_config
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import reference_impl as ref  # noqa: E402
@@ -71,7 +72,7 @@ def torque_table(pieces, n):
 
 def integrate(plant, pieces, q0, qd0, dt, integrator="rk4"):
     tau = torque_table(pieces, plant.dof)
-    q, qd = _core.integrate_plant(plant.kind, plant.values(), integrator, dt, list(q0), list(qd0), tau)
+    q, qd = integrate_plant(plant.kind, plant.values(), integrator, dt, list(q0), list(qd0), tau)
     assert q.shape == qd.shape == (len(tau) + 1, plant.dof)
     return q, qd
 
@@ -158,8 +159,8 @@ def test_integrators_equal_the_oracle_step(plant, integrator):
     rng = np.random.default_rng(1)
     tau = rng.normal(0.0, 0.05 if n == 1 else 1.0, size=(300, n))
     q0, qd0 = [0.3] * n, [-0.2] * n
-    q, qd = _core.integrate_plant(plant.kind, plant.values(), integrator, dt, q0, qd0, tau)
-    params = dict(zip(_core.parameter_names(plant.kind), plant.values()))
+    q, qd = integrate_plant(plant.kind, plant.values(), integrator, dt, q0, qd0, tau)
+    params = dict(zip(parameter_names(plant.kind), plant.values()))
     qs, qds = ref.simulate_plant(plant.kind, params, integrator, dt, q0, qd0, tau.tolist())
     np.testing.assert_allclose(q, qs, rtol=0, atol=1e-12)
     np.testing.assert_allclose(qd, qds, rtol=0, atol=1e-11)
@@ -168,7 +169,7 @@ def test_integrators_equal_the_oracle_step(plant, integrator):
 def test_semi_implicit_euler_formula():
     plant = gpiftc.Pendulum()
     dt, q0, qd0, tau = 1e-2, 0.3, 0.2, 0.02
-    q, qd = _core.integrate_plant("pendulum", plant.values(), "semi_implicit_euler", dt, [q0], [qd0], [[tau]])
+    q, qd = integrate_plant("pendulum", plant.values(), "semi_implicit_euler", dt, [q0], [qd0], [[tau]])
     a = pendulum_rhs(plant, tau)(0.0, [q0, qd0])[1]
     assert qd[1, 0] == pytest.approx(qd0 + dt * a, rel=1e-14)
     assert q[1, 0] == pytest.approx(q0 + dt * qd[1, 0], rel=1e-14)
@@ -176,19 +177,20 @@ def test_semi_implicit_euler_formula():
 
 def test_sign_of_zero_velocity_is_zero():
     """At rest with q = 0 and no torque the Coulomb term vanishes: the plant stays put."""
-    q, qd = _core.integrate_plant("pendulum", gpiftc.Pendulum(Fc=0.5).values(), "rk4", 1e-3, [0.0], [0.0],
+    q, qd = integrate_plant("pendulum", gpiftc.Pendulum(Fc=0.5).values(), "rk4", 1e-3, [0.0], [0.0],
                                   np.zeros((10, 1)))
     assert np.all(q == 0.0) and np.all(qd == 0.0)
 
 
 def test_integrate_plant_rejects_bad_input():
     p = gpiftc.Pendulum().values()
-    with pytest.raises(ValueError, match="integrator"):
-        _core.integrate_plant("pendulum", p, "rk5", 1e-3, [0.0], [0.0], np.zeros((3, 1)))
+    assert "rk5" not in _core.Integrator.__members__
+    with pytest.raises(TypeError):  # the typed binding takes an Integrator, not its name
+        _core.integrate_plant(plant_config("pendulum", p), "rk4", 1e-3, [0.0], [0.0], np.zeros((3, 1)))
     with pytest.raises(ValueError, match="dt"):
-        _core.integrate_plant("pendulum", p, "rk4", 0.0, [0.0], [0.0], np.zeros((3, 1)))
+        integrate_plant("pendulum", p, "rk4", 0.0, [0.0], [0.0], np.zeros((3, 1)))
     with pytest.raises(ValueError, match="tau"):
-        _core.integrate_plant("pendulum", p, "rk4", 1e-3, [0.0], [0.0], np.zeros((3, 2)))
+        integrate_plant("pendulum", p, "rk4", 1e-3, [0.0], [0.0], np.zeros((3, 2)))
     with pytest.raises(ValueError, match="pendulum.J"):
-        _core.integrate_plant("pendulum", [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0], "rk4", 1e-3, [0.0], [0.0],
+        integrate_plant("pendulum", [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0], "rk4", 1e-3, [0.0], [0.0],
                               np.zeros((3, 1)))

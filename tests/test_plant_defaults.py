@@ -8,6 +8,7 @@ import pytest
 
 import gpiftc
 from gpiftc import (ActuatorFault, Constant, Ftc, Limits, Pendulum, PlanarArm, RestToRest, Scenario, Sinusoid, _core)
+from core_calls import integrate_plant
 
 
 def test_pendulum_defaults_are_the_papers():
@@ -39,7 +40,7 @@ def test_arm_reference_is_within_its_motors():
     arm = PlanarArm(B1=0.0, B2=0.0)
     q = (math.pi / 4, math.pi / 4)
     tau = np.tile(_arm_gravity(arm, *q), (1000, 1))
-    qs, _ = _core.integrate_plant("planar_arm", arm.values(), "rk4", 1e-3, list(q), [0.0, 0.0], tau)
+    qs, _ = integrate_plant("planar_arm", arm.values(), "rk4", 1e-3, list(q), [0.0, 0.0], tau)
     np.testing.assert_allclose(qs[-1], q, atol=1e-9)
     q_d, _, _ = Scenario(plant=arm).reference()
     g1, g2 = _arm_gravity(arm, q_d[:, 0], q_d[:, 1])

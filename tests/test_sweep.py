@@ -80,9 +80,11 @@ def test_batch_planar_arm_per_run_references_and_traces():
 
 def test_batch_errors_name_the_run():
     specs = [s.to_spec() for s in _scenarios()[:3]]
-    specs[2].nominal = "pid"
-    with pytest.raises(ValueError, match=r"run 2: nominal must be 'pd_plus' or 'gpi'"):
+    specs[2].nominal.controller.pd_plus.kp = [1.0, 2.0, 3.0]
+    with pytest.raises(ValueError, match=r"run 2: nominal.kp must have 1 entry, got 3"):
         _core.simulate_batch(specs, [BASE.reference()], threads=2)
+    with pytest.raises(TypeError):  # the typed configuration takes a NominalKind, not a name
+        specs[2].nominal.controller.kind = "pid"
     with pytest.raises(ValueError, match=r"run 0: q_d must be an array of shape"):
         _core.simulate_batch(specs[:1], [tuple(a[:10] for a in BASE.reference())])
     with pytest.raises(ValueError, match="ref_index"):

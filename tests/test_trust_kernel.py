@@ -22,6 +22,7 @@ from gpiftc import Plausibility
 from gpiftc.reproduce import CONTROLS, FAMILY, ILLUSTRATION, control_scenario
 from gpiftc.search import tolerance_limit
 from gpiftc.simulate import MAX_TRACE_BYTES, DivergenceWarning, Summary
+from core_calls import integrate_plant
 
 IMPLAUSIBLE = _core.STEP_STATUS["implausible_measurement"]
 NON_FINITE_INPUT = _core.STEP_STATUS["non_finite_input"]
@@ -161,7 +162,7 @@ def _drive(sc, glitch_at=None, glitch=None):
     """Close the loop in Python: gpiftc.Controller + the true plant (the f1 fault of the scenario)."""
     q_d, qd_d, qdd_d = sc.reference()
     spec = sc.to_spec()
-    q, qd = np.array(spec.q0, float), np.array(spec.qd0, float)
+    q, qd = np.array(spec.nominal.q0, float), np.array(spec.nominal.dq0, float)
     c = Controller(sc)
     f = sc.actuator_fault
     err, zhat, tau, flags = [], [], [], []
@@ -175,7 +176,7 @@ def _drive(sc, glitch_at=None, glitch=None):
         tau.append(out["tau"][0])
         flags.append(out["flags"])
         fa = f.magnitude[0] if f is not None and k * sc.dt >= f.onset else 0.0
-        qs, qds = _core.integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
+        qs, qds = integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
                                         (out["tau"] + fa).reshape(1, 1))
         q, qd = qs[1].copy(), qds[1].copy()
     return np.array(err), np.array(zhat), np.array(tau), flags
@@ -215,9 +216,10 @@ def test_without_the_guard_the_glitch_destroys_the_loop():
 
 
 def test_plausibility_is_configurable_and_validated():
-    assert Plausibility() == Plausibility(**_core.PLAUSIBILITY_DEFAULTS)
+    defaults = _core.PlausibilityConfig()
+    assert Plausibility() == Plausibility(max_error=defaults.max_error[0], max_velocity=defaults.max_velocity[0])
     sc = Scenario.from_dict({"duration": 0.1, "plausibility": {"max_error": 0.5, "max_velocity": math.inf}})
-    assert sc.plausibility.max_error == (0.5,) and sc.to_spec().plausibility_max_error == [0.5]
+    assert sc.plausibility.max_error == (0.5,) and sc.to_spec().plausibility.max_error == [0.5]
     for bad in (0.0, -1.0, math.nan, "a"):
         with pytest.raises(ValueError, match="plausibility.max_error"):
             Plausibility(max_error=bad)
@@ -324,7 +326,7 @@ def test_the_trace_estimate_is_the_trace_size():
 def test_batch_traces_are_held_to_the_budget_together():
     sc = Scenario(duration=0.2, decimation=1)
     spec = sc.to_spec()
-    spec.max_trace_bytes = 1.5 * _trace_bytes(sc)
+    spec.record.max_trace_bytes = 1.5 * _trace_bytes(sc)
     ref = sc.reference()
     _core.simulate_batch([spec], [ref], traces=True)
     with pytest.raises(ValueError, match="traces of the 2 runs"):
@@ -377,7 +379,7 @@ _NO_THREADS_CHILD = textwrap.dedent("""
            for i in range(8)]
     specs = [s.to_spec() for s in scs]
     for s in specs:
-        s.decimation = 0
+        s.record.decimation = 0
     refs = [scs[0].reference()]
     expected = _core.simulate_batch(specs, refs, threads=1)["summary"]
     vm = next(int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmSize:")) * 1024

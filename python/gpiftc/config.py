@@ -120,6 +120,27 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
+def _default(config_class, name: str):
+    """The default of a field, from the kernel's configuration schema (gpiftc/run_config.hpp): a
+    per-joint default as its one value, an enumerator as its name."""
+    value = getattr(config_class(), name)
+    if hasattr(type(value), "__members__"):
+        return value.name
+    return value[0] if isinstance(value, list) and len(value) == 1 else value
+
+
+def _fill(config, source, **given):
+    """Copy the fields of the kernel's `config` (a bound run_config.hpp struct) from the attributes
+    of the same names of `source`, or from `given`; enumerators from their names."""
+    for name in type(config).fields:
+        value = given[name] if name in given else getattr(source, name)
+        current = getattr(config, name)
+        if hasattr(type(current), "__members__"):
+            value = type(current).__members__[value]
+        setattr(config, name, value)
+    return config
+
+
 def _keys(data: Mapping) -> str:
     return ", ".join(sorted(map(str, data)))
 
@@ -138,6 +159,11 @@ def _from_dict(cls, data: Any, where: str):
 
 
 # ----------------------------------------------------------------------------- plants
+def parameter_names(kind: str) -> list:
+    """The parameter names of a plant kind ('pendulum', 'planar_arm'), in the kernel's order."""
+    return _core.parameter_names(_enum(_core.PlantKind, kind))
+
+
 @dataclass(frozen=True)
 class PlantDefaults:
     """What a Scenario takes from its plant's class for the fields left at None: the actuator
@@ -172,7 +198,7 @@ class Pendulum:
         for name in ("M", "m", "B", "Fc"):
             object.__setattr__(self, name, _nonnegative(f"pendulum.{name}", getattr(self, name)))
         object.__setattr__(self, "g", _finite("pendulum.g", self.g))
-        _core.check_plant(self.kind, self.values())  # H_n, G_n finite (no overflow), as in the kernel
+        _core.check_plant(_plant_config(self))  # H_n, G_n finite (no overflow), as in the kernel
 
     @classmethod
     def defaults(cls) -> PlantDefaults:
@@ -192,7 +218,7 @@ class Pendulum:
         return (self.M / 2 + self.m) * self.g * self.L / self.N
 
     def values(self) -> list:
-        return [getattr(self, n) for n in _core.parameter_names(self.kind)]
+        return [getattr(self, n) for n in parameter_names(self.kind)]
 
     def without_friction(self) -> "Pendulum":
         return dataclasses.replace(self, B=0.0, Fc=0.0)
@@ -235,10 +261,10 @@ class PlanarArm:
         for name in ("lc1", "lc2", "I1", "I2", "B1", "B2", "Fc1", "Fc2"):
             object.__setattr__(self, name, _nonnegative(f"planar_arm.{name}", getattr(self, name)))
         object.__setattr__(self, "g", _finite("planar_arm.g", self.g))
-        _core.check_plant(self.kind, self.values())  # H(q) finite and positive definite, as in the kernel
+        _core.check_plant(_plant_config(self))  # H(q) finite and positive definite, as in the kernel
 
     def values(self) -> list:
-        return [getattr(self, n) for n in _core.parameter_names(self.kind)]
+        return [getattr(self, n) for n in parameter_names(self.kind)]
 
     def without_friction(self) -> "PlanarArm":
         return dataclasses.replace(self, B1=0.0, B2=0.0, Fc1=0.0, Fc2=0.0)
@@ -394,8 +420,8 @@ def _named(where: str, build):
 class PdPlus:
     """PD+ nominal controller, eqs. (20)–(21). K_p, K_v from §4.4."""
 
-    kp: VectorLike = 100.0
-    kv: VectorLike = 50.0
+    kp: VectorLike = _default(_core.PdPlusConfig, "kp")
+    kv: VectorLike = _default(_core.PdPlusConfig, "kv")
     kind = "pd_plus"
 
     def __post_init__(self):
@@ -407,11 +433,11 @@ class PdPlus:
 class GpiController:
     """GPI observer-based nominal controller, eq. (3). ζ, ωₙ and the observer of §4.3."""
 
-    zeta: VectorLike = 10.0
-    omega_n: VectorLike = 60.0
+    zeta: VectorLike = _default(_core.GpiConfig, "zeta")
+    omega_n: VectorLike = _default(_core.GpiConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
-    discretization: str = "zoh"
-    observer_input: str = "commanded"
+    discretization: str = _default(_core.GpiConfig, "discretization")
+    observer_input: str = _default(_core.GpiConfig, "observer_input")
     kind = "gpi"
 
     def __post_init__(self):
@@ -434,16 +460,16 @@ class Ftc:
     (H⁻¹(τ_applied − τ_n), the input of the error dynamics).
     """
 
-    zeta: VectorLike = 10.0
-    omega_n: VectorLike = 60.0
+    zeta: VectorLike = _default(_core.FtcConfig, "zeta")
+    omega_n: VectorLike = _default(_core.FtcConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
-    discretization: str = "zoh"
-    injection: str = "reference"
-    observer_input: str = "ftc_output"
-    threshold: VectorLike = 1.0
-    prefilter_order: int = 0  # low-pass on e before the outer loop: 0 (none), 1 or 2
-    prefilter_cutoff: float = 100.0  # ω_c [rad/s]
-    prefilter_damping: float = 0.7071067811865476  # ζ of the 2nd-order prefilter
+    discretization: str = _default(_core.FtcConfig, "discretization")
+    injection: str = _default(_core.FtcConfig, "injection")
+    observer_input: str = _default(_core.FtcConfig, "observer_input")
+    threshold: VectorLike = _default(_core.FtcConfig, "threshold")
+    prefilter_order: int = _default(_core.FtcConfig, "prefilter_order")  # low-pass on e: 0 (none), 1 or 2
+    prefilter_cutoff: float = _default(_core.FtcConfig, "prefilter_cutoff")  # ω_c [rad/s]
+    prefilter_damping: float = _default(_core.FtcConfig, "prefilter_damping")  # ζ of the 2nd-order prefilter
 
     def __post_init__(self):
         object.__setattr__(self, "prefilter_order", _integer("ftc.prefilter_order", self.prefilter_order, 0, 2))
@@ -632,8 +658,8 @@ class Plausibility:
     observers untouched) and counted in ``Summary.implausible_ticks``. The defaults (the kernel's)
     are far beyond any sane run; ``math.inf`` disables a bound."""
 
-    max_error: VectorLike = _core.PLAUSIBILITY_DEFAULTS["max_error"]
-    max_velocity: VectorLike = _core.PLAUSIBILITY_DEFAULTS["max_velocity"]
+    max_error: VectorLike = _default(_core.PlausibilityConfig, "max_error")
+    max_velocity: VectorLike = _default(_core.PlausibilityConfig, "max_velocity")
 
     def __post_init__(self):
         for name in ("max_error", "max_velocity"):
@@ -714,7 +740,7 @@ class Scenario:
             if fault is not None and fault.onset >= self.duration:
                 raise ValueError(f"{name}.onset = {fault.onset:g} s is at or after the end of the run "
                                  f"(duration = {self.duration:g} s): the fault would never act")
-        names = _core.parameter_names(self.plant.kind)
+        names = parameter_names(self.plant.kind)
         if self.parameter_fault is not None and self.parameter_fault.name not in names:
             raise ValueError(
                 f"parameter_fault.name: the {self.plant.kind} has no parameter {self.parameter_fault.name!r} "
@@ -856,54 +882,56 @@ class Scenario:
                 kw[key] = None if kw[key] is False or kw[key] is None else _from_dict(klass, kw[key], key)
         return cls(**kw)
 
-    # -- the C++ run specification ----------------------------------------------------------------
-    def to_spec(self) -> "_core.RunSpec":
-        s = _core.RunSpec()
-        s.plant = self.plant.kind
-        s.plant_parameters = self.nominal_model.values()
-        s.true_plant_parameters = self.plant.values()
-        s.integrator = self.integrator
-        s.dt = self.dt
-        s.steps = self.steps
-        q0, qd0 = self.initial_state()
-        s.q0, s.qd0 = list(q0), list(qd0)
-        nom = self.nominal
-        s.nominal = nom.kind
-        if isinstance(nom, PdPlus):
-            s.kp, s.kv = list(nom.kp), list(nom.kv)
-        else:
-            s.gpi_zeta, s.gpi_omega_n = list(nom.zeta), list(nom.omega_n)
-            s.gpi_lambdas = [list(c) for c in nom.observer.lambdas]
-            s.gpi_discretization, s.gpi_observer_input = nom.discretization, nom.observer_input
-        s.ftc = self.ftc is not None
-        ftc = self.ftc if self.ftc is not None else Ftc()
-        s.ftc_zeta, s.ftc_omega_n = list(ftc.zeta), list(ftc.omega_n)
-        s.ftc_lambdas = [list(c) for c in ftc.observer.lambdas]
-        s.ftc_discretization, s.injection, s.ftc_observer_input = ftc.discretization, ftc.injection, ftc.observer_input
-        s.threshold = list(ftc.threshold)
-        s.ftc_prefilter_order = int(ftc.prefilter_order)
-        s.ftc_prefilter_cutoff, s.ftc_prefilter_damping = ftc.prefilter_cutoff, ftc.prefilter_damping
-        s.tau_max = list(self.tau_max)
-        if self.actuator_fault is not None:
-            f = self.actuator_fault
-            s.actuator_shape, s.actuator_magnitude = f.shape, list(f.magnitude)
-            s.actuator_onset, s.actuator_frequency = f.onset, f.frequency
-        if self.sensor_fault is not None:
-            f = self.sensor_fault
-            s.sensor_bias, s.sensor_drift, s.sensor_onset = list(f.bias), list(f.drift), f.onset
-        if self.parameter_fault is not None:
-            f = self.parameter_fault
-            s.parameter_name, s.parameter_delta, s.parameter_onset = f.name, f.delta, f.onset
-        if self.disturbance is not None:
-            d = self.disturbance
-            s.disturbance_offset, s.disturbance_amplitude = list(d.offset), list(d.amplitude)
-            s.disturbance_frequency, s.disturbance_phase = d.frequency, d.phase
-        s.noise_std = list(self.noise_std)
-        s.seed = int(self.seed)
-        s.error_limit_deg = self.limits.error_deg
-        s.torque_limit = list(self.limits.torque)
-        s.divergence_bound = self.divergence_bound
-        s.decimation = int(self.decimation)
-        s.plausibility_max_error = list(self.plausibility.max_error)
-        s.plausibility_max_velocity = list(self.plausibility.max_velocity)
-        return s
+    # -- the C++ run configuration ---------------------------------------------------------------
+    def to_spec(self) -> "_core.RunConfig":
+        """The kernel's typed run configuration (gpiftc/run_config.hpp, bound one-to-one)."""
+        c = _core.RunConfig()
+        n = c.nominal
+        n.model = _plant_config(self.nominal_model)
+        n.controller = _nominal_controller_config(self.nominal)
+        n.tau_max = list(self.tau_max)
+        n.integrator = _enum(_core.Integrator, self.integrator)
+        n.dt, n.steps = self.dt, self.steps
+        q0, dq0 = self.initial_state()
+        n.q0, n.dq0 = list(q0), list(dq0)
+        c.ftc = _ftc_config(self.ftc)
+        _fill(c.plausibility, self.plausibility)
+        p = c.plant
+        p.parameters = self.plant.values()
+        for name in ("actuator_fault", "sensor_fault", "parameter_fault", "disturbance"):
+            if getattr(self, name) is not None:
+                _fill(getattr(p, name), getattr(self, name))
+        p.noise_std = list(self.noise_std)
+        p.seed = int(self.seed)
+        c.monitor.error_limit_deg = self.limits.error_deg
+        c.monitor.torque_limit = list(self.limits.torque)
+        c.monitor.divergence_bound = self.divergence_bound
+        c.record.decimation = int(self.decimation)
+        return c
+
+
+def _enum(kind, name: str):
+    """The bound C++ enumerator called `name` (the config classes check the names first)."""
+    return kind.__members__[name]
+
+
+def _plant_config(plant) -> "_core.PlantConfig":
+    c = _core.PlantConfig()
+    c.kind = _enum(_core.PlantKind, plant.kind)
+    c.parameters = plant.values()
+    return c
+
+
+def _nominal_controller_config(nominal) -> "_core.NominalControllerConfig":
+    c = _core.NominalControllerConfig()
+    c.kind = _enum(_core.NominalKind, nominal.kind)
+    if isinstance(nominal, PdPlus):
+        _fill(c.pd_plus, nominal)
+    else:
+        _fill(c.gpi, nominal, lambdas=nominal.observer.lambdas)
+    return c
+
+
+def _ftc_config(ftc: Optional[Ftc]) -> "_core.FtcConfig":
+    return _fill(_core.FtcConfig(), ftc if ftc is not None else Ftc(), enabled=ftc is not None,
+                 lambdas=(ftc if ftc is not None else Ftc()).observer.lambdas)

@@ -19,7 +19,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
-from .config import Ftc, PdPlus, Scenario
+from .config import Ftc, PdPlus, Scenario, parameter_names
 
 MAX_ORDER = 3  # GPIFTC_C_MAX_ORDER of gpiftc/c_api.h
 STATES = MAX_ORDER + 2
@@ -109,7 +109,7 @@ def export_header(scenario: Scenario, scalar: str = "float", name: str = "gpiftc
     if not (name.isascii() and name.isidentifier()) or name in _C_KEYWORDS:
         raise ValueError(f"name must be a C identifier, got {name!r}")
     v = config_values(scenario)
-    names = _core.parameter_names(scenario.plant.kind)
+    names = parameter_names(scenario.plant.kind)
     guard = f"{name.upper()}_H"
     fields = [
         f".model = {_array(v['model'])},  /* nominal model alpha_0: {', '.join(names)} */",

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Callable, List, Optional, Sequence, Union
 
 from . import _core
-from .config import ActuatorFault, ParameterFault, Scenario, SensorFault
+from .config import ActuatorFault, ParameterFault, Scenario, SensorFault, parameter_names
 from .simulate import Summary, nominal_trajectory, simulate
 
 FAMILIES = ("actuator", "mass", "sensor_bias", "parameter:<name>")
@@ -154,7 +154,7 @@ def fault_family(scenario: Scenario, family: str, onset: Optional[float] = None,
         make = lambda f: scenario.replace(sensor_fault=dataclasses.replace(fault, bias=on_joint(j, f), onset=at))
     elif family == "mass" or family.startswith("parameter:"):
         name = "m" if family == "mass" else family.split(":", 1)[1]
-        names = _core.parameter_names(scenario.plant.kind)
+        names = parameter_names(scenario.plant.kind)
         if name not in names:
             raise ValueError(f"fault family {family!r}: the {scenario.plant.kind} has no parameter {name!r} "
                              f"(it has {', '.join(names)})")

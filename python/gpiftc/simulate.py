@@ -132,7 +132,7 @@ class ImplausibleMeasurementWarning(RuntimeWarning):
 
 
 #: Default memory budget of a recorded trace [bytes] (2 GiB), from the C++ run specification.
-MAX_TRACE_BYTES = _core.RunSpec().max_trace_bytes
+MAX_TRACE_BYTES = _core.RunConfig().record.max_trace_bytes
 
 
 def _bounds(v) -> str:
@@ -144,14 +144,14 @@ def run_spec(scenario: Scenario, stop_on_violation: bool = False, record: bool =
     """The kernel's run specification of `scenario`: the one place a spec is built, for single runs
     (:func:`simulate`) and batched ones (:func:`simulate_batch`)."""
     spec = scenario.to_spec()
-    spec.stop_on_violation = bool(stop_on_violation)
+    spec.monitor.stop_on_violation = bool(stop_on_violation)
     if not record:
-        spec.decimation = 0
+        spec.record.decimation = 0
     if max_trace_bytes is not None:
         if isinstance(max_trace_bytes, bool) or not isinstance(max_trace_bytes, (int, float)) or \
                 not max_trace_bytes >= 0:
             raise ValueError(f"max_trace_bytes must be a number >= 0, got {max_trace_bytes!r}")
-        spec.max_trace_bytes = float(max_trace_bytes)
+        spec.record.max_trace_bytes = float(max_trace_bytes)
     return spec
 
 

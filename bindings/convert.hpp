@@ -1,0 +1,104 @@
+// bindings/convert.hpp: conversions between numpy / Python values and the kernel's types, shared by
+// the binding sources. No control logic and no configuration: the schema is gpiftc/run_config.hpp,
+// the runs are gpiftc/dispatch.hpp and gpiftc/run_batch.hpp.
+#pragma once
+
+#include <gpiftc/gpiftc.hpp>
+#include <gpiftc/run_batch.hpp>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+namespace gpiftc_py {
+
+namespace py = pybind11;
+using namespace gpiftc;
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+[[noreturn]] inline void fail(const std::string& msg) { throw py::value_error(msg); }
+
+/// A (steps, n) table of floats, or a ValueError naming it.
+inline void check_table(const Array& a, long long steps, int n, const char* name) {
+  if (a.ndim() != 2 || a.shape(0) < steps || a.shape(1) != n)
+    fail(std::string(name) + " must be an array of shape (steps, " + std::to_string(n) + "), got " +
+         (a.ndim() == 2 ? "(" + std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + ")"
+                        : std::to_string(a.ndim()) + " dimensions"));
+}
+
+/// The reference q_d, q̇_d, q̈_d of a run: three (steps, n) float arrays kept alive with their table.
+struct ReferenceArrays {
+  Array q, dq, ddq;
+  ReferenceArrays(const py::handle& q_d, const py::handle& dq_d, const py::handle& ddq_d, const std::string& where = "")
+      : q(Array::ensure(q_d)), dq(Array::ensure(dq_d)), ddq(Array::ensure(ddq_d)) {
+    if (!q || !dq || !ddq) fail(where + "the reference must be float arrays");
+  }
+  /// ValueError unless each array has at least the run's steps rows and one column per joint.
+  void check(const RunConfig& c) const {
+    const int n = dof_of(c.nominal.model.kind);
+    check_table(q, c.nominal.steps, n, "q_d");
+    check_table(dq, c.nominal.steps, n, "qd_d");
+    check_table(ddq, c.nominal.steps, n, "qdd_d");
+  }
+  ReferenceTable table() const { return ReferenceTable{q.data(), dq.data(), ddq.data(), q.shape(0)}; }
+};
+
+inline py::array_t<double> to_array(const std::vector<double>& v, int n) {
+  const py::ssize_t rows = n > 0 ? py::ssize_t(v.size()) / n : py::ssize_t(v.size());
+  py::array_t<double> out(n > 0 ? std::vector<py::ssize_t>{rows, n} : std::vector<py::ssize_t>{rows});
+  std::copy(v.begin(), v.end(), out.mutable_data());
+  return out;
+}
+
+/// A Summary as a dict (first_violation as 'error' | 'torque' | 'divergence' | None).
+inline py::dict summary_dict(const Summary& s) {
+  static const char* reasons[] = {"none", "error", "torque", "divergence"};
+  py::dict d;
+  summary_fields([&](const char* name, auto member) {
+    using X = std::decay_t<decltype(s.*member)>;
+    if constexpr (std::is_same_v<X, StopReason>)
+      d[name] = s.*member == StopReason::none ? py::object(py::none()) : py::object(py::str(reasons[int(s.*member)]));
+    else d[name] = s.*member;
+  });
+  return d;
+}
+
+/// Summaries as one numpy column per field (first_violation as its code 0 none … 3 divergence).
+inline py::dict summary_columns(const std::vector<Summary>& v) {
+  py::dict d;
+  summary_fields([&](const char* name, auto member) {
+    using X = std::decay_t<decltype(v[0].*member)>;
+    using C = std::conditional_t<std::is_same_v<X, StopReason>, signed char, X>;
+    py::array_t<C> a(py::ssize_t(v.size()));
+    for (size_t i = 0; i < v.size(); ++i) a.mutable_data()[i] = C(v[i].*member);
+    d[name] = a;
+  });
+  return d;
+}
+
+/// A recorded Trace as a dict of numpy arrays.
+inline py::dict trace_dict(const Trace& trace) {
+  const int n = trace.n;
+  py::dict tr;
+  tr["t"] = to_array(trace.t, 0);
+  tr["q"] = to_array(trace.q, n);
+  tr["qd"] = to_array(trace.qd, n);
+  tr["q_d"] = to_array(trace.q_d, n);
+  tr["q_n"] = to_array(trace.q_n, n);
+  tr["error"] = to_array(trace.error, n);
+  tr["tau_cmd"] = to_array(trace.tau_cmd, n);
+  tr["tau_applied"] = to_array(trace.tau_applied, n);
+  tr["tau_plant"] = to_array(trace.tau_plant, n);
+  tr["tau_ftc"] = to_array(trace.tau_ftc, n);
+  tr["zhat1"] = to_array(trace.zhat1, n);
+  py::array_t<bool> alarm(py::ssize_t(trace.alarm.size()));
+  for (size_t i = 0; i < trace.alarm.size(); ++i) alarm.mutable_data()[i] = trace.alarm[i] != 0;
+  tr["alarm"] = alarm;
+  return tr;
+}
+
+}  // namespace gpiftc_py
