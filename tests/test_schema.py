@@ -1,0 +1,144 @@
+"""The run configuration is stated once, in C++ (gpiftc/run_config.hpp), and bound one-to-one:
+the Python defaults are the kernel's, the summary's fields are the kernel's, and the batch's
+nominal-sharing key covers every field of NominalConfig."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+import gpiftc
+from gpiftc import _core
+from gpiftc.simulate import Summary
+
+
+def _leaves(config, prefix=""):
+    """(path, value) of every leaf field of a bound configuration struct."""
+    for name in type(config).fields:
+        value = getattr(config, name)
+        if hasattr(type(value), "fields"):
+            yield from _leaves(value, f"{prefix}{name}.")
+        else:
+            yield f"{prefix}{name}", value
+
+
+def _set(config, path, value):
+    *heads, last = path.split(".")
+    for h in heads:
+        config = getattr(config, h)
+    setattr(config, last, value)
+
+
+def _perturbed(value):
+    """A different value of the same type that still makes a valid run."""
+    if hasattr(type(value), "__members__"):
+        members = list(type(value).__members__.values())
+        return members[(members.index(value) + 1) % len(members)]
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value - 1
+    if isinstance(value, float):
+        return value * 0.5
+    if isinstance(value, list) and value and isinstance(value[0], list):
+        return [[c * 1.01 for c in ch] for ch in value]
+    if isinstance(value, list):
+        return [v * 0.9 + 0.01 for v in value]
+    raise AssertionError(f"no perturbation for {value!r}")
+
+
+BASE = gpiftc.Scenario(duration=0.02, nominal=gpiftc.GpiController())
+
+
+def _nominal_leaves():
+    spec = BASE.to_spec()
+    return [(p, v) for p, v in _leaves(spec.nominal) if p != "model.kind"]  # a kind change is a new dof
+
+
+@pytest.mark.parametrize("path,value", _nominal_leaves(), ids=[p for p, _ in _nominal_leaves()])
+def test_every_nominal_field_is_part_of_the_sharing_key(path, value):
+    ref = BASE.reference()
+    same = [BASE.to_spec(), BASE.to_spec()]
+    assert _core.simulate_batch(same, [ref])["shared_nominals"] == 1
+    other = BASE.to_spec()
+    new = _perturbed(value)
+    if path == "steps":
+        new = value - 1
+    _set(other, "nominal." + path, new)
+    out = _core.simulate_batch([BASE.to_spec(), other], [ref], threads=1)
+    assert out["shared_nominals"] == 0, f"runs differing in nominal.{path} shared one nominal trajectory"
+
+
+def test_fields_outside_the_nominal_loop_do_not_split_the_sharing():
+    ref = BASE.reference()
+    specs = [BASE.to_spec() for _ in range(3)]
+    specs[1].ftc.zeta = [5.0]
+    specs[2].plant.actuator_fault.magnitude = [1.0]
+    specs[2].plant.actuator_fault.shape = _core.FaultShape.step
+    out = _core.simulate_batch(specs, [ref], threads=2)
+    assert out["shared_nominals"] == 1
+    single = [_core.simulate(s, *ref)["summary"]["max_error_deg"] for s in specs]
+    assert list(out["summary"]["max_error_deg"]) == single
+
+
+def test_python_defaults_are_the_kernels():
+    assert gpiftc.PdPlus().kp == tuple(_core.PdPlusConfig().kp)
+    assert gpiftc.PdPlus().kv == tuple(_core.PdPlusConfig().kv)
+    ftc, kernel = gpiftc.Ftc(), _core.FtcConfig()
+    for name in ("zeta", "omega_n", "threshold"):
+        assert getattr(ftc, name) == tuple(getattr(kernel, name)), name
+    for name in ("discretization", "injection", "observer_input"):
+        assert getattr(ftc, name) == getattr(kernel, name).name, name
+    for name in ("prefilter_order", "prefilter_cutoff", "prefilter_damping"):
+        assert getattr(ftc, name) == getattr(kernel, name), name
+    assert ftc.observer.lambdas == tuple(tuple(c) for c in kernel.lambdas)  # the paper's (2, 10, 10)
+    gpi = gpiftc.GpiController()
+    assert gpi.observer_input == _core.GpiConfig().observer_input.name
+    assert gpi.observer.lambdas == tuple(tuple(c) for c in _core.GpiConfig().lambdas)
+    p = gpiftc.Plausibility()
+    assert p.max_error == tuple(_core.PlausibilityConfig().max_error)
+
+
+def test_the_summary_fields_are_the_kernels():
+    assert {f.name for f in dataclasses.fields(Summary)} == set(_core.SUMMARY_FIELDS)
+
+
+def test_to_spec_copies_every_field_of_a_scenario():
+    sc = gpiftc.Scenario(duration=0.5, ftc=gpiftc.Ftc(zeta=3.0, injection="reference", prefilter_order=2),
+                         actuator_fault=gpiftc.ActuatorFault(magnitude=1.5, onset=0.2, shape="ramp"),
+                         sensor_fault=gpiftc.SensorFault(bias=0.01, onset=0.3),
+                         parameter_fault=gpiftc.ParameterFault(name="m", delta=0.1, onset=0.1),
+                         noise_std=1e-5, seed=7, integrator="semi_implicit_euler")
+    c = sc.to_spec()
+    assert c.ftc.zeta == [3.0] and c.ftc.prefilter_order == 2 and c.ftc.enabled
+    assert c.plant.actuator_fault.shape == _core.FaultShape.ramp and c.plant.actuator_fault.magnitude == [1.5]
+    assert c.plant.sensor_fault.bias == [0.01] and c.plant.sensor_fault.onset == 0.3
+    assert (c.plant.parameter_fault.name, c.plant.parameter_fault.delta) == ("m", 0.1)
+    assert c.plant.noise_std == [1e-5] and c.plant.seed == 7
+    assert c.nominal.integrator == _core.Integrator.semi_implicit_euler
+    assert c.nominal.steps == sc.steps and c.nominal.model.parameters == sc.nominal_model.values()
+    assert not gpiftc.Scenario(ftc=None).to_spec().ftc.enabled
+
+
+@pytest.mark.parametrize("path,bad", [("nominal.dt", "0.1"), ("nominal.controller.kind", "gpi"),
+                                      ("nominal.q0", "a"), ("ftc.enabled", 1.5), ("record.decimation", 0.5)])
+def test_the_bound_structs_refuse_a_wrong_type(path, bad):
+    c = _core.RunConfig()
+    with pytest.raises(TypeError):
+        _set(c, path, bad)
+
+
+def test_kernel_conversions_name_the_field():
+    ref = BASE.reference()
+    c = BASE.to_spec()
+    c.ftc.threshold = [1.0, 2.0]
+    with pytest.raises(ValueError, match="ftc.threshold must have 1 entry, got 2"):
+        _core.simulate(c, *ref)
+    c = BASE.to_spec()
+    c.plant.parameter_fault.name = "mass"
+    with pytest.raises(ValueError, match="parameter_fault.name: the model has no parameter 'mass'"):
+        _core.simulate(c, *ref)
+    c = BASE.to_spec()
+    c.nominal.controller.gpi.lambdas = [[1.0, 2.0]]
+    with pytest.raises(ValueError, match="nominal.lambdas: observer order p must be in 1..6, got 0"):
+        _core.simulate(c, *ref)
+    np.testing.assert_equal(_core.simulate(BASE.to_spec(), *ref)["summary"]["bounded"], True)
