@@ -146,7 +146,7 @@ def test_the_lockstep_search_says_where_no_limit_was_found():
 
 
 def test_the_lockstep_search_builds_its_runs_in_batches(monkeypatch):
-    import gpiftc.sweep as sw
+    import gpiftc.sweep.tolerance as sw
 
     base = Scenario(duration=1.0, dt=2e-4, actuator_fault=ActuatorFault(onset=0.3))
     kw = dict(random={"plant.B": Uniform(0.0, 0.05)}, samples=5, seed=2, high=8.0, tol=5e-2, as_frame=False)

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 import gpiftc.sweep as sw
+import gpiftc.sweep.definition as definition
+import gpiftc.sweep.runner as runner
 from gpiftc import ActuatorFault, Scenario
 from gpiftc.sweep import Uniform, sweep
 
@@ -13,11 +15,11 @@ BASE = Scenario(duration=0.2, dt=1e-3, actuator_fault=ActuatorFault(onset=0.05))
 def _count_validations(monkeypatch):
     calls = []
     validated = sw._validated
-    monkeypatch.setattr(sw, "_validated", lambda base, point, *a, **k: calls.append(dict(point)) or
+    monkeypatch.setattr(definition, "_validated", lambda base, point, *a, **k: calls.append(dict(point)) or
                         validated(base, point, *a, **k))
     paths = []
     check_path = sw.check_path
-    monkeypatch.setattr(sw, "check_path", lambda base, path: paths.append(path) or check_path(base, path))
+    monkeypatch.setattr(definition, "check_path", lambda base, path: paths.append(path) or check_path(base, path))
     return calls, paths
 
 
@@ -36,7 +38,7 @@ def test_values_are_checked_once_per_distinct_axis_value_not_per_point(monkeypat
 
 def test_a_bad_value_fails_before_anything_runs_and_names_itself(monkeypatch):
     ran = []
-    monkeypatch.setattr(sw, "_run_chunk", lambda *a: ran.append(1))
+    monkeypatch.setattr(runner, "_run_chunk", lambda *a: ran.append(1))
     with pytest.raises(ValueError, match=r"sweep: plant.B = -0.5: pendulum.B must be >= 0"):
         sweep(BASE, grid={"plant.B": [0.0, 0.01, -0.5]}, progress=False)
     assert ran == []
@@ -64,7 +66,7 @@ def test_the_check_runs_behind_a_progress_bar_before_the_sweep_bar(monkeypatch):
     _Bars.events = []
     checked = []
     validated = sw._validated
-    monkeypatch.setattr(sw, "_validated", lambda base, point, *a, **k: checked.append(len(_Bars.events)) or
+    monkeypatch.setattr(definition, "_validated", lambda base, point, *a, **k: checked.append(len(_Bars.events)) or
                         validated(base, point, *a, **k))
     sweep(BASE, grid={"actuator_fault.magnitude": np.linspace(0, 4, 7)}, progress=True)
     ev = _Bars.events

@@ -237,7 +237,7 @@ def _run(args) -> int:
     if args.command == "export-firmware":
         return _export_firmware(args)
     if args.command == "sweep":
-        from .sweep import run_config
+        from .cli_config import run_config
 
         if args.out is not None:
             outputs.writable_dir("--out", args.out)

@@ -1,4 +1,5 @@
-"""matplotlib figures of results: tracking error, torque, ẑ₁ with the detection threshold.
+"""matplotlib figures of results: tracking error, torque, ẑ₁ with the detection threshold; of
+sweep results: the tolerance map and the histogram of the tolerated magnitude.
 
 The file name's extension (.png, .pdf, .svg) chooses the format.
 """
@@ -280,3 +281,99 @@ def quantity_label(column: str) -> str:
     """An axis label with the name and unit: 'actuator fault onset t_f [s]', 'max |q − q_d| [°]'."""
     name, unit = quantity(column)
     return f"{name} [{unit}]" if unit else name
+
+
+# ----------------------------------------------------------------------------- sweep results (gpiftc.sweep)
+def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actuator_fault.magnitude",
+                       value: str = "max_error_deg", limit: Optional[float] = None, path: Optional[str] = None,
+                       ax=None, title: Optional[str] = None):
+    """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
+    Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
+    import matplotlib
+    if path is not None and ax is None:
+        matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .sweep.tolerance import _cols
+
+    c = _cols(results)
+    for name in (x, y, value):
+        if name not in c:
+            raise ValueError(f"results have no column {name!r} (columns: {', '.join(c)})")
+    xs, ys = np.unique(c[x]), np.unique(c[y])
+    if len(xs) < 2 or len(ys) < 2:
+        raise ValueError(f"a tolerance map needs at least 2 values of {x!r} and of {y!r}")
+    z = np.full((len(ys), len(xs)), -np.inf)
+    ix, iy = np.searchsorted(xs, c[x]), np.searchsorted(ys, c[y])
+    v = np.where(np.isfinite(c[value]), c[value], np.inf)
+    np.maximum.at(z, (iy, ix), v)
+    if limit is None:
+        limit = float(np.max(c["error_limit_deg"])) if value == "max_error_deg" and "error_limit_deg" in c else None
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    else:
+        fig = ax.figure
+    finite = z[np.isfinite(z)]
+    vmax = 3 * limit if limit is not None else (float(finite.max()) if finite.size else 1.0)
+    zc = np.minimum(np.where(np.isfinite(z), z, vmax), vmax)  # diverged runs (inf/NaN) shown at the top colour
+    mesh = ax.pcolormesh(xs, ys, zc, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label=f"worst-case {quantity_label(value)}" + (f", clipped at {vmax:g}" if limit is not None else ""),
+                 extend="max")
+    if "tolerant" in c:  # cells where some run breaks Definition 1 (error, torque or divergence)
+        bad = np.zeros_like(z, dtype=bool)
+        np.logical_or.at(bad, (iy, ix), ~c["tolerant"].astype(bool))
+        gx, gy = np.meshgrid(xs, ys)
+        ax.scatter(gx[bad], gy[bad], marker="x", color="r", s=18, label="not tolerant (Definition 1)")
+    if limit is not None and zc.min() < limit < zc.max():
+        ax.contour(xs, ys, zc, levels=[limit], colors="m", linewidths=2)
+        name, unit = quantity(value)
+        ax.plot([], [], color="m", lw=2, label=f"{name} = {limit:g}{' ' + unit if unit not in ('', '°') else unit}")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
+    ax.set_xlabel(quantity_label(x))
+    ax.set_ylabel(quantity_label(y))
+    ax.set_title(title or f"worst-case {quantity(value)[0]} per cell")
+    if path is not None:
+        fig.savefig(path, dpi=120, bbox_inches="tight")
+        if own:
+            plt.close(fig)
+    return fig
+
+
+def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude", by: Optional[Sequence[str]] = None,
+                             bins: int = 20, path: Optional[str] = None, ax=None, title: Optional[str] = None):
+    """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limits
+    table (its 'tolerated' column, bisection precision) or from sweep results
+    (tolerated_magnitudes: grid resolution)."""
+    import matplotlib
+    if path is not None and ax is None:
+        matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .sweep.tolerance import _cols, tolerated_magnitudes
+
+    c = _cols(results)
+    tol = c["tolerated"] if "tolerated" in c else tolerated_magnitudes(results, magnitude, by)[1]
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    else:
+        fig = ax.figure
+    finite = tol[np.isfinite(tol)]
+    ax.hist(finite, bins=bins, color="tab:blue", edgecolor="k")
+    if len(finite) < len(tol):
+        ax.text(0.02, 0.95, f"not drawn: {len(tol) - len(finite)} not tolerant at the smallest magnitude",
+                transform=ax.transAxes, va="top")
+    name = quantity(magnitude)[0]
+    ax.set_xlabel(f"largest tolerated {quantity_label(magnitude)}" + ("" if "tolerated" in c else " (grid resolution)"))
+    ax.set_ylabel("samples")
+    ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    drawn = f"{len(finite)} of {len(tol)} samples drawn" if len(finite) < len(tol) else f"{len(tol)} samples"
+    ax.set_title(title or f"largest tolerated {name}: {drawn}")
+    if path is not None:
+        fig.savefig(path, dpi=120, bbox_inches="tight")
+        if own:
+            plt.close(fig)
+    return fig
+

@@ -1,0 +1,218 @@
+"""A sweep's files: chunks written atomically (tmp file + ``os.replace``) next to a manifest keyed
+by the hash of the sweep definition, results as byte-reproducible .npz and round-trip CSV, and
+their reading back (a structured array, or a pandas DataFrame)."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import warnings
+import zipfile
+from typing import TYPE_CHECKING, Any, Callable, List, Mapping, Optional
+
+import numpy as np
+
+from ..config import _string
+
+if TYPE_CHECKING:
+    from .definition import SweepDefinition
+
+FORMAT = "gpiftc-sweep/1"
+_TMP = ".tmp-"  # a file being written is PATH.tmp-PID until os.replace moves it to PATH
+
+
+def _write_atomic(path: str, write: Callable[[Any], None], mode: str = "wb") -> None:
+    tmp = f"{path}{_TMP}{os.getpid()}"
+    try:
+        with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists, owned by someone else
+    return True
+
+
+def _remove_stale_tmp(directory: str) -> List[str]:
+    """Remove the PATH.tmp-PID files of writers that are no longer running (a killed sweep)."""
+    removed = []
+    for name in os.listdir(directory):
+        head, sep, pid = name.rpartition(_TMP)
+        if not sep or not head or not pid.isdigit() or _pid_alive(int(pid)):
+            continue
+        os.remove(os.path.join(directory, name))
+        removed.append(name)
+    return removed
+
+
+def save_npz(path: str, results) -> None:
+    """Atomic, byte-reproducible .npz (fixed zip timestamps) holding the array 'results'."""
+    arr = _as_array(results)
+
+    def write(f):
+        with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_STORED) as z:
+            info = zipfile.ZipInfo("results.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with z.open(info, "w", force_zip64=True) as g:
+                np.lib.format.write_array(g, arr, allow_pickle=False)
+
+    _write_atomic(path, write)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "True" if v else "False"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return str(v)
+
+
+def save_csv(path: str, results) -> None:
+    """Atomic CSV, one row per run, floats written with round-trip precision."""
+    arr = _as_array(results)
+
+    def write(f):
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(arr.dtype.names)
+        for row in arr.tolist():
+            w.writerow([_fmt(v) for v in row])
+
+    _write_atomic(path, write, "w")
+
+
+def _load_npz(path: str) -> np.ndarray:
+    with np.load(path, allow_pickle=False) as z:
+        return z["results"]
+
+
+def load(path: str, as_frame: Optional[bool] = None):
+    """Read results back: a sweep directory, its results.npz, or a results CSV."""
+    if os.path.isdir(path):
+        path = os.path.join(path, "results.npz")
+    if path.endswith(".csv"):
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ValueError("reading a results CSV needs pandas; load the .npz instead") from None
+        df = pd.read_csv(path, keep_default_na=False, na_values=["nan"])
+        return df if as_frame is not False else df.to_records(index=False)
+    return _finish(_load_npz(path), as_frame)
+
+
+def _as_array(results) -> np.ndarray:
+    if isinstance(results, np.ndarray):
+        return results
+    if hasattr(results, "to_records"):  # a DataFrame
+        return _from_frame(results)
+    raise ValueError(f"results must be a structured array or a DataFrame, got {type(results).__name__}")
+
+
+def _from_frame(df) -> np.ndarray:
+    cols = []
+    for name in df.columns:
+        v = df[name].to_numpy()
+        if v.dtype == object:
+            v = v.astype(str)
+        cols.append((name, v))
+    out = np.zeros(len(df), dtype=[(n, v.dtype) for n, v in cols])
+    for n, v in cols:
+        out[n] = v
+    return out
+
+
+def _finish(arr: np.ndarray, as_frame: Optional[bool]):
+    if as_frame is False:
+        return arr
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_frame:
+            raise ValueError("as_frame=True needs pandas (pip install pandas)") from None
+        return arr
+    return pd.DataFrame({n: arr[n] for n in arr.dtype.names})
+
+
+
+def _directory(name: str, value) -> str:
+    """An output directory: a non-empty path (str or os.PathLike)."""
+    if isinstance(value, os.PathLike):
+        value = os.fspath(value)
+    return _string(name, value)
+
+
+def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_size: int, chunks: int,
+                 overwrite: bool) -> str:
+    chunk_dir = os.path.join(out, "chunks")
+    os.makedirs(chunk_dir, exist_ok=True)
+    manifest_path = os.path.join(out, "manifest.json")
+    manifest = {"format": FORMAT, "hash": digest, "runs": n, "chunk_size": chunk_size, "chunks": chunks,
+                "parameters": defn.parameters, "grid_shape": list(defn.grid_shape), "samples": defn.samples,
+                "seed": defn.seed}
+    for d in (out, chunk_dir):
+        _remove_stale_tmp(d)
+    if os.path.exists(manifest_path):
+        old = _read_manifest(manifest_path, overwrite)
+        if old is None or old["hash"] != digest:
+            if not overwrite:
+                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
+                                 f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "
+                                 f"--overwrite)")
+            for name in os.listdir(chunk_dir):
+                os.remove(os.path.join(chunk_dir, name))
+    if not os.path.exists(manifest_path) or overwrite:
+        _write_atomic(manifest_path, lambda f: f.write(json.dumps(manifest, indent=2, sort_keys=True) + "\n"), "w")
+    return chunk_dir
+
+
+def _read_manifest(path: str, overwrite: bool) -> Optional[dict]:
+    """The manifest of a sweep directory; None when it is corrupt and overwrite is set (it is
+    rewritten then); a corrupt one without overwrite raises ValueError naming the file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            old = json.load(f)
+        if not isinstance(old, dict) or old.get("format") != FORMAT or not isinstance(old.get("hash"), str):
+            raise ValueError(f"not a {FORMAT} manifest")
+        return old
+    except (UnicodeDecodeError, ValueError) as e:  # json.JSONDecodeError is a ValueError
+        if overwrite:
+            return None
+        raise ValueError(f"{path} is corrupt ({e}); delete it, or overwrite=True (gpiftc sweep --overwrite) "
+                         f"to start this sweep afresh in that directory") from None
+    except OSError as e:
+        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+
+
+def _load_chunk(path: str, dtype: np.dtype, start: int, stop: int,
+                columns: Mapping[str, np.ndarray]) -> Optional[np.ndarray]:
+    """Chunk rows start … stop−1 from `path`, or None (the chunk is redone) when the file is
+    missing, unreadable, or holds other rows: another dtype or length, or other run indices or
+    parameter values than `columns` (a chunk file copied over another one, with a warning)."""
+    if not os.path.exists(path):
+        return None
+    try:
+        arr = _load_npz(path)
+    except Exception:  # noqa: BLE001 - an unreadable chunk is simply redone
+        return None
+    if arr.dtype != dtype or len(arr) != stop - start:
+        return None
+    expected = {"index": np.arange(start, stop), **columns}
+    wrong = [name for name, col in expected.items() if not np.array_equal(arr[name], col)]
+    if wrong:
+        warnings.warn(f"{path} does not hold runs {start}…{stop - 1} of this sweep (its {wrong[0]!r} column "
+                      f"differs): the chunk is run again", RuntimeWarning, stacklevel=3)
+        return None
+    return arr
+
