@@ -93,7 +93,10 @@ def _row(table: int, control: str, summary, magnitude, limited_by) -> dict:
     }
 
 
-def compute_tables(base: Scenario, tol: float = 1e-3, progress: Callable[[str], None] = lambda s: None) -> List[dict]:
+def compute_tables(base: Scenario, tol: float = 1e-3, progress: Callable[[str], None] = lambda s: None,
+                   control_scenario: Callable[[Scenario, str], Scenario] = control_scenario) -> List[dict]:
+    """The rows of Tables 1–3; control_scenario(base, control) builds the scenario of each control
+    (default: :func:`control_scenario`; gpiftc.sensitivity passes variations of it)."""
     rows = []
     for control in CONTROLS:
         progress(f"Table 1: {control}")

@@ -10,12 +10,12 @@ import math
 import os
 import sys
 import time
-from typing import Dict, List
+from typing import Callable, Dict, List
 
 import numpy as np
 
 from .config import Disturbance, Ftc, GpiController, Pendulum, RestToRest, Scenario, Sinusoid
-from .reproduce import compute_tables
+from .reproduce import compute_tables, control_scenario
 
 
 def variations(base: Scenario) -> Dict[str, Scenario]:
@@ -42,24 +42,25 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
     }
 
 
-def _tables_for(name: str, sc: Scenario, tol: float) -> List[dict]:
-    import gpiftc.reproduce as rep
+# variation → the GpiController of every GPI row (its observer's input or discretization)
+_GPI_NOMINAL = {"GPI observer fed applied torque": {"observer_input": "applied"},
+                "Euler observers": {"discretization": "euler"}}
 
-    original = rep.control_scenario
-    if name == "GPI observer fed applied torque":
-        def patched(base, control):
-            s = original(base, control)
-            return s.replace(nominal=GpiController(observer_input="applied")) if "GPI" in control else s
-        rep.control_scenario = patched
-    elif name == "Euler observers":
-        def patched(base, control):
-            s = original(base, control)
-            return s.replace(nominal=GpiController(discretization="euler")) if "GPI" in control else s
-        rep.control_scenario = patched
-    try:
-        return compute_tables(sc, tol=tol)
-    finally:
-        rep.control_scenario = original
+
+def _control_builder(name: str) -> Callable[[Scenario, str], Scenario]:
+    """control_scenario, with the variation's GpiController in the rows with a GPI inner loop."""
+    options = _GPI_NOMINAL.get(name)
+    if options is None:
+        return control_scenario
+
+    def build(base: Scenario, control: str) -> Scenario:
+        s = control_scenario(base, control)
+        return s.replace(nominal=GpiController(**options)) if "GPI" in control else s
+    return build
+
+
+def _tables_for(name: str, sc: Scenario, tol: float) -> List[dict]:
+    return compute_tables(sc, tol=tol, control_scenario=_control_builder(name))
 
 
 def gpi_step_disturbance_peak(zeta=10.0, omega_n=60.0, lambdas=None) -> Dict[str, float]:
