@@ -15,8 +15,8 @@ say what the readings of eqs. (12)–(13) do for an infinitely fast controller.
 linearized at rest, integrated over each step by the kernel's integrator (RK4 or semi-implicit
 Euler) with the torque held; the inner controller (PD+ or GPI) computing that torque from the
 sample at t_k; the nominal model, a second sampled copy of that loop; the FTC observer (and the
-inner GPI observers) discretized by ZOH or forward Euler as the kernel does (the same matrices
-as ``_core.observer_matrices``, computed here), in predictor form; the optional prefilter. One
+inner GPI observers) discretized by ZOH or forward Euler as the kernel does (A_L is the kernel's,
+``_core.observer_matrices``; its increment form is computed here), in predictor form; the optional prefilter. One
 tick is the linear map X_{k+1} = M X_k = X_k + dt·D X_k of the stacked state; the loop is stable
 iff the spectral radius of M is < 1 (read from the eigenvalues of D, exact for any dt).
 
@@ -71,6 +71,20 @@ def _paper_lambdas() -> List[float]:
     return list(_core.paper_observer_coefficients(2.0, 10.0, 10.0))
 
 
+@functools.lru_cache(maxsize=256)
+def _kernel_observer(lambdas: tuple, dt: float, discretization: str) -> dict:
+    """The kernel's observer of one channel (_core.observer_matrices): phi, gamma_u, gamma_y,
+    error_matrix, spectral_radius. ValueError for gains the kernel refuses (not Hurwitz, p ∉ 1..6)."""
+    return _core.observer_matrices(list(lambdas), dt, discretization)
+
+
+def observer_error_matrix(lambdas: Sequence[float]) -> np.ndarray:
+    """A_L = S − L cᵀ of one observer channel (x̂' = A_L x̂ + b u + L y), the kernel's error_matrix.
+    It is the same for every dt and discretization: read at dt = 1 with forward Euler (no matrix
+    exponential)."""
+    return np.array(_kernel_observer(tuple(float(v) for v in lambdas), 1.0, "euler")["error_matrix"])
+
+
 def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
                               lambdas: Optional[Sequence[float]] = None, injection: str = "reference",
                               observer_input: str = "ftc_output") -> np.ndarray:
@@ -103,11 +117,8 @@ def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float 
     A = np.zeros((n, n))
     A[0, 1] = 1.0
     A[1] = edd
-    for r in range(m):
-        if r + 1 < m:
-            A[2 + r, 2 + r + 1] += 1.0
-        A[2 + r, 0] += lam[r]
-        A[2 + r, 2] -= lam[r]
+    A[2:, 2:] = observer_error_matrix(lam)  # x̂' = A_L x̂ + b u + L e
+    A[2:, 0] = lam
     A[3] += u
     return A
 
@@ -298,8 +309,7 @@ def observer_increment(lambdas: Sequence[float], dt: Optional[float], discretiza
     (docs/discrete-equations.md; the kernel's _core.observer_matrices give Φ = I + dt Δ, Γ = dt Γ̄)."""
     L = np.asarray(lambdas, dtype=float)
     m = len(L)
-    A = np.diag(np.ones(m - 1), 1)
-    A[:, 0] -= L  # A_L = S − L cᵀ
+    A = observer_error_matrix(L)
     B = np.zeros((m, 2))
     B[1, 0], B[:, 1] = 1.0, L
     if dt is None or discretization == "euler":
@@ -657,9 +667,8 @@ def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration,
     radii = []
     for where, block in (("nominal", nominal), ("ftc", ftc)):
         if block is not None and getattr(block, "discretization", "zoh") == "euler":
-            for ch in block.observer.lambdas:
-                A, _ = observer_increment(ch, dt, "euler")
-                radii.append((where, spectral_radius(np.eye(len(A)) + dt * A)))
+            for ch in block.observer.lambdas:  # ρ(Φ) of the kernel's Euler observer, Φ = I + dt A_L
+                radii.append((where, spectral_radius(np.array(_kernel_observer(tuple(ch), dt, "euler")["phi"]))))
     radius = max(math.exp(dt * g), 1.0 if neutral else 0.0)
     return LoopStability(dt, radius, g, abscissa, neutral, stable_dt, tuple(radii))
 

@@ -14,6 +14,7 @@ from typing import Callable, Dict, List
 
 import numpy as np
 
+from .analysis import continuous_cascade_matrix
 from .config import Disturbance, Ftc, GpiController, Pendulum, RestToRest, Scenario, Sinusoid
 from .reproduce import compute_tables, control_scenario
 
@@ -67,26 +68,9 @@ def gpi_step_disturbance_peak(zeta=10.0, omega_n=60.0, lambdas=None) -> Dict[str
     """Linear GPI loop (eq. 3 on ë = u + d, continuous time): the peak of e(t) for a unit step
     of the acceleration disturbance d, and the poles. With H the inertia, an actuator step f
     gives d = f/H, so the peak error is f/H times this gain."""
-    from . import _core
-
-    lam = list(lambdas) if lambdas is not None else _core.paper_observer_coefficients(2.0, 10.0, 10.0)
-    m = len(lam)
-    # state: e, ė, observer x̂ (m)
-    n = 2 + m
-    A = np.zeros((n, n))
-    A[0, 1] = 1.0
-    # u = −2ζωₙ ê₂ − ωₙ² e − ẑ₁
-    u_row = np.zeros(n)
-    u_row[0] = -omega_n**2
-    u_row[2 + 1] = -2 * zeta * omega_n
-    u_row[2 + 2] = -1.0
-    A[1] = u_row  # ë = u + d
-    for r in range(m):  # x̂' = S x̂ + b u + L (e − ê₁)
-        if r + 1 < m:
-            A[2 + r, 2 + r + 1] += 1.0
-        A[2 + r, 0] += lam[r]
-        A[2 + r, 2] -= lam[r]
-    A[3] += u_row
+    # ë = u + d, u = w: the cascade's error loop without its PD+ (K_p = K_v = 0), w applied as torque
+    A = continuous_cascade_matrix(0.0, 0.0, 1.0, zeta, omega_n, lambdas, injection="torque")
+    n = len(A)
     B = np.zeros(n)
     B[1] = 1.0
     poles = np.linalg.eigvals(A)
