@@ -284,16 +284,34 @@ def quantity_label(column: str) -> str:
 
 
 # ----------------------------------------------------------------------------- sweep results (gpiftc.sweep)
-def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actuator_fault.magnitude",
-                       value: str = "max_error_deg", limit: Optional[float] = None, path: Optional[str] = None,
-                       ax=None, title: Optional[str] = None):
-    """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
-    Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
+def _sweep_axes(ax, path: Optional[str], figsize: Tuple[float, float]):
+    """(fig, ax, own): the given axes' figure, or a new figure (own), headless when it is only saved."""
     import matplotlib
     if path is not None and ax is None:
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    if ax is not None:
+        return ax.figure, ax, False
+    fig, ax = plt.subplots(figsize=figsize)
+    return fig, ax, True
+
+
+def _save_sweep_figure(fig, path: Optional[str], own: bool) -> None:
+    """Write the figure to `path` (if given); a figure of our own is then closed."""
+    if path is not None:
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, dpi=120, bbox_inches="tight")
+        if own:
+            plt.close(fig)
+
+
+def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actuator_fault.magnitude",
+                       value: str = "max_error_deg", limit: Optional[float] = None, path: Optional[str] = None,
+                       ax=None, title: Optional[str] = None):
+    """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
+    Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
     from .sweep.tolerance import _cols
 
     c = _cols(results)
@@ -309,11 +327,7 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     np.maximum.at(z, (iy, ix), v)
     if limit is None:
         limit = float(np.max(c["error_limit_deg"])) if value == "max_error_deg" and "error_limit_deg" in c else None
-    own = ax is None
-    if own:
-        fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    else:
-        fig = ax.figure
+    fig, ax, own = _sweep_axes(ax, path, (6.4, 4.8))
     finite = z[np.isfinite(z)]
     vmax = 3 * limit if limit is not None else (float(finite.max()) if finite.size else 1.0)
     zc = np.minimum(np.where(np.isfinite(z), z, vmax), vmax)  # diverged runs (inf/NaN) shown at the top colour
@@ -334,10 +348,7 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     ax.set_xlabel(quantity_label(x))
     ax.set_ylabel(quantity_label(y))
     ax.set_title(title or f"worst-case {quantity(value)[0]} per cell")
-    if path is not None:
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        if own:
-            plt.close(fig)
+    _save_sweep_figure(fig, path, own)
     return fig
 
 
@@ -347,19 +358,12 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
     table (its 'tolerated' column, bisection precision) or from sweep results
     (tolerated_magnitudes: grid resolution)."""
     import matplotlib
-    if path is not None and ax is None:
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
 
     from .sweep.tolerance import _cols, tolerated_magnitudes
 
     c = _cols(results)
     tol = c["tolerated"] if "tolerated" in c else tolerated_magnitudes(results, magnitude, by)[1]
-    own = ax is None
-    if own:
-        fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    else:
-        fig = ax.figure
+    fig, ax, own = _sweep_axes(ax, path, (6.4, 4.0))
     finite = tol[np.isfinite(tol)]
     ax.hist(finite, bins=bins, color="tab:blue", edgecolor="k")
     if len(finite) < len(tol):
@@ -371,9 +375,6 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
     ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     drawn = f"{len(finite)} of {len(tol)} samples drawn" if len(finite) < len(tol) else f"{len(tol)} samples"
     ax.set_title(title or f"largest tolerated {name}: {drawn}")
-    if path is not None:
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        if own:
-            plt.close(fig)
+    _save_sweep_figure(fig, path, own)
     return fig
 

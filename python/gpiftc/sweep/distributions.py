@@ -10,29 +10,32 @@ import numpy as np
 
 from ..config import _finite, _is_number, _positive
 
+
 @dataclass(frozen=True)
-class Uniform:
-    """Uniform on [low, high]."""
+class _Interval:
+    """A distribution on [low, high]: finite bounds, low < high."""
 
     low: float
     high: float
 
     def __post_init__(self):
-        _check_interval("Uniform", self.low, self.high)
+        _check_interval(type(self).__name__, self.low, self.high)
+
+
+@dataclass(frozen=True)
+class Uniform(_Interval):
+    """Uniform on [low, high]."""
 
     def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return rng.uniform(self.low, self.high, n)
 
 
 @dataclass(frozen=True)
-class LogUniform:
+class LogUniform(_Interval):
     """log-uniform on [low, high], 0 < low < high."""
 
-    low: float
-    high: float
-
     def __post_init__(self):
-        _check_interval("LogUniform", self.low, self.high)
+        super().__post_init__()
         if not self.low > 0:
             raise ValueError(f"LogUniform: low must be positive, got {self.low!r}")
 
