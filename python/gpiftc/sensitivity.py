@@ -10,12 +10,13 @@ import math
 import os
 import sys
 import time
-from typing import Dict, List
+from typing import Callable, Dict, List
 
 import numpy as np
 
+from .analysis import continuous_cascade_matrix
 from .config import Disturbance, Ftc, GpiController, Pendulum, RestToRest, Scenario, Sinusoid
-from .reproduce import compute_tables
+from .reproduce import compute_tables, control_scenario
 
 
 def variations(base: Scenario) -> Dict[str, Scenario]:
@@ -42,50 +43,34 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
     }
 
 
-def _tables_for(name: str, sc: Scenario, tol: float) -> List[dict]:
-    import gpiftc.reproduce as rep
+# variation → the GpiController of every GPI row (its observer's input or discretization)
+_GPI_NOMINAL = {"GPI observer fed applied torque": {"observer_input": "applied"},
+                "Euler observers": {"discretization": "euler"}}
 
-    original = rep.control_scenario
-    if name == "GPI observer fed applied torque":
-        def patched(base, control):
-            s = original(base, control)
-            return s.replace(nominal=GpiController(observer_input="applied")) if "GPI" in control else s
-        rep.control_scenario = patched
-    elif name == "Euler observers":
-        def patched(base, control):
-            s = original(base, control)
-            return s.replace(nominal=GpiController(discretization="euler")) if "GPI" in control else s
-        rep.control_scenario = patched
-    try:
-        return compute_tables(sc, tol=tol)
-    finally:
-        rep.control_scenario = original
+
+def _control_builder(name: str) -> Callable[[Scenario, str], Scenario]:
+    """control_scenario, with the variation's GpiController in the rows with a GPI inner loop."""
+    options = _GPI_NOMINAL.get(name)
+    if options is None:
+        return control_scenario
+
+    def build(base: Scenario, control: str) -> Scenario:
+        s = control_scenario(base, control)
+        return s.replace(nominal=GpiController(**options)) if "GPI" in control else s
+    return build
+
+
+def _tables_for(name: str, sc: Scenario, tol: float) -> List[dict]:
+    return compute_tables(sc, tol=tol, control_scenario=_control_builder(name))
 
 
 def gpi_step_disturbance_peak(zeta=10.0, omega_n=60.0, lambdas=None) -> Dict[str, float]:
     """Linear GPI loop (eq. 3 on ë = u + d, continuous time): the peak of e(t) for a unit step
     of the acceleration disturbance d, and the poles. With H the inertia, an actuator step f
     gives d = f/H, so the peak error is f/H times this gain."""
-    from . import _core
-
-    lam = list(lambdas) if lambdas is not None else _core.paper_observer_coefficients(2.0, 10.0, 10.0)
-    m = len(lam)
-    # state: e, ė, observer x̂ (m)
-    n = 2 + m
-    A = np.zeros((n, n))
-    A[0, 1] = 1.0
-    # u = −2ζωₙ ê₂ − ωₙ² e − ẑ₁
-    u_row = np.zeros(n)
-    u_row[0] = -omega_n**2
-    u_row[2 + 1] = -2 * zeta * omega_n
-    u_row[2 + 2] = -1.0
-    A[1] = u_row  # ë = u + d
-    for r in range(m):  # x̂' = S x̂ + b u + L (e − ê₁)
-        if r + 1 < m:
-            A[2 + r, 2 + r + 1] += 1.0
-        A[2 + r, 0] += lam[r]
-        A[2 + r, 2] -= lam[r]
-    A[3] += u_row
+    # ë = u + d, u = w: the cascade's error loop without its PD+ (K_p = K_v = 0), w applied as torque
+    A = continuous_cascade_matrix(0.0, 0.0, 1.0, zeta, omega_n, lambdas, injection="torque")
+    n = len(A)
     B = np.zeros(n)
     B[1] = 1.0
     poles = np.linalg.eigvals(A)
