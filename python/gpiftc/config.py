@@ -8,6 +8,7 @@ where it does not (docs/reproduction.md lists every one).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
@@ -132,13 +133,21 @@ def _default(config_class, name: str):
 def _fill(config, source, **given):
     """Copy the fields of the kernel's `config` (a bound run_config.hpp struct) from the attributes
     of the same names of `source`, or from `given`; enumerators from their names."""
-    for name in type(config).fields:
+    for name, enum in _fields_of(type(config)):
         value = given[name] if name in given else getattr(source, name)
-        current = getattr(config, name)
-        if hasattr(type(current), "__members__"):
-            value = type(current).__members__[value]
-        setattr(config, name, value)
+        setattr(config, name, enum.__members__[value] if enum is not None else value)
     return config
+
+
+@functools.lru_cache(maxsize=None)
+def _fields_of(config_class) -> tuple:
+    """(name, enum type or None) of each field of a bound configuration struct."""
+    default = config_class()
+    out = []
+    for name in config_class.fields:
+        kind = type(getattr(default, name))
+        out.append((name, kind if hasattr(kind, "__members__") else None))
+    return tuple(out)
 
 
 def _keys(data: Mapping) -> str:
