@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.18)
-project(gpiftc VERSION 0.1.0 LANGUAGES CXX)
+# The version is stated once, in python/gpiftc/__init__.py (pyproject.toml reads it too).
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/python/gpiftc/__init__.py" _gpiftc_version_line REGEX "^__version__ = ")
+string(REGEX REPLACE "^__version__ = \"([0-9.]+)\".*$" "\\1" _gpiftc_version "${_gpiftc_version_line}")
+project(gpiftc VERSION ${_gpiftc_version} LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
