@@ -60,7 +60,7 @@ def problem_from_scenario(sc, steps: int | None = None) -> Problem:
     from scipy.linalg import expm
 
     p = sc.plant
-    nom = sc.nominal_model
+    nom = sc.design_model
     assert p.kind == "pendulum" and sc.ftc is not None and sc.nominal.kind == "pd_plus"
     lam = np.array(sc.ftc.observer.lambdas[0], float)
     m = len(lam)

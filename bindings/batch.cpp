@@ -20,7 +20,7 @@ py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& refe
   std::vector<ReferenceTable> tables;
   for (size_t r = 0; r < references.size(); ++r) {
     if (!py::isinstance<py::sequence>(references[r]) || py::len(references[r]) != 3)
-      fail("references[" + std::to_string(r) + "] must be a (q_d, qd_d, qdd_d) tuple");
+      fail("references[" + std::to_string(r) + "] must be a (q_d, dq_d, ddq_d) tuple");
     py::sequence t = py::reinterpret_borrow<py::sequence>(references[r]);
     arrays.emplace_back(t[0], t[1], t[2], "references[" + std::to_string(r) + "]: ");
     tables.push_back(arrays.back().table());
@@ -66,7 +66,7 @@ void bind_batch(py::module_& m) {
         py::arg("ref_index") = std::vector<long long>{}, py::arg("threads") = 0, py::arg("traces") = false,
         py::arg("share_nominal") = true, py::arg("nominal_memory_mb") = 512.0,
         "Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of "
-        "(q_d, qd_d, qdd_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': "
+        "(q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': "
         "column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', "
         "'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.");
   m.def("batch_threads", [](int requested) { return batch_threads(requested, 1LL << 40); }, py::arg("requested") = 0,

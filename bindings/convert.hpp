@@ -41,8 +41,8 @@ struct ReferenceArrays {
   void check(const RunConfig& c) const {
     const int n = dof_of(c.nominal.model.kind);
     check_table(q, c.nominal.steps, n, "q_d");
-    check_table(dq, c.nominal.steps, n, "qd_d");
-    check_table(ddq, c.nominal.steps, n, "qdd_d");
+    check_table(dq, c.nominal.steps, n, "dq_d");
+    check_table(ddq, c.nominal.steps, n, "ddq_d");
   }
   ReferenceTable table() const { return ReferenceTable{q.data(), dq.data(), ddq.data(), q.shape(0)}; }
 };
@@ -86,10 +86,10 @@ inline py::dict trace_dict(const Trace& trace) {
   py::dict tr;
   tr["t"] = to_array(trace.t, 0);
   tr["q"] = to_array(trace.q, n);
-  tr["qd"] = to_array(trace.qd, n);
+  tr["dq"] = to_array(trace.qd, n);
   tr["q_d"] = to_array(trace.q_d, n);
   tr["q_n"] = to_array(trace.q_n, n);
-  tr["error"] = to_array(trace.error, n);
+  tr["tracking_error"] = to_array(trace.error, n);
   tr["tau_cmd"] = to_array(trace.tau_cmd, n);
   tr["tau_applied"] = to_array(trace.tau_applied, n);
   tr["tau_plant"] = to_array(trace.tau_plant, n);

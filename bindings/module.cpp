@@ -15,9 +15,9 @@ using namespace gpiftc;
 namespace {
 using namespace gpiftc_py;
 
-py::dict simulate_run(const RunConfig& c, const Array& q_d, const Array& qd_d, const Array& qdd_d,
+py::dict simulate_run(const RunConfig& c, const Array& q_d, const Array& dq_d, const Array& ddq_d,
                       const py::object& nominal_q, const py::object& nominal_tau) {
-  const ReferenceArrays ref(q_d, qd_d, qdd_d);
+  const ReferenceArrays ref(q_d, dq_d, ddq_d);
   ref.check(c);
   check_trace_budget(c);
   const int n = dof_of(c.nominal.model.kind);
@@ -44,8 +44,8 @@ py::dict simulate_run(const RunConfig& c, const Array& q_d, const Array& qd_d, c
   return out;
 }
 
-py::tuple nominal_trajectory(const RunConfig& c, const Array& q_d, const Array& qd_d, const Array& qdd_d) {
-  const ReferenceArrays ref(q_d, qd_d, qdd_d);
+py::tuple nominal_trajectory(const RunConfig& c, const Array& q_d, const Array& dq_d, const Array& ddq_d) {
+  const ReferenceArrays ref(q_d, dq_d, ddq_d);
   ref.check(c);
   std::vector<double> q_n, tau_n;
   {
@@ -76,11 +76,11 @@ Discretization discretization_of(const std::string& name) {
 class StepController {
  public:
   virtual ~StepController() = default;
-  virtual py::dict step(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d, const Array& qdd_d) = 0;
-  virtual py::array_t<double> step_torque(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d,
-                                          const Array& qdd_d) = 0;
-  virtual double step_scalar(double q, double qd, double q_d, double qd_d, double qdd_d) = 0;
-  virtual void reset(const Array& q0, const Array& qd0) = 0;
+  virtual py::dict step(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d, const Array& ddq_d) = 0;
+  virtual py::array_t<double> step_torque(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d,
+                                          const Array& ddq_d) = 0;
+  virtual double step_scalar(double q, double dq, double q_d, double dq_d, double ddq_d) = 0;
+  virtual void reset(const Array& q0, const Array& dq0) = 0;
   virtual void set_engaged(bool on, double ramp_time) = 0;
   virtual double blend() const = 0;
   virtual int dof() const = 0;
@@ -97,8 +97,8 @@ class StepControllerImpl final : public StepController {
       : c_(make_controller(c, b, inner)) {
     if (!c_.reset(b.scenario.q0, b.scenario.qd0)) fail(c_.reset_status().message);
   }
-  py::dict step(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d, const Array& qdd_d) override {
-    const auto& o = advance(q, qd, q_d, qd_d, qdd_d);
+  py::dict step(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d, const Array& ddq_d) override {
+    const auto& o = advance(q, dq, q_d, dq_d, ddq_d);
     py::dict d;
     d["tau"] = vec_out(o.tau_applied);
     d["tau_commanded"] = vec_out(o.tau_commanded);
@@ -109,22 +109,22 @@ class StepControllerImpl final : public StepController {
     d["status"] = o.status;
     return d;
   }
-  py::array_t<double> step_torque(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d,
-                                  const Array& qdd_d) override {
-    return vec_out(advance(q, qd, q_d, qd_d, qdd_d).tau_applied);
+  py::array_t<double> step_torque(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d,
+                                  const Array& ddq_d) override {
+    return vec_out(advance(q, dq, q_d, dq_d, ddq_d).tau_applied);
   }
-  double step_scalar(double q, double qd, double q_d, double qd_d, double qdd_d) override {
+  double step_scalar(double q, double dq, double q_d, double dq_d, double ddq_d) override {
     if (N != 1) fail("step_scalar is for one-degree-of-freedom plants");
     Reference<double, N> r;
     r.q.setConstant(q_d);
-    r.qd.setConstant(qd_d);
-    r.qdd.setConstant(qdd_d);
-    return c_.step(V::Constant(q), V::Constant(qd), r).tau_applied(0);
+    r.qd.setConstant(dq_d);
+    r.qdd.setConstant(ddq_d);
+    return c_.step(V::Constant(q), V::Constant(dq), r).tau_applied(0);
   }
-  /// A refused reset (non-finite q0/qd0) raises; the controller then holds zero torque
+  /// A refused reset (non-finite q0/dq0) raises; the controller then holds zero torque
   /// (step_invalid_controller) until a reset with finite values.
-  void reset(const Array& q0, const Array& qd0) override {
-    if (!c_.reset(in(q0, "q0"), in(qd0, "qd0"))) fail(c_.reset_status().message);
+  void reset(const Array& q0, const Array& dq0) override {
+    if (!c_.reset(in(q0, "q0"), in(dq0, "dq0"))) fail(c_.reset_status().message);
   }
   void set_engaged(bool on, double ramp_time) override {
     if (!(ramp_time >= 0.0) || !is_finite(ramp_time))
@@ -147,10 +147,10 @@ class StepControllerImpl final : public StepController {
     for (int i = 0; i < N; ++i) a.mutable_data()[i] = v(i);
     return a;
   }
-  const ControlOutput<double, N>& advance(const Array& q, const Array& qd, const Array& q_d, const Array& qd_d,
-                                          const Array& qdd_d) {
-    Reference<double, N> r{in(q_d, "q_d"), in(qd_d, "qd_d"), in(qdd_d, "qdd_d")};
-    return c_.step(in(q, "q"), in(qd, "qd"), r);
+  const ControlOutput<double, N>& advance(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d,
+                                          const Array& ddq_d) {
+    Reference<double, N> r{in(q_d, "q_d"), in(dq_d, "dq_d"), in(ddq_d, "ddq_d")};
+    return c_.step(in(q, "q"), in(dq, "dq"), r);
   }
   FtcController<Model, Inner> c_;
 };
@@ -182,13 +182,13 @@ PYBIND11_MODULE(_core, m) {
   step_status["implausible_measurement"] = unsigned(step_implausible_measurement);
   m.attr("STEP_STATUS") = step_status;
 
-  m.def("simulate", &simulate_run, py::arg("config"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"),
+  m.def("simulate", &simulate_run, py::arg("config"), py::arg("q_d"), py::arg("dq_d"), py::arg("ddq_d"),
         py::arg("nominal_q") = py::none(), py::arg("nominal_tau") = py::none(),
         "Run one closed-loop scenario; returns {'summary', 'trace'}.");
   m.def("check_trace_budget", [](const RunConfig& c) { check_trace_budget(c); }, py::arg("config"),
         "ValueError if the run's recorded trace would exceed config.record.max_trace_bytes.");
-  m.def("nominal_trajectory", &nominal_trajectory, py::arg("config"), py::arg("q_d"), py::arg("qd_d"),
-        py::arg("qdd_d"), "Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).");
+  m.def("nominal_trajectory", &nominal_trajectory, py::arg("config"), py::arg("q_d"), py::arg("dq_d"),
+        py::arg("ddq_d"), "Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).");
   m.def("integrate_plant", &integrate_plant, py::arg("plant"), py::arg("integrator"), py::arg("dt"), py::arg("q0"),
         py::arg("dq0"), py::arg("tau"),
         "Integrate the bare plant with torque tau[k] held over step k; returns (q, dq), steps+1 rows.");
@@ -280,12 +280,12 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<StepController>(m, "StepController")
       .def(py::init(&make_step_controller), py::arg("config"))
-      .def("step", &StepController::step, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"))
-      .def("step_torque", &StepController::step_torque, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"),
-           py::arg("qdd_d"))
-      .def("step_scalar", &StepController::step_scalar, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"),
-           py::arg("qdd_d"))
-      .def("reset", &StepController::reset, py::arg("q0"), py::arg("qd0"))
+      .def("step", &StepController::step, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"), py::arg("ddq_d"))
+      .def("step_torque", &StepController::step_torque, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),
+           py::arg("ddq_d"))
+      .def("step_scalar", &StepController::step_scalar, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),
+           py::arg("ddq_d"))
+      .def("reset", &StepController::reset, py::arg("q0"), py::arg("dq0"))
       .def("set_engaged", &StepController::set_engaged, py::arg("on"), py::arg("ramp_time") = 0.0)
       .def_property_readonly("blend", &StepController::blend)
       .def_property_readonly("dof", &StepController::dof)

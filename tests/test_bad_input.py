@@ -475,8 +475,8 @@ def test_swept_initial_velocity_keeps_the_other_joints_reference():
     arm = Scenario(plant=PlanarArm(), duration=0.01, dt=1e-3)
     qd_d0 = arm.trajectory.sample(np.array([0.0]), 2)[1][0]
     assert qd_d0[1] != 0.0
-    sc = sweep_module.apply_point(arm, {"qd0[0]": 0.5})
-    assert sc.qd0 == (0.5, qd_d0[1])
+    sc = sweep_module.apply_point(arm, {"dq0[0]": 0.5})
+    assert sc.dq0 == (0.5, qd_d0[1])
     q_d0 = arm.trajectory.sample(np.array([0.0]), 2)[0][0]
     assert sweep_module.apply_point(arm, {"q0[1]": 0.3}).q0 == (q_d0[0], 0.3)
 

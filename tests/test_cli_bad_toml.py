@@ -71,7 +71,7 @@ BAD_SWEEPS = [
     ('[sweep]\ngrid."plant.B" = [0.0]\nthreads = -1', "threads"),
     ('[sweep]\ngrid."plant.B" = [0.0]\nchunk_size = 0', "chunk_size"),
     ('[scenario]\nduration = 5.0\n[sweep]\ngrid."actuator_fault.magnitude" = [1.0]', "actuator_fault.onset = 10 s"),
-    ('[sweep]\ngrid."qd0[3]" = [0.0]', "qd0[3]"),
+    ('[sweep]\ngrid."dq0[3]" = [0.0]', "dq0[3]"),
     ("scenario = 5\n" + SWEEP_OK, "[scenario]"),
     ("[scenario]\nseed = 1.5\n" + SWEEP_OK, "seed"),
     ("[scenario]\n[scenario.ftc.observer]\norder = 2\n" + SWEEP_OK, "ftc.observer"),

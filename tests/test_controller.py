@@ -87,7 +87,7 @@ def test_precomputed_nominal_trajectory_gives_the_same_run():
 
 
 @pytest.mark.parametrize("bad", [
-    dict(q=np.nan), dict(q=np.inf), dict(qd=-np.inf), dict(qd=np.nan), dict(q_d=np.nan), dict(qdd_d=np.inf)])
+    dict(q=np.nan), dict(q=np.inf), dict(dq=-np.inf), dict(dq=np.nan), dict(q_d=np.nan), dict(ddq_d=np.inf)])
 def test_non_finite_input_holds_the_last_torque(bad):
     sc = Scenario(duration=1.0)
     q_d, qd_d, qdd_d = sc.reference()
@@ -98,21 +98,21 @@ def test_non_finite_input_holds_the_last_torque(bad):
         out = c.step(q + 0.01 * k, qd, q_d[k], qd_d[k], qdd_d[k])
         assert out["status"] & NON_FINITE == 0
         last = out["tau"].copy()
-    args = dict(q=q + 0.5, qd=qd, q_d=q_d[50, 0], qd_d=qd_d[50, 0], qdd_d=qdd_d[50, 0])
+    args = dict(q=q + 0.5, dq=qd, q_d=q_d[50, 0], dq_d=qd_d[50, 0], ddq_d=qdd_d[50, 0])
     args.update(bad)
     for _ in range(3):
-        out = c.step(args["q"], args["qd"], args["q_d"], args["qd_d"], args["qdd_d"])
+        out = c.step(args["q"], args["dq"], args["q_d"], args["dq_d"], args["ddq_d"])
         assert out["status"] & NON_FINITE
         np.testing.assert_array_equal(out["tau"], last)
         assert np.all(np.isfinite(out["tau"]))
-        assert c.torque(args["q"], args["qd"], args["q_d"], args["qd_d"], args["qdd_d"])[0] == last[0]
-        assert c.torque_scalar(args["q"], args["qd"], args["q_d"], args["qd_d"], args["qdd_d"]) == last[0]
+        assert c.torque(args["q"], args["dq"], args["q_d"], args["dq_d"], args["ddq_d"])[0] == last[0]
+        assert c.torque_scalar(args["q"], args["dq"], args["q_d"], args["dq_d"], args["ddq_d"]) == last[0]
     # back to finite inputs: a finite torque, no non-finite flag
     out = c.step(0.3, 0.0, q_d[60], qd_d[60], qdd_d[60])
     assert out["status"] & NON_FINITE == 0 and np.all(np.isfinite(out["tau"]))
 
 
-@pytest.mark.parametrize("bad", [dict(q=np.nan), dict(qd=np.inf)], ids=["q-nan", "qd-inf"])
+@pytest.mark.parametrize("bad", [dict(q=np.nan), dict(dq=np.inf)], ids=["q-nan", "dq-inf"])
 def test_controller_recovers_after_a_non_finite_measurement(bad):
     """The FTC observer and inner controller were left untouched, so the loop goes on normally."""
     sc = Scenario(duration=1.0)
@@ -121,9 +121,9 @@ def test_controller_recovers_after_a_non_finite_measurement(bad):
     for k in range(40):
         c.step(q_d[k], qd_d[k], q_d[k], qd_d[k], qdd_d[k])
         ref_c.step(q_d[k], qd_d[k], q_d[k], qd_d[k], qdd_d[k])
-    args = dict(q=q_d[40], qd=qd_d[40])
+    args = dict(q=q_d[40], dq=qd_d[40])
     args.update(bad)
-    assert c.step(args["q"], args["qd"], q_d[40], qd_d[40], qdd_d[40])["status"] & NON_FINITE
+    assert c.step(args["q"], args["dq"], q_d[40], qd_d[40], qdd_d[40])["status"] & NON_FINITE
     ref_c.step(q_d[40], qd_d[40], q_d[40], qd_d[40], qdd_d[40])
     for k in range(41, 60):
         out = c.step(q_d[k], qd_d[k], q_d[k], qd_d[k], qdd_d[k])

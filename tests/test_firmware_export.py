@@ -66,7 +66,7 @@ def test_header_holds_the_scenarios_constants_and_the_zoh_matrices():
     sc = Scenario(actuator_fault=ActuatorFault(3.4), nominal=PdPlus(kp=80.0, kv=40.0), tau_max=3.0,
                   ftc=Ftc(zeta=8.0, omega_n=50.0, threshold=0.5), dt=2e-4)
     f = fields(export_header(sc))
-    assert f["model"] == sc.nominal_model.values() and f["model"][6:] == [0.0, 0.0]  # the plant without friction
+    assert f["model"] == sc.design_model.values() and f["model"][6:] == [0.0, 0.0]  # the plant without friction
     assert (f["kp"], f["kv"], f["zeta"], f["omega_n"], f["threshold"], f["tau_max"]) == \
         ([80.0], [40.0], [8.0], [50.0], [0.5], [3.0])
     assert f["dt"] == f["matrices_dt"] == 2e-4 and f["order"] == 3 and f["ftc_enabled"] == 1

@@ -23,7 +23,7 @@ def _run(sc):
 
 def _max_err(r, t0=-np.inf, t1=np.inf):
     sel = (r.t >= t0) & (r.t < t1)
-    return float(np.max(np.abs(r.error[sel])))
+    return float(np.max(np.abs(r.tracking_error[sel])))
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,7 @@ def test_default_scenario_is_the_papers_setup():
     sc = Scenario()
     assert isinstance(sc.plant, gpiftc.Pendulum) and isinstance(sc.nominal, PdPlus) and sc.ftc == Ftc()
     assert sc.disturbance is not None and sc.dt == 1e-4 and sc.duration == 20.0
-    assert sc.nominal_model == sc.plant.without_friction()
+    assert sc.design_model == sc.plant.without_friction()
 
 
 def test_nominal_case_ftc_reduces_error_and_raises_no_alarm(default_runs):
@@ -82,7 +82,7 @@ def test_arm_recovers_from_actuator_fault_on_one_joint(trajectory):
                   limits=Limits(torque=math.inf), actuator_fault=ActuatorFault([0.0, 3.0], onset=t_f), duration=15.0)
     ftc, pd = _run(sc), _run(sc.replace(ftc=None))
     # PD+ alone: the fault leaves a lasting offset f/K_p = 0.03 rad on joint 2
-    assert abs(pd.error[-1, 1]) == pytest.approx(3.0 / 100.0, rel=0.05)
+    assert abs(pd.tracking_error[-1, 1]) == pytest.approx(3.0 / 100.0, rel=0.05)
     # FTC: much smaller after the fault, and it decays
     assert _max_err(ftc, t_f) < 0.25 * _max_err(pd, t_f)
     late = _max_err(ftc, t_f + 5.0)

@@ -40,7 +40,7 @@ def test_kernel_noise_equals_the_specified_deviates():
         noisy = gpiftc.simulate(base.replace(noise_std=sigma, seed=seed))
         n0 = ref.NormalSource(seed).next()
         # PD+ (eq. 21) at tick 0 on the measured q = σ n₀: τ₀ = −K_p σ n₀ + G sin(σ n₀), against 0 clean.
-        kp, gravity = base.nominal.kp[0], base.nominal_model.gravity_gain
+        kp, gravity = base.nominal.kp[0], base.design_model.gravity_gain
         expected = -kp * sigma * n0 + gravity * math.sin(sigma * n0)
         np.testing.assert_allclose(noisy.tau_cmd[0] - clean.tau_cmd[0], expected, rtol=1e-12)
 

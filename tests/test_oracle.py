@@ -27,7 +27,7 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
     q_d, qd_d, qdd_d = sc.reference()
     cfg = {
         "plant": {"kind": kind, "params": dict(zip(names, sc.plant.values()))},
-        "model": {"params": dict(zip(names, sc.nominal_model.values()))},
+        "model": {"params": dict(zip(names, sc.design_model.values()))},
         "integrator": sc.integrator,
         "dt": sc.dt,
         "steps": sc.steps,
@@ -97,8 +97,8 @@ def compare(sc: gpiftc.Scenario):
     np.testing.assert_array_equal(res.q_d, o["q_d"])
     for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc"):
         np.testing.assert_allclose(getattr(res, k), o[k], rtol=0, atol=ABS, err_msg=k)
-    np.testing.assert_allclose(res.qd, o["qd"], rtol=0, atol=1e3 * ABS, err_msg="qd")
-    np.testing.assert_allclose(res.error, o["error"], rtol=0, atol=ABS, err_msg="error")
+    np.testing.assert_allclose(res.dq, o["qd"], rtol=0, atol=1e3 * ABS, err_msg="qd")
+    np.testing.assert_allclose(res.tracking_error, o["error"], rtol=0, atol=ABS, err_msg="error")
     zscale = max(1.0, float(np.max(np.abs(o["zhat1"]))))
     np.testing.assert_allclose(res.zhat1, o["zhat1"], rtol=0, atol=REL * zscale, err_msg="zhat1")
     np.testing.assert_array_equal(res.alarm, np.asarray(out["alarm"][:rows], dtype=bool))

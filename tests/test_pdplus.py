@@ -26,7 +26,7 @@ def test_pendulum_steady_state_error_is_f_over_kp(f, kp, kv):
     e = r.q[:, 0] - 0.4
     assert np.all(np.abs(e[r.t < onset]) < 1e-12)  # on the reference before the fault
     assert e[-1] == pytest.approx(f / kp, rel=0.01)
-    assert np.abs(r.qd[-1, 0]) < 1e-3 * abs(f / kp)
+    assert np.abs(r.dq[-1, 0]) < 1e-3 * abs(f / kp)
     # the nominal model knows nothing of the fault
     np.testing.assert_allclose(r.q_n[:, 0], 0.4, atol=1e-12)
 

@@ -125,7 +125,7 @@ class Inputs:
             "plant": plant, "model": plant, "nominal": nominal, "ftc": ftc, "trajectory": trajectory, **faults,
             "limits": self.table({"error_deg": num(0.1, 10.0), "torque": v(1.0, 200.0)}),
             "tau_max": v(1.0, 200.0), "dt": st.sampled_from([1e-3, 5e-4, 2e-4, 1e-4]),
-            "integrator": st.sampled_from(["rk4", "semi_implicit_euler"]), "q0": v(-1.0, 1.0), "qd0": v(-1.0, 1.0),
+            "integrator": st.sampled_from(["rk4", "semi_implicit_euler"]), "q0": v(-1.0, 1.0), "dq0": v(-1.0, 1.0),
             "noise_std": v(0.0, 1e-3), "seed": st.integers(0, 2**64 - 1), "decimation": st.integers(0, 20),
             "divergence_bound": num(10.0, 1e6)})
         duration = st.fixed_dictionaries({"duration": self.either(num(2e-3, T_END))})
@@ -195,7 +195,7 @@ OBJECTS = {
     "limits": st.sampled_from([None, Limits(), Limits(error_deg=1.0), Limits(torque=[10.0, 5.0])]),
     "tau_max": BAD.vec(1.0, 200.0), "dt": st.sampled_from([1e-3, 1e-4]),
     "integrator": st.sampled_from(["rk4", "semi_implicit_euler"]), "q0": BAD.vec(-1.0, 1.0),
-    "qd0": BAD.vec(-1.0, 1.0), "noise_std": BAD.vec(0.0, 1e-3), "seed": st.integers(0, 2**64 - 1),
+    "dq0": BAD.vec(-1.0, 1.0), "noise_std": BAD.vec(0.0, 1e-3), "seed": st.integers(0, 2**64 - 1),
     "decimation": st.integers(0, 20), "divergence_bound": num(10.0, 1e6),
 }
 
@@ -284,9 +284,9 @@ def test_observer_designs_build_or_name_the_input(case):
 def _sweep_tables(inputs):
     t, good = inputs.table, not inputs.bad
     paths = st.sampled_from(["actuator_fault.magnitude", "plant.g", "nominal.kp", "seed", "ftc.observer.order",
-                             "qd0[0]", "tau_max", "integrator"] + ([] if good else ["plant.B", "q0[1]", "dt"]))
+                             "dq0[0]", "tau_max", "integrator"] + ([] if good else ["plant.B", "q0[1]", "dt"]))
     values = {"actuator_fault.magnitude": num(0.0, 5.0), "plant.g": num(0.0, 10.0), "nominal.kp": num(50.0, 150.0),
-              "seed": st.integers(0, 9), "ftc.observer.order": st.integers(1, 6), "qd0[0]": num(-1.0, 1.0),
+              "seed": st.integers(0, 9), "ftc.observer.order": st.integers(1, 6), "dq0[0]": num(-1.0, 1.0),
               "tau_max": num(1.0, 10.0), "integrator": st.sampled_from(["rk4", "semi_implicit_euler"])}
     axis = (lambda p: st.lists(values[p], min_size=1, max_size=2)) if good else (lambda p: st.one_of(
         st.lists(inputs.either(num(0.0, 0.02)), max_size=3),

@@ -48,7 +48,7 @@ def test_tau_plant_is_saturated_torque_plus_fault_and_disturbance(ftc):
 def test_to_dataframe_columns_are_the_trace():
     r = gpiftc.simulate(_short())
     df = r.to_dataframe()
-    assert list(df.columns) == ["t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_plant",
+    assert list(df.columns) == ["t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd", "tau_applied", "tau_plant",
                                 "tau_ftc", "zhat1", "alarm"]
     assert len(df) == len(r.t) == math.ceil(20000 / 7)
     for name in df.columns:

@@ -115,7 +115,7 @@ def test_to_spec_copies_every_field_of_a_scenario():
     assert (c.plant.parameter_fault.name, c.plant.parameter_fault.delta) == ("m", 0.1)
     assert c.plant.noise_std == [1e-5] and c.plant.seed == 7
     assert c.nominal.integrator == _core.Integrator.semi_implicit_euler
-    assert c.nominal.steps == sc.steps and c.nominal.model.parameters == sc.nominal_model.values()
+    assert c.nominal.steps == sc.steps and c.nominal.model.parameters == sc.design_model.values()
     assert not gpiftc.Scenario(ftc=None).to_spec().ftc.enabled
 
 

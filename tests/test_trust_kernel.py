@@ -230,7 +230,7 @@ def test_plausibility_is_configurable_and_validated():
     with pytest.raises(ValueError, match="unknown key"):
         Scenario.from_dict({"plausibility": {"max_err": 1.0}})
     # a tight bound trips on a sane run (so the default is what keeps sane runs clean), and says so
-    with pytest.warns(ImplausibleMeasurementWarning, match=r"\|qd\| > 0.5 rad/s"):
+    with pytest.warns(ImplausibleMeasurementWarning, match=r"\|dq\| > 0.5 rad/s"):
         s = gpiftc.simulate(Scenario(duration=1.0, plausibility=Plausibility(max_velocity=0.5)), record=False).summary
     assert s.implausible_ticks > 0
 
@@ -310,7 +310,7 @@ def test_a_trace_that_would_not_fit_is_refused_before_anything_is_allocated():
 def test_the_trace_estimate_is_the_trace_size():
     sc = Scenario(duration=0.3, decimation=7)
     r = gpiftc.simulate(sc)
-    actual = sum(getattr(r, name).nbytes for name in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd",
+    actual = sum(getattr(r, name).nbytes for name in ("t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd",
                                                        "tau_applied", "tau_ftc", "zhat1", "alarm"))
     assert actual == _trace_bytes(sc)
     gpiftc.simulate(sc, max_trace_bytes=actual)  # exactly the budget: fine
@@ -336,8 +336,8 @@ def test_batch_traces_are_held_to_the_budget_together():
 
 # ----------------------------------------------------------------------------- reset
 @pytest.mark.parametrize("q0, qd0, name", [
-    (math.nan, 0.0, r"q0\[0\]"), (0.0, math.inf, r"qd0\[0\]"), ([0.0, -math.inf], [0, 0], r"q0\[1\]"),
-    ("a", 0.0, "q0"), ([0.0], [0.0, 0.0, 0.0], "qd0"),
+    (math.nan, 0.0, r"q0\[0\]"), (0.0, math.inf, r"dq0\[0\]"), ([0.0, -math.inf], [0, 0], r"q0\[1\]"),
+    ("a", 0.0, "q0"), ([0.0], [0.0, 0.0, 0.0], "dq0"),
 ])
 def test_a_non_finite_reset_is_refused_and_the_controller_left_as_it_was(q0, qd0, name):
     arm = isinstance(q0, list) and len(q0) == 2

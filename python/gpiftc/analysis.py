@@ -680,7 +680,7 @@ def sampled_stability(scenario) -> LoopStability:
     worst of them. Cached per configuration (plant, model, controllers, dt, integrator, trajectory,
     duration, parameter fault). ValueError if the model is not finite."""
     s = scenario
-    return _stability(s.plant, s.nominal_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration,
+    return _stability(s.plant, s.design_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration,
                       s.parameter_fault)
 
 

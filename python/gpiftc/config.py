@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
@@ -707,7 +708,7 @@ class Scenario:
     duration: float = 20.0
     integrator: str = "rk4"
     q0: Optional[VectorLike] = None  # None: q_d(0)
-    qd0: Optional[VectorLike] = None  # None: q̇_d(0)
+    dq0: Optional[VectorLike] = None  # None: q̇_d(0)
     noise_std: VectorLike = 0.0
     seed: int = 0
     decimation: int = 10
@@ -740,7 +741,7 @@ class Scenario:
         object.__setattr__(self, "divergence_bound", _positive("divergence_bound", self.divergence_bound))
         object.__setattr__(self, "decimation", _integer("decimation", self.decimation, 0, 2**62))
         object.__setattr__(self, "seed", _integer("seed", self.seed, 0, 2**64 - 1))
-        for name in ("q0", "qd0"):
+        for name in ("q0", "dq0"):
             v = getattr(self, name)
             if v is not None:
                 object.__setattr__(self, name, _vector(name, v))
@@ -802,7 +803,7 @@ class Scenario:
             for a in attrs:
                 if obj is not None and hasattr(obj, a):
                     yield f"{label}.{a}", getattr(obj, a)
-        for name in ("q0", "qd0"):
+        for name in ("q0", "dq0"):
             if getattr(self, name) is not None:
                 yield name, getattr(self, name)
         for label, obs in (("nominal.observer", getattr(self.nominal, "observer", None)),
@@ -811,11 +812,18 @@ class Scenario:
                 yield f"{label}.lambdas (channels)", tuple(range(len(obs.lambdas)))
 
     @property
-    def nominal_model(self):
+    def design_model(self):
         """The model the controllers and the nominal closed loop use (α₀). By default the plant
         without its friction terms: eq. (21) compensates none, and friction is part of the
         uncertainty Δd the FTC must absorb."""
         return self.model if self.model is not None else self.plant.without_friction()
+
+    @property
+    def nominal_model(self):
+        """Deprecated name of :attr:`design_model` ("nominal" is the nominal controller)."""
+        warnings.warn("Scenario.nominal_model is deprecated: use Scenario.design_model (Scenario.nominal is the "
+                      "nominal controller)", DeprecationWarning, stacklevel=2)
+        return self.design_model
 
     @property
     def steps(self) -> int:
@@ -824,6 +832,7 @@ class Scenario:
     def replace(self, **changes) -> "Scenario":
         """A copy with `changes`; the fields that were None (the plant's defaults) stay None, so
         they follow a new plant."""
+        changes = _renamed(changes, "Scenario.replace")
         return dataclasses.replace(self, **{**self._plant_defaulted, **changes})
 
     def time(self) -> np.ndarray:
@@ -836,13 +845,13 @@ class Scenario:
                 np.ascontiguousarray(qdd, dtype=float))
 
     def initial_state(self) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
-        """(q(0), q̇(0)) of the true plant, one entry per joint: q0 and qd0, or where None the
+        """(q(0), q̇(0)) of the true plant, one entry per joint: q0 and dq0, or where None the
         reference's q_d(0) and q̇_d(0)."""
         n = self.plant.dof
         q_d, qd_d, _ = self.trajectory.sample(np.array([0.0]), n)
         q0 = self.q0 if self.q0 is not None else q_d[0]
-        qd0 = self.qd0 if self.qd0 is not None else qd_d[0]
-        return (tuple(float(v) for v in np.broadcast_to(q0, (n,))), tuple(float(v) for v in np.broadcast_to(qd0, (n,))))
+        dq0 = self.dq0 if self.dq0 is not None else qd_d[0]
+        return (tuple(float(v) for v in np.broadcast_to(q0, (n,))), tuple(float(v) for v in np.broadcast_to(dq0, (n,))))
 
     # -- dict / TOML configuration ---------------------------------------------------------------
     @classmethod
@@ -856,6 +865,7 @@ class Scenario:
         """
         if not isinstance(data, Mapping):
             raise ValueError(f"scenario must be a table/dict, got {data!r}")
+        data = _renamed(data, "scenario")
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(map(str, set(data) - names))
         if unknown:
@@ -896,7 +906,7 @@ class Scenario:
         """The kernel's typed run configuration (gpiftc/run_config.hpp, bound one-to-one)."""
         c = _core.RunConfig()
         n = c.nominal
-        n.model = _plant_config(self.nominal_model)
+        n.model = _plant_config(self.design_model)
         n.controller = _nominal_controller_config(self.nominal)
         n.tau_max = list(self.tau_max)
         n.integrator = _enum(_core.Integrator, self.integrator)
@@ -917,6 +927,20 @@ class Scenario:
         c.monitor.divergence_bound = self.divergence_bound
         c.record.decimation = int(self.decimation)
         return c
+
+
+_RENAMED = {"qd0": "dq0"}  # old name → new name, accepted with a DeprecationWarning for one release
+
+
+def _renamed(data: Mapping, where: str) -> dict:
+    out = dict(data)
+    for old, new in _RENAMED.items():
+        if old in out:
+            if new in out:
+                raise ValueError(f"{where}: {old!r} is the old name of {new!r}; give one")
+            warnings.warn(f"{where}: {old!r} is deprecated, use {new!r}", DeprecationWarning, stacklevel=3)
+            out[new] = out.pop(old)
+    return out
 
 
 def _enum(kind, name: str):

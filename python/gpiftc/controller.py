@@ -35,11 +35,11 @@ class Controller:
         self.dof = self._c.dof
         self.dt = scenario.dt
 
-    def step(self, q, qd, q_d, qd_d, qdd_d) -> dict:
+    def step(self, q, dq, q_d, dq_d, ddq_d) -> dict:
         """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm,
         status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
-        out = self._c.step(np.atleast_1d(q), np.atleast_1d(qd), np.atleast_1d(q_d), np.atleast_1d(qd_d),
-                           np.atleast_1d(qdd_d))
+        out = self._c.step(np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d),
+                           np.atleast_1d(ddq_d))
         out["flags"] = self.flags(out["status"])
         return out
 
@@ -48,14 +48,14 @@ class Controller:
         """The names of the bits set in a step status (() when 0, all well)."""
         return tuple(name for bit, name in cls.STATUS.items() if bit and status & bit)
 
-    def torque(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:
+    def torque(self, q, dq, q_d, dq_d, ddq_d) -> np.ndarray:
         """One tick, the applied torque only."""
-        return self._c.step_torque(np.atleast_1d(q), np.atleast_1d(qd), np.atleast_1d(q_d), np.atleast_1d(qd_d),
-                                   np.atleast_1d(qdd_d))
+        return self._c.step_torque(np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d),
+                                   np.atleast_1d(ddq_d))
 
-    def torque_scalar(self, q: float, qd: float, q_d: float, qd_d: float, qdd_d: float) -> float:
+    def torque_scalar(self, q: float, dq: float, q_d: float, dq_d: float, ddq_d: float) -> float:
         """One tick for a 1-DOF plant with plain floats (the fastest call from Python)."""
-        return self._c.step_scalar(q, qd, q_d, qd_d, qdd_d)
+        return self._c.step_scalar(q, dq, q_d, dq_d, ddq_d)
 
     def engage(self, ramp_time: float = 0.0) -> None:
         """Inject τ_FTC again, ramping its share from the current value to 1 over ramp_time s."""
@@ -70,10 +70,10 @@ class Controller:
         """Share of τ_FTC currently injected, 0 … 1."""
         return self._c.blend
 
-    def reset(self, q0, qd0) -> None:
+    def reset(self, q0, dq0) -> None:
         """Back to time 0 with the nominal model at (q0, q̇0). Non-finite values are refused with a
         ValueError naming them, and the controller is left as it was."""
-        self._c.reset(self._state("q0", q0), self._state("qd0", qd0))
+        self._c.reset(self._state("q0", q0), self._state("dq0", dq0))
 
     def _state(self, name: str, value) -> np.ndarray:
         try:

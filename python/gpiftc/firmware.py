@@ -86,7 +86,7 @@ def config_values(scenario: Scenario) -> dict:
         gamma_y.append(m["gamma_y"])
         rho = max(rho, m["spectral_radius"])
     return {
-        "model": scenario.nominal_model.values(),
+        "model": scenario.design_model.values(),
         "kp": _per_joint(scenario.nominal.kp, n), "kv": _per_joint(scenario.nominal.kv, n),
         "zeta": _per_joint(ftc.zeta, n), "omega_n": _per_joint(ftc.omega_n, n),
         "threshold": _per_joint(ftc.threshold, n), "tau_max": _per_joint(scenario.tau_max, n),

@@ -101,7 +101,7 @@ def plot_result(result, path: Optional[str] = None, title: Optional[str] = None)
     joint = (lambda i: f", joint {i + 1}") if n > 1 else (lambda i: "")
     ax = axes[0]
     for i in range(n):
-        ax.plot(result.t, np.degrees(result.error[:, i]), lw=1, label=f"q − q_d{joint(i)}")
+        ax.plot(result.t, np.degrees(result.tracking_error[:, i]), lw=1, label=f"q − q_d{joint(i)}")
     _pm_lines(ax, sc.limits.error_deg, f"±{sc.limits.error_deg:g}° limit", color="k", ls="--", lw=0.8)
     ax.set_ylabel("tracking error [°]")
     for i in range(n):
@@ -139,7 +139,7 @@ def _error_axis(ax, runs: Sequence, limit_deg: Optional[float], onset: Optional[
     for label, r, color in runs:
         e = r.summary.max_error_deg
         peak = max(peak, e if math.isfinite(e) else 0.0)
-        ax.plot(r.t, np.degrees(r.error[:, 0]), lw=1, color=color, label=f"{label} (max |e| = {e:.3g}°)")
+        ax.plot(r.t, np.degrees(r.tracking_error[:, 0]), lw=1, color=color, label=f"{label} (max |e| = {e:.3g}°)")
     if limit_deg is not None:
         _pm_lines(ax, limit_deg, f"±{limit_deg:g}° limit", color="k", ls="--", lw=0.8)
         span = max(1.6 * limit_deg, 1.05 * peak)

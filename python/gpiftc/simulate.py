@@ -55,14 +55,15 @@ class Summary:
         return cls(**{f.name: opt(d[f.name]) if f.type.startswith("Optional") else d[f.name] for f in fields(cls)})
 
 
-_TRACE = ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_plant", "tau_ftc", "zhat1",
-          "alarm")
+_TRACE = ("t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd", "tau_applied", "tau_plant", "tau_ftc",
+          "zhat1", "alarm")
+_RENAMED = {"qd": "dq", "error": "tracking_error"}  # old Result attribute → new, deprecated for one release
 
 
 class Result:
     """Recorded signals (numpy arrays, one row per recorded tick) and the summary.
 
-    Arrays: t (k,) [s], and (k, n) for q, q_d, q_n, error (q − q_d) [rad], qd [rad/s], tau_cmd
+    Arrays: t (k,) [s], and (k, n) for q, q_d, q_n, tracking_error (q − q_d) [rad], dq [rad/s], tau_cmd
     (commanded), tau_applied (after saturation), tau_plant (what the plant receives:
     sat(τ) + f_a + Δd), tau_ftc [N·m], zhat1 [rad/s²]; alarm (k,) bool.
     """
@@ -74,12 +75,19 @@ class Result:
         for name in _TRACE:
             setattr(self, name, trace.get(name, np.empty((0,))))
 
+    def __getattr__(self, name: str):
+        if name in _RENAMED:  # only reached for names that are not attributes
+            warnings.warn(f"Result.{name} is deprecated, use Result.{_RENAMED[name]}", DeprecationWarning, stacklevel=2)
+            return getattr(self, _RENAMED[name])
+        raise AttributeError(f"'Result' object has no attribute {name!r}")
+
     @property
     def error_deg(self) -> np.ndarray:
-        return np.degrees(self.error)
+        """q − q_d [°]."""
+        return np.degrees(self.tracking_error)
 
     def columns(self) -> Dict[str, np.ndarray]:
-        """The trace as named 1-D columns, in the order of the arrays above: 't', then 'q', 'qd', …
+        """The trace as named 1-D columns, in the order of the arrays above: 't', then 'q', 'dq', …
         for one joint, or 'q[0]', 'q[1]', … (joint i) for several; 'alarm' last."""
         if self.t.size == 0:
             raise ValueError("this result has no trace: run simulate(..., record=True) with decimation > 0")
@@ -209,7 +217,7 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
     if result.summary.implausible_ticks:
         p = scenario.plausibility
         warnings.warn(f"the controller held its torque on {result.summary.implausible_ticks} ticks with "
-                      f"|q - q_n| > {_bounds(p.max_error)} rad or |qd| > {_bounds(p.max_velocity)} rad/s "
+                      f"|q - q_n| > {_bounds(p.max_error)} rad or |dq| > {_bounds(p.max_velocity)} rad/s "
                       f"(Scenario.plausibility): a measurement beyond belief, or a nominal model q_n that lost "
                       f"the plant", ImplausibleMeasurementWarning, stacklevel=2)
     return result

@@ -11,7 +11,7 @@ by the C++ kernel (``_core.simulate_batch``: a thread pool, GIL released, summar
 A parameter is named by its path in :class:`gpiftc.Scenario` (``valid_paths(base)`` lists them):
 ``plant.B``, ``actuator_fault.onset``, ``nominal.kp``, ``ftc.omega_n``, ``limits.error_deg``,
 ``dt``… A vector field takes a scalar (every joint) or ``path[i]`` (joint i only; ``q0[i]`` and
-``qd0[i]`` left at None keep the other joints at q_d(0), q̇_d(0)). A fault table that is ``None``
+``dq0[i]`` left at None keep the other joints at q_d(0), q̇_d(0)). A fault table that is ``None``
 in the base scenario is created with its defaults when one of its fields is swept (its onset,
 10 s, must then fall inside the run: sweep or set the onset for shorter runs).
 ``ftc.observer.order`` and ``ftc.observer.bandwidth`` (and ``nominal.observer.*`` for a GPI

@@ -12,7 +12,7 @@ from ..config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault,
 
 _SECTIONS = ("plant", "model", "nominal", "ftc", "trajectory", "actuator_fault", "sensor_fault", "parameter_fault",
              "disturbance", "limits")
-_TOP = ("dt", "duration", "integrator", "tau_max", "noise_std", "seed", "divergence_bound", "q0", "qd0")
+_TOP = ("dt", "duration", "integrator", "tau_max", "noise_std", "seed", "divergence_bound", "q0", "dq0")
 _DEFAULTS = {"actuator_fault": ActuatorFault, "sensor_fault": SensorFault, "parameter_fault": ParameterFault,
              "disturbance": Disturbance}
 _OBSERVER_KEYS = ("order", "bandwidth")
@@ -23,7 +23,7 @@ def _section(base: Scenario, name: str):
     if obj is None and name in _DEFAULTS:
         return _DEFAULTS[name]()
     if obj is None and name == "model":
-        return base.nominal_model
+        return base.design_model
     return obj
 
 
@@ -69,7 +69,7 @@ def check_path(base: Scenario, path: str) -> None:
         raise ValueError(f"unknown sweep parameter {path!r}{hint}; valid parameters: {', '.join(valid)}")
     if idx is not None:
         current = _current(base, head)
-        if not isinstance(current, tuple) and not head.endswith(("q0", "qd0")):
+        if not isinstance(current, tuple) and not head.endswith(("q0", "dq0")):
             raise ValueError(f"sweep parameter {path!r}: {head} is not a per-joint vector")
         if idx >= base.plant.dof:
             raise ValueError(f"sweep parameter {path!r}: the {base.plant.kind} has joints 0..{base.plant.dof - 1}")
@@ -133,8 +133,8 @@ def apply_point(base: Scenario, values: Mapping[str, Any], check: bool = True) -
 
 
 def _current_vector(base: Scenario, name: str):
-    """A top-level vector field as the run uses it: q0 / qd0 left at None are q_d(0) / q̇_d(0)."""
-    if name in ("q0", "qd0") and getattr(base, name) is None:
+    """A top-level vector field as the run uses it: q0 / dq0 left at None are q_d(0) / q̇_d(0)."""
+    if name in ("q0", "dq0") and getattr(base, name) is None:
         return base.initial_state()[0 if name == "q0" else 1]
     return getattr(base, name)
 
