@@ -56,3 +56,15 @@ def test_the_version_is_stated_once():
     assert importlib.metadata.version("gpiftc") == gpiftc.__version__
     for path in ("pyproject.toml", "CMakeLists.txt"):
         assert gpiftc.__version__ not in (ROOT / path).read_text(), f"{path} restates the version"
+
+
+def test_the_two_tolerance_searches_say_how_they_differ():
+    from gpiftc import search, sweep
+
+    assert "tolerance_limits" not in sweep.__all__ and "tolerance_limit_per_point" in sweep.__all__
+    assert "every point" in sweep.tolerance_limit_per_point.__doc__ and search.tolerance_limit.__doc__
+    base = Scenario(duration=0.3, actuator_fault=gpiftc.ActuatorFault(onset=0.1))
+    with pytest.warns(DeprecationWarning, match="use gpiftc.sweep.tolerance_limit_per_point"):
+        old = sweep.tolerance_limits(base, grid={"ftc.omega_n": [60.0]}, high=8.0, tol=0.5, as_frame=False)
+    new = sweep.tolerance_limit_per_point(base, grid={"ftc.omega_n": [60.0]}, high=8.0, tol=0.5, as_frame=False)
+    assert np.array_equal(old["tolerated"], new["tolerated"])

@@ -11,7 +11,7 @@ import pytest
 import gpiftc
 from gpiftc import ActuatorFault, Constant, Limits, ParameterFault, PdPlus, Pendulum, PlanarArm, Scenario, SensorFault
 from gpiftc.search import fault_family, tolerance_limit
-from gpiftc.sweep import Uniform, tolerance_limits
+from gpiftc.sweep import Uniform, tolerance_limit_per_point
 
 KP = 100.0
 EXACT = KP * math.radians(2.0)  # largest tolerated constant actuator fault, N·m
@@ -130,15 +130,15 @@ def test_the_lockstep_search_refuses_a_fault_that_never_acts():
     base = Scenario(duration=1.5, dt=2e-4)  # no actuator fault: its default onset (10 s) is after the run
     with pytest.raises(ValueError, match=r"actuator_fault.onset = 10 s is at or after the end of the run "
                                          r"\(duration = 1.5 s\)"):
-        tolerance_limits(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=2, high=8.0, tol=1e-1)
+        tolerance_limit_per_point(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=2, high=8.0, tol=1e-1)
     with pytest.raises(ValueError, match=r"actuator_fault.onset = 2 s is at or after the end of the run"):
-        tolerance_limits(base.replace(actuator_fault=ActuatorFault(onset=0.5)), grid={"actuator_fault.onset": [0.5, 2.0]},
+        tolerance_limit_per_point(base.replace(actuator_fault=ActuatorFault(onset=0.5)), grid={"actuator_fault.onset": [0.5, 2.0]},
                          high=8.0, tol=1e-1)
 
 
 def test_the_lockstep_search_says_where_no_limit_was_found():
     base = _pd(duration=5.0, dt=2e-4, actuator_fault=ActuatorFault(onset=1.0))
-    r = tolerance_limits(base, grid={"nominal.kp": [50.0, 200.0]}, high=2.0, tol=1e-2, as_frame=False)
+    r = tolerance_limit_per_point(base, grid={"nominal.kp": [50.0, 200.0]}, high=2.0, tol=1e-2, as_frame=False)
     # K_p·2° = 1.75 N·m (limit found below 2) and 6.98 N·m (none up to 2)
     assert list(r["limit_found"]) == [True, False]
     assert abs(r["tolerated"][0] - 50.0 * math.radians(2.0)) <= 1e-2 + 1e-6
@@ -150,12 +150,12 @@ def test_the_lockstep_search_builds_its_runs_in_batches(monkeypatch):
 
     base = Scenario(duration=1.0, dt=2e-4, actuator_fault=ActuatorFault(onset=0.3))
     kw = dict(random={"plant.B": Uniform(0.0, 0.05)}, samples=5, seed=2, high=8.0, tol=5e-2, as_frame=False)
-    whole = tolerance_limits(base, **kw)
+    whole = tolerance_limit_per_point(base, **kw)
     monkeypatch.setattr(sw, "_TOLERANCE_BATCH", 2)
     sizes = []
     batch = sw._batch
     monkeypatch.setattr(sw, "_batch", lambda scs, *a: sizes.append(len(scs)) or batch(scs, *a))
-    batched = tolerance_limits(base, **kw)
+    batched = tolerance_limit_per_point(base, **kw)
     assert max(sizes) == 2 and sizes[:3] == [2, 2, 1]
     for name in whole.dtype.names:
         np.testing.assert_array_equal(whole[name], batched[name], err_msg=name)

@@ -283,10 +283,10 @@ def test_plot_functions_write_pngs(tmp_path):
 
 def test_tolerance_limits_per_draw_match_the_serial_search():
     from gpiftc.search import tolerance_limit
-    from gpiftc.sweep import tolerance_limits
+    from gpiftc.sweep import tolerance_limit_per_point
 
     base = BASE.replace(duration=1.5, actuator_fault=ActuatorFault(onset=0.5))
-    r = tolerance_limits(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=3, seed=4, high=8.0, tol=1e-2,
+    r = tolerance_limit_per_point(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=3, seed=4, high=8.0, tol=1e-2,
                          as_frame=False)
     assert len(r) == 3 and set(r["limited_by"]) <= {"error", "torque", "divergence"}
     sc = apply_point(base, {"plant.B": r["plant.B"][0]})
@@ -294,4 +294,4 @@ def test_tolerance_limits_per_draw_match_the_serial_search():
     assert abs(r["tolerated"][0] - serial.magnitude) <= 2e-2
     assert r["tolerated"][0] < r["first_failing"][0] <= r["tolerated"][0] + 1e-2
     with pytest.raises(ValueError, match="empty range"):
-        tolerance_limits(base, low=2.0, high=1.0)
+        tolerance_limit_per_point(base, low=2.0, high=1.0)

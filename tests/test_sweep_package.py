@@ -19,7 +19,7 @@ HOME = {
     "FORMAT": "gpiftc.sweep.store", "load": "gpiftc.sweep.store", "save_npz": "gpiftc.sweep.store",
     "save_csv": "gpiftc.sweep.store", "_load_npz": "gpiftc.sweep.store", "_write_atomic": "gpiftc.sweep.store",
     "sweep": "gpiftc.sweep.runner", "_run_chunk": "gpiftc.sweep.runner",
-    "tolerance_limits": "gpiftc.sweep.tolerance", "tolerated_magnitudes": "gpiftc.sweep.tolerance",
+    "tolerance_limit_per_point": "gpiftc.sweep.tolerance", "tolerance_limits": "gpiftc.sweep.tolerance", "tolerated_magnitudes": "gpiftc.sweep.tolerance",
     "_batch": "gpiftc.sweep.tolerance", "_TOLERANCE_BATCH": "gpiftc.sweep.tolerance",
     "plot_tolerance_map": "gpiftc.plots", "plot_tolerated_histogram": "gpiftc.plots",
     "from_config": "gpiftc.cli_config", "run_config": "gpiftc.cli_config", "_check_plots": "gpiftc.cli_config",
@@ -32,7 +32,7 @@ def test_every_name_still_imports_from_gpiftc_sweep(name):
 
 
 def test_the_public_names_are_the_single_modules_all():
-    assert set(sw.__all__) == {"Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits",
+    assert set(sw.__all__) == {"Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limit_per_point",
                                "valid_paths", "apply_point", "check_path", "load", "save_csv", "save_npz",
                                "tolerated_magnitudes", "plot_tolerance_map", "plot_tolerated_histogram",
                                "from_config", "run_config"}

@@ -354,7 +354,7 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
 
 def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude", by: Optional[Sequence[str]] = None,
                              bins: int = 20, path: Optional[str] = None, ax=None, title: Optional[str] = None):
-    """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limits
+    """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limit_per_point
     table (its 'tolerated' column, bisection precision) or from sweep results
     (tolerated_magnitudes: grid resolution)."""
     import matplotlib

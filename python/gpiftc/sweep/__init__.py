@@ -34,7 +34,7 @@ sweep after an interruption skips the finished chunks and writes byte-identical
 The package, one module per concern: ``distributions`` (Uniform, LogUniform, Normal), ``paths``
 (valid_paths, check_path, apply_point), ``definition`` (SweepDefinition: grid axes × samples),
 ``store`` (chunks, manifest, atomic writes, save_npz / save_csv / load), ``runner`` (sweep(), the
-chunks on an executor, progress), ``tolerance`` (tolerance_limits, tolerated_magnitudes). The
+chunks on an executor, progress), ``tolerance`` (tolerance_limit_per_point, tolerated_magnitudes). The
 figures are in :mod:`gpiftc.plots`, the TOML file of ``gpiftc sweep`` in :mod:`gpiftc.cli_config`;
 every name is importable from ``gpiftc.sweep``.
 """
@@ -45,11 +45,11 @@ from .paths import _validated, apply_point, check_path, valid_paths
 from .store import FORMAT, _load_npz, _write_atomic, load, save_csv, save_npz
 from .definition import MAX_RUNS, SweepDefinition, _axis
 from .runner import _run_chunk, sweep  # _run_chunk: the picklable task of one chunk (docs/sweeps.md)
-from .tolerance import _TOLERANCE_BATCH, _batch, tolerance_limits, tolerated_magnitudes
+from .tolerance import _TOLERANCE_BATCH, _batch, tolerance_limit_per_point, tolerance_limits, tolerated_magnitudes
 from ..plots import plot_tolerance_map, plot_tolerated_histogram
 from ..cli_config import _check_plots, from_config, run_config  # after the modules it imports
 
-__all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limits", "valid_paths",
+__all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limit_per_point", "valid_paths",
            "apply_point", "check_path", "load",
            "save_csv", "save_npz", "tolerated_magnitudes", "plot_tolerance_map", "plot_tolerated_histogram",
            "from_config", "run_config"]

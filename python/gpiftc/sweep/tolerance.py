@@ -1,5 +1,5 @@
 """Tolerance per point of a sweep: the largest tolerated fault magnitude of every grid × Monte
-Carlo point by lockstep bisection (tolerance_limits), or read off a sweep's magnitude grid
+Carlo point by lockstep bisection (tolerance_limit_per_point), or read off a sweep's magnitude grid
 (tolerated_magnitudes)."""
 from __future__ import annotations
 
@@ -20,13 +20,13 @@ def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool)
     return simulate_batch(scenarios, threads=threads, stop_on_violation=stop_on_violation)
 
 
-_TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limits (bounds the memory of the specs)
+_TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limit_per_point (bounds the memory of the specs)
 
 
-def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude", random: Optional[Mapping] = None,
-                     samples: Optional[int] = None, seed: int = 0, grid: Optional[Mapping] = None, low: float = 0.0,
-                     high: float = 10.0, tol: float = 1e-3, threads: int = 0, as_frame: Optional[bool] = None,
-                     progress: bool = False):
+def tolerance_limit_per_point(base: Scenario, magnitude: str = "actuator_fault.magnitude", random: Optional[Mapping] = None,
+                              samples: Optional[int] = None, seed: int = 0, grid: Optional[Mapping] = None,
+                              low: float = 0.0, high: float = 10.0, tol: float = 1e-3, threads: int = 0,
+                              as_frame: Optional[bool] = None, progress: bool = False):
     """The largest tolerated `magnitude` (Definition 1) for every point of a grid × Monte Carlo
     definition, by bisection on [low, high] to `tol`, all points in lockstep: each bisection step
     is one simulate_batch call per 4096 points (runs stop at their first broken limit).
@@ -38,6 +38,9 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
     when `high` is tolerated: no limit up to `high`), 'limited_by' (the limit broken just above,
     '' when no limit was found), 'first_failing'.
     Assumes, like search.tolerance_limit, that the tolerated magnitudes form an interval from low.
+    How it differs from :func:`gpiftc.search.tolerance_limit`: that searches one scenario (growing
+    the bracket until a limit is found, in the fault family's unit); this one bisects a fixed
+    bracket [low, high] for every point of a definition at once, batched on all cores.
     """
     check_path(base, magnitude)
     if grid and magnitude in grid or random and magnitude in random:
@@ -64,7 +67,7 @@ def tolerance_limits(base: Scenario, magnitude: str = "actuator_fault.magnitude"
         sc = _validated(base, {**{p: cols[p][j] for p in params}, magnitude: m}, f" point {j}", check=False)
         onset = getattr(getattr(sc, fault, None), "onset", None)
         if first and onset is not None:
-            _check_onset(onset, sc.duration, f"tolerance_limits point {j}: {fault}.onset")
+            _check_onset(onset, sc.duration, f"tolerance_limit_per_point point {j}: {fault}.onset")
         return sc
 
     def run(mags: np.ndarray, which: np.ndarray, first: bool = False) -> Dict[str, np.ndarray]:
@@ -157,3 +160,12 @@ def tolerated_magnitudes(results, magnitude: str = "actuator_fault.magnitude", b
     garr = np.array([tuple(k) for k in gkeys], dtype=gdt) if by else np.zeros(len(gkeys), dtype=gdt)
     return garr, tol
 
+
+
+def tolerance_limits(*args, **kwargs):
+    """Deprecated name of :func:`tolerance_limit_per_point`."""
+    import warnings
+
+    warnings.warn("gpiftc.sweep.tolerance_limits is deprecated: use gpiftc.sweep.tolerance_limit_per_point",
+                  DeprecationWarning, stacklevel=2)
+    return tolerance_limit_per_point(*args, **kwargs)
