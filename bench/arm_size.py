@@ -19,6 +19,7 @@ For each it reports arm-none-eabi-size figures for
 the largest symbols of the full image by group, the heap functions and the software
 double-precision (libgcc __aeabi_d*) routines linked.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,22 +35,44 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 ARCH = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"]
-COMMON = ["-std=c++17", "-fno-exceptions", "-fno-rtti", "-DNDEBUG", "-ffunction-sections", "-fdata-sections",
-          "-fno-threadsafe-statics"]
+COMMON = [
+    "-std=c++17",
+    "-fno-exceptions",
+    "-fno-rtti",
+    "-DNDEBUG",
+    "-ffunction-sections",
+    "-fdata-sections",
+    "-fno-threadsafe-statics",
+]
 LINK = ["--specs=nano.specs", "--specs=nosys.specs", "-Wl,--gc-sections"]
 
 GROUPS = [  # (group, regex on the demangled name), first match wins
     ("state (RAM)", r"storage"),
     ("printf (ConfigStatus messages)", r"printf|_vfprintf|vsnprintf|_svf|__sfputs|__ssputs|_putc|__sprint"),
-    ("eigenvalues (observer spectral radius)", r"EigenSolver|RealSchur|Hessenberg|Householder|makeHouseholder|JacobiRotation|applyOnThe"),
+    (
+        "eigenvalues (observer spectral radius)",
+        r"EigenSolver|RealSchur|Hessenberg|Householder|makeHouseholder|JacobiRotation|applyOnThe",
+    ),
     ("observer discretization (expm, ZOH)", r"discretize|expm|Matrix<double, 7, 7|Matrix<double, 3, 3|pade"),
     ("heap (linked by newlib's vsnprintf; never called)", r"^_?(malloc|free|realloc|sbrk)(_r)?$"),
     ("double-precision Eigen (construction)", r"Matrix<double|complex<double"),
-    ("soft double (libgcc)", r"__aeabi_[dl]|df3|dfsi|sidf|sfdf|dfsf|__aeabi_cdcmp|__aeabi_dcmp|__(ltdf|gtdf|gedf|ledf|eqdf|nedf|unorddf)|__fixunsdf|__floatun"),
-    ("libm double", r"__ieee754_(pow|sqrt|exp|log)|\bpow\b|\bsqrt\b|\brint\b|\bexp\b|__kernel_(sin|cos|tan)\b|\bfabs\b|copysign|finite|scalbn\b|ldexp|frexp|\bfloor\b"),
+    (
+        "soft double (libgcc)",
+        r"__aeabi_[dl]|df3|dfsi|sidf|sfdf|dfsf|__aeabi_cdcmp|__aeabi_dcmp|__(ltdf|gtdf|gedf|ledf|eqdf|nedf|unorddf)|__fixunsdf|__floatun",
+    ),
+    (
+        "libm double",
+        r"__ieee754_(pow|sqrt|exp|log)|\bpow\b|\bsqrt\b|\brint\b|\bexp\b|__kernel_(sin|cos|tan)\b|\bfabs\b|copysign|finite|scalbn\b|ldexp|frexp|\bfloor\b",
+    ),
     ("libm float (sinf/cosf)", r"sinf|cosf|rem_pio2f|two_over_pi|npio2|scalbnf|floorf|PIo2"),
-    ("configuration checks", r"is_hurwitz|paper_observer|validate|ConfigStatus|require_|FtcLaw<.*>::FtcLaw|FtcController<.*>::FtcController|gpiftc_init|_init_discrete|\bbuild<|refuse|GpiObserver<.*>::GpiObserver|Prefilter<.*>::Prefilter|PdPlus<.*>::PdPlus|Saturation<.*>::Saturation|NominalModel<.*>::NominalModel|FtcGains"),
-    ("tick (step, PD+, RK4, observer update)", r"step|gpiftc_tick|rk4|acceleration|update|output|apply|reset|ControlOutput"),
+    (
+        "configuration checks",
+        r"is_hurwitz|paper_observer|validate|ConfigStatus|require_|FtcLaw<.*>::FtcLaw|FtcController<.*>::FtcController|gpiftc_init|_init_discrete|\bbuild<|refuse|GpiObserver<.*>::GpiObserver|Prefilter<.*>::Prefilter|PdPlus<.*>::PdPlus|Saturation<.*>::Saturation|NominalModel<.*>::NominalModel|FtcGains",
+    ),
+    (
+        "tick (step, PD+, RK4, observer update)",
+        r"step|gpiftc_tick|rk4|acceleration|update|output|apply|reset|ControlOutput",
+    ),
     ("libc", r"mem(cpy|set|move)|strlen|__errno|_reent|impure"),
 ]
 
@@ -59,9 +82,12 @@ def tool(name: str) -> str:
 
 
 def eigen_include() -> str:
-    for c in [os.environ.get("EIGEN3_INCLUDE_DIR"),
-              os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix", "include", "eigen3"),
-              *[os.path.join(p, "cmeel.prefix", "include", "eigen3") for p in sys.path if p], "/usr/include/eigen3"]:
+    for c in [
+        os.environ.get("EIGEN3_INCLUDE_DIR"),
+        os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix", "include", "eigen3"),
+        *[os.path.join(p, "cmeel.prefix", "include", "eigen3") for p in sys.path if p],
+        "/usr/include/eigen3",
+    ]:
         if c and os.path.isfile(os.path.join(c, "Eigen", "Dense")):
             return c
     sys.exit("arm_size.py: Eigen not found (set EIGEN3_INCLUDE_DIR)")
@@ -74,13 +100,19 @@ def size(path: Path) -> dict:
         parts = line.split()
         if len(parts) >= 2 and parts[1].isdigit():
             sec[parts[0]] = int(parts[1])
-    berkeley = subprocess.run([tool("size"), str(path)], capture_output=True, text=True, check=True).stdout.splitlines()[1].split()
+    berkeley = (
+        subprocess.run([tool("size"), str(path)], capture_output=True, text=True, check=True)
+        .stdout.splitlines()[1]
+        .split()
+    )
     return {"text": int(berkeley[0]), "data": int(berkeley[1]), "bss": int(berkeley[2])}
 
 
 def symbols(path: Path) -> list[tuple[int, str, str]]:
     """(size, kind, demangled name) of every sized symbol, aliases (same address) counted once."""
-    out = subprocess.run([tool("nm"), "--size-sort", "-S", "-C", str(path)], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [tool("nm"), "--size-sort", "-S", "-C", str(path)], capture_output=True, text=True, check=True
+    ).stdout
     syms, seen = [], set()
     for line in out.splitlines():
         p = line.split(None, 3)
@@ -110,22 +142,40 @@ def _analyse(build, bd: Path) -> dict:
 
     def grouped(image):
         groups: dict[str, int] = {}
-        for sz, kind, name in symbols(image):
+        for sz, _kind, name in symbols(image):
             if name not in base_names:
                 groups[group_of(name)] = groups.get(group_of(name), 0) + sz
         return groups
 
     names_full = {n for _, _, n in syms}
     heap = sorted(n for n in names_full if re.fullmatch(r"_?malloc(_r)?|_sbrk(_r)?|_?free(_r)?", n))
-    soft_double = sorted(n for n in names_full if re.fullmatch(r"__aeabi_(d[a-z0-9]*|[a-z0-9]*2d|f2d|d2f|l2d|ul2d|i2d|ui2d)", n))
-    return {"object": s_obj, "full_minus_baseline": minus(s_full, s_base), "tick_path_minus_baseline": minus(s_tick, s_base),
-            "baseline": s_base, "full": s_full, "tick_only": s_tick, "groups_full_bytes": grouped(full),
-            "groups_tick_only_bytes": grouped(tick), "heap_symbols_linked": heap, "soft_double_symbols_linked": soft_double,
-            "top_symbols": syms}
+    soft_double = sorted(
+        n for n in names_full if re.fullmatch(r"__aeabi_(d[a-z0-9]*|[a-z0-9]*2d|f2d|d2f|l2d|ul2d|i2d|ui2d)", n)
+    )
+    return {
+        "object": s_obj,
+        "full_minus_baseline": minus(s_full, s_base),
+        "tick_path_minus_baseline": minus(s_tick, s_base),
+        "baseline": s_base,
+        "full": s_full,
+        "tick_only": s_tick,
+        "groups_full_bytes": grouped(full),
+        "groups_tick_only_bytes": grouped(tick),
+        "heap_symbols_linked": heap,
+        "soft_double_symbols_linked": soft_double,
+        "top_symbols": syms,
+    }
 
 
-def measure(path: str, opt: str = "-Os", build_dir: Path | None = None, include: str | None = None,
-            defines: list[str] | None = None, gains: str | None = None, prebuilt: Path | None = None) -> dict:
+def measure(
+    path: str,
+    opt: str = "-Os",
+    build_dir: Path | None = None,
+    include: str | None = None,
+    defines: list[str] | None = None,
+    gains: str | None = None,
+    prebuilt: Path | None = None,
+) -> dict:
     """Build and size one path ("template" or "c-api"); returns the dict of _analyse plus the flags.
     prebuilt (c-api): a directory holding c_api.o and libgpiftc_c.a already built for the target."""
     bd = Path(build_dir or ROOT / "build" / "arm") / path
@@ -141,12 +191,19 @@ def measure(path: str, opt: str = "-Os", build_dir: Path | None = None, include:
 
     if path == "template":
         src = str(HERE / "arm_controller.cpp")
-        extra = {"object": None, "full": ["-DARM_MAIN"], "tick": ["-DARM_MAIN", "-DARM_TICK_ONLY"],
-                 "base": ["-DARM_MAIN", "-DARM_BASELINE"]}
+        extra = {
+            "object": None,
+            "full": ["-DARM_MAIN"],
+            "tick": ["-DARM_MAIN", "-DARM_TICK_ONLY"],
+            "base": ["-DARM_MAIN", "-DARM_BASELINE"],
+        }
 
         def build(kind: str) -> Path:
             out = bd / (kind + (".o" if kind == "object" else ".elf"))
-            run([tool("g++"), *flags, *COMMON, *(extra[kind] or []), src, "-o", str(out)] + (LINK if extra[kind] else ["-c"]))
+            run(
+                [tool("g++"), *flags, *COMMON, *(extra[kind] or []), src, "-o", str(out)]
+                + (LINK if extra[kind] else ["-c"])
+            )
             return out
     elif path == "c-api":
         gains_dir = str(Path(gains).resolve().parent) if gains else str(ROOT / "examples" / "firmware_mcu")
@@ -163,36 +220,55 @@ def measure(path: str, opt: str = "-Os", build_dir: Path | None = None, include:
                 objects = []
                 for unit in ("c_api", "c_api_design"):
                     objects.append(str(bd / f"{unit}.o"))
-                    run([tool("g++"), *flags, *COMMON, "-Wno-psabi", "-c", str(ROOT / "cpp" / "src" / f"{unit}.cpp"),
-                         "-o", objects[-1]])
+                    run(
+                        [
+                            tool("g++"),
+                            *flags,
+                            *COMMON,
+                            "-Wno-psabi",
+                            "-c",
+                            str(ROOT / "cpp" / "src" / f"{unit}.cpp"),
+                            "-o",
+                            objects[-1],
+                        ]
+                    )
                 library.unlink(missing_ok=True)
                 run([tool("ar"), "rcs", str(library), *objects])
                 return Path(objects[0])
             main_o = bd / f"main_{kind}.o"
             run([tool("gcc"), *c_flags, *extra[kind], "-c", src, "-o", str(main_o)])
             out = bd / f"{kind}.elf"
-            run([tool("g++"), *ARCH, opt, str(main_o)] + ([] if kind == "base" else ["-L", str(bd), "-lgpiftc_c"]) +
-                ["-o", str(out)] + LINK)
+            run(
+                [tool("g++"), *ARCH, opt, str(main_o)]
+                + ([] if kind == "base" else ["-L", str(bd), "-lgpiftc_c"])
+                + ["-o", str(out)]
+                + LINK
+            )
             return out
     else:
         raise ValueError(f"path must be 'template' or 'c-api', got {path!r}")
     res = _analyse(build, bd)
-    res.update({"path": path, "flags": ARCH + COMMON + [opt] + [f"-D{d}" for d in defines], "link": LINK,
-                "include": include})
+    res.update(
+        {"path": path, "flags": ARCH + COMMON + [opt] + [f"-D{d}" for d in defines], "link": LINK, "include": include}
+    )
     return res
 
 
-LABELS = {"template": "C++ template, constructed on the target (expm on the MCU)",
-          "c-api": "C API, init_discrete() from the generated header (matrices from the host)"}
+LABELS = {
+    "template": "C++ template, constructed on the target (expm on the MCU)",
+    "c-api": "C API, init_discrete() from the generated header (matrices from the host)",
+}
 
 
 def report(res: dict, top: int) -> None:
     print(f"### {LABELS[res['path']]}\n")
     print("| image | .text | .data | .bss |\n|---|---:|---:|---:|")
-    for label, s in (("controller TU (object file, no libraries)", res["object"]),
-                     ("controller, linked (full − baseline)", res["full_minus_baseline"]),
-                     ("tick path only, linked (tick-only − baseline)", res["tick_path_minus_baseline"]),
-                     ("baseline (newlib-nano startup, empty loop)", res["baseline"])):
+    for label, s in (
+        ("controller TU (object file, no libraries)", res["object"]),
+        ("controller, linked (full − baseline)", res["full_minus_baseline"]),
+        ("tick path only, linked (tick-only − baseline)", res["tick_path_minus_baseline"]),
+        ("baseline (newlib-nano startup, empty loop)", res["baseline"]),
+    ):
         print(f"| {label} | {s['text']} | {s['data']} | {s['bss']} |")
     print("\n| symbol group (not in the baseline) | full image [B] | tick-only image [B] |\n|---|---:|---:|")
     for g, b in sorted(res["groups_full_bytes"].items(), key=lambda kv: -kv[1]):
@@ -212,18 +288,28 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="FILE")
     ap.add_argument("--build-dir", default=str(ROOT / "build" / "arm"))
     ap.add_argument("--top", type=int, default=25)
-    ap.add_argument("--include", default=str(ROOT / "cpp" / "include"), help="gpiftc include dir (default: this tree's)")
+    ap.add_argument(
+        "--include", default=str(ROOT / "cpp" / "include"), help="gpiftc include dir (default: this tree's)"
+    )
     ap.add_argument("--gains", help="generated header for the c-api path (default examples/firmware_mcu/gains.h)")
-    ap.add_argument("-D", dest="defines", action="append", default=[], metavar="MACRO[=VALUE]",
-                    help="extra preprocessor definitions, e.g. -D GPIFTC_NO_EIGENSOLVER")
+    ap.add_argument(
+        "-D",
+        dest="defines",
+        action="append",
+        default=[],
+        metavar="MACRO[=VALUE]",
+        help="extra preprocessor definitions, e.g. -D GPIFTC_NO_EIGENSOLVER",
+    )
     args = ap.parse_args(argv)
     version = subprocess.run([tool("g++"), "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     print(f"{version}\noptimization: {args.opt}  link: {' '.join(LINK)}\ninclude: {args.include}\n")
     out = {"compiler": version}
-    for path in (("template", "c-api") if args.path == "both" else (args.path,)):
+    for path in ("template", "c-api") if args.path == "both" else (args.path,):
         res = measure(path, args.opt, Path(args.build_dir), args.include, args.defines, args.gains)
-        res["top_symbols"] = [{"bytes": sz, "kind": k, "name": n, "group": group_of(n)}
-                              for sz, k, n in sorted(res["top_symbols"], reverse=True)[: args.top]]
+        res["top_symbols"] = [
+            {"bytes": sz, "kind": k, "name": n, "group": group_of(n)}
+            for sz, k, n in sorted(res["top_symbols"], reverse=True)[: args.top]
+        ]
         report(res, args.top)
         out["c_api" if path == "c-api" else "template"] = res
     if args.json:

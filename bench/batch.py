@@ -7,6 +7,7 @@ A "step" is one closed-loop tick (controller + RK4 plant step). Prints one line 
 configuration (best of --repeat): wall-clock throughput, and CPU time per step summed over the
 threads (insensitive to other load on the machine), then the 1 → N thread scaling.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,8 +20,9 @@ from gpiftc import ActuatorFault, GpiController, Scenario, _core
 
 
 def batch(nominal: str, runs: int, duration: float, dt: float):
-    base = Scenario(duration=duration, dt=dt, decimation=0,
-                    nominal=GpiController() if nominal == "gpi" else Scenario().nominal)
+    base = Scenario(
+        duration=duration, dt=dt, decimation=0, nominal=GpiController() if nominal == "gpi" else Scenario().nominal
+    )
     mags = np.linspace(0.0, 3.0, runs)
     specs = [base.replace(actuator_fault=ActuatorFault(magnitude=m, onset=duration / 2)).to_spec() for m in mags]
     return specs, base.reference()
@@ -50,18 +52,23 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     threads = sorted({int(t) for t in args.threads.split(",")})
     print(f"# load average before: {os.getloadavg()[0]:.2f} (other processes share these CPUs: compare CPU ns/step)")
-    print(f"# {args.runs} pendulum runs x {int(round(args.duration / args.dt))} steps (dt={args.dt:g}), "
-          f"summary only, {os.cpu_count()} logical CPUs, load avg {os.getloadavg()[0]:.2f}")
-    print(f"{'nominal':8s} {'shared q_n':10s} {'threads':>7s} {'Msteps/s':>9s} {'wall ns/step*thr':>17s} "
-          f"{'CPU ns/step':>12s}")
+    print(
+        f"# {args.runs} pendulum runs x {int(round(args.duration / args.dt))} steps (dt={args.dt:g}), "
+        f"summary only, {os.cpu_count()} logical CPUs, load avg {os.getloadavg()[0]:.2f}"
+    )
+    print(
+        f"{'nominal':8s} {'shared q_n':10s} {'threads':>7s} {'Msteps/s':>9s} {'wall ns/step*thr':>17s} "
+        f"{'CPU ns/step':>12s}"
+    )
     for nominal in ("pd_plus", "gpi"):
         specs, ref = batch(nominal, args.runs, args.duration, args.dt)
         for share in (True, False):
             rates = {}
             for t in threads:
                 rates[t], cpu = measure(specs, ref, t, share, args.repeat)
-                print(f"{nominal:8s} {str(share):10s} {t:7d} {rates[t] / 1e6:9.2f} {1e9 * t / rates[t]:17.1f} "
-                      f"{cpu:12.1f}")
+                print(
+                    f"{nominal:8s} {str(share):10s} {t:7d} {rates[t] / 1e6:9.2f} {1e9 * t / rates[t]:17.1f} {cpu:12.1f}"
+                )
             if len(threads) > 1:
                 lo, hi = threads[0], threads[-1]
                 print(f"{'':8s} {'':10s} scaling {lo}->{hi} threads: x{rates[hi] / rates[lo]:.2f}")

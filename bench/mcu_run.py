@@ -20,6 +20,7 @@
 
 Prints a summary, writes --json, and exits 1 when a check fails (2 when a tool is missing).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,8 +44,16 @@ ARCH = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"]
 MCU_FLAGS = ARCH + ["-Os", "-ffunction-sections", "-fdata-sections", "-DNDEBUG", "-ffp-contract=off"]
 MCU_CXX = ["-std=c++17", "-fno-exceptions", "-fno-rtti", "-fno-threadsafe-statics", "-Wno-psabi"]
 HOST_FLAGS = ["-O2", "-DNDEBUG"]
-QEMU = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-semihosting-config", "enable=on,target=native",
-        "-icount", "shift=0"]
+QEMU = [
+    "qemu-system-arm",
+    "-M",
+    "mps2-an386",
+    "-nographic",
+    "-semihosting-config",
+    "enable=on,target=native",
+    "-icount",
+    "shift=0",
+]
 REL_TOL = 1e-3
 
 sys.path.insert(0, str(HERE))
@@ -54,7 +63,9 @@ import arm_size  # noqa: E402  (eigen_include, measure)
 def run(cmd: list[str]) -> subprocess.CompletedProcess:
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        sys.exit(f"mcu_run.py: failed ({r.returncode}): {' '.join(map(str, cmd))}\n{r.stdout[-2000:]}{r.stderr[-3000:]}")
+        sys.exit(
+            f"mcu_run.py: failed ({r.returncode}): {' '.join(map(str, cmd))}\n{r.stdout[-2000:]}{r.stderr[-3000:]}"
+        )
     return r
 
 
@@ -77,14 +88,21 @@ def tag_of(paths: list[Path], extra: str) -> str:
 
 def build(bd: Path, gains_dir: Path, mcu: bool) -> Path:
     """The program for the MCU (ELF image) or the host (executable), cached by a hash of its inputs."""
-    cc, cxx, ar = (("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-ar") if mcu else
-                   (os.environ.get("CC", "cc"), os.environ.get("CXX", "c++"), "ar"))
+    cc, cxx, ar = (
+        ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-ar")
+        if mcu
+        else (os.environ.get("CC", "cc"), os.environ.get("CXX", "c++"), "ar")
+    )
     eigen = arm_size.eigen_include()
     board = EXAMPLE / ("board_mps2.c" if mcu else "board_host.c")
     c_sources = [EXAMPLE / "main.c", EXAMPLE / "board_common.c", board]
     flags = MCU_FLAGS if mcu else HOST_FLAGS
-    headers = list(INCLUDE.rglob("*.h*")) + [ROOT / "cpp" / "src" / "c_api_impl.hpp", gains_dir / "gains.h",
-                                             EXAMPLE / "board.h", EXAMPLE / "mps2_an386.ld"]
+    headers = list(INCLUDE.rglob("*.h*")) + [
+        ROOT / "cpp" / "src" / "c_api_impl.hpp",
+        gains_dir / "gains.h",
+        EXAMPLE / "board.h",
+        EXAMPLE / "mps2_an386.ld",
+    ]
     version = run([cxx, "--version"]).stdout
     tag = tag_of(SOURCES + c_sources + headers, version + " ".join(flags) + eigen)
     out_dir = bd / ("mcu" if mcu else "host") / tag
@@ -95,18 +113,59 @@ def build(bd: Path, gains_dir: Path, mcu: bool) -> Path:
     objects = []
     for src in SOURCES:  # the C API as the static library libgpiftc_c.a
         obj = out_dir / (src.stem + ".o")
-        run([cxx, *flags, *(MCU_CXX if mcu else ["-std=c++17"]), "-I", str(INCLUDE), "-isystem", eigen, "-c", str(src),
-             "-o", str(obj)])
+        run(
+            [
+                cxx,
+                *flags,
+                *(MCU_CXX if mcu else ["-std=c++17"]),
+                "-I",
+                str(INCLUDE),
+                "-isystem",
+                eigen,
+                "-c",
+                str(src),
+                "-o",
+                str(obj),
+            ]
+        )
         objects.append(str(obj))
     run([ar, "rcs", str(out_dir / "libgpiftc_c.a"), *objects])
     c_objects = []
     for src in c_sources:
         obj = out_dir / (src.stem + ".o")
-        run([cc, *flags, "-std=c99", "-Wall", "-Wextra", "-I", str(gains_dir), "-I", str(INCLUDE), "-I", str(EXAMPLE),
-             "-c", str(src), "-o", str(obj)])
+        run(
+            [
+                cc,
+                *flags,
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-I",
+                str(gains_dir),
+                "-I",
+                str(INCLUDE),
+                "-I",
+                str(EXAMPLE),
+                "-c",
+                str(src),
+                "-o",
+                str(obj),
+            ]
+        )
         c_objects.append(str(obj))
-    link = (["-nostartfiles", "-T", str(EXAMPLE / "mps2_an386.ld"), "--specs=nano.specs", "--specs=nosys.specs",
-             "-Wl,--gc-sections", f"-Wl,-Map={out_dir / 'image.map'}"] if mcu else [])
+    link = (
+        [
+            "-nostartfiles",
+            "-T",
+            str(EXAMPLE / "mps2_an386.ld"),
+            "--specs=nano.specs",
+            "--specs=nosys.specs",
+            "-Wl,--gc-sections",
+            f"-Wl,-Map={out_dir / 'image.map'}",
+        ]
+        if mcu
+        else []
+    )
     run([cxx, *flags, *link, *c_objects, "-L", str(out_dir), "-lgpiftc_c", "-lm", "-o", str(exe) + ".tmp"])
     os.replace(str(exe) + ".tmp", exe)
     return exe
@@ -140,8 +199,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     missing = [t for t in ("arm-none-eabi-gcc", "arm-none-eabi-g++", "qemu-system-arm") if shutil.which(t) is None]
     if missing:
-        print(f"mcu_run.py: {', '.join(missing)} not found (apt-get install qemu-system-arm gcc-arm-none-eabi "
-              f"libnewlib-arm-none-eabi)", file=sys.stderr)
+        print(
+            f"mcu_run.py: {', '.join(missing)} not found (apt-get install qemu-system-arm gcc-arm-none-eabi "
+            f"libnewlib-arm-none-eabi)",
+            file=sys.stderr,
+        )
         return 2
     bd = Path(args.build_dir)
     gains_dir = bd / "gains"
@@ -164,16 +226,26 @@ def main(argv=None) -> int:
         print(f"mcu_run.py: FAILED: {e.cmd[0]} ran over --timeout {args.timeout:g} s", file=sys.stderr)
         return 1
     mcu, hst = parse(qemu.stdout + qemu.stderr), parse(ref.stdout)  # semihosting writes to stderr or stdout
-    print(f"[mcu] emulated run: {qemu_s:.1f} s, exit {qemu.returncode}; host run exit {ref.returncode}", file=sys.stderr)
+    print(
+        f"[mcu] emulated run: {qemu_s:.1f} s, exit {qemu.returncode}; host run exit {ref.returncode}", file=sys.stderr
+    )
 
     dt = 1e-4  # f1.toml
-    checks = {"mcu_run_ok": qemu.returncode == 0 and mcu.get("result") == "ok",
-              "host_run_ok": ref.returncode == 0 and hst.get("result") == "ok"}
-    res: dict = {"command": "python bench/mcu_run.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-                 "qemu": QEMU + ["-kernel", "image.elf"], "qemu_version": run(["qemu-system-arm", "--version"]).stdout.splitlines()[0],
-                 "compiler": run(["arm-none-eabi-gcc", "--version"]).stdout.splitlines()[0],
-                 "flags": MCU_FLAGS + MCU_CXX, "emulated_wall_s": qemu_s, "build_wall_s": build_s,
-                 "mcu_output": mcu, "host_output": hst}
+    checks = {
+        "mcu_run_ok": qemu.returncode == 0 and mcu.get("result") == "ok",
+        "host_run_ok": ref.returncode == 0 and hst.get("result") == "ok",
+    }
+    res: dict = {
+        "command": "python bench/mcu_run.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "qemu": QEMU + ["-kernel", "image.elf"],
+        "qemu_version": run(["qemu-system-arm", "--version"]).stdout.splitlines()[0],
+        "compiler": run(["arm-none-eabi-gcc", "--version"]).stdout.splitlines()[0],
+        "flags": MCU_FLAGS + MCU_CXX,
+        "emulated_wall_s": qemu_s,
+        "build_wall_s": build_s,
+        "mcu_output": mcu,
+        "host_output": hst,
+    }
     if checks["mcu_run_ok"] and checks["host_run_ok"]:
         per_count = mcu["calibration_instructions"] / mcu["calibration_counts"]
         res["instructions_per_systick_count"] = per_count
@@ -184,32 +256,62 @@ def main(argv=None) -> int:
         for key in ("max_error_deg_before", "max_error_deg_after"):
             res[key] = mcu[key]
         res["alarm_time"] = mcu["alarm_tick"] * dt if mcu["alarm_tick"] >= 0 else None
-        res["host_float"] = {"max_error_deg_before": hst["max_error_deg_before"],
-                             "max_error_deg_after": hst["max_error_deg_after"],
-                             "alarm_time": hst["alarm_tick"] * dt if hst["alarm_tick"] >= 0 else None}
-        res["relative_difference"] = {k: rel_diff(mcu[k], hst[k]) for k in ("max_error_deg_before", "max_error_deg_after")}
+        res["host_float"] = {
+            "max_error_deg_before": hst["max_error_deg_before"],
+            "max_error_deg_after": hst["max_error_deg_after"],
+            "alarm_time": hst["alarm_tick"] * dt if hst["alarm_tick"] >= 0 else None,
+        }
+        res["relative_difference"] = {
+            k: rel_diff(mcu[k], hst[k]) for k in ("max_error_deg_before", "max_error_deg_after")
+        }
         res["alarm_tick_difference"] = abs(mcu["alarm_tick"] - hst["alarm_tick"])
         for k, d in res["relative_difference"].items():
             checks[f"{k}_within_{REL_TOL:g}"] = d <= REL_TOL
-        checks["alarm_within_one_tick"] = mcu["alarm_tick"] >= 0 and hst["alarm_tick"] >= 0 and res["alarm_tick_difference"] <= 1
-        checks["instructions_measured"] = mcu["calibration_counts"] > 0 and mcu["counter_p50"] > 0 and mcu["counter_overflow"] == 0
+        checks["alarm_within_one_tick"] = (
+            mcu["alarm_tick"] >= 0 and hst["alarm_tick"] >= 0 and res["alarm_tick_difference"] <= 1
+        )
+        checks["instructions_measured"] = (
+            mcu["calibration_counts"] > 0 and mcu["counter_p50"] > 0 and mcu["counter_overflow"] == 0
+        )
 
     sizes = arm_size.measure("c-api", "-Os", bd / "arm_size", gains=str(gains_dir / "gains.h"), prebuilt=image.parent)
-    res["text_bytes"] = {"tick_path": sizes["tick_path_minus_baseline"]["text"],
-                         "whole_controller": sizes["full_minus_baseline"]["text"]}
+    res["text_bytes"] = {
+        "tick_path": sizes["tick_path_minus_baseline"]["text"],
+        "whole_controller": sizes["full_minus_baseline"]["text"],
+    }
     res["bss_bytes"] = sizes["full_minus_baseline"]["bss"]
     res["heap_linked"] = bool(sizes["heap_symbols_linked"])
     res["soft_double_symbols_linked"] = sizes["soft_double_symbols_linked"]
     res["checks"] = checks
     res["ok"] = all(checks.values())
 
-    print(json.dumps({k: res.get(k) for k in ("instructions_per_tick", "max_error_deg_before", "max_error_deg_after",
-                                               "alarm_time", "host_float", "relative_difference", "text_bytes",
-                                               "bss_bytes", "heap_linked", "soft_double_symbols_linked", "checks")},
-                     indent=2))
+    print(
+        json.dumps(
+            {
+                k: res.get(k)
+                for k in (
+                    "instructions_per_tick",
+                    "max_error_deg_before",
+                    "max_error_deg_after",
+                    "alarm_time",
+                    "host_float",
+                    "relative_difference",
+                    "text_bytes",
+                    "bss_bytes",
+                    "heap_linked",
+                    "soft_double_symbols_linked",
+                    "checks",
+                )
+            },
+            indent=2,
+        )
+    )
     if not res["ok"]:
-        print(f"mcu_run.py: FAILED: {', '.join(k for k, v in checks.items() if not v)}\n--- emulator\n{qemu.stdout}"
-              f"{qemu.stderr}\n--- host\n{ref.stdout}{ref.stderr}", file=sys.stderr)
+        print(
+            f"mcu_run.py: FAILED: {', '.join(k for k, v in checks.items() if not v)}\n--- emulator\n{qemu.stdout}"
+            f"{qemu.stderr}\n--- host\n{ref.stdout}{ref.stderr}",
+            file=sys.stderr,
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
     return 0 if res["ok"] else 1

@@ -19,6 +19,7 @@ Each returns the true q at every tick (numpy array), so run.py can check it agai
 Only the observer matrices Φ, Γ_u, Γ_y are taken from scipy (expm of the augmented matrix), as the
 oracle in tests/reference_impl.py does.
 """
+
 from __future__ import annotations
 
 import math
@@ -76,14 +77,30 @@ def problem_from_scenario(sc, steps: int | None = None) -> Problem:
     a = sc.actuator_fault
     d = sc.disturbance
     return Problem(
-        dt=sc.dt, steps=K, H=nom.inertia, G=nom.gravity_gain, B=p.B, Fc=p.Fc,
-        kp=sc.nominal.kp[0], kv=sc.nominal.kv[0], zeta=sc.ftc.zeta[0], wn=sc.ftc.omega_n[0],
-        tau_max=sc.tau_max[0], threshold=sc.ftc.threshold[0],
-        fault=0.0 if a is None else a.magnitude[0], onset=math.inf if a is None else a.onset,
-        dist_amp=0.0 if d is None else d.amplitude[0], dist_freq=1.0 if d is None else d.frequency,
-        phi=E[:m, :m].copy(), gu=E[:m, m].copy(), gy=E[:m, m + 1].copy(),
-        q_d=q_d[:K, 0].copy(), qd_d=qd_d[:K, 0].copy(), qdd_d=qdd_d[:K, 0].copy(),
-        q0=float(q_d[0, 0]), qd0=float(qd_d[0, 0]),
+        dt=sc.dt,
+        steps=K,
+        H=nom.inertia,
+        G=nom.gravity_gain,
+        B=p.B,
+        Fc=p.Fc,
+        kp=sc.nominal.kp[0],
+        kv=sc.nominal.kv[0],
+        zeta=sc.ftc.zeta[0],
+        wn=sc.ftc.omega_n[0],
+        tau_max=sc.tau_max[0],
+        threshold=sc.ftc.threshold[0],
+        fault=0.0 if a is None else a.magnitude[0],
+        onset=math.inf if a is None else a.onset,
+        dist_amp=0.0 if d is None else d.amplitude[0],
+        dist_freq=1.0 if d is None else d.frequency,
+        phi=E[:m, :m].copy(),
+        gu=E[:m, m].copy(),
+        gy=E[:m, m + 1].copy(),
+        q_d=q_d[:K, 0].copy(),
+        qd_d=qd_d[:K, 0].copy(),
+        qdd_d=qdd_d[:K, 0].copy(),
+        q0=float(q_d[0, 0]),
+        qd0=float(qd_d[0, 0]),
     )
 
 
@@ -272,6 +289,7 @@ def python_control(P: Problem) -> np.ndarray:
             if friction:
                 a -= B * v + Fc * _sign(v)
             return a / H
+
         k1v = f(q, v)
         k2q = v + h2 * k1v
         k2v = f(q + h2 * v, k2q)
@@ -310,10 +328,10 @@ def python_control(P: Problem) -> np.ndarray:
     def plant_output(t, x, u, params):
         return [x[0], x[1]]
 
-    ctrl = ct.nlsys(ctrl_update, ctrl_output, inputs=["q", "qd", "r", "rd", "rdd"], outputs=["tau"],
-                    states=2 + m, dt=dt, name="ftc")
-    plant = ct.nlsys(plant_update, plant_output, inputs=["tau"], outputs=["q", "qd"], states=2, dt=dt,
-                     name="pendulum")
+    ctrl = ct.nlsys(
+        ctrl_update, ctrl_output, inputs=["q", "qd", "r", "rd", "rdd"], outputs=["tau"], states=2 + m, dt=dt, name="ftc"
+    )
+    plant = ct.nlsys(plant_update, plant_output, inputs=["tau"], outputs=["q", "qd"], states=2, dt=dt, name="pendulum")
     loop = ct.interconnect([ctrl, plant], inplist=["r", "rd", "rdd"], outlist=["q"], dt=dt)
     T = np.arange(P.steps) * dt
     U = np.vstack([P.q_d, P.qd_d, P.qdd_d])

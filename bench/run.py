@@ -18,6 +18,7 @@
 --quick: fewer repetitions and the peers over 0.5 s instead of 20 s (scaled per step).
 Numbers are medians/percentiles of many samples; nothing here asserts a time.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,7 +26,6 @@ import concurrent.futures
 import datetime
 import hashlib
 import json
-import math
 import os
 import platform
 import shlex
@@ -54,7 +54,9 @@ def eigen_include() -> str:
     for c in candidates:
         if c and os.path.isfile(os.path.join(c, "Eigen", "Dense")):
             return c
-    sys.exit("bench/run.py: Eigen not found (pip install '.[bench]', apt install libeigen3-dev, or set EIGEN3_INCLUDE_DIR)")
+    sys.exit(
+        "bench/run.py: Eigen not found (pip install '.[bench]', apt install libeigen3-dev, or set EIGEN3_INCLUDE_DIR)"
+    )
 
 
 def compile_benches(cxx: str, flags: list[str], build_dir: Path) -> dict[int, Path]:
@@ -71,8 +73,18 @@ def compile_benches(cxx: str, flags: list[str], build_dir: Path) -> dict[int, Pa
         exe = build_dir / f"tick_bench_{case}_{tag}"
         if exe.exists():
             return exe
-        cmd = [cxx, *flags, f"-DBENCH_CASE={case}", "-I", str(INCLUDE), "-isystem", eigen,
-               str(HERE / "tick_bench.cpp"), "-o", str(exe) + ".tmp"]
+        cmd = [
+            cxx,
+            *flags,
+            f"-DBENCH_CASE={case}",
+            "-I",
+            str(INCLUDE),
+            "-isystem",
+            eigen,
+            str(HERE / "tick_bench.cpp"),
+            "-o",
+            str(exe) + ".tmp",
+        ]
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"bench/run.py: compiling failed:\n{shlex.join(cmd)}\n{r.stderr[-4000:]}")
@@ -155,9 +167,15 @@ def scenario_wall(quick: bool) -> dict:
         t0 = time.perf_counter()
         res = gpiftc.simulate(sc)
         walls.append(time.perf_counter() - t0)
-    return {"wall_s": median(walls), "steps": sc.steps, "ns_per_step": median(walls) / sc.steps * 1e9,
-            "max_error_deg": res.summary.max_error_deg, "tolerant": res.summary.tolerant,
-            "runs": len(walls), "decimation": sc.decimation}
+    return {
+        "wall_s": median(walls),
+        "steps": sc.steps,
+        "ns_per_step": median(walls) / sc.steps * 1e9,
+        "max_error_deg": res.summary.max_error_deg,
+        "tolerant": res.summary.tolerant,
+        "runs": len(walls),
+        "decimation": sc.decimation,
+    }
 
 
 def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dict:
@@ -186,8 +204,13 @@ def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dic
             out[name] = {"ns_per_step": None, "ratio": None, "skipped": str(e)}
             continue
         wall = time.perf_counter() - t0
-        out[name] = {"ns_per_step": wall / prob.steps * 1e9, "horizon_s": horizon, "steps": prob.steps,
-                     "wall_s": wall, "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - q_ref)))}
+        out[name] = {
+            "ns_per_step": wall / prob.steps * 1e9,
+            "horizon_s": horizon,
+            "steps": prob.steps,
+            "wall_s": wall,
+            "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - q_ref))),
+        }
     return out
 
 
@@ -204,15 +227,32 @@ def run_floor(cc: str, cxx_flags: list[str], build_dir: Path, quick: bool) -> di
     write_header(sc, gains_dir / "gains.h", scalar="double")
     flags = [f for f in cxx_flags if not f.startswith("-std=")] + ["-std=c99"]
     exe = gains_dir / "floor"
-    cmd = [cc, *flags, '-DGAINS="gains.h"', "-I", str(gains_dir), "-I", str(INCLUDE), str(HERE / "floor.c"), "-lm",
-           "-o", str(exe)]
+    cmd = [
+        cc,
+        *flags,
+        '-DGAINS="gains.h"',
+        "-I",
+        str(gains_dir),
+        "-I",
+        str(INCLUDE),
+        str(HERE / "floor.c"),
+        "-lm",
+        "-o",
+        str(exe),
+    ]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"bench/run.py: compiling the floor failed:\n{shlex.join(cmd)}\n{r.stderr[-4000:]}")
     trajectory = gains_dir / "q.bin"
     print(f"[bench] floor {exe}", file=sys.stderr)
-    out = json.loads(subprocess.run([str(exe), "--reps", "3" if quick else "7", "--trajectory", str(trajectory)],
-                                    capture_output=True, text=True, check=True).stdout)
+    out = json.loads(
+        subprocess.run(
+            [str(exe), "--reps", "3" if quick else "7", "--trajectory", str(trajectory)],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+    )
     q_ref = gpiftc.simulate(sc.replace(decimation=1)).q[:, 0]
     out["max_abs_dev_from_gpiftc_rad"] = float(np.max(np.abs(np.fromfile(trajectory) - q_ref)))
     out["flags"] = flags
@@ -245,14 +285,26 @@ def machine() -> dict:
 def table(res: dict) -> str:
     t = res["tick_ns"]
     rows = ["| measurement | p50 | p99 | p99.9 | max | target |", "|---|---:|---:|---:|---:|---|"]
-    targets = {"n1_double": "p50 ≤ 100 ns, p99.9 ≤ 1 µs", "n1_float": "p50 ≤ 100 ns, p99.9 ≤ 1 µs",
-               "n7_double": "p50 ≤ 1 µs"}
-    for key in ("n1_double", "n1_float", "n1_double_maxorder3", "n1_float_maxorder3", "n2_double", "n7_double",
-                "n7_double_maxorder3"):
+    targets = {
+        "n1_double": "p50 ≤ 100 ns, p99.9 ≤ 1 µs",
+        "n1_float": "p50 ≤ 100 ns, p99.9 ≤ 1 µs",
+        "n7_double": "p50 ≤ 1 µs",
+    }
+    for key in (
+        "n1_double",
+        "n1_float",
+        "n1_double_maxorder3",
+        "n1_float_maxorder3",
+        "n2_double",
+        "n7_double",
+        "n7_double_maxorder3",
+    ):
         if key in t:
             s = t[key]
-            rows.append(f"| tick {key} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | {s['p999']:.0f} | {s['max']:.0f} | "
-                        f"{targets.get(key, '')} |")
+            rows.append(
+                f"| tick {key} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | {s['p999']:.0f} | {s['max']:.0f} | "
+                f"{targets.get(key, '')} |"
+            )
     ov = res["timer_overhead_ns"]
     rows.append(f"| (timer overhead, included above) [ns] | {median([o['p50'] for o in ov.values()]):.0f} | | | | |")
     lines = ["\n".join(rows), ""]
@@ -260,8 +312,10 @@ def table(res: dict) -> str:
     sim = res["sim"]
     for key in ("n1_double", "n1_float", "n2_double", "n7_double"):
         if key in sim:
-            rows.append(f"| closed-loop simulate() {key} [ns/step] | {sim[key]['ns_per_step']:.0f} | "
-                        f"{'≤ 200 ns' if key == 'n1_double' else ''} |")
+            rows.append(
+                f"| closed-loop simulate() {key} [ns/step] | {sim[key]['ns_per_step']:.0f} | "
+                f"{'≤ 200 ns' if key == 'n1_double' else ''} |"
+            )
     if res.get("floor"):
         f = res["floor"]
         rows.append(f"| plain folded scalar C, same loop (bench/floor.c) [ns/step] | {f['ns_per_step']:.0f} | |")
@@ -274,20 +328,26 @@ def table(res: dict) -> str:
     rows.append(f"| Controller.step() (dict) [ns/call] | {ps['step_dict_ns']:.0f} | |")
     rows.append(f"| (an empty Python function, same loop) [ns/call] | {ps['empty_python_function_ns']:.0f} | |")
     lines += ["\n".join(rows), ""]
-    rows = ["| peer (same scenario, same equations) | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] |",
-            "|---|---:|---:|---:|---:|---:|"]
+    rows = [
+        "| peer (same scenario, same equations) | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] |",  # noqa: E501
+        "|---|---:|---:|---:|---:|---:|",
+    ]
     g = res["gpiftc_python_ns_per_step"]
     rows.append(f"| gpiftc.simulate() | {g / 1e3:.3f} | 20 s | 1 | {g / res['sim_ns_per_step']:.2f} | 0 |")
     if res.get("floor"):
         f = res["floor"]
-        rows.append(f"| plain folded scalar C (bench/floor.c) | {f['ns_per_step'] / 1e3:.3f} | 20 s | {f['ns_per_step'] / g:.2f} | "
-                    f"{f['ns_per_step'] / res['sim_ns_per_step']:.2f} | {f['max_abs_dev_from_gpiftc_rad']:.1e} |")
+        rows.append(
+            f"| plain folded scalar C (bench/floor.c) | {f['ns_per_step'] / 1e3:.3f} | 20 s | {f['ns_per_step'] / g:.2f} | "  # noqa: E501
+            f"{f['ns_per_step'] / res['sim_ns_per_step']:.2f} | {f['max_abs_dev_from_gpiftc_rad']:.1e} |"
+        )
     for name, p in res["peers"].items():
         if p["ns_per_step"] is None:
             rows.append(f"| {name} | skipped: {p['skipped']} | | | | |")
             continue
-        rows.append(f"| {name} | {p['ns_per_step'] / 1e3:.1f} | {p['horizon_s']:g} s | {p['ratio']:.0f} | "
-                    f"{p['ratio_vs_kernel']:.0f} | {p['max_abs_dev_from_gpiftc_rad']:.1e} |")
+        rows.append(
+            f"| {name} | {p['ns_per_step'] / 1e3:.1f} | {p['horizon_s']:g} s | {p['ratio']:.0f} | "
+            f"{p['ratio_vs_kernel']:.0f} | {p['max_abs_dev_from_gpiftc_rad']:.1e} |"
+        )
     lines.append("\n".join(rows))
     return "\n".join(lines)
 
@@ -299,8 +359,11 @@ def main(argv=None) -> int:
     ap.add_argument("--md", metavar="FILE", help="write the tables as Markdown")
     ap.add_argument("--cxx", default=os.environ.get("CXX", "g++"))
     ap.add_argument("--cc", default=os.environ.get("CC", "gcc"), help="C compiler for the floor (bench/floor.c)")
-    ap.add_argument("--flags", default="-std=c++17 -O2 -march=native -DNDEBUG",
-                    help="compiler flags for the C++ bench (default: %(default)s)")
+    ap.add_argument(
+        "--flags",
+        default="-std=c++17 -O2 -march=native -DNDEBUG",
+        help="compiler flags for the C++ bench (default: %(default)s)",
+    )
     ap.add_argument("--build-dir", default=str(ROOT / "build" / "bench"))
     ap.add_argument("--peer-horizon", type=float, default=None, help="seconds simulated by each peer")
     ap.add_argument("--peers", default=None, help="comma-separated subset of peers")
@@ -309,12 +372,19 @@ def main(argv=None) -> int:
 
     t_start = time.perf_counter()
     flags = shlex.split(args.flags)
-    res: dict = {"command": "python bench/run.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:])),
-                 "date": datetime.datetime.now().isoformat(timespec="seconds"), "quick": args.quick,
-                 "machine": machine(), "versions": versions(),
-                 "cxx": {"compiler": args.cxx,
-                         "version": subprocess.run([args.cxx, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
-                         "flags": flags, "eigen_include": eigen_include()}}
+    res: dict = {
+        "command": "python bench/run.py " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:])),
+        "date": datetime.datetime.now().isoformat(timespec="seconds"),
+        "quick": args.quick,
+        "machine": machine(),
+        "versions": versions(),
+        "cxx": {
+            "compiler": args.cxx,
+            "version": subprocess.run([args.cxx, "--version"], capture_output=True, text=True).stdout.splitlines()[0],
+            "flags": flags,
+            "eigen_include": eigen_include(),
+        },
+    }
     exes = compile_benches(args.cxx, flags, Path(args.build_dir))
     cpp = run_cpp(exes, args.quick)
     res["tick_ns"] = cpp["tick_ns"]
@@ -349,8 +419,11 @@ def main(argv=None) -> int:
 
     md = table(res)
     print(md)
-    print(f"\n[bench] load average at start {res['machine']['loadavg_start']}, at end {res['machine']['loadavg_end']}; "
-          f"{res['bench_wall_s']:.0f} s in all", file=sys.stderr)
+    print(
+        f"\n[bench] load average at start {res['machine']['loadavg_start']}, at end {res['machine']['loadavg_end']}; "
+        f"{res['bench_wall_s']:.0f} s in all",
+        file=sys.stderr,
+    )
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
     if args.md:

@@ -4,6 +4,7 @@ Run: python examples/noise_tradeoff.py [--quick]
 For each design it prints the tracking error with a 3.4 N m actuator fault at t_f = 10 s and the
 torque noise: the RMS of τ minus the τ of the same run without noise.
 """
+
 import argparse
 import warnings
 
@@ -13,8 +14,9 @@ from gpiftc import ActuatorFault, Ftc, ObserverDesign, Scenario, simulate
 
 
 def main(quick: bool = False):
-    base = Scenario(actuator_fault=ActuatorFault(3.4, onset=5.0 if quick else 10.0), duration=10.0 if quick else 20.0,
-                    decimation=1)
+    base = Scenario(
+        actuator_fault=ActuatorFault(3.4, onset=5.0 if quick else 10.0), duration=10.0 if quick else 20.0, decimation=1
+    )
     bandwidths = (10.0, 40.0) if quick else (5.0, 10.0, 20.0, 40.0)
     noises = (0.0, 1e-4, 1e-3) if not quick else (0.0, 1e-3)
     filters = ((0, None), (1, 100.0), (2, 100.0)) if not quick else ((0, None), (1, 100.0))
@@ -23,8 +25,7 @@ def main(quick: bool = False):
     rows = []
     for w in bandwidths:
         for order, cutoff in filters:
-            ftc = Ftc(observer=ObserverDesign.paper(2.0, w, w), prefilter_order=order,
-                      prefilter_cutoff=cutoff or 100.0)
+            ftc = Ftc(observer=ObserverDesign.paper(2.0, w, w), prefilter_order=order, prefilter_cutoff=cutoff or 100.0)
             clean = None
             for sigma in noises:
                 with warnings.catch_warnings():

@@ -1,12 +1,14 @@
 """Running `gpiftc` as a user does (a subprocess) and checking a refusal: exit 2, one line on
 stderr naming what was wrong, no traceback."""
+
 import subprocess
 import sys
 
 
 def run_cli(*args, timeout=300, **kw):
-    return subprocess.run([sys.executable, "-m", "gpiftc.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "gpiftc.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout, **kw
+    )
 
 
 def assert_one_line_error(p, *needles):

@@ -28,6 +28,7 @@ __all__ = [
 # small helpers
 # ---------------------------------------------------------------------------------------------
 
+
 def _sign(x):
     """sign with sign(0) = 0."""
     if x > 0.0:
@@ -75,6 +76,7 @@ def _matvec(Mx, v):
 # Plant models [eq. 1, eq. 19]
 # ---------------------------------------------------------------------------------------------
 
+
 def plant_dim(kind):
     if kind == "pendulum":
         return 1
@@ -87,12 +89,12 @@ def inertia(kind, p, q):
     """H(q) as a list of lists (1x1 or 2x2)."""
     if kind == "pendulum":
         N = p["N"]
-        return [[p["J"] + p["L"] ** 2 / N ** 2 * (p["M"] / 3.0 + p["m"])]]
+        return [[p["J"] + p["L"] ** 2 / N**2 * (p["M"] / 3.0 + p["m"])]]
     m2, l1, lc1, lc2 = p["m2"], p["l1"], p["lc1"], p["lc2"]
     c2 = _cos(q[1])
-    H11 = p["m1"] * lc1 ** 2 + m2 * (l1 ** 2 + lc2 ** 2 + 2.0 * l1 * lc2 * c2) + p["I1"] + p["I2"]
-    H12 = m2 * (lc2 ** 2 + l1 * lc2 * c2) + p["I2"]
-    H22 = m2 * lc2 ** 2 + p["I2"]
+    H11 = p["m1"] * lc1**2 + m2 * (l1**2 + lc2**2 + 2.0 * l1 * lc2 * c2) + p["I1"] + p["I2"]
+    H12 = m2 * (lc2**2 + l1 * lc2 * c2) + p["I2"]
+    H22 = m2 * lc2**2 + p["I2"]
     return [[H11, H12], [H12, H22]]
 
 
@@ -117,8 +119,7 @@ def gravity(kind, p, q):
 def friction(kind, p, qd):
     if kind == "pendulum":
         return [p["B"] * qd[0] + p["Fc"] * _sign(qd[0])]
-    return [p["B1"] * qd[0] + p["Fc1"] * _sign(qd[0]),
-            p["B2"] * qd[1] + p["Fc2"] * _sign(qd[1])]
+    return [p["B1"] * qd[0] + p["Fc1"] * _sign(qd[0]), p["B2"] * qd[1] + p["Fc2"] * _sign(qd[1])]
 
 
 def _solve(Hm, rhs):
@@ -161,8 +162,7 @@ def _pendulum_rk4_step(p, dt, q, qd, tau):
     k3v = acc(x0 + h * v2, v3)
     v4 = v0 + dt * k3v
     k4v = acc(x0 + dt * v3, v4)
-    return ([x0 + dt / 6.0 * (v0 + 2.0 * v2 + 2.0 * v3 + v4)],
-            [v0 + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)])
+    return ([x0 + dt / 6.0 * (v0 + 2.0 * v2 + 2.0 * v3 + v4)], [v0 + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)])
 
 
 def plant_step(kind, p, integrator, dt, q, qd, tau):
@@ -214,6 +214,7 @@ def simulate_plant(kind, params, integrator, dt, q0, qd0, torques):
 # GPI observer [eqs. 3, 13] in discrete form
 # ---------------------------------------------------------------------------------------------
 
+
 def observer_matrices(lambdas, dt, discretization):
     """(Phi, Gamma_u, Gamma_y) as plain lists for one channel.
 
@@ -255,8 +256,8 @@ class GPIObserver:
     """n independent channels; state per channel (e1, e2, z1, ..., zp), starts at zero."""
 
     def __init__(self, lambdas_per_channel, dt, discretization):
-        self.mats = [observer_matrices(l, dt, discretization) for l in lambdas_per_channel]
-        self.x = [[0.0] * len(l) for l in lambdas_per_channel]
+        self.mats = [observer_matrices(lam, dt, discretization) for lam in lambdas_per_channel]
+        self.x = [[0.0] * len(lam) for lam in lambdas_per_channel]
 
     def e2(self):
         return [xi[1] for xi in self.x]
@@ -269,14 +270,14 @@ class GPIObserver:
         for c, xc in enumerate(self.x):
             Phi, Gu, Gy = self.mats[c]
             uc, yc = u[c], y[c]
-            new.append([sum([a * b for a, b in zip(row, xc)]) + gu * uc + gy * yc
-                        for row, gu, gy in zip(Phi, Gu, Gy)])
+            new.append([sum([a * b for a, b in zip(row, xc)]) + gu * uc + gy * yc for row, gu, gy in zip(Phi, Gu, Gy)])
         self.x = new
 
 
 # ---------------------------------------------------------------------------------------------
 # Controllers
 # ---------------------------------------------------------------------------------------------
+
 
 class PDPlus:
     """tau = Kp (r - q) + Kv (rd - qd) + H(q) rdd + C(q, qd) rd + g(q) (nominal parameters)."""
@@ -291,8 +292,7 @@ class PDPlus:
         Hr = _matvec(inertia(self.kind, self.p, q), rdd)
         Cr = _matvec(coriolis(self.kind, self.p, q, qd), rd)
         gv = gravity(self.kind, self.p, q)
-        return [self.kp[i] * (r[i] - q[i]) + self.kv[i] * (rd[i] - qd[i]) + Hr[i] + Cr[i] + gv[i]
-                for i in range(n)]
+        return [self.kp[i] * (r[i] - q[i]) + self.kv[i] * (rd[i] - qd[i]) + Hr[i] + Cr[i] + gv[i] for i in range(n)]
 
     def update(self, q, tau_max):
         pass
@@ -335,15 +335,23 @@ def _make_controller(kind, params, spec, dt):
     if spec["kind"] == "pdplus":
         return PDPlus(kind, params, spec["kp"], spec["kv"])
     if spec["kind"] == "gpi":
-        return GPIController(kind, params, spec["zeta"], spec["omega_n"], spec["lambdas"], dt,
-                             spec.get("discretization", "euler"),
-                             spec.get("observer_input", "commanded"))
+        return GPIController(
+            kind,
+            params,
+            spec["zeta"],
+            spec["omega_n"],
+            spec["lambdas"],
+            dt,
+            spec.get("discretization", "euler"),
+            spec.get("observer_input", "commanded"),
+        )
     raise ValueError("unknown controller kind %r" % (spec["kind"],))
 
 
 # ---------------------------------------------------------------------------------------------
 # Faults / disturbance
 # ---------------------------------------------------------------------------------------------
+
 
 def _actuator_fault(spec, t, n):
     if not spec:
@@ -374,8 +382,7 @@ def _sensor_fault(spec, t, n):
         return [0.0] * n, [0.0] * n
     b = spec.get("bias", [0.0] * n)
     r = spec.get("drift", [0.0] * n)
-    return ([float(b[i]) + float(r[i]) * (t - tf) for i in range(n)],
-            [float(r[i]) for i in range(n)])
+    return ([float(b[i]) + float(r[i]) * (t - tf) for i in range(n)], [float(r[i]) for i in range(n)])
 
 
 def _disturbance(spec, t, n):
@@ -390,6 +397,7 @@ def _disturbance(spec, t, n):
 # ---------------------------------------------------------------------------------------------
 # Closed-loop simulator
 # ---------------------------------------------------------------------------------------------
+
 
 def simulate_reference(cfg):
     """Run the closed-loop simulation of docs/discrete-equations.md; return per-tick records.
@@ -457,8 +465,23 @@ def simulate_reference(cfg):
         if f_obs_in not in ("ftc_output", "applied_torque"):
             raise ValueError("unknown FTC observer_input %r" % (f_obs_in,))
 
-    out = {k: [] for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied",
-                           "tau_ftc", "zhat1", "alarm", "status")}
+    out = {
+        k: []
+        for k in (
+            "t",
+            "q",
+            "qd",
+            "q_d",
+            "q_n",
+            "error",
+            "tau_cmd",
+            "tau_applied",
+            "tau_ftc",
+            "zhat1",
+            "alarm",
+            "status",
+        )
+    }
     first_alarm = None
     last_applied = [0.0] * n
     zeros = [0.0] * n
@@ -501,8 +524,7 @@ def simulate_reference(cfg):
             if ftc is not None:
                 e = [qm[i] - qn_k[i] for i in range(n)]
                 e2 = outer.e2()
-                w = [-2.0 * f_zeta[i] * f_wn[i] * e2[i] - f_wn[i] ** 2 * e[i] - zhat1[i]
-                     for i in range(n)]
+                w = [-2.0 * f_zeta[i] * f_wn[i] * e2[i] - f_wn[i] ** 2 * e[i] - zhat1[i] for i in range(n)]
                 Hq = inertia(kind, p0, qm)
                 tau_ftc = _matvec(Hq, w)
                 if injection == "reference":
@@ -615,7 +637,7 @@ class NormalSource:
         return result
 
     def uniform(self):
-        return (self.next_u64() >> 11) * 2.0 ** -53
+        return (self.next_u64() >> 11) * 2.0**-53
 
     def next(self):
         if self.spare is not None:

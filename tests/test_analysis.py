@@ -3,6 +3,7 @@
 The analysis builds its matrices from the model in numpy; every prediction here is checked
 against an independent computation: the kernel's own integrator and simulator, scipy, or the
 continuous-time model."""
+
 import math
 import warnings
 
@@ -11,13 +12,35 @@ import pytest
 from core_calls import integrate_plant
 from scipy.linalg import expm
 
-from gpiftc import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, ParameterFault, PdPlus, Pendulum,
-                    PlanarArm, Scenario, _core, simulate)
+from gpiftc import (
+    ActuatorFault,
+    Constant,
+    Disturbance,
+    Ftc,
+    GpiController,
+    PdPlus,
+    Pendulum,
+    PlanarArm,
+    Scenario,
+    _core,
+    simulate,
+)
 from gpiftc import analysis
-from gpiftc.analysis import (RestLinearization, continuous_cascade_poles, continuous_loop_matrix,
-                             continuous_stable_kp_range, held_input_step, largest_stable_dt, linearize_at_rest,
-                             sampled_cascade_matrix, sampled_gpi_radius, sampled_loop_matrix, sampled_pd_plus_radius,
-                             sampled_spectral_radius, spectral_radius)
+from gpiftc.analysis import (
+    RestLinearization,
+    continuous_cascade_poles,
+    continuous_loop_matrix,
+    continuous_stable_kp_range,
+    held_input_step,
+    largest_stable_dt,
+    linearize_at_rest,
+    sampled_cascade_matrix,
+    sampled_gpi_radius,
+    sampled_loop_matrix,
+    sampled_pd_plus_radius,
+    sampled_spectral_radius,
+    spectral_radius,
+)
 
 H = Scenario().plant.inertia
 PAPER_H = 0.0079068  # H of eq. (19) to 5 digits
@@ -31,8 +54,16 @@ def test_literal_reading_slow_mode_matches_simulation():
     slow = max(poles, key=lambda p: p.real)
     assert slow.real < 0 and abs(slow.imag) > 0
     period = 2 * math.pi / abs(slow.imag)
-    r = simulate(Scenario(actuator_fault=ActuatorFault(1.0, onset=1.0), disturbance=None, tau_max=math.inf,
-                          plant=Scenario().plant.without_friction(), duration=9.0, decimation=1))
+    r = simulate(
+        Scenario(
+            actuator_fault=ActuatorFault(1.0, onset=1.0),
+            disturbance=None,
+            tau_max=math.inf,
+            plant=Scenario().plant.without_friction(),
+            duration=9.0,
+            decimation=1,
+        )
+    )
     e = (r.q - r.q_n)[:, 0]
     t = r.t
     after = t > 1.5
@@ -50,8 +81,12 @@ def test_sampled_analysis_predicts_applied_torque_instability():
     assert sampled_spectral_radius(1e-5, 100.0, 50.0, H, observer_input="applied_torque") < 1.0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        base = Scenario(ftc=Ftc(observer_input="applied_torque"), duration=1.0, tau_max=math.inf,
-                        disturbance=Disturbance(amplitude=0.02))
+        base = Scenario(
+            ftc=Ftc(observer_input="applied_torque"),
+            duration=1.0,
+            tau_max=math.inf,
+            disturbance=Disturbance(amplitude=0.02),
+        )
         fast = simulate(base.replace(dt=1e-5), record=False).summary
         slow = simulate(base.replace(dt=1e-4), record=False).summary
     assert fast.bounded and fast.max_tau_commanded < 0.1
@@ -170,12 +205,20 @@ def test_linearization_matches_the_kernel_plant(plant):
     np.testing.assert_allclose(a0, 0.0, atol=1e-6)  # g(q*) holds it at rest
     for j in range(n):
         unit = np.eye(n)[j] * d
-        got = np.column_stack([(accel(q0 + unit, np.zeros(n), lin.gravity) - a0) / d,
-                               (accel(q0, unit, lin.gravity) - a0) / d,
-                               (accel(q0, np.zeros(n), lin.gravity + unit) - a0) / d])
-        want = np.column_stack([-np.linalg.solve(lin.inertia, lin.stiffness[:, j]),
-                                -np.linalg.solve(lin.inertia, lin.damping[:, j]),
-                                np.linalg.solve(lin.inertia, np.eye(n)[j])])
+        got = np.column_stack(
+            [
+                (accel(q0 + unit, np.zeros(n), lin.gravity) - a0) / d,
+                (accel(q0, unit, lin.gravity) - a0) / d,
+                (accel(q0, np.zeros(n), lin.gravity + unit) - a0) / d,
+            ]
+        )
+        want = np.column_stack(
+            [
+                -np.linalg.solve(lin.inertia, lin.stiffness[:, j]),
+                -np.linalg.solve(lin.inertia, lin.damping[:, j]),
+                np.linalg.solve(lin.inertia, np.eye(n)[j]),
+            ]
+        )
         np.testing.assert_allclose(got, want, rtol=2e-3, atol=1e-3 * np.abs(want).max())
 
 
@@ -192,8 +235,15 @@ def test_continuous_loop_contains_the_error_loop_poles():
                 assert np.min(np.abs(full - p)) < 1e-6 * max(1.0, abs(p)), (injection, observer_input, p)
 
 
-@pytest.mark.parametrize("nominal,ftc", [(PdPlus(), None), (PdPlus(), Ftc()), (GpiController(), Ftc()),
-                                         (PdPlus(), Ftc(injection="torque", prefilter_order=2))])
+@pytest.mark.parametrize(
+    "nominal,ftc",
+    [
+        (PdPlus(), None),
+        (PdPlus(), Ftc()),
+        (GpiController(), Ftc()),
+        (PdPlus(), Ftc(injection="torque", prefilter_order=2)),
+    ],
+)
 def test_sampled_eigenvalues_tend_to_exp_of_the_continuous_poles(nominal, ftc):
     """For a small dt every eigenvalue z of the sampled loop is e^{λ dt} of a continuous pole λ
     (up to the O(|λ|² dt) of the one-tick hold)."""
@@ -204,7 +254,7 @@ def test_sampled_eigenvalues_tend_to_exp_of_the_continuous_poles(nominal, ftc):
     lam = np.log(z.astype(complex)) / dt  # z − 1 = O(dt): fine at 1e-7, the increment form covers smaller
     assert len(lam) == len(cont)
     for p in cont:
-        assert np.min(np.abs(lam - p)) < 1e-3 * max(1.0, abs(p)) + 2 * abs(p)**2 * dt, p
+        assert np.min(np.abs(lam - p)) < 1e-3 * max(1.0, abs(p)) + 2 * abs(p) ** 2 * dt, p
 
 
 def test_sampled_radius_at_1e_3_is_unstable_as_the_kernel_is():
@@ -221,7 +271,7 @@ def test_sampled_radius_at_1e_3_is_unstable_as_the_kernel_is():
 
 
 # ============================================================================ sampled loop vs the kernel
-def _probe(dt, ftc, nominal=PdPlus(), integrator="rk4", plant=Pendulum(Fc=0.0), at=0.3, offset=0.01):
+def _probe(dt, ftc, nominal=PdPlus(), integrator="rk4", plant=Pendulum(Fc=0.0), at=0.3, offset=0.01):  # noqa: B008 (frozen)
     """A linear-regime run: at rest at q* = `at` + a small initial offset, a constant reference,
     no disturbance, no saturation, no Coulomb friction (viscous friction stays: it makes q − q_n
     non-zero). A GPI loop starts with ẑ₁ = 0 and must first learn g(q*): run it where g(q*) = 0."""
@@ -229,14 +279,25 @@ def _probe(dt, ftc, nominal=PdPlus(), integrator="rk4", plant=Pendulum(Fc=0.0), 
     q0 = at + offset * (-1.0) ** np.arange(plant.dof)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", analysis.LoopInstabilityWarning)
-        return Scenario(plant=plant, nominal=nominal, ftc=ftc, integrator=integrator, trajectory=Constant(tuple(at)),
-                        disturbance=None, tau_max=math.inf, q0=tuple(q0), dt=dt, duration=1.0, decimation=1)
+        return Scenario(
+            plant=plant,
+            nominal=nominal,
+            ftc=ftc,
+            integrator=integrator,
+            trajectory=Constant(tuple(at)),
+            disturbance=None,
+            tau_max=math.inf,
+            q0=tuple(q0),
+            dt=dt,
+            duration=1.0,
+            decimation=1,
+        )
 
 
 def _envelope_rate(x):
     """Per-step growth rate of max|x| from the third to the last quarter of the run."""
     k = len(x)
-    return math.log(np.abs(x[3 * k // 4:]).max() / np.abs(x[k // 2:3 * k // 4]).max()) / (k / 4)
+    return math.log(np.abs(x[3 * k // 4 :]).max() / np.abs(x[k // 2 : 3 * k // 4]).max()) / (k / 4)
 
 
 def _simulated_rates(sc, steps):
@@ -267,8 +328,9 @@ LOOPS = {
     "FTC(PD+) on the arm": dict(ftc=Ftc(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=(0.3, 0.6)),
     "FTC(GPI) on the arm": dict(ftc=Ftc(), nominal=GpiController(), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=0.0),
     "FTC(PD+), 2nd-order prefilter": dict(ftc=Ftc(prefilter_order=2)),
-    "FTC(PD+), 1st-order prefilter, on the arm": dict(ftc=Ftc(prefilter_order=1), plant=PlanarArm(Fc1=0.0, Fc2=0.0),
-                                                      at=(0.3, 0.6)),
+    "FTC(PD+), 1st-order prefilter, on the arm": dict(
+        ftc=Ftc(prefilter_order=1), plant=PlanarArm(Fc1=0.0, Fc2=0.0), at=(0.3, 0.6)
+    ),
 }
 
 
@@ -278,8 +340,11 @@ def test_sampled_radius_predicts_growth_or_decay_of_the_kernel_run(loop):
     decays, > 1 iff it grows; where it decays, q − q_d decays at the predicted rate, log ρ per tick
     (up to 4/steps for the polynomial factors of nearly repeated modes over a finite window)."""
     kw = LOOPS[loop]
-    grid = GRID + ((1.2e-3, 1.6e-3, 1.7e-3) if "GPI" in loop else ()) + (
-        (1e-5, 1.5e-5, 1.7e-5, 2e-5) if "reference + applied" in loop else ())
+    grid = (
+        GRID
+        + ((1.2e-3, 1.6e-3, 1.7e-3) if "GPI" in loop else ())
+        + ((1e-5, 1.5e-5, 1.7e-5, 2e-5) if "reference + applied" in loop else ())
+    )
     for dt in grid:
         sc = _probe(dt, **kw)
         st = analysis.sampled_stability(sc)
@@ -305,9 +370,18 @@ def _simulated_boundary(kw, lo, hi, rel=2e-3):
     return 0.5 * (lo + hi)
 
 
-@pytest.mark.parametrize("loop", ["PD+", "FTC(PD+)", "FTC(PD+), semi-implicit Euler", "GPI", "FTC(GPI)",
-                                  "FTC(PD+), torque injection + applied torque",
-                                  "FTC(PD+), reference + applied torque"])
+@pytest.mark.parametrize(
+    "loop",
+    [
+        "PD+",
+        "FTC(PD+)",
+        "FTC(PD+), semi-implicit Euler",
+        "GPI",
+        "FTC(GPI)",
+        "FTC(PD+), torque injection + applied torque",
+        "FTC(PD+), reference + applied torque",
+    ],
+)
 def test_predicted_boundary_dt_matches_simulation_bisection(loop):
     """The largest stable dt of the analysis against a bisection on the kernel runs alone."""
     kw = LOOPS[loop]
@@ -325,10 +399,12 @@ def test_pd_plus_boundary_is_2H_over_kv():
 def test_radius_helpers_agree_with_the_tick_matrix():
     lin = RestLinearization.double_integrator(H)
     for dt in (1e-4, 1e-3, 2e-3):
-        assert sampled_gpi_radius(dt, H) == pytest.approx(spectral_radius(sampled_loop_matrix(dt, lin,
-                                                                                              GpiController())))
+        assert sampled_gpi_radius(dt, H) == pytest.approx(
+            spectral_radius(sampled_loop_matrix(dt, lin, GpiController()))
+        )
         assert sampled_spectral_radius(dt, 100, 50, H) == pytest.approx(
-            spectral_radius(sampled_cascade_matrix(dt, 100, 50, H)), rel=1e-9)
+            spectral_radius(sampled_cascade_matrix(dt, 100, 50, H)), rel=1e-9
+        )
 
 
 @pytest.mark.parametrize("dt", [1e-9, 1e-30, 1e-300])

@@ -1,5 +1,6 @@
 """The linear analysis reads the observer's A_L = S − L cᵀ from the kernel (_core.observer_matrices)
 instead of building its own, and the loops built on it have the poles the closed forms give."""
+
 import numpy as np
 import pytest
 

@@ -1,5 +1,6 @@
 """Every bad input raises ValueError whose message names the field and the value; a diverging
 simulation says so instead of returning silent NaN."""
+
 import math
 import re
 import warnings
@@ -8,8 +9,23 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, Limits, ObserverDesign, ParameterFault,
-                    PdPlus, Pendulum, PlanarArm, RestToRest, Scenario, SensorFault, Sinusoid)
+from gpiftc import (
+    ActuatorFault,
+    Constant,
+    Disturbance,
+    Ftc,
+    GpiController,
+    Limits,
+    ObserverDesign,
+    ParameterFault,
+    PdPlus,
+    Pendulum,
+    PlanarArm,
+    RestToRest,
+    Scenario,
+    SensorFault,
+    Sinusoid,
+)
 
 NAN, INF = float("nan"), float("inf")
 
@@ -37,23 +53,27 @@ def test_duration_shorter_than_dt():
 
 
 # ----------------------------------------------------------------------------- plants
-@pytest.mark.parametrize("make,field,shown", [
-    (lambda: Pendulum(J=-1), "pendulum.J", "-1"),
-    (lambda: Pendulum(J=0), "pendulum.J", "0"),
-    (lambda: Pendulum(N=0), "pendulum.N", "0"),
-    (lambda: Pendulum(L=NAN), "pendulum.L", "nan"),
-    (lambda: Pendulum(L=-0.2), "pendulum.L", "-0.2"),
-    (lambda: Pendulum(M=-0.1), "pendulum.M", "-0.1"),
-    (lambda: Pendulum(m=NAN), "pendulum.m", "nan"),
-    (lambda: Pendulum(B=-0.01), "pendulum.B", "-0.01"),
-    (lambda: Pendulum(Fc=INF), "pendulum.Fc", "inf"),
-    (lambda: Pendulum(g=NAN), "pendulum.g", "nan"),
-    (lambda: PlanarArm(m1=0), "planar_arm.m1", "0"),
-    (lambda: PlanarArm(l1=-0.26), "planar_arm.l1", "-0.26"),
-    (lambda: PlanarArm(I2=-1), "planar_arm.I2", "-1"),
-    (lambda: PlanarArm(lc1=NAN), "planar_arm.lc1", "nan"),
-    (lambda: PlanarArm(B2=-0.1), "planar_arm.B2", "-0.1"),
-], ids=lambda v: v if isinstance(v, str) else None)
+@pytest.mark.parametrize(
+    "make,field,shown",
+    [
+        (lambda: Pendulum(J=-1), "pendulum.J", "-1"),
+        (lambda: Pendulum(J=0), "pendulum.J", "0"),
+        (lambda: Pendulum(N=0), "pendulum.N", "0"),
+        (lambda: Pendulum(L=NAN), "pendulum.L", "nan"),
+        (lambda: Pendulum(L=-0.2), "pendulum.L", "-0.2"),
+        (lambda: Pendulum(M=-0.1), "pendulum.M", "-0.1"),
+        (lambda: Pendulum(m=NAN), "pendulum.m", "nan"),
+        (lambda: Pendulum(B=-0.01), "pendulum.B", "-0.01"),
+        (lambda: Pendulum(Fc=INF), "pendulum.Fc", "inf"),
+        (lambda: Pendulum(g=NAN), "pendulum.g", "nan"),
+        (lambda: PlanarArm(m1=0), "planar_arm.m1", "0"),
+        (lambda: PlanarArm(l1=-0.26), "planar_arm.l1", "-0.26"),
+        (lambda: PlanarArm(I2=-1), "planar_arm.I2", "-1"),
+        (lambda: PlanarArm(lc1=NAN), "planar_arm.lc1", "nan"),
+        (lambda: PlanarArm(B2=-0.1), "planar_arm.B2", "-0.1"),
+    ],
+    ids=lambda v: v if isinstance(v, str) else None,
+)
 def test_bad_plant_parameters(make, field, shown):
     raises(make, field, shown)
 
@@ -69,17 +89,21 @@ def test_kernel_rejects_bad_parameters_too():
 
 def test_parameter_fault_that_makes_a_parameter_invalid():
     # α₀ + Δα is checked when the Scenario is built, before anything runs
-    raises(lambda: Scenario(duration=0.01, parameter_fault=ParameterFault("J", -1.0, onset=0.0)),
-           "pendulum.J", "-0.9921")
+    raises(
+        lambda: Scenario(duration=0.01, parameter_fault=ParameterFault("J", -1.0, onset=0.0)), "pendulum.J", "-0.9921"
+    )
 
 
 # ----------------------------------------------------------------------------- observer gains
-@pytest.mark.parametrize("lam,shown", [
-    ([1, -2, 3], "-2"),                  # a negative coefficient
-    ([3, 3, -1, 2, 1], "-1"),            # a sign change, p = 3
-    ([1.0, 1.0, 1.0, 1.0], "1.0"),       # all positive but not Hurwitz (roots at ±j...)
-    ([2.0, 0.0, 1.0], "0.0"),            # a zero coefficient
-])
+@pytest.mark.parametrize(
+    "lam,shown",
+    [
+        ([1, -2, 3], "-2"),  # a negative coefficient
+        ([3, 3, -1, 2, 1], "-1"),  # a sign change, p = 3
+        ([1.0, 1.0, 1.0, 1.0], "1.0"),  # all positive but not Hurwitz (roots at ±j...)
+        ([2.0, 0.0, 1.0], "0.0"),  # a zero coefficient
+    ],
+)
 def test_non_hurwitz_lambdas(lam, shown):
     msg = raises(lambda: ObserverDesign(lam), "observer.lambdas", "Hurwitz", shown)
     assert str([float(x) for x in lam]) in msg
@@ -93,12 +117,15 @@ def test_non_hurwitz_lambdas_per_channel_and_in_blocks():
     raises(lambda: ObserverDesign([1, 2]), "observer.lambdas[0]", "2")
 
 
-@pytest.mark.parametrize("roots,index,shown", [
-    ([-1.0, -2.0, 0.5], 2, "0.5"),
-    ([-1.0, 0.1 + 1j, 0.1 - 1j], 1, "0.1+1j"),
-    ([-1.0, -2.0, 0.0], 2, "0j"),
-    ([-1.0, -2.0, NAN], 2, "nan"),
-])
+@pytest.mark.parametrize(
+    "roots,index,shown",
+    [
+        ([-1.0, -2.0, 0.5], 2, "0.5"),
+        ([-1.0, 0.1 + 1j, 0.1 - 1j], 1, "0.1+1j"),
+        ([-1.0, -2.0, 0.0], 2, "0j"),
+        ([-1.0, -2.0, NAN], 2, "nan"),
+    ],
+)
 def test_roots_not_in_the_left_half_plane(roots, index, shown):
     raises(lambda: ObserverDesign.from_roots(roots), f"observer.roots[{index}]", shown)
 
@@ -112,39 +139,48 @@ def test_bad_bandwidth_and_paper_design():
 
 
 # ----------------------------------------------------------------------------- controllers
-@pytest.mark.parametrize("make,field,shown", [
-    (lambda: PdPlus(kp=0), "nominal.kp", "0"),
-    (lambda: PdPlus(kp=-100), "nominal.kp", "-100"),
-    (lambda: PdPlus(kp=NAN), "nominal.kp", "nan"),
-    (lambda: PdPlus(kp=[100, -1]), "nominal.kp[1]", "-1"),
-    (lambda: PdPlus(kv=0), "nominal.kv", "0"),
-    (lambda: PdPlus(kp="abc"), "nominal.kp", "'abc'"),
-    (lambda: GpiController(zeta=0), "nominal.zeta", "0"),
-    (lambda: GpiController(omega_n=NAN), "nominal.omega_n", "nan"),
-    (lambda: Ftc(zeta=-1), "ftc.zeta", "-1"),
-    (lambda: Ftc(omega_n=0), "ftc.omega_n", "0"),
-    (lambda: Ftc(threshold=0), "ftc.threshold", "0"),
-])
+@pytest.mark.parametrize(
+    "make,field,shown",
+    [
+        (lambda: PdPlus(kp=0), "nominal.kp", "0"),
+        (lambda: PdPlus(kp=-100), "nominal.kp", "-100"),
+        (lambda: PdPlus(kp=NAN), "nominal.kp", "nan"),
+        (lambda: PdPlus(kp=[100, -1]), "nominal.kp[1]", "-1"),
+        (lambda: PdPlus(kv=0), "nominal.kv", "0"),
+        (lambda: PdPlus(kp="abc"), "nominal.kp", "'abc'"),
+        (lambda: GpiController(zeta=0), "nominal.zeta", "0"),
+        (lambda: GpiController(omega_n=NAN), "nominal.omega_n", "nan"),
+        (lambda: Ftc(zeta=-1), "ftc.zeta", "-1"),
+        (lambda: Ftc(omega_n=0), "ftc.omega_n", "0"),
+        (lambda: Ftc(threshold=0), "ftc.threshold", "0"),
+    ],
+)
 def test_bad_gains(make, field, shown):
     raises(make, field, shown)
 
 
 # ----------------------------------------------------------------------------- dimensions
-@pytest.mark.parametrize("make,field,shown", [
-    (lambda: Scenario(nominal=PdPlus(kp=[1, 2, 3])), "nominal.kp", "3 entries"),
-    (lambda: Scenario(nominal=PdPlus(kv=[1, 2])), "nominal.kv", "2 entries"),
-    (lambda: Scenario(actuator_fault=ActuatorFault(magnitude=[1, 2])), "actuator_fault.magnitude", "2 entries"),
-    (lambda: Scenario(plant=PlanarArm(), actuator_fault=ActuatorFault(magnitude=[1, 2, 3])),
-     "actuator_fault.magnitude", "3 entries"),
-    (lambda: Scenario(sensor_fault=SensorFault(bias=[0.1, 0.2])), "sensor_fault.bias", "2 entries"),
-    (lambda: Scenario(disturbance=Disturbance(amplitude=[0.1, 0.2])), "disturbance.amplitude", "2 entries"),
-    (lambda: Scenario(trajectory=Sinusoid(amplitude=[1, 2])), "trajectory.amplitude", "2 entries"),
-    (lambda: Scenario(tau_max=[1, 2]), "tau_max", "2 entries"),
-    (lambda: Scenario(q0=[0, 0]), "q0", "2 entries"),
-    (lambda: Scenario(ftc=Ftc(threshold=[1, 1])), "ftc.threshold", "2 entries"),
-    (lambda: Scenario(ftc=Ftc(observer=ObserverDesign(((5, 4, 3), (5, 4, 3))))), "ftc.observer", "2 entries"),
-    (lambda: Scenario(model=PlanarArm()), "model", "PlanarArm"),
-])
+@pytest.mark.parametrize(
+    "make,field,shown",
+    [
+        (lambda: Scenario(nominal=PdPlus(kp=[1, 2, 3])), "nominal.kp", "3 entries"),
+        (lambda: Scenario(nominal=PdPlus(kv=[1, 2])), "nominal.kv", "2 entries"),
+        (lambda: Scenario(actuator_fault=ActuatorFault(magnitude=[1, 2])), "actuator_fault.magnitude", "2 entries"),
+        (
+            lambda: Scenario(plant=PlanarArm(), actuator_fault=ActuatorFault(magnitude=[1, 2, 3])),
+            "actuator_fault.magnitude",
+            "3 entries",
+        ),
+        (lambda: Scenario(sensor_fault=SensorFault(bias=[0.1, 0.2])), "sensor_fault.bias", "2 entries"),
+        (lambda: Scenario(disturbance=Disturbance(amplitude=[0.1, 0.2])), "disturbance.amplitude", "2 entries"),
+        (lambda: Scenario(trajectory=Sinusoid(amplitude=[1, 2])), "trajectory.amplitude", "2 entries"),
+        (lambda: Scenario(tau_max=[1, 2]), "tau_max", "2 entries"),
+        (lambda: Scenario(q0=[0, 0]), "q0", "2 entries"),
+        (lambda: Scenario(ftc=Ftc(threshold=[1, 1])), "ftc.threshold", "2 entries"),
+        (lambda: Scenario(ftc=Ftc(observer=ObserverDesign(((5, 4, 3), (5, 4, 3))))), "ftc.observer", "2 entries"),
+        (lambda: Scenario(model=PlanarArm()), "model", "PlanarArm"),
+    ],
+)
 def test_wrong_dimensions(make, field, shown):
     raises(make, field, shown)
 
@@ -155,21 +191,24 @@ def test_unknown_key_at_top_level():
     raises(lambda: Scenario.from_dict({"dt": 1e-3, "ftc_gain": 2}), "unknown key", "'ftc_gain'")
 
 
-@pytest.mark.parametrize("data,where,key", [
-    ({"plant": {"kind": "pendulum", "JJ": 0.1}}, "plant", "'JJ'"),
-    ({"plant": {"kind": "planar_arm", "m3": 1.0}}, "plant", "'m3'"),
-    ({"nominal": {"kind": "pd_plus", "kd": 5.0}}, "nominal", "'kd'"),
-    ({"ftc": {"zetta": 1.0}}, "ftc", "'zetta'"),
-    ({"ftc": {"observer": {"bandwith": 100.0}}}, "ftc.observer", "'bandwith'"),
-    ({"nominal": {"kind": "gpi", "observer": {"root": [-1, -2, -3]}}}, "nominal.observer", "'root'"),
-    ({"trajectory": {"kind": "sinusoid", "amp": 1.0}}, "trajectory", "'amp'"),
-    ({"actuator_fault": {"magnitud": 1.0}}, "actuator_fault", "'magnitud'"),
-    ({"sensor_fault": {"offset": 0.1}}, "sensor_fault", "'offset'"),
-    ({"parameter_fault": {"parameter": "m"}}, "parameter_fault", "'parameter'"),
-    ({"disturbance": {"amplitud": 0.1}}, "disturbance", "'amplitud'"),
-    ({"limits": {"error": 2.0}}, "limits", "'error'"),
-    ({"model": {"kind": "pendulum", "mass": 1.0}}, "model", "'mass'"),
-])
+@pytest.mark.parametrize(
+    "data,where,key",
+    [
+        ({"plant": {"kind": "pendulum", "JJ": 0.1}}, "plant", "'JJ'"),
+        ({"plant": {"kind": "planar_arm", "m3": 1.0}}, "plant", "'m3'"),
+        ({"nominal": {"kind": "pd_plus", "kd": 5.0}}, "nominal", "'kd'"),
+        ({"ftc": {"zetta": 1.0}}, "ftc", "'zetta'"),
+        ({"ftc": {"observer": {"bandwith": 100.0}}}, "ftc.observer", "'bandwith'"),
+        ({"nominal": {"kind": "gpi", "observer": {"root": [-1, -2, -3]}}}, "nominal.observer", "'root'"),
+        ({"trajectory": {"kind": "sinusoid", "amp": 1.0}}, "trajectory", "'amp'"),
+        ({"actuator_fault": {"magnitud": 1.0}}, "actuator_fault", "'magnitud'"),
+        ({"sensor_fault": {"offset": 0.1}}, "sensor_fault", "'offset'"),
+        ({"parameter_fault": {"parameter": "m"}}, "parameter_fault", "'parameter'"),
+        ({"disturbance": {"amplitud": 0.1}}, "disturbance", "'amplitud'"),
+        ({"limits": {"error": 2.0}}, "limits", "'error'"),
+        ({"model": {"kind": "pendulum", "mass": 1.0}}, "model", "'mass'"),
+    ],
+)
 def test_unknown_key_nested(data, where, key):
     raises(lambda: Scenario.from_dict(data), where, "unknown key", key)
 
@@ -181,25 +220,35 @@ def test_unknown_kind_in_config_dict():
 
 
 def test_valid_config_dict_round_trip():
-    sc = Scenario.from_dict({"dt": 1e-3, "plant": {"kind": "planar_arm", "m2": 2.5}, "nominal": {"kind": "gpi"},
-                             "ftc": {"injection": "torque", "observer": {"bandwidth": 50.0, "order": 2}},
-                             "trajectory": {"kind": "constant", "value": [0.1, 0.2]},
-                             "actuator_fault": {"magnitude": [0.0, 1.0]}, "tau_max": [50.0, 10.0]})
+    sc = Scenario.from_dict(
+        {
+            "dt": 1e-3,
+            "plant": {"kind": "planar_arm", "m2": 2.5},
+            "nominal": {"kind": "gpi"},
+            "ftc": {"injection": "torque", "observer": {"bandwidth": 50.0, "order": 2}},
+            "trajectory": {"kind": "constant", "value": [0.1, 0.2]},
+            "actuator_fault": {"magnitude": [0.0, 1.0]},
+            "tau_max": [50.0, 10.0],
+        }
+    )
     assert sc.plant == PlanarArm(m2=2.5) and isinstance(sc.nominal, GpiController)
     assert sc.ftc.observer == ObserverDesign.bandwidth(50.0, 2) and sc.ftc.injection == "torque"
     assert Scenario.from_dict({"ftc": False}).ftc is None
 
 
 # ----------------------------------------------------------------------------- choices
-@pytest.mark.parametrize("make,field,shown", [
-    (lambda: Scenario(integrator="rk5"), "integrator", "'rk5'"),
-    (lambda: Ftc(injection="x"), "ftc.injection", "'x'"),
-    (lambda: Ftc(observer_input="torque"), "ftc.observer_input", "'torque'"),
-    (lambda: Ftc(discretization="tustin"), "ftc.discretization", "'tustin'"),
-    (lambda: GpiController(discretization="bilinear"), "nominal.discretization", "'bilinear'"),
-    (lambda: GpiController(observer_input="x"), "nominal.observer_input", "'x'"),
-    (lambda: ActuatorFault(shape="square"), "actuator_fault.shape", "'square'"),
-])
+@pytest.mark.parametrize(
+    "make,field,shown",
+    [
+        (lambda: Scenario(integrator="rk5"), "integrator", "'rk5'"),
+        (lambda: Ftc(injection="x"), "ftc.injection", "'x'"),
+        (lambda: Ftc(observer_input="torque"), "ftc.observer_input", "'torque'"),
+        (lambda: Ftc(discretization="tustin"), "ftc.discretization", "'tustin'"),
+        (lambda: GpiController(discretization="bilinear"), "nominal.discretization", "'bilinear'"),
+        (lambda: GpiController(observer_input="x"), "nominal.observer_input", "'x'"),
+        (lambda: ActuatorFault(shape="square"), "actuator_fault.shape", "'square'"),
+    ],
+)
 def test_unknown_choice_strings(make, field, shown):
     raises(make, field, shown)
 
@@ -221,24 +270,27 @@ def test_tau_max_inf_disables_saturation():
     assert Scenario(tau_max=INF).tau_max == (INF,)
 
 
-@pytest.mark.parametrize("make,field,shown", [
-    (lambda: Sinusoid(amplitude=NAN), "trajectory.amplitude", "nan"),
-    (lambda: Sinusoid(amplitude=[0.1, NAN]), "trajectory.amplitude[1]", "nan"),
-    (lambda: Sinusoid(frequency=0.0), "trajectory.frequency", "0"),
-    (lambda: Sinusoid(offset=INF), "trajectory.offset", "inf"),
-    (lambda: Constant(NAN), "trajectory.value", "nan"),
-    (lambda: RestToRest(goal=NAN), "trajectory.goal", "nan"),
-    (lambda: RestToRest(duration=0.0), "trajectory.duration", "0"),
-    (lambda: ActuatorFault(magnitude=NAN), "actuator_fault.magnitude", "nan"),
-    (lambda: ActuatorFault(onset=-1.0), "actuator_fault.onset", "-1"),
-    (lambda: SensorFault(bias=NAN), "sensor_fault.bias", "nan"),
-    (lambda: Disturbance(frequency=-1.0), "disturbance.frequency", "-1"),
-    (lambda: Limits(error_deg=0.0), "limits.error_deg", "0"),
-    (lambda: Scenario(noise_std=-0.1), "noise_std", "-0.1"),
-    (lambda: Scenario(q0=NAN), "q0", "nan"),
-    (lambda: Scenario(decimation=-1), "decimation", "-1"),
-    (lambda: Scenario(divergence_bound=0.0), "divergence_bound", "0"),
-])
+@pytest.mark.parametrize(
+    "make,field,shown",
+    [
+        (lambda: Sinusoid(amplitude=NAN), "trajectory.amplitude", "nan"),
+        (lambda: Sinusoid(amplitude=[0.1, NAN]), "trajectory.amplitude[1]", "nan"),
+        (lambda: Sinusoid(frequency=0.0), "trajectory.frequency", "0"),
+        (lambda: Sinusoid(offset=INF), "trajectory.offset", "inf"),
+        (lambda: Constant(NAN), "trajectory.value", "nan"),
+        (lambda: RestToRest(goal=NAN), "trajectory.goal", "nan"),
+        (lambda: RestToRest(duration=0.0), "trajectory.duration", "0"),
+        (lambda: ActuatorFault(magnitude=NAN), "actuator_fault.magnitude", "nan"),
+        (lambda: ActuatorFault(onset=-1.0), "actuator_fault.onset", "-1"),
+        (lambda: SensorFault(bias=NAN), "sensor_fault.bias", "nan"),
+        (lambda: Disturbance(frequency=-1.0), "disturbance.frequency", "-1"),
+        (lambda: Limits(error_deg=0.0), "limits.error_deg", "0"),
+        (lambda: Scenario(noise_std=-0.1), "noise_std", "-0.1"),
+        (lambda: Scenario(q0=NAN), "q0", "nan"),
+        (lambda: Scenario(decimation=-1), "decimation", "-1"),
+        (lambda: Scenario(divergence_bound=0.0), "divergence_bound", "0"),
+    ],
+)
 def test_bad_trajectory_fault_and_misc_values(make, field, shown):
     raises(make, field, shown)
 
@@ -274,15 +326,16 @@ def test_non_finite_controller_output_is_reported():
     """A finite but absurd measurement (sensor bias 1e308, plausibility guard off) makes the torque
     overflow: the kernel holds the last torque and marks the run unbounded; simulate() must warn,
     not crash."""
-    sc = Scenario(duration=2.0, sensor_fault=SensorFault(bias=1e308, onset=1.0),
-                  plausibility=gpiftc.Plausibility(max_error=INF))
+    sc = Scenario(
+        duration=2.0, sensor_fault=SensorFault(bias=1e308, onset=1.0), plausibility=gpiftc.Plausibility(max_error=INF)
+    )
     r, div = _simulate_recording(sc)
     assert div, "no DivergenceWarning"
     assert not r.summary.bounded and r.summary.non_finite_ticks > 0
     assert np.all(np.isfinite(r.tau_applied))
 
 
-# ----------------------------------------------------------------------------- observer tables: every key honoured or refused
+# ------------------------------------------------------------- observer tables: every key honoured or refused
 def test_observer_order_is_honoured_or_refused():
     ftc = lambda obs: Scenario.from_dict({"ftc": {"observer": obs}}).ftc.observer  # noqa: E731
     assert ftc({"bandwidth": 20.0, "order": 2}) == ObserverDesign.bandwidth(20.0, 2)
@@ -297,41 +350,50 @@ def test_observer_order_is_honoured_or_refused():
     raises(lambda: ftc({"bandwidth": 20.0, "order": True}), "ftc.observer.order", "True")
 
 
-@pytest.mark.parametrize("obs,first,second", [
-    ({"roots": [-1, -2, -3], "bandwidth": 5.0}, "roots", "bandwidth"),
-    ({"lambdas": [3, 3, 1], "roots": [-1, -2, -3]}, "lambdas", "roots"),
-    ({"lambdas": [3, 3, 1], "paper": {}}, "lambdas", "paper"),
-    ({"paper": {"omega_o": 5.0}, "bandwidth": 5.0}, "paper", "bandwidth"),
-])
+@pytest.mark.parametrize(
+    "obs,first,second",
+    [
+        ({"roots": [-1, -2, -3], "bandwidth": 5.0}, "roots", "bandwidth"),
+        ({"lambdas": [3, 3, 1], "roots": [-1, -2, -3]}, "lambdas", "roots"),
+        ({"lambdas": [3, 3, 1], "paper": {}}, "lambdas", "paper"),
+        ({"paper": {"omega_o": 5.0}, "bandwidth": 5.0}, "paper", "bandwidth"),
+    ],
+)
 def test_conflicting_observer_keys_are_refused_by_name(obs, first, second):
     msg = raises(lambda: Scenario.from_dict({"ftc": {"observer": obs}}), "ftc.observer")
     assert msg == f"ftc.observer: {first!r} and {second!r} conflict; give one"
     raises(lambda: GpiController(observer=obs), "nominal.observer", "conflict")
 
 
-@pytest.mark.parametrize("obs,field,shown", [
-    ({"lambdas": 5}, "ftc.observer.lambdas", "5"),
-    ({"lambdas": []}, "ftc.observer.lambdas", "[]"),
-    ({"lambdas": ["a", 1, 2]}, "ftc.observer.lambdas[0][0]", "'a'"),
-    ({"roots": "abc"}, "ftc.observer.roots", "'abc'"),
-    ({"roots": ["a", -1, -2]}, "ftc.observer.roots[0]", "'a'"),
-    ({"roots": [-1, -1 + 1j, -2]}, "ftc.observer.roots", "conjugate pairs"),
-    ({"paper": {"bad": 1}}, "ftc.observer.paper", "'bad'"),
-    ({"paper": 5}, "ftc.observer.paper", "5"),
-    ({"paper": {"omega_o": "10"}}, "ftc.observer.paper.omega_o", "'10'"),
-    ({"bandwidth": "20"}, "ftc.observer.bandwidth", "'20'"),
-    ({"bandwidth": 1e200}, "ftc.observer.bandwidth", "overflow"),
-])
+@pytest.mark.parametrize(
+    "obs,field,shown",
+    [
+        ({"lambdas": 5}, "ftc.observer.lambdas", "5"),
+        ({"lambdas": []}, "ftc.observer.lambdas", "[]"),
+        ({"lambdas": ["a", 1, 2]}, "ftc.observer.lambdas[0][0]", "'a'"),
+        ({"roots": "abc"}, "ftc.observer.roots", "'abc'"),
+        ({"roots": ["a", -1, -2]}, "ftc.observer.roots[0]", "'a'"),
+        ({"roots": [-1, -1 + 1j, -2]}, "ftc.observer.roots", "conjugate pairs"),
+        ({"paper": {"bad": 1}}, "ftc.observer.paper", "'bad'"),
+        ({"paper": 5}, "ftc.observer.paper", "5"),
+        ({"paper": {"omega_o": "10"}}, "ftc.observer.paper.omega_o", "'10'"),
+        ({"bandwidth": "20"}, "ftc.observer.bandwidth", "'20'"),
+        ({"bandwidth": 1e200}, "ftc.observer.bandwidth", "overflow"),
+    ],
+)
 def test_bad_observer_tables_name_the_key(obs, field, shown):
     raises(lambda: Scenario.from_dict({"ftc": {"observer": obs}}), field, shown)
 
 
 # ----------------------------------------------------------------------------- faults after the end of the run
-@pytest.mark.parametrize("name,fault", [
-    ("actuator_fault", ActuatorFault(1.0, onset=5.0)),
-    ("sensor_fault", SensorFault(bias=0.1, onset=5.0)),
-    ("parameter_fault", ParameterFault("m", 1.0, onset=5.0)),
-])
+@pytest.mark.parametrize(
+    "name,fault",
+    [
+        ("actuator_fault", ActuatorFault(1.0, onset=5.0)),
+        ("sensor_fault", SensorFault(bias=0.1, onset=5.0)),
+        ("parameter_fault", ParameterFault("m", 1.0, onset=5.0)),
+    ],
+)
 @pytest.mark.parametrize("duration", [5.0, 4.0])
 def test_fault_after_the_end_of_the_run_is_refused(name, fault, duration):
     raises(lambda: Scenario(duration=duration, **{name: fault}), f"{name}.onset", "5 s", f"duration = {duration:g} s")
@@ -339,31 +401,34 @@ def test_fault_after_the_end_of_the_run_is_refused(name, fault, duration):
 
 
 # ----------------------------------------------------------------------------- wrong types are refused, not coerced
-@pytest.mark.parametrize("data,field,shown", [
-    ({"nominal": {"kp": "5"}}, "nominal.kp", "'5'"),
-    ({"nominal": {"kp": [100, "5"]}}, "nominal.kp[1]", "'5'"),
-    ({"nominal": {"kv": True}}, "nominal.kv", "True"),
-    ({"ftc": {"prefilter_order": True}}, "ftc.prefilter_order", "True"),
-    ({"ftc": {"prefilter_order": 1.5}}, "ftc.prefilter_order", "1.5"),
-    ({"ftc": {"threshold": [[1.0]]}}, "ftc.threshold[0]", "[1.0]"),
-    ({"decimation": True}, "decimation", "True"),
-    ({"decimation": 2.5}, "decimation", "2.5"),
-    ({"duration": "12"}, "duration", "'12'"),
-    ({"dt": True}, "dt", "True"),
-    ({"noise_std": b"1"}, "noise_std", "b'1'"),
-    ({"seed": 1.5}, "seed", "1.5"),
-    ({"seed": True}, "seed", "True"),
-    ({"seed": -1}, "seed", "-1"),
-    ({"seed": 2**64}, "seed", str(2**64)),
-    ({"tau_max": "4.48"}, "tau_max", "'4.48'"),
-    ({"q0": [[0.1]]}, "q0[0]", "[0.1]"),
-    ({"plant": {"L": "0.24"}}, "pendulum.L", "'0.24'"),
-    ({"plant": {"J": 10**400}}, "pendulum.J", "finite"),
-    ({"integrator": 5}, "integrator", "5"),
-    ({"actuator_fault": {"shape": ["step"]}}, "actuator_fault.shape", "['step']"),
-    ({"parameter_fault": {"name": 5}}, "parameter_fault.name", "5"),
-    ({"trajectory": {"kind": ["sinusoid"]}}, "trajectory.kind", "['sinusoid']"),
-])
+@pytest.mark.parametrize(
+    "data,field,shown",
+    [
+        ({"nominal": {"kp": "5"}}, "nominal.kp", "'5'"),
+        ({"nominal": {"kp": [100, "5"]}}, "nominal.kp[1]", "'5'"),
+        ({"nominal": {"kv": True}}, "nominal.kv", "True"),
+        ({"ftc": {"prefilter_order": True}}, "ftc.prefilter_order", "True"),
+        ({"ftc": {"prefilter_order": 1.5}}, "ftc.prefilter_order", "1.5"),
+        ({"ftc": {"threshold": [[1.0]]}}, "ftc.threshold[0]", "[1.0]"),
+        ({"decimation": True}, "decimation", "True"),
+        ({"decimation": 2.5}, "decimation", "2.5"),
+        ({"duration": "12"}, "duration", "'12'"),
+        ({"dt": True}, "dt", "True"),
+        ({"noise_std": b"1"}, "noise_std", "b'1'"),
+        ({"seed": 1.5}, "seed", "1.5"),
+        ({"seed": True}, "seed", "True"),
+        ({"seed": -1}, "seed", "-1"),
+        ({"seed": 2**64}, "seed", str(2**64)),
+        ({"tau_max": "4.48"}, "tau_max", "'4.48'"),
+        ({"q0": [[0.1]]}, "q0[0]", "[0.1]"),
+        ({"plant": {"L": "0.24"}}, "pendulum.L", "'0.24'"),
+        ({"plant": {"J": 10**400}}, "pendulum.J", "finite"),
+        ({"integrator": 5}, "integrator", "5"),
+        ({"actuator_fault": {"shape": ["step"]}}, "actuator_fault.shape", "['step']"),
+        ({"parameter_fault": {"name": 5}}, "parameter_fault.name", "5"),
+        ({"trajectory": {"kind": ["sinusoid"]}}, "trajectory.kind", "['sinusoid']"),
+    ],
+)
 def test_wrong_types_are_refused_not_coerced(data, field, shown):
     raises(lambda: Scenario.from_dict(data), field, shown)
 
@@ -376,21 +441,40 @@ def test_integral_and_numpy_numbers_are_accepted():
     assert Scenario(q0=np.array([0.1])).q0 == (0.1,)
 
 
-@pytest.mark.parametrize("kw,field", [
-    ({"trajectory": "sinusoid"}, "trajectory"), ({"disturbance": "x"}, "disturbance"),
-    ({"actuator_fault": 3.0}, "actuator_fault"), ({"sensor_fault": {"bias": 1.0}}, "sensor_fault"),
-    ({"parameter_fault": "m"}, "parameter_fault"), ({"ftc": True}, "ftc"), ({"nominal": "pd_plus"}, "nominal"),
-    ({"limits": 2.0}, "limits"), ({"plant": 5}, "plant"), ({"model": "pendulum"}, "model"),
-])
+@pytest.mark.parametrize(
+    "kw,field",
+    [
+        ({"trajectory": "sinusoid"}, "trajectory"),
+        ({"disturbance": "x"}, "disturbance"),
+        ({"actuator_fault": 3.0}, "actuator_fault"),
+        ({"sensor_fault": {"bias": 1.0}}, "sensor_fault"),
+        ({"parameter_fault": "m"}, "parameter_fault"),
+        ({"ftc": True}, "ftc"),
+        ({"nominal": "pd_plus"}, "nominal"),
+        ({"limits": 2.0}, "limits"),
+        ({"plant": 5}, "plant"),
+        ({"model": "pendulum"}, "model"),
+    ],
+)
 def test_every_scenario_field_is_type_checked_at_construction(kw, field):
     raises(lambda: Scenario(**kw), field, repr(next(iter(kw.values()))))
 
 
-@pytest.mark.parametrize("data,field", [
-    ({"trajectory": "sinusoid"}, "trajectory"), ({"trajectory": False}, "trajectory"), ({"limits": False}, "limits"),
-    ({"plant": 5}, "plant"), ({"model": False}, "model"), ({"ftc": 0}, "ftc"), ({"actuator_fault": 0}, "actuator_fault"),
-    ({"seed": NAN}, "seed"), ({"seed": INF}, "seed"), ({"decimation": INF}, "decimation"),
-])
+@pytest.mark.parametrize(
+    "data,field",
+    [
+        ({"trajectory": "sinusoid"}, "trajectory"),
+        ({"trajectory": False}, "trajectory"),
+        ({"limits": False}, "limits"),
+        ({"plant": 5}, "plant"),
+        ({"model": False}, "model"),
+        ({"ftc": 0}, "ftc"),
+        ({"actuator_fault": 0}, "actuator_fault"),
+        ({"seed": NAN}, "seed"),
+        ({"seed": INF}, "seed"),
+        ({"decimation": INF}, "decimation"),
+    ],
+)
 def test_tables_and_scalars_from_a_config_file_name_the_key(data, field):
     raises(lambda: Scenario.from_dict(data), field)
 
@@ -416,51 +500,68 @@ def sweep_config(**sweep_table):
     return {"scenario": {"duration": 0.01, "dt": 1e-3}, "sweep": sweep_table}
 
 
-@pytest.mark.parametrize("table,fragments", [
-    ({"grid": {"plant.B": [0.0]}, "stop_on_violation": "false"}, ("[sweep] stop_on_violation", "'false'")),
-    ({"grid": {"plant.B": [0.0]}, "out": ""}, ("[sweep] out", "''")),
-    ({"grid": {"plant.B": [0.0]}, "out": 5}, ("[sweep] out", "5")),
-    ({"grid": {"plant.B": [0.0]}, "threads": 1.5}, ("[sweep] threads", "1.5")),
-    ({"grid": {"plant.B": [0.0]}, "chunk_size": True}, ("[sweep] chunk_size", "True")),
-    ({"grid": {"plant.B": [0.0]}, "samples": 2000000000}, ("[sweep] samples", "2000000000")),
-    ({"grid": 5}, ("[sweep] grid", "5")),
-    ({"random": [1, 2]}, ("[sweep] random", "[1, 2]")),
-    ({"plot": 5}, ("[sweep] plot", "5")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": "a"}}}, ("[sweep.plot.map] limit must be a finite number", "'a'")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"x": 5}}}, ("[sweep.plot.map] x", "5")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"value": "first_violation"}}},
-     ("[sweep.plot.map] value = 'first_violation'", "not a numeric column")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": math.inf}}}, ("[sweep.plot.map] limit", "finite")),
-    ({"grid": {"plant.B": [0.0]}, "plot": {"histogram": {"bins": 0}}}, ("[sweep.plot.histogram] bins", "0")),
-])
+@pytest.mark.parametrize(
+    "table,fragments",
+    [
+        ({"grid": {"plant.B": [0.0]}, "stop_on_violation": "false"}, ("[sweep] stop_on_violation", "'false'")),
+        ({"grid": {"plant.B": [0.0]}, "out": ""}, ("[sweep] out", "''")),
+        ({"grid": {"plant.B": [0.0]}, "out": 5}, ("[sweep] out", "5")),
+        ({"grid": {"plant.B": [0.0]}, "threads": 1.5}, ("[sweep] threads", "1.5")),
+        ({"grid": {"plant.B": [0.0]}, "chunk_size": True}, ("[sweep] chunk_size", "True")),
+        ({"grid": {"plant.B": [0.0]}, "samples": 2000000000}, ("[sweep] samples", "2000000000")),
+        ({"grid": 5}, ("[sweep] grid", "5")),
+        ({"random": [1, 2]}, ("[sweep] random", "[1, 2]")),
+        ({"plot": 5}, ("[sweep] plot", "5")),
+        (
+            {"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": "a"}}},
+            ("[sweep.plot.map] limit must be a finite number", "'a'"),
+        ),
+        ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"x": 5}}}, ("[sweep.plot.map] x", "5")),
+        (
+            {"grid": {"plant.B": [0.0]}, "plot": {"map": {"value": "first_violation"}}},
+            ("[sweep.plot.map] value = 'first_violation'", "not a numeric column"),
+        ),
+        ({"grid": {"plant.B": [0.0]}, "plot": {"map": {"limit": math.inf}}}, ("[sweep.plot.map] limit", "finite")),
+        ({"grid": {"plant.B": [0.0]}, "plot": {"histogram": {"bins": 0}}}, ("[sweep.plot.histogram] bins", "0")),
+    ],
+)
 def test_sweep_config_values_are_checked_by_name(table, fragments):
     raises(lambda: sweep_module.from_config(sweep_config(**table), where="s.toml"), "s.toml", *fragments)
 
 
-@pytest.mark.parametrize("grid,fragments", [
-    ({"plant.B": {"start": 0.0, "stop": INF, "step": 1.0}}, ("grid 'plant.B'", "stop", "inf")),
-    ({"plant.B": {"stop": INF, "step": 1.0}}, ("grid 'plant.B'", "'start'")),
-    ({"plant.B": {"start": 0.0, "stop": 1.0, "step": 1e-9}}, ("grid 'plant.B'", "values", "at most")),
-    ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 3, "step": 0.5}}, ("grid 'plant.B'", "num or step")),
-    ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 2.5}}, ("grid 'plant.B'", "num", "2.5")),
-    ({"plant.B": {"start": "0", "stop": 1.0, "num": 2}}, ("grid 'plant.B'", "start", "'0'")),
-    ({"plant.B": [True, False]}, ("grid 'plant.B'", "True")),
-    ({"plant.B": [0.0, 10**400]}, ("grid 'plant.B'[1]", "finite")),
-    ({"plant.B": [[0.0, 1.0]]}, ("grid 'plant.B'", "[[0.0, 1.0]]")),
-    ({"seed": [1.5]}, ("seed = 1.5", "seed must be an integer")),
-    ({"plant.B": [0.0] * 5000, "plant.Fc": [0.0] * 5000}, ("2.5e+07 runs", "at most")),
-])
+@pytest.mark.parametrize(
+    "grid,fragments",
+    [
+        ({"plant.B": {"start": 0.0, "stop": INF, "step": 1.0}}, ("grid 'plant.B'", "stop", "inf")),
+        ({"plant.B": {"stop": INF, "step": 1.0}}, ("grid 'plant.B'", "'start'")),
+        ({"plant.B": {"start": 0.0, "stop": 1.0, "step": 1e-9}}, ("grid 'plant.B'", "values", "at most")),
+        ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 3, "step": 0.5}}, ("grid 'plant.B'", "num or step")),
+        ({"plant.B": {"start": 0.0, "stop": 1.0, "num": 2.5}}, ("grid 'plant.B'", "num", "2.5")),
+        ({"plant.B": {"start": "0", "stop": 1.0, "num": 2}}, ("grid 'plant.B'", "start", "'0'")),
+        ({"plant.B": [True, False]}, ("grid 'plant.B'", "True")),
+        ({"plant.B": [0.0, 10**400]}, ("grid 'plant.B'[1]", "finite")),
+        ({"plant.B": [[0.0, 1.0]]}, ("grid 'plant.B'", "[[0.0, 1.0]]")),
+        ({"seed": [1.5]}, ("seed = 1.5", "seed must be an integer")),
+        ({"plant.B": [0.0] * 5000, "plant.Fc": [0.0] * 5000}, ("2.5e+07 runs", "at most")),
+    ],
+)
 def test_sweep_grids_are_checked_by_name(grid, fragments):
     raises(lambda: sweep_module.sweep(SHORT, grid=grid, progress=False), *fragments)
 
 
 def test_sweep_random_and_output_checks():
-    raises(lambda: sweep_module.sweep(SHORT, random={"plant.B": sweep_module.Uniform(-1e308, 1e308)}, samples=2),
-           "Uniform", "wider than the largest float")
+    raises(
+        lambda: sweep_module.sweep(SHORT, random={"plant.B": sweep_module.Uniform(-1e308, 1e308)}, samples=2),
+        "Uniform",
+        "wider than the largest float",
+    )
     raises(lambda: sweep_module.Normal(True, 1.0), "Normal: mean", "True")
     raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, out=""), "out", "''")
-    raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, stop_on_violation="false"),
-           "stop_on_violation", "'false'")
+    raises(
+        lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, stop_on_violation="false"),
+        "stop_on_violation",
+        "'false'",
+    )
     raises(lambda: sweep_module.sweep(SHORT, grid={"plant.B": [0.0]}, samples=2.5), "samples", "2.5")
 
 
@@ -485,10 +586,20 @@ def test_grid_values_are_checked_with_the_other_axes():
     """A grid value is checked with the other axes at their first value: a magnitude axis next to
     an onset axis on a short run is valid, an onset axis past the end of the run is not."""
     base = Scenario(duration=0.01, dt=1e-3)
-    rows = sweep_module.sweep(base, grid={"actuator_fault.magnitude": [0.0, 1.0], "actuator_fault.onset": [0.002]},
-                              progress=False, as_frame=False)
+    rows = sweep_module.sweep(
+        base,
+        grid={"actuator_fault.magnitude": [0.0, 1.0], "actuator_fault.onset": [0.002]},
+        progress=False,
+        as_frame=False,
+    )
     assert len(rows) == 2
-    raises(lambda: sweep_module.sweep(base, grid={"actuator_fault.magnitude": [1.0]}, progress=False),
-           "actuator_fault.onset = 10 s", "duration = 0.01 s")
-    raises(lambda: sweep_module.sweep(base, grid={"actuator_fault.onset": [0.002, 0.02]}, progress=False),
-           "actuator_fault.onset = 0.02", "duration = 0.01 s")
+    raises(
+        lambda: sweep_module.sweep(base, grid={"actuator_fault.magnitude": [1.0]}, progress=False),
+        "actuator_fault.onset = 10 s",
+        "duration = 0.01 s",
+    )
+    raises(
+        lambda: sweep_module.sweep(base, grid={"actuator_fault.onset": [0.002, 0.02]}, progress=False),
+        "actuator_fault.onset = 0.02",
+        "duration = 0.01 s",
+    )

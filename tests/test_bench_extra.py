@@ -1,5 +1,6 @@
 """The benchmark's dependencies: every third-party module that bench/*.py imports, and the Eigen
 headers its C++ programs compile against, come with `pip install '.[bench]'`."""
+
 from __future__ import annotations
 
 import ast
@@ -46,6 +47,8 @@ def test_bench_extra_covers_every_import_and_eigen():
     imports = _third_party_imports()
     assert {"scipy", "control"} <= set(imports), imports  # the peers (a check on this test's scan)
     for module, files in imports.items():
-        assert module in DISTRIBUTION, f"{module} (imported by {sorted(files)}): add its distribution here and to [bench]"
+        assert module in DISTRIBUTION, (
+            f"{module} (imported by {sorted(files)}): add its distribution here and to [bench]"
+        )
         assert DISTRIBUTION[module] in provided | bench, f"{module} (imported by {sorted(files)}) is not in [bench]"
     assert "cmeel-eigen" in bench  # bench/run.py compiles bench/*.cpp against Eigen from the venv

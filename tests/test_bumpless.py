@@ -1,8 +1,9 @@
 """Engaging and disengaging the FTC loop at run time: bumpless with a ramp."""
+
 import numpy as np
 import pytest
 
-from gpiftc import ActuatorFault, Controller, Constant, Pendulum, Scenario, _core
+from gpiftc import Controller, Constant, Pendulum, Scenario
 from core_calls import integrate_plant
 
 DT = 1e-4
@@ -35,13 +36,13 @@ def test_monitoring_while_disengaged_and_bumpless_engage():
     k_engage = int(1.0 / DT)
     # disengaged: no τ_FTC injected; no alarm before the fault; once engaged, the fault is flagged
     assert np.all(blend[:k_engage] == 0.0)
-    assert not alarms[:int(0.5 / DT)].any()
+    assert not alarms[: int(0.5 / DT)].any()
     assert alarms[k_engage:].any()
     # the ramp reaches 1 after 0.2 s
     assert blend[k_engage + int(0.2 / DT) + 2] == 1.0
     taus_step, _, _ = run(engage_at=1.0, ramp=0.0)
-    jump_ramp = np.max(np.abs(np.diff(taus_ramp[k_engage - 5:k_engage + 50])))
-    jump_step = np.max(np.abs(np.diff(taus_step[k_engage - 5:k_engage + 50])))
+    jump_ramp = np.max(np.abs(np.diff(taus_ramp[k_engage - 5 : k_engage + 50])))
+    jump_step = np.max(np.abs(np.diff(taus_step[k_engage - 5 : k_engage + 50])))
     assert jump_ramp < 0.2 * jump_step, (jump_ramp, jump_step)
 
 

@@ -1,5 +1,6 @@
 """Bad TOML files end the CLI with exit code 2 and a one-line message that names the key: never a
 traceback, never a run on a silently changed value."""
+
 import os
 import re
 import subprocess
@@ -37,7 +38,7 @@ BAD_SCENARIOS = [
     ("[ftc.observer]\nroots = [-1.0, -2.0, -3.0]\nbandwidth = 5.0", "'roots' and 'bandwidth' conflict"),
     ("[ftc.observer]\nbandwidth = 5.0\norder = 1.5", "ftc.observer.order"),
     ('[nominal]\nkp = "5"', "nominal.kp"),
-    ("[nominal]\nkind = \"gpi\"\n[nominal.observer]\nlambdas = [3.0, 3.0, 1.0]\npaper = {}", "nominal.observer"),
+    ('[nominal]\nkind = "gpi"\n[nominal.observer]\nlambdas = [3.0, 3.0, 1.0]\npaper = {}', "nominal.observer"),
     ("[ftc]\nprefilter_order = true", "ftc.prefilter_order"),
     ("[ftc]\nthreshold = []", "ftc.threshold"),
     ("[actuator_fault]\nonset = 30.0", "actuator_fault.onset"),
@@ -49,7 +50,7 @@ BAD_SCENARIOS = [
     ('[trajectory]\nkind = "square"', "trajectory.kind"),
     ("[trajectory]\namplitude = 1e300\nfrequency = 1e10", "trajectory.amplitude"),
     ("[limits]\ntorque = [1.0, 2.0, 3.0]", "limits.torque"),
-    ("[limits]\nerror_deg = \"2\"", "limits.error_deg"),
+    ('[limits]\nerror_deg = "2"', "limits.error_deg"),
 ]
 
 SWEEP_OK = '[sweep]\ngrid."plant.B" = [0.0, 0.01]\n'
@@ -120,11 +121,20 @@ def test_bad_sweep_toml_exits_2_with_one_line(tmp_path, capsys, text, fragment):
 
 def test_bad_toml_through_the_installed_command(tmp_path):
     """The same in a real process: exit status 2, one line on stderr, nothing on stdout."""
-    for command, text in (("simulate", "seed = inf"), ("tolerance", "[ftc.observer]\norder = 2"),
-                          ("sweep", '[sweep]\ngrid."plant.B" = [0.0]\nstop_on_violation = "false"')):
+    for command, text in (
+        ("simulate", "seed = inf"),
+        ("tolerance", "[ftc.observer]\norder = 2"),
+        ("sweep", '[sweep]\ngrid."plant.B" = [0.0]\nstop_on_violation = "false"'),
+    ):
         path = tmp_path / "bad.toml"
         path.write_text(text, encoding="utf-8")
-        p = subprocess.run([sys.executable, "-m", "gpiftc.cli", command, str(path)], capture_output=True, text=True,
-                           timeout=120, cwd=tmp_path, env={**os.environ, "MPLBACKEND": "Agg"})
+        p = subprocess.run(
+            [sys.executable, "-m", "gpiftc.cli", command, str(path)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            cwd=tmp_path,
+            env={**os.environ, "MPLBACKEND": "Agg"},
+        )
         _refused(p.returncode, p.stderr, command, "error")
         assert p.stdout == ""

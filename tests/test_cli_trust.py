@@ -1,6 +1,7 @@
 """The command line: the tolerance search's options and honest output, every output path checked
 before anything runs, a closed pipe and Ctrl-C handled without a traceback, --version, TOML on
 any supported Python, and the sweep TOML that docs/sweeps.md shows."""
+
 import json
 import math
 import os
@@ -108,16 +109,21 @@ def test_tolerance_says_no_limit_found_up_to_x_with_the_unit(tmp_path):
 
 def test_tolerance_refuses_a_fault_after_the_end(tmp_path):
     cfg = _toml(tmp_path, PD.format(duration=5.0))
-    _one_line_error(_cli("tolerance", cfg), "actuator_fault.onset = 10 s is at or after the end of the "
-                                            "run (duration = 5 s)")
+    _one_line_error(
+        _cli("tolerance", cfg), "actuator_fault.onset = 10 s is at or after the end of the run (duration = 5 s)"
+    )
     _one_line_error(_cli("tolerance", cfg, "--onset", 5), "onset = 5 s")
 
 
 # ----------------------------------------------------------------------------- a closed pipe
 def test_a_closed_stdout_ends_quietly():
     """`gpiftc tolerance | head -5`: the reader is gone when the result is printed."""
-    p = subprocess.Popen([sys.executable, "-m", "gpiftc.cli", "tolerance", "--tol", "0.1"], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [sys.executable, "-m", "gpiftc.cli", "tolerance", "--tol", "0.1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     p.stdout.close()  # no reader: the print fails with EPIPE
     err = p.stderr.read()
     assert p.wait(timeout=300) == 141
@@ -149,16 +155,20 @@ def test_an_unwritable_out_is_refused_before_the_run(tmp_path, command):
 def test_sweep_out_is_checked_before_the_sweep_runs(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
-    cfg = _toml(tmp_path, "[scenario]\nduration = 0.3\n[sweep]\n[sweep.grid]\n\"plant.B\" = [0.0, 0.01]\n")
+    cfg = _toml(tmp_path, '[scenario]\nduration = 0.3\n[sweep]\n[sweep.grid]\n"plant.B" = [0.0, 0.01]\n')
     _one_line_error(_cli("sweep", cfg, "--out", blocker / "sub"), f"--out {str(blocker / 'sub')!r} is not a writable")
     _one_line_error(_cli("sweep", cfg, "--out", blocker), f"--out {str(blocker)!r} is not a directory")
 
 
 # ----------------------------------------------------------------------------- Ctrl-C
 def _start(*args):
-    return subprocess.Popen([sys.executable, "-m", "gpiftc.cli", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    return subprocess.Popen(
+        [sys.executable, "-m", "gpiftc.cli", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def _lines_after_progress(err):
@@ -180,16 +190,22 @@ def test_ctrl_c_on_reproduce_exits_130_with_one_true_line(tmp_path, second):
         p.send_signal(signal.SIGINT)
     rest = p.stderr.read()
     assert p.wait(timeout=120) == 130
-    assert line.strip() == "gpiftc reproduce: interrupted; tables.json was not written (figures may be partial): " \
-                           "rerun to start again"
+    assert (
+        line.strip() == "gpiftc reproduce: interrupted; tables.json was not written (figures may be partial): "
+        "rerun to start again"
+    )
     assert _lines_after_progress(rest) == [] and "Traceback" not in rest
     assert not (tmp_path / "r" / "tables.json").exists()
 
 
 def test_ctrl_c_on_sweep_keeps_the_finished_chunks_and_a_rerun_resumes(tmp_path):
-    cfg = _toml(tmp_path, "[scenario]\nduration = 0.5\ndt = 1e-4\n[scenario.actuator_fault]\nonset = 0.1\n"
-                          "[sweep]\nchunk_size = 1\n[sweep.grid]\n"
-                          '"actuator_fault.magnitude" = {start = 0.0, stop = 6.0, num = 200}\n', "sweep.toml")
+    cfg = _toml(
+        tmp_path,
+        "[scenario]\nduration = 0.5\ndt = 1e-4\n[scenario.actuator_fault]\nonset = 0.1\n"
+        "[sweep]\nchunk_size = 1\n[sweep.grid]\n"
+        '"actuator_fault.magnitude" = {start = 0.0, stop = 6.0, num = 200}\n',
+        "sweep.toml",
+    )
     out = tmp_path / "out"
     p = _start("sweep", cfg, "--out", out, "--no-progress", "--threads", 1)
     chunks = out / "chunks"
@@ -198,8 +214,10 @@ def test_ctrl_c_on_sweep_keeps_the_finished_chunks_and_a_rerun_resumes(tmp_path)
     p.send_signal(signal.SIGINT)
     err = p.stderr.read()
     assert p.wait(timeout=300) == 130, err
-    assert err.strip() == "gpiftc sweep: interrupted; the finished chunks are kept in the output directory: " \
-                          "rerun the same command to resume"
+    assert (
+        err.strip() == "gpiftc sweep: interrupted; the finished chunks are kept in the output directory: "
+        "rerun the same command to resume"
+    )
     kept = len(os.listdir(chunks))
     assert 1 <= kept < 200
     again = _cli("sweep", cfg, "--out", out, "--no-progress")

@@ -1,11 +1,12 @@
 """gpiftc.Controller, the step-by-step cascade controller for loops driven from Python."""
+
 import math
 
 import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import ActuatorFault, Controller, Ftc, GpiController, PlanarArm, Scenario, _core
+from gpiftc import ActuatorFault, Controller, Ftc, GpiController, PlanarArm, Scenario
 from core_calls import integrate_plant
 
 NON_FINITE, DIVERGED, SATURATED = 1, 2, 4
@@ -46,19 +47,32 @@ def drive(sc: Scenario, steps=None):
         for key in ("tau", "tau_commanded", "tau_ftc", "q_nominal", "zhat1", "alarm", "status"):
             rec[key].append(out[key])
         tau_p = out["tau"] + _actuator_fault(sc.actuator_fault, t, n) + _disturbance(sc.disturbance, t, n)
-        qs, qds = integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
-                                        tau_p.reshape(1, n))
+        qs, qds = integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd, tau_p.reshape(1, n))
         q, qd = qs[1].copy(), qds[1].copy()
     return c, {k: np.asarray(v) for k, v in rec.items()}
 
 
-@pytest.mark.parametrize("sc", [
-    Scenario(duration=0.6, actuator_fault=ActuatorFault(3.4, onset=0.2)),
-    Scenario(duration=0.6, dt=1e-3, nominal=GpiController(), ftc=Ftc(injection="torque"), tau_max=0.06,
-             actuator_fault=ActuatorFault(0.05, onset=0.3, shape="ramp")),
-    Scenario(plant=PlanarArm(), duration=0.5, actuator_fault=ActuatorFault([0.0, 2.0], onset=0.1, shape="sinusoid"),
-             tau_max=[60.0, 10.0]),
-], ids=["pendulum-pd", "pendulum-gpi-torque-saturated", "arm-pd"])
+@pytest.mark.parametrize(
+    "sc",
+    [
+        Scenario(duration=0.6, actuator_fault=ActuatorFault(3.4, onset=0.2)),
+        Scenario(
+            duration=0.6,
+            dt=1e-3,
+            nominal=GpiController(),
+            ftc=Ftc(injection="torque"),
+            tau_max=0.06,
+            actuator_fault=ActuatorFault(0.05, onset=0.3, shape="ramp"),
+        ),
+        Scenario(
+            plant=PlanarArm(),
+            duration=0.5,
+            actuator_fault=ActuatorFault([0.0, 2.0], onset=0.1, shape="sinusoid"),
+            tau_max=[60.0, 10.0],
+        ),
+    ],
+    ids=["pendulum-pd", "pendulum-gpi-torque-saturated", "arm-pd"],
+)
 def test_controller_loop_reproduces_simulate(sc):
     assert sc.sensor_fault is None and sc.parameter_fault is None
     res = gpiftc.simulate(sc.replace(decimation=1))
@@ -86,8 +100,9 @@ def test_precomputed_nominal_trajectory_gives_the_same_run():
     assert a.summary == b.summary
 
 
-@pytest.mark.parametrize("bad", [
-    dict(q=np.nan), dict(q=np.inf), dict(dq=-np.inf), dict(dq=np.nan), dict(q_d=np.nan), dict(ddq_d=np.inf)])
+@pytest.mark.parametrize(
+    "bad", [dict(q=np.nan), dict(q=np.inf), dict(dq=-np.inf), dict(dq=np.nan), dict(q_d=np.nan), dict(ddq_d=np.inf)]
+)
 def test_non_finite_input_holds_the_last_torque(bad):
     sc = Scenario(duration=1.0)
     q_d, qd_d, qdd_d = sc.reference()

@@ -1,5 +1,6 @@
 """The docs speak about the product: no work-log wording, every relative link resolves, and the
 README's C++ snippet compiles."""
+
 import glob
 import os
 import re
@@ -10,12 +11,24 @@ import sys
 import pytest
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), os.pardir))
-DOCS = sorted([os.path.join(ROOT, "README.md"), os.path.join(ROOT, "bench", "RESULTS.md")]
-              + glob.glob(os.path.join(ROOT, "docs", "*.md")))
+DOCS = sorted(
+    [os.path.join(ROOT, "README.md"), os.path.join(ROOT, "bench", "RESULTS.md")]
+    + glob.glob(os.path.join(ROOT, "docs", "*.md"))
+)
 PACKAGE = sorted(glob.glob(os.path.join(ROOT, "python", "gpiftc", "*.py")))
 
-WORK_LOG = [r"\bissues?\s*#?\d+", r"\(issue", r"\bsessions?\b", r"\bthis run\b", r"\bour machine\b",
-            r"\bof ours\b", r"\bfound while\b", r"\bthis (machine|vm)\b", r"\bthe same hour\b", r"\bthe report\b"]
+WORK_LOG = [
+    r"\bissues?\s*#?\d+",
+    r"\(issue",
+    r"\bsessions?\b",
+    r"\bthis run\b",
+    r"\bour machine\b",
+    r"\bof ours\b",
+    r"\bfound while\b",
+    r"\bthis (machine|vm)\b",
+    r"\bthe same hour\b",
+    r"\bthe report\b",
+]
 
 
 def _read(path):
@@ -30,8 +43,11 @@ def _rel(path):
 @pytest.mark.parametrize("path", DOCS + PACKAGE, ids=_rel)
 def test_no_work_log_wording(path):
     text = _read(path)
-    found = [(m.group(0), text.count("\n", 0, m.start()) + 1)
-             for pattern in WORK_LOG for m in re.finditer(pattern, text, re.I)]
+    found = [
+        (m.group(0), text.count("\n", 0, m.start()) + 1)
+        for pattern in WORK_LOG
+        for m in re.finditer(pattern, text, re.I)
+    ]
     assert not found, f"{_rel(path)}: work-log wording (phrase, line): {found}"
 
 
@@ -96,22 +112,41 @@ def test_readme_cpp_snippet_compiles(tmp_path):
     if not cxx or not eigen:
         pytest.skip("needs a C++ compiler and Eigen 3.4 (cmeel-eigen or libeigen3-dev)")
     readme = _read(os.path.join(ROOT, "README.md"))
-    section = readme[readme.index("## C++ use"):]
+    section = readme[readme.index("## C++ use") :]
     snippet = re.search(r"```cpp\n(.*?)```", section, re.S).group(1)
     includes = [line for line in snippet.splitlines() if line.startswith("#include")]
     body = "\n".join(line for line in snippet.splitlines() if not line.startswith("#include"))
-    source = "\n".join(includes) + """
+    source = (
+        "\n".join(includes)
+        + """
 int main() {
   const gpiftc::Vec<double, 1> q0 = gpiftc::Vec<double, 1>::Zero(), qd0 = q0, q = q0, qd = q0, q_d = q0,
                                qd_d = q0, qdd_d = q0;
-""" + body + """
+"""
+        + body
+        + """
   return out.status == gpiftc::step_ok ? 0 : 1;
 }
 """
+    )
     src = tmp_path / "snippet.cpp"
     src.write_text(source)
     exe = tmp_path / "snippet"
-    p = subprocess.run([cxx, "-std=c++17", "-O0", "-I", os.path.join(ROOT, "cpp", "include"), "-isystem", eigen,
-                        str(src), "-o", str(exe)], capture_output=True, text=True)
+    p = subprocess.run(
+        [
+            cxx,
+            "-std=c++17",
+            "-O0",
+            "-I",
+            os.path.join(ROOT, "cpp", "include"),
+            "-isystem",
+            eigen,
+            str(src),
+            "-o",
+            str(exe),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     assert subprocess.run([str(exe)]).returncode == 0  # one tick on the reference: status step_ok

@@ -4,6 +4,7 @@ The header's numbers are the scenario's and the kernel's (read back from the hea
 observer matrices are the ZOH of the design (against scipy's expm), it is valid C99 for every
 plant and scalar, the committed examples/firmware_mcu/gains.h is what f1.toml exports today, and
 what the C API cannot run is refused by name."""
+
 from __future__ import annotations
 
 import ast
@@ -28,7 +29,7 @@ INCLUDE = ROOT / "cpp" / "include"
 
 def fields(header: str) -> dict:
     """The `.name = value` initializers of the header, as Python values (INFINITY -> inf)."""
-    body = header[header.index("= {\n") + 4: header.index("\n};")]
+    body = header[header.index("= {\n") + 4 : header.index("\n};")]
     body = re.sub(r"/\*.*?\*/", "", body)
     out = {}
     for m in re.finditer(r"\.(\w+) = (\{[^=]*\}|[^,\n]+)", body):
@@ -58,20 +59,36 @@ def f1_scenario() -> Scenario:
 
 def test_committed_header_is_what_f1_exports():
     committed = (F1.parent / "gains.h").read_text()
-    assert export_header(f1_scenario(), source="f1.toml") == committed, \
+    assert export_header(f1_scenario(), source="f1.toml") == committed, (
         "regenerate: cd examples/firmware_mcu && gpiftc export-firmware f1.toml --out gains.h"
+    )
 
 
 def test_header_holds_the_scenarios_constants_and_the_zoh_matrices():
-    sc = Scenario(actuator_fault=ActuatorFault(3.4), nominal=PdPlus(kp=80.0, kv=40.0), tau_max=3.0,
-                  ftc=Ftc(zeta=8.0, omega_n=50.0, threshold=0.5), dt=2e-4)
+    sc = Scenario(
+        actuator_fault=ActuatorFault(3.4),
+        nominal=PdPlus(kp=80.0, kv=40.0),
+        tau_max=3.0,
+        ftc=Ftc(zeta=8.0, omega_n=50.0, threshold=0.5),
+        dt=2e-4,
+    )
     f = fields(export_header(sc))
     assert f["model"] == sc.design_model.values() and f["model"][6:] == [0.0, 0.0]  # the plant without friction
-    assert (f["kp"], f["kv"], f["zeta"], f["omega_n"], f["threshold"], f["tau_max"]) == \
-        ([80.0], [40.0], [8.0], [50.0], [0.5], [3.0])
+    assert (f["kp"], f["kv"], f["zeta"], f["omega_n"], f["threshold"], f["tau_max"]) == (
+        [80.0],
+        [40.0],
+        [8.0],
+        [50.0],
+        [0.5],
+        [3.0],
+    )
     assert f["dt"] == f["matrices_dt"] == 2e-4 and f["order"] == 3 and f["ftc_enabled"] == 1
-    assert (f["integrator"], f["injection"], f["observer_input"], f["discretization"]) == \
-        ("GPIFTC_RK4", "GPIFTC_INJECT_REFERENCE", "GPIFTC_OBSERVER_FTC_OUTPUT", "GPIFTC_ZOH")
+    assert (f["integrator"], f["injection"], f["observer_input"], f["discretization"]) == (
+        "GPIFTC_RK4",
+        "GPIFTC_INJECT_REFERENCE",
+        "GPIFTC_OBSERVER_FTC_OUTPUT",
+        "GPIFTC_ZOH",
+    )
     lam = list(sc.ftc.observer.lambdas[0])
     assert f["lambdas"] == [lam]
     phi, gu, gy = zoh(np.array(lam), sc.dt)
@@ -84,8 +101,9 @@ def test_header_holds_the_scenarios_constants_and_the_zoh_matrices():
 
 
 def test_lower_order_is_padded_and_prefilter_exported():
-    sc = Scenario(ftc=Ftc(observer=ObserverDesign.bandwidth(30.0, order=1), prefilter_order=2, prefilter_cutoff=200.0),
-                  dt=1e-4)
+    sc = Scenario(
+        ftc=Ftc(observer=ObserverDesign.bandwidth(30.0, order=1), prefilter_order=2, prefilter_cutoff=200.0), dt=1e-4
+    )
     f = fields(export_header(sc, scalar="double"))
     assert f["order"] == 1
     assert f["lambdas"][0][3:] == [0.0, 0.0]
@@ -109,16 +127,33 @@ def test_arm_header_has_two_joints_and_infinite_saturation():
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
-@pytest.mark.parametrize("plant,scalar", [("pendulum", "float"), ("pendulum", "double"), ("planar_arm", "float"),
-                                          ("planar_arm", "double")])
+@pytest.mark.parametrize(
+    "plant,scalar", [("pendulum", "float"), ("pendulum", "double"), ("planar_arm", "float"), ("planar_arm", "double")]
+)
 def test_header_is_valid_c99(tmp_path, plant, scalar):
     sc = Scenario(plant=PlanarArm()) if plant == "planar_arm" else Scenario()
     (tmp_path / "gains.h").write_text(export_header(sc, scalar=scalar))
     ctype = controller_type(sc, scalar)
-    (tmp_path / "use.c").write_text(f'#include "gains.h"\nint main(void) {{ static {ctype} c; '
-                                    f'return {ctype}_init_discrete(&c, &gpiftc_config); }}\n')
-    r = subprocess.run(["cc", "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-fsyntax-only",
-                        "-I", str(INCLUDE), str(tmp_path / "use.c")], capture_output=True, text=True)
+    (tmp_path / "use.c").write_text(
+        f'#include "gains.h"\nint main(void) {{ static {ctype} c; '
+        f"return {ctype}_init_discrete(&c, &gpiftc_config); }}\n"
+    )
+    r = subprocess.run(
+        [
+            "cc",
+            "-std=c99",
+            "-pedantic",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            "-I",
+            str(INCLUDE),
+            str(tmp_path / "use.c"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
 
 

@@ -1,5 +1,6 @@
 """What the cascade FTC is for (the paper's §4 experiments), on the default Scenario: the pendulum,
 PD+ inner loop, default FTC and the sinusoidal disturbance, 20 s at 10 kHz."""
+
 import math
 import warnings
 
@@ -7,8 +8,19 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import (ActuatorFault, Constant, Ftc, Limits, ObserverDesign, ParameterFault, PdPlus, PlanarArm, Scenario,
-                    Sinusoid, _core)
+from gpiftc import (
+    ActuatorFault,
+    Constant,
+    Ftc,
+    Limits,
+    ObserverDesign,
+    ParameterFault,
+    PdPlus,
+    PlanarArm,
+    Scenario,
+    Sinusoid,
+    _core,
+)
 
 T_F = 10.0
 
@@ -31,8 +43,10 @@ def default_runs():
     base = Scenario()
     af = base.replace(actuator_fault=ActuatorFault(3.4, onset=T_F))
     pf = base.replace(parameter_fault=ParameterFault("m", 26.0, onset=T_F))
-    return {name: (_run(sc), _run(sc.replace(ftc=None))) for name, sc in
-            (("nominal", base), ("actuator", af), ("parameter", pf))}
+    return {
+        name: (_run(sc), _run(sc.replace(ftc=None)))
+        for name, sc in (("nominal", base), ("actuator", af), ("parameter", pf))
+    }
 
 
 def test_default_scenario_is_the_papers_setup():
@@ -74,12 +88,21 @@ def test_parameter_fault_ftc_error_smaller_than_pd(default_runs):
     assert ftc.summary.first_alarm_time is not None and ftc.summary.first_alarm_time >= T_F
 
 
-@pytest.mark.parametrize("trajectory", [Constant([0.5, -0.4]), Sinusoid(amplitude=[0.6, 0.8], frequency=0.25)],
-                         ids=["constant", "sinusoid"])
+@pytest.mark.parametrize(
+    "trajectory", [Constant([0.5, -0.4]), Sinusoid(amplitude=[0.6, 0.8], frequency=0.25)], ids=["constant", "sinusoid"]
+)
 def test_arm_recovers_from_actuator_fault_on_one_joint(trajectory):
     t_f = 5.0
-    sc = Scenario(plant=PlanarArm(), nominal=PdPlus(), ftc=Ftc(), trajectory=trajectory, tau_max=math.inf,
-                  limits=Limits(torque=math.inf), actuator_fault=ActuatorFault([0.0, 3.0], onset=t_f), duration=15.0)
+    sc = Scenario(
+        plant=PlanarArm(),
+        nominal=PdPlus(),
+        ftc=Ftc(),
+        trajectory=trajectory,
+        tau_max=math.inf,
+        limits=Limits(torque=math.inf),
+        actuator_fault=ActuatorFault([0.0, 3.0], onset=t_f),
+        duration=15.0,
+    )
     ftc, pd = _run(sc), _run(sc.replace(ftc=None))
     # PD+ alone: the fault leaves a lasting offset f/K_p = 0.03 rad on joint 2
     assert abs(pd.tracking_error[-1, 1]) == pytest.approx(3.0 / 100.0, rel=0.05)
@@ -111,9 +134,19 @@ def test_zoh_observer_is_stable_where_euler_is_not_spectral_radius(order):
 def _slow_scenario(discretization):
     # an FTC whose observer is fast compared with the 333 Hz sampling; torque injection with the
     # error-dynamics input (the consistent observer model) and a PD+ that is stable at this dt
-    return Scenario(dt=DT_SLOW, nominal=PdPlus(20.0, 2.0), actuator_fault=ActuatorFault(0.05, onset=T_F),
-                    ftc=Ftc(zeta=1.0, omega_n=10.0, observer=FAST[1], discretization=discretization,
-                            injection="torque", observer_input="applied_torque"))
+    return Scenario(
+        dt=DT_SLOW,
+        nominal=PdPlus(20.0, 2.0),
+        actuator_fault=ActuatorFault(0.05, onset=T_F),
+        ftc=Ftc(
+            zeta=1.0,
+            omega_n=10.0,
+            observer=FAST[1],
+            discretization=discretization,
+            injection="torque",
+            observer_input="applied_torque",
+        ),
+    )
 
 
 def test_zoh_observer_loop_stays_stable_at_slow_sampling():
@@ -146,9 +179,18 @@ def test_euler_observer_loop_diverges_and_says_so():
 def test_no_instability_warning_for_a_stable_euler_observer():
     """bandwidth(300) at dt = 1e-3: Euler eigenvalues 1 - 0.3 = 0.7, inside the unit circle, in a
     loop that is stable at this dt (the kernel run without saturation stays bounded)."""
-    sc = Scenario(dt=1e-3, duration=5.0, nominal=PdPlus(100.0, 5.0), tau_max=math.inf,
-                  ftc=Ftc(observer=ObserverDesign.bandwidth(300.0), discretization="euler", injection="torque",
-                          observer_input="applied_torque"))
+    sc = Scenario(
+        dt=1e-3,
+        duration=5.0,
+        nominal=PdPlus(100.0, 5.0),
+        tau_max=math.inf,
+        ftc=Ftc(
+            observer=ObserverDesign.bandwidth(300.0),
+            discretization="euler",
+            injection="torque",
+            observer_input="applied_torque",
+        ),
+    )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = gpiftc.simulate(sc)

@@ -1,4 +1,5 @@
 """Observer gains (eq. 4, §4.3) and the discrete GPI observer matrices (docs/discrete-equations.md)."""
+
 import math
 
 import numpy as np
@@ -15,8 +16,9 @@ def _expanded_paper_polynomial(zeta, omega, p):
 
 
 # ----------------------------------------------------------------------------- §4.3 closed forms
-@pytest.mark.parametrize("zeta,omega,p", [(2.0, 10.0, 10.0), (0.7, 3.0, 1.5), (1.0, 60.0, 100.0),
-                                          (0.3, 0.5, 20.0), (5.0, 250.0, 7.0)])
+@pytest.mark.parametrize(
+    "zeta,omega,p", [(2.0, 10.0, 10.0), (0.7, 3.0, 1.5), (1.0, 60.0, 100.0), (0.3, 0.5, 20.0), (5.0, 250.0, 7.0)]
+)
 def test_paper_coefficients_equal_expanded_polynomial(zeta, omega, p):
     expected = _expanded_paper_polynomial(zeta, omega, p)
     assert expected[0] == 1.0 and len(expected) == 6
@@ -33,8 +35,7 @@ def test_paper_default_is_the_papers_design():
     np.testing.assert_allclose(ObserverDesign().lambdas[0], expected, rtol=1e-14)
     # the roots: a double pair of (-2 ± sqrt(3)) * 10 and -10
     roots = np.sort(ObserverDesign.paper().roots()[0].real)
-    np.testing.assert_allclose(roots, np.sort([-10 * (2 + 3**0.5)] * 2 + [-10.0] + [-10 * (2 - 3**0.5)] * 2),
-                               rtol=1e-5)
+    np.testing.assert_allclose(roots, np.sort([-10 * (2 + 3**0.5)] * 2 + [-10.0] + [-10 * (2 - 3**0.5)] * 2), rtol=1e-5)
     assert gpiftc.Ftc().observer == ObserverDesign.paper()
     assert gpiftc.GpiController().observer == ObserverDesign.paper()
 
@@ -192,11 +193,13 @@ def test_bandwidth_design(omega, order):
 
 def test_polynomial_from_roots_and_hurwitz():
     assert _core.polynomial_from_roots([-1, -2]) == [3.0, 2.0]
-    np.testing.assert_allclose(_core.polynomial_from_roots([-1 + 2j, -1 - 2j, -3]), np.real(np.poly([-1 + 2j, -1 - 2j, -3]))[1:])
+    np.testing.assert_allclose(
+        _core.polynomial_from_roots([-1 + 2j, -1 - 2j, -3]), np.real(np.poly([-1 + 2j, -1 - 2j, -3]))[1:]
+    )
     assert _core.is_hurwitz([3.0, 3.0, 1.0])  # (s+1)^3
     assert not _core.is_hurwitz([1.0, 1.0, 1.0, 1.0])  # positive coefficients, roots on the right
     assert not _core.is_hurwitz([1.0, -2.0, 3.0])
-    for p, roots in ROOTS.items():
+    for roots in ROOTS.values():
         assert _core.is_hurwitz(list(np.real(np.poly(roots))[1:]))
         shifted = [r + 1.1 * max(-np.real(roots)) for r in roots]  # move every root right of 0
         assert not _core.is_hurwitz(list(np.real(np.poly(shifted))[1:]))

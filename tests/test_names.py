@@ -1,6 +1,7 @@
 """Names that cannot be misread: dq (velocity) beside q_d (reference), tracking_error (q − q_d),
 design_model beside the nominal controller; the old names still work for one release, with a
 DeprecationWarning. The version is stated once."""
+
 import importlib.metadata
 import re
 from pathlib import Path

@@ -1,5 +1,6 @@
 """The closed loop computed by the C++ kernel (gpiftc.simulate) equals the independent plain-Python
 oracle tests/reference_impl.py tick for tick (docs/discrete-equations.md is the contract)."""
+
 import os
 import sys
 
@@ -7,7 +8,6 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import _core
 from core_calls import parameter_names
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -44,27 +44,48 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
     if isinstance(nom, gpiftc.PdPlus):
         cfg["nominal"] = {"kind": "pdplus", "kp": _vec(nom.kp, n), "kv": _vec(nom.kv, n)}
     else:
-        cfg["nominal"] = {"kind": "gpi", "zeta": _vec(nom.zeta, n), "omega_n": _vec(nom.omega_n, n),
-                          "lambdas": _channels(nom.observer, n), "discretization": nom.discretization,
-                          "observer_input": nom.observer_input}
+        cfg["nominal"] = {
+            "kind": "gpi",
+            "zeta": _vec(nom.zeta, n),
+            "omega_n": _vec(nom.omega_n, n),
+            "lambdas": _channels(nom.observer, n),
+            "discretization": nom.discretization,
+            "observer_input": nom.observer_input,
+        }
     if sc.ftc is None:
         cfg["ftc"] = None
     else:
         f = sc.ftc
-        cfg["ftc"] = {"zeta": _vec(f.zeta, n), "omega_n": _vec(f.omega_n, n), "lambdas": _channels(f.observer, n),
-                      "discretization": f.discretization, "injection": f.injection,
-                      "observer_input": f.observer_input, "threshold": _vec(f.threshold, n)}
+        cfg["ftc"] = {
+            "zeta": _vec(f.zeta, n),
+            "omega_n": _vec(f.omega_n, n),
+            "lambdas": _channels(f.observer, n),
+            "discretization": f.discretization,
+            "injection": f.injection,
+            "observer_input": f.observer_input,
+            "threshold": _vec(f.threshold, n),
+        }
     a = sc.actuator_fault
-    cfg["actuator_fault"] = None if a is None else {
-        "shape": a.shape, "magnitude": _vec(a.magnitude, n), "onset": a.onset, "frequency": a.frequency}
+    cfg["actuator_fault"] = (
+        None
+        if a is None
+        else {"shape": a.shape, "magnitude": _vec(a.magnitude, n), "onset": a.onset, "frequency": a.frequency}
+    )
     s = sc.sensor_fault
-    cfg["sensor_fault"] = None if s is None else {
-        "bias": _vec(s.bias, n), "drift": _vec(s.drift, n), "onset": s.onset}
+    cfg["sensor_fault"] = None if s is None else {"bias": _vec(s.bias, n), "drift": _vec(s.drift, n), "onset": s.onset}
     p = sc.parameter_fault
     cfg["parameter_fault"] = None if p is None else {"name": p.name, "delta": p.delta, "onset": p.onset}
     d = sc.disturbance
-    cfg["disturbance"] = None if d is None else {
-        "offset": _vec(d.offset, n), "amplitude": _vec(d.amplitude, n), "frequency": d.frequency, "phase": d.phase}
+    cfg["disturbance"] = (
+        None
+        if d is None
+        else {
+            "offset": _vec(d.offset, n),
+            "amplitude": _vec(d.amplitude, n),
+            "frequency": d.frequency,
+            "phase": d.phase,
+        }
+    )
     return cfg
 
 
@@ -86,8 +107,10 @@ def compare(sc: gpiftc.Scenario):
     rows = len(res.t)
     assert rows == res.summary.steps_run
     assert rows == sc.steps, "the scenario was meant to stay finite"
-    o = {k: np.asarray(out[k][:rows], dtype=float) for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd",
-                                                                "tau_applied", "tau_ftc", "zhat1")}
+    o = {
+        k: np.asarray(out[k][:rows], dtype=float)
+        for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_ftc", "zhat1")
+    }
     finite = np.ones(rows, dtype=bool)
     for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc", "zhat1"):
         finite &= np.isfinite(getattr(res, k)).all(axis=1) & np.isfinite(o[k]).all(axis=1)
@@ -115,67 +138,103 @@ def compare(sc: gpiftc.Scenario):
 
 PD_1K = gpiftc.PdPlus(100.0, 5.0)  # the paper's K_v = 50 needs dt <= 1e-4 on the pendulum (H = 0.0079)
 FAULT = gpiftc.ActuatorFault(0.5, onset=5.0)
-ARM = dict(plant=gpiftc.PlanarArm(), dt=1e-3, trajectory=gpiftc.Sinusoid(amplitude=[0.5, 0.8], frequency=0.3),
-           tau_max=[50.0, 10.0], limits=gpiftc.Limits(torque=[50.0, 10.0]),
-           disturbance=gpiftc.Disturbance(offset=[0.1, 0.0], amplitude=[0.2, 0.1], frequency=0.7, phase=0.3))
+ARM = dict(
+    plant=gpiftc.PlanarArm(),
+    dt=1e-3,
+    trajectory=gpiftc.Sinusoid(amplitude=[0.5, 0.8], frequency=0.3),
+    tau_max=[50.0, 10.0],
+    limits=gpiftc.Limits(torque=[50.0, 10.0]),
+    disturbance=gpiftc.Disturbance(offset=[0.1, 0.0], amplitude=[0.2, 0.1], frequency=0.7, phase=0.3),
+)
 
 CASES = {
     # PD+ inner, the default FTC (reference injection, ftc_output), every fault kind at once.
     "pendulum-pd-reference-all-faults": gpiftc.Scenario(
-        dt=1e-3, nominal=PD_1K, actuator_fault=gpiftc.ActuatorFault(0.5, onset=4.0),
+        dt=1e-3,
+        nominal=PD_1K,
+        actuator_fault=gpiftc.ActuatorFault(0.5, onset=4.0),
         sensor_fault=gpiftc.SensorFault(bias=0.01, drift=0.001, onset=8.0),
-        parameter_fault=gpiftc.ParameterFault("m", 0.2, onset=12.0)),
+        parameter_fault=gpiftc.ParameterFault("m", 0.2, onset=12.0),
+    ),
     # the same at the default 10 kHz with the paper's gains and fault sizes (shorter: the oracle is slow)
     "pendulum-pd-reference-all-faults-dt1e-4": gpiftc.Scenario(
-        dt=1e-4, duration=4.0, actuator_fault=gpiftc.ActuatorFault(3.4, onset=0.5),
+        dt=1e-4,
+        duration=4.0,
+        actuator_fault=gpiftc.ActuatorFault(3.4, onset=0.5),
         sensor_fault=gpiftc.SensorFault(bias=0.01, drift=0.002, onset=1.5),
-        parameter_fault=gpiftc.ParameterFault("m", 0.5, onset=2.5)),
+        parameter_fault=gpiftc.ParameterFault("m", 0.5, onset=2.5),
+    ),
     # GPI inner (ZOH, commanded input), sinusoidal disturbance and a step fault
     "pendulum-gpi-zoh": gpiftc.Scenario(dt=1e-3, nominal=gpiftc.GpiController(), actuator_fault=FAULT),
     # both observers forward Euler
     "pendulum-gpi-euler-ftc-euler": gpiftc.Scenario(
-        dt=1e-3, nominal=gpiftc.GpiController(discretization="euler"), ftc=gpiftc.Ftc(discretization="euler"),
-        actuator_fault=FAULT),
+        dt=1e-3,
+        nominal=gpiftc.GpiController(discretization="euler"),
+        ftc=gpiftc.Ftc(discretization="euler"),
+        actuator_fault=FAULT,
+    ),
     # torque injection with the error-dynamics observer input
     "pendulum-pd-torque-applied": gpiftc.Scenario(
-        dt=1e-3, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque", observer_input="applied_torque"),
-        actuator_fault=FAULT),
+        dt=1e-3,
+        nominal=PD_1K,
+        ftc=gpiftc.Ftc(injection="torque", observer_input="applied_torque"),
+        actuator_fault=FAULT,
+    ),
     # torque injection with eq. (13) read literally: tau_FTC and zhat1 grow slowly; 12 s
     "pendulum-pd-torque-ftc-output": gpiftc.Scenario(
-        dt=1e-3, duration=12.0, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque"), actuator_fault=FAULT),
+        dt=1e-3, duration=12.0, nominal=PD_1K, ftc=gpiftc.Ftc(injection="torque"), actuator_fault=FAULT
+    ),
     # reference injection + applied_torque: the loop gain is multiplied by K_p, stable for K_p = 1.
     # (With K_p = 100 the loop chatters against the saturation from t = 0 and round-off differences
     # pass 1e-9 after ~0.03 s; that combination is not compared.)
     "pendulum-pd-reference-applied": gpiftc.Scenario(
-        dt=1e-3, nominal=gpiftc.PdPlus(1.0, 0.2), ftc=gpiftc.Ftc(observer_input="applied_torque"),
-        actuator_fault=FAULT),
+        dt=1e-3, nominal=gpiftc.PdPlus(1.0, 0.2), ftc=gpiftc.Ftc(observer_input="applied_torque"), actuator_fault=FAULT
+    ),
     # saturation active (~3% of the ticks, in the nominal model too), GPI observer fed the applied torque
     "pendulum-gpi-applied-saturated": gpiftc.Scenario(
-        dt=1e-3, nominal=gpiftc.GpiController(observer_input="applied"), tau_max=0.06,
-        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0)),
+        dt=1e-3,
+        nominal=gpiftc.GpiController(observer_input="applied"),
+        tau_max=0.06,
+        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0),
+    ),
     # saturation with PD+, and a designer's model that differs from the plant (Scenario.model)
     "pendulum-pd-saturated-model-mismatch": gpiftc.Scenario(
-        dt=1e-3, nominal=PD_1K, tau_max=0.06, model=gpiftc.Pendulum(M=0.09, m=0.045, B=0.005, Fc=0.0),
-        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0)),
+        dt=1e-3,
+        nominal=PD_1K,
+        tau_max=0.06,
+        model=gpiftc.Pendulum(M=0.09, m=0.045, B=0.005, Fc=0.0),
+        actuator_fault=gpiftc.ActuatorFault(0.01, onset=5.0),
+    ),
     # semi-implicit Euler plant integrator, rest-to-rest motion, ramp fault
     "pendulum-pd-semi-implicit-euler-ramp": gpiftc.Scenario(
-        dt=1e-3, nominal=PD_1K, integrator="semi_implicit_euler",
+        dt=1e-3,
+        nominal=PD_1K,
+        integrator="semi_implicit_euler",
         trajectory=gpiftc.RestToRest(start=0.0, goal=1.0, duration=4.0, t0=1.0),
-        actuator_fault=gpiftc.ActuatorFault(0.02, onset=3.0, shape="ramp")),
+        actuator_fault=gpiftc.ActuatorFault(0.02, onset=3.0, shape="ramp"),
+    ),
     # the arm: PD+ inner, default FTC with per-joint thresholds, every fault kind
     "arm-pd-reference-all-faults": gpiftc.Scenario(
-        nominal=gpiftc.PdPlus([100.0, 50.0], [10.0, 2.0]), ftc=gpiftc.Ftc(threshold=[0.5, 2.0]),
+        nominal=gpiftc.PdPlus([100.0, 50.0], [10.0, 2.0]),
+        ftc=gpiftc.Ftc(threshold=[0.5, 2.0]),
         actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0),
         sensor_fault=gpiftc.SensorFault(bias=[0.005, -0.003], drift=[0.0, 0.001], onset=9.0),
-        parameter_fault=gpiftc.ParameterFault("m2", 0.5, onset=13.0), **ARM),
+        parameter_fault=gpiftc.ParameterFault("m2", 0.5, onset=13.0),
+        **ARM,
+    ),
     # measurement noise (the specified generator of random.hpp) with the prefilter-free default FTC
     "pendulum-pd-reference-noise": gpiftc.Scenario(
-        dt=1e-3, nominal=PD_1K, noise_std=1e-5, seed=12345, actuator_fault=FAULT),
+        dt=1e-3, nominal=PD_1K, noise_std=1e-5, seed=12345, actuator_fault=FAULT
+    ),
     # the arm: GPI inner, torque injection, sinusoidal fault
     "arm-gpi-torque-sinusoid-fault": gpiftc.Scenario(
-        nominal=gpiftc.GpiController(zeta=2.0, omega_n=20.0), ftc=gpiftc.Ftc(injection="torque", zeta=2.0, omega_n=20.0),
+        nominal=gpiftc.GpiController(zeta=2.0, omega_n=20.0),
+        ftc=gpiftc.Ftc(injection="torque", zeta=2.0, omega_n=20.0),
         actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0, shape="sinusoid", frequency=0.5),
-        noise_std=[1e-5, 2e-5], seed=7, **ARM),
+        noise_std=[1e-5, 2e-5],
+        seed=7,
+        **ARM,
+    ),
 }
 
 
@@ -208,4 +267,5 @@ def test_scenario_to_cfg_uses_the_nominal_model():
     assert cfg["steps"] == 5000 and len(cfg["q_d"]) == 5000
     model = gpiftc.Pendulum(m=0.07)
     assert scenario_to_cfg(sc.replace(model=model))["model"]["params"] == dict(
-        zip(parameter_names("pendulum"), model.values()))
+        zip(parameter_names("pendulum"), model.values())
+    )

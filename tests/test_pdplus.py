@@ -1,6 +1,7 @@
 """PD+ (eqs. 20-21) under a constant actuator fault: the steady state of
 H q̈ + g(q) + B q̇ = K_p (q_d - q) - K_v q̇ + g(q) + f is q - q_d = K_p⁻¹ f (the plant's g equals the
 nominal model's, which only lacks the friction, and q̇ -> 0 so viscous friction vanishes)."""
+
 import numpy as np
 import pytest
 
@@ -9,9 +10,19 @@ from gpiftc import ActuatorFault, Constant, Limits, PdPlus, Pendulum, PlanarArm,
 
 
 def _run(plant, nominal, value, f, onset, duration, dt=1e-4):
-    sc = Scenario(plant=plant, nominal=nominal, ftc=None, trajectory=Constant(value), disturbance=None,
-                  actuator_fault=ActuatorFault(magnitude=f, onset=onset), tau_max=np.inf,
-                  limits=Limits(error_deg=180.0, torque=np.inf), dt=dt, duration=duration, decimation=100)
+    sc = Scenario(
+        plant=plant,
+        nominal=nominal,
+        ftc=None,
+        trajectory=Constant(value),
+        disturbance=None,
+        actuator_fault=ActuatorFault(magnitude=f, onset=onset),
+        tau_max=np.inf,
+        limits=Limits(error_deg=180.0, torque=np.inf),
+        dt=dt,
+        duration=duration,
+        decimation=100,
+    )
     r = gpiftc.simulate(sc)
     assert r.summary.bounded
     return sc, r

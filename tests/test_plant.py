@@ -1,5 +1,6 @@
 """The plant models and the fixed-step integrators (`_core.integrate_plant`) against scipy's solve_ivp
 on the equations of docs/discrete-equations.md (eq. 19 and the Kelly-Santibanez arm)."""
+
 import math
 import os
 import sys
@@ -35,14 +36,21 @@ def arm_rhs(a: gpiftc.PlanarArm, tau):
     def f(t, x):
         q1, q2, v1, v2 = x
         c2, s2 = math.cos(q2), math.sin(q2)
-        H = np.array([[a.m1 * a.lc1**2 + a.m2 * (a.l1**2 + a.lc2**2 + 2 * a.l1 * a.lc2 * c2) + a.I1 + a.I2,
-                       a.m2 * (a.lc2**2 + a.l1 * a.lc2 * c2) + a.I2],
-                      [a.m2 * (a.lc2**2 + a.l1 * a.lc2 * c2) + a.I2, a.m2 * a.lc2**2 + a.I2]])
+        H = np.array(
+            [
+                [
+                    a.m1 * a.lc1**2 + a.m2 * (a.l1**2 + a.lc2**2 + 2 * a.l1 * a.lc2 * c2) + a.I1 + a.I2,
+                    a.m2 * (a.lc2**2 + a.l1 * a.lc2 * c2) + a.I2,
+                ],
+                [a.m2 * (a.lc2**2 + a.l1 * a.lc2 * c2) + a.I2, a.m2 * a.lc2**2 + a.I2],
+            ]
+        )
         h = a.m2 * a.l1 * a.lc2 * s2
         C = np.array([[-h * v2, -h * (v1 + v2)], [h * v1, 0.0]])
         s12 = math.sin(q1 + q2)
-        g = np.array([(a.m1 * a.lc1 + a.m2 * a.l1) * a.g * math.sin(q1) + a.m2 * a.lc2 * a.g * s12,
-                      a.m2 * a.lc2 * a.g * s12])
+        g = np.array(
+            [(a.m1 * a.lc1 + a.m2 * a.l1) * a.g * math.sin(q1) + a.m2 * a.lc2 * a.g * s12, a.m2 * a.lc2 * a.g * s12]
+        )
         fr = np.array([a.B1 * v1 + a.Fc1 * np.sign(v1), a.B2 * v2 + a.Fc2 * np.sign(v2)])
         v = np.array([v1, v2])
         acc = np.linalg.solve(H, np.asarray(tau) - C @ v - g - fr)
@@ -57,8 +65,7 @@ def solve_piecewise(rhs_of, x0, dt, pieces):
     t0 = 0.0
     for steps, tau in pieces:
         t_eval = t0 + dt * np.arange(1, steps + 1)
-        sol = solve_ivp(rhs_of(tau), (t0, t_eval[-1]), xs[-1], t_eval=t_eval, method="DOP853", rtol=1e-10,
-                        atol=1e-12)
+        sol = solve_ivp(rhs_of(tau), (t0, t_eval[-1]), xs[-1], t_eval=t_eval, method="DOP853", rtol=1e-10, atol=1e-12)
         assert sol.success
         xs.extend(sol.y.T)
         t0 = t_eval[-1]
@@ -66,8 +73,9 @@ def solve_piecewise(rhs_of, x0, dt, pieces):
 
 
 def torque_table(pieces, n):
-    return np.concatenate([np.tile(np.atleast_1d(np.asarray(tau, dtype=float)), (steps, 1)) for steps, tau in pieces]
-                          ).reshape(-1, n)
+    return np.concatenate(
+        [np.tile(np.atleast_1d(np.asarray(tau, dtype=float)), (steps, 1)) for steps, tau in pieces]
+    ).reshape(-1, n)
 
 
 def integrate(plant, pieces, q0, qd0, dt, integrator="rk4"):
@@ -78,9 +86,11 @@ def integrate(plant, pieces, q0, qd0, dt, integrator="rk4"):
 
 
 # ----------------------------------------------------------------------------- pendulum
-@pytest.mark.parametrize("plant", [gpiftc.Pendulum(B=0.0, Fc=0.0),
-                                   gpiftc.Pendulum(L=0.5, M=0.3, m=0.2, N=1.0, J=0.01, g=9.81, B=0.0, Fc=0.0)],
-                         ids=["paper-frictionless", "direct-drive"])
+@pytest.mark.parametrize(
+    "plant",
+    [gpiftc.Pendulum(B=0.0, Fc=0.0), gpiftc.Pendulum(L=0.5, M=0.3, m=0.2, N=1.0, J=0.01, g=9.81, B=0.0, Fc=0.0)],
+    ids=["paper-frictionless", "direct-drive"],
+)
 @pytest.mark.parametrize("q0,qd0", [(1.0, 0.0), (-2.5, 0.7)])
 def test_pendulum_free_response(plant, q0, qd0):
     dt, T = 1e-3, 8.0
@@ -102,8 +112,9 @@ def test_pendulum_free_response_with_viscous_friction_decays():
     assert abs(q[-1, 0]) < 0.5 * 1.2
 
 
-@pytest.mark.parametrize("plant", [gpiftc.Pendulum(B=0.0, Fc=0.0), gpiftc.Pendulum(B=0.01, Fc=0.0)],
-                         ids=["frictionless", "viscous"])
+@pytest.mark.parametrize(
+    "plant", [gpiftc.Pendulum(B=0.0, Fc=0.0), gpiftc.Pendulum(B=0.01, Fc=0.0)], ids=["frictionless", "viscous"]
+)
 def test_pendulum_forced_piecewise_constant_torque(plant):
     dt = 1e-3
     pieces = [(1500, 0.005), (1000, -0.012), (2000, 0.02), (1500, 0.0), (1000, -0.004)]
@@ -177,8 +188,7 @@ def test_semi_implicit_euler_formula():
 
 def test_sign_of_zero_velocity_is_zero():
     """At rest with q = 0 and no torque the Coulomb term vanishes: the plant stays put."""
-    q, qd = integrate_plant("pendulum", gpiftc.Pendulum(Fc=0.5).values(), "rk4", 1e-3, [0.0], [0.0],
-                                  np.zeros((10, 1)))
+    q, qd = integrate_plant("pendulum", gpiftc.Pendulum(Fc=0.5).values(), "rk4", 1e-3, [0.0], [0.0], np.zeros((10, 1)))
     assert np.all(q == 0.0) and np.all(qd == 0.0)
 
 
@@ -192,5 +202,6 @@ def test_integrate_plant_rejects_bad_input():
     with pytest.raises(ValueError, match="tau"):
         integrate_plant("pendulum", p, "rk4", 1e-3, [0.0], [0.0], np.zeros((3, 2)))
     with pytest.raises(ValueError, match="pendulum.J"):
-        integrate_plant("pendulum", [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0], "rk4", 1e-3, [0.0], [0.0],
-                              np.zeros((3, 1)))
+        integrate_plant(
+            "pendulum", [0.24, 0.0883, 0.05, 26.0, -1.0, 9.8, 0.0, 0.0], "rk4", 1e-3, [0.0], [0.0], np.zeros((3, 1))
+        )

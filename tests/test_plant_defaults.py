@@ -1,5 +1,6 @@
 """Each plant brings its own defaults (saturation, Definition 1 limits, reference): the default
 scenario of every plant is a meaningful run, and the pendulum's defaults are the paper's."""
+
 import math
 import warnings
 
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import (ActuatorFault, Constant, Ftc, Limits, Pendulum, PlanarArm, RestToRest, Scenario, Sinusoid, _core)
+from gpiftc import ActuatorFault, Constant, Ftc, Limits, Pendulum, PlanarArm, RestToRest, Scenario, Sinusoid
 from core_calls import integrate_plant
 
 
@@ -16,8 +17,11 @@ def test_pendulum_defaults_are_the_papers():
     d = Pendulum.defaults()
     assert (d.tau_max, d.torque_limit, d.error_deg) == ((4.48,), (4.48,), 2.0)
     assert d.trajectory == Sinusoid(amplitude=math.pi / 2, frequency=0.2)
-    explicit = Scenario(tau_max=4.48, limits=Limits(error_deg=2.0, torque=4.48),
-                        trajectory=Sinusoid(amplitude=math.pi / 2, frequency=0.2))
+    explicit = Scenario(
+        tau_max=4.48,
+        limits=Limits(error_deg=2.0, torque=4.48),
+        trajectory=Sinusoid(amplitude=math.pi / 2, frequency=0.2),
+    )
     assert Scenario() == explicit and repr(Scenario()) == repr(explicit)
 
 

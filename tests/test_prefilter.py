@@ -1,4 +1,5 @@
 """The optional prefilter on e: it lowers the torque noise and leaves noise-free tracking alone."""
+
 import numpy as np
 import pytest
 
@@ -36,8 +37,13 @@ def test_prefilter_order_zero_is_identity():
     assert _core.prefilter_response(0, 1.0, 1.0, 1e-3, u) == u
 
 
-@pytest.mark.parametrize("kw, msg", [({"prefilter_order": 3}, "ftc.prefilter_order must be an integer in 0..2"),
-                                     ({"prefilter_cutoff": -1.0}, "ftc.prefilter_cutoff must be positive")])
+@pytest.mark.parametrize(
+    "kw, msg",
+    [
+        ({"prefilter_order": 3}, "ftc.prefilter_order must be an integer in 0..2"),
+        ({"prefilter_cutoff": -1.0}, "ftc.prefilter_cutoff must be positive"),
+    ],
+)
 def test_prefilter_bad_input(kw, msg):
     with pytest.raises(ValueError, match=msg):
         Ftc(**kw)

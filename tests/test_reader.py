@@ -1,5 +1,6 @@
 """What a reader sees: the torque the plant receives, Result.to_dataframe / --csv, the tables'
 units and disagreement notes, the figures and their formats, the sweep plots' labels."""
+
 import csv
 import math
 import os
@@ -48,8 +49,20 @@ def test_tau_plant_is_saturated_torque_plus_fault_and_disturbance(ftc):
 def test_to_dataframe_columns_are_the_trace():
     r = gpiftc.simulate(_short())
     df = r.to_dataframe()
-    assert list(df.columns) == ["t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd", "tau_applied", "tau_plant",
-                                "tau_ftc", "zhat1", "alarm"]
+    assert list(df.columns) == [
+        "t",
+        "q",
+        "dq",
+        "q_d",
+        "q_n",
+        "tracking_error",
+        "tau_cmd",
+        "tau_applied",
+        "tau_plant",
+        "tau_ftc",
+        "zhat1",
+        "alarm",
+    ]
     assert len(df) == len(r.t) == math.ceil(20000 / 7)
     for name in df.columns:
         a = getattr(r, name)
@@ -58,8 +71,9 @@ def test_to_dataframe_columns_are_the_trace():
 
 
 def test_to_dataframe_names_each_joint():
-    sc = Scenario(plant=PlanarArm(), duration=0.5, tau_max=100.0, limits=Limits(torque=100.0),
-                  trajectory=Sinusoid(amplitude=0.3))
+    sc = Scenario(
+        plant=PlanarArm(), duration=0.5, tau_max=100.0, limits=Limits(torque=100.0), trajectory=Sinusoid(amplitude=0.3)
+    )
     r = gpiftc.simulate(sc)
     df = r.to_dataframe()
     assert "q[0]" in df and "q[1]" in df and "tau_plant[1]" in df and "q" not in df
@@ -142,10 +156,17 @@ def _rows(perturb=None):
     rows = []
     for table, controls in reproduce.PAPER.items():
         for control, (tau, err, mag) in controls.items():
-            r = {"table": table, "control": control, "max_torque": tau, "max_error_deg": err,
-                 "fault_magnitude": mag, "limited_by": None if table == 1 else "error",
-                 "alarm_time": 10.1 if control.startswith("FTC") and table > 1 else None, "false_alarm": False,
-                 "paper": {"max_torque": tau, "max_error_deg": err, "fault_magnitude": mag}}
+            r = {
+                "table": table,
+                "control": control,
+                "max_torque": tau,
+                "max_error_deg": err,
+                "fault_magnitude": mag,
+                "limited_by": None if table == 1 else "error",
+                "alarm_time": 10.1 if control.startswith("FTC") and table > 1 else None,
+                "false_alarm": False,
+                "paper": {"max_torque": tau, "max_error_deg": err, "fault_magnitude": mag},
+            }
             for (t, c, col), factor in (perturb or {}).items():
                 if (t, c) == (table, control):
                     r[col] = r[col] * factor
@@ -158,7 +179,7 @@ def test_tables_flag_only_cells_beyond_ten_percent():
     flagged = re.findall(r"\d+\.\d{3} \[(\d+)\]", text)
     assert flagged == ["1"], text
     assert f"{26.22 * 1.11:.3f} [1]" in text
-    assert f"see docs/reproduction.md#pd-mass-fault" in text
+    assert "see docs/reproduction.md#pd-mass-fault" in text
     assert reproduce.format_tables(_rows()).count("[1]") == 0
 
 
@@ -203,8 +224,14 @@ def test_every_disagreement_section_exists_in_docs():
 
 # ----------------------------------------------------------------------------- figures
 def test_result_plot_one_torque_axis_per_joint_with_its_limit():
-    sc = Scenario(plant=PlanarArm(), duration=1.0, tau_max=[50.0, 20.0], limits=Limits(torque=[60.0, 30.0]),
-                  trajectory=Sinusoid(amplitude=0.3), actuator_fault=ActuatorFault(magnitude=[5.0, 0.0], onset=0.5))
+    sc = Scenario(
+        plant=PlanarArm(),
+        duration=1.0,
+        tau_max=[50.0, 20.0],
+        limits=Limits(torque=[60.0, 30.0]),
+        trajectory=Sinusoid(amplitude=0.3),
+        actuator_fault=ActuatorFault(magnitude=[5.0, 0.0], onset=0.5),
+    )
     r = gpiftc.simulate(sc)
     fig = r.plot()
     assert fig._suptitle.get_text() == "2-link planar arm, FTC around PD+"
@@ -213,8 +240,11 @@ def test_result_plot_one_torque_axis_per_joint_with_its_limit():
     for i, (limit, sat) in enumerate(((60.0, 50.0), (30.0, 20.0))):
         ax = axes[1 + i]
         assert f"joint {i + 1}" in ax.get_ylabel() and "[N·m]" in ax.get_ylabel()
-        levels = {round(line.get_ydata()[0], 9) for line in ax.get_lines() if len(set(line.get_ydata())) == 1
-                  and line.get_xdata()[0] == 0 and len(line.get_xdata()) == 2}
+        levels = {
+            round(line.get_ydata()[0], 9)
+            for line in ax.get_lines()
+            if len(set(line.get_ydata())) == 1 and line.get_xdata()[0] == 0 and len(line.get_xdata()) == 2
+        }
         assert {limit, -limit, sat, -sat} <= levels, levels
         plant = next(line for line in ax.get_lines() if line.get_label().startswith("τ the plant receives"))
         np.testing.assert_array_equal(plant.get_ydata(), r.tau_plant[:, i])
@@ -260,7 +290,10 @@ def test_quantity_labels_name_and_unit():
     assert plots.quantity_label("actuator_fault.onset") == "actuator fault onset t_f [s]"
     assert plots.quantity_label("plant.B") == "viscous friction B [N·m·s/rad]"
     assert plots.quantity_label("model.m") == "extra mass m (nominal model) [kg]"
-    assert plots.quantity_label("actuator_fault.magnitude[1]") == "actuator fault magnitude a (joint 2) [N·m; N·m/s for a ramp]"
+    assert (
+        plots.quantity_label("actuator_fault.magnitude[1]")
+        == "actuator fault magnitude a (joint 2) [N·m; N·m/s for a ramp]"
+    )
     assert plots.quantity_label("max_error_deg") == "max |q − q_d| [°]"
     assert plots.quantity_label("plant.unknown") == "plant.unknown"
 
@@ -268,8 +301,14 @@ def test_quantity_labels_name_and_unit():
 def test_sweep_plots_label_axes_and_count_what_was_drawn():
     from gpiftc.sweep import plot_tolerance_map, plot_tolerated_histogram
 
-    dtype = [("actuator_fault.magnitude", float), ("actuator_fault.onset", float), ("sample", int),
-             ("max_error_deg", float), ("error_limit_deg", float), ("tolerant", bool)]
+    dtype = [
+        ("actuator_fault.magnitude", float),
+        ("actuator_fault.onset", float),
+        ("sample", int),
+        ("max_error_deg", float),
+        ("error_limit_deg", float),
+        ("tolerant", bool),
+    ]
     rows = []
     for s in range(5):
         for m in (1.0, 2.0, 3.0):

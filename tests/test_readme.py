@@ -1,4 +1,5 @@
 """The README's examples run as written and print what the README says they print."""
+
 import os
 import re
 

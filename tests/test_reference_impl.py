@@ -23,8 +23,20 @@ PEND = {"L": 0.5, "M": 0.3, "m": 0.2, "N": 1.0, "J": 0.01, "g": 9.81, "B": 0.05,
 PEND_H = PEND["J"] + PEND["L"] ** 2 / PEND["N"] ** 2 * (PEND["M"] / 3.0 + PEND["m"])
 
 # Kelly-Santibanez Pelican prototype.
-ARM = {"m1": 6.5225, "m2": 2.0458, "l1": 0.26, "lc1": 0.0983, "lc2": 0.0229, "I1": 0.1213,
-       "I2": 0.0116, "g": 9.81, "B1": 2.288, "B2": 0.175, "Fc1": 7.17, "Fc2": 1.734}
+ARM = {
+    "m1": 6.5225,
+    "m2": 2.0458,
+    "l1": 0.26,
+    "lc1": 0.0983,
+    "lc2": 0.0229,
+    "I1": 0.1213,
+    "I2": 0.0116,
+    "g": 9.81,
+    "B1": 2.288,
+    "B2": 0.175,
+    "Fc1": 7.17,
+    "Fc2": 1.734,
+}
 ARM_SMOOTH = dict(ARM, Fc1=0.0, Fc2=0.0)
 
 
@@ -61,6 +73,7 @@ def _poly_from_roots(roots):
 # plant / integrator
 # ---------------------------------------------------------------------------------------------
 
+
 def test_pendulum_rk4_matches_solve_ivp():
     dt, T = 1e-3, 5.0
     K = int(round(T / dt))
@@ -93,8 +106,7 @@ def test_arm_rk4_matches_solve_ivp():
         return [x[2], x[3], a[0], a[1]]
 
     t_eval = [k * dt for k in range(K + 1)]
-    sol = solve_ivp(rhs, (0.0, T), [0.5, -0.4, 0.0, 0.0], t_eval=t_eval, rtol=1e-10, atol=1e-12,
-                    method="DOP853")
+    sol = solve_ivp(rhs, (0.0, T), [0.5, -0.4, 0.0, 0.0], t_eval=t_eval, rtol=1e-10, atol=1e-12, method="DOP853")
     err = max(abs(qs[k][j] - sol.y[j][k]) for k in range(K + 1) for j in range(2))
     assert err < 1e-6
 
@@ -103,15 +115,28 @@ def test_arm_model_against_numpy_matrices():
     q, qd, tau = [0.7, -1.1], [0.4, -0.9], [2.0, -0.5]
     P = ARM
     c2, s2 = math.cos(q[1]), math.sin(q[1])
-    H = np.array([[P["m1"] * P["lc1"] ** 2 + P["m2"] * (P["l1"] ** 2 + P["lc2"] ** 2 + 2 * P["l1"] * P["lc2"] * c2)
-                   + P["I1"] + P["I2"], P["m2"] * (P["lc2"] ** 2 + P["l1"] * P["lc2"] * c2) + P["I2"]],
-                  [0.0, P["m2"] * P["lc2"] ** 2 + P["I2"]]])
+    H = np.array(
+        [
+            [
+                P["m1"] * P["lc1"] ** 2
+                + P["m2"] * (P["l1"] ** 2 + P["lc2"] ** 2 + 2 * P["l1"] * P["lc2"] * c2)
+                + P["I1"]
+                + P["I2"],
+                P["m2"] * (P["lc2"] ** 2 + P["l1"] * P["lc2"] * c2) + P["I2"],
+            ],
+            [0.0, P["m2"] * P["lc2"] ** 2 + P["I2"]],
+        ]
+    )
     H[1, 0] = H[0, 1]
     h = P["m2"] * P["l1"] * P["lc2"] * s2
     C = np.array([[-h * qd[1], -h * (qd[0] + qd[1])], [h * qd[0], 0.0]])
-    g = np.array([(P["m1"] * P["lc1"] + P["m2"] * P["l1"]) * P["g"] * math.sin(q[0])
-                  + P["m2"] * P["lc2"] * P["g"] * math.sin(q[0] + q[1]),
-                  P["m2"] * P["lc2"] * P["g"] * math.sin(q[0] + q[1])])
+    g = np.array(
+        [
+            (P["m1"] * P["lc1"] + P["m2"] * P["l1"]) * P["g"] * math.sin(q[0])
+            + P["m2"] * P["lc2"] * P["g"] * math.sin(q[0] + q[1]),
+            P["m2"] * P["lc2"] * P["g"] * math.sin(q[0] + q[1]),
+        ]
+    )
     fr = np.array([P["B1"] * qd[0] + P["Fc1"] * np.sign(qd[0]), P["B2"] * qd[1] + P["Fc2"] * np.sign(qd[1])])
     expected = np.linalg.solve(H, np.array(tau) - C @ np.array(qd) - g - fr)
     got = ref.plant_accel("arm", P, q, qd, tau)
@@ -173,8 +198,16 @@ PDP_PEND = {"kind": "pdplus", "kp": [20.0], "kv": [2.0]}
 
 def test_pdplus_step_fault_pendulum():
     f, kp = 0.4, 20.0
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 4000, [0.5], PDP_PEND,
-               actuator_fault={"shape": "step", "magnitude": [f], "onset": 0.5, "frequency": 0.0})
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        1,
+        1e-3,
+        4000,
+        [0.5],
+        PDP_PEND,
+        actuator_fault={"shape": "step", "magnitude": [f], "onset": 0.5, "frequency": 0.0},
+    )
     out = ref.simulate_reference(cfg)
     assert len(out["t"]) == 4000
     # before the onset the plant sits exactly on the reference
@@ -191,8 +224,16 @@ def test_pdplus_step_fault_arm_with_coulomb_friction_off():
     f = [3.0, -1.0]
     kp = [200.0, 50.0]
     nominal = {"kind": "pdplus", "kp": kp, "kv": [30.0, 3.0]}
-    cfg = _cfg("arm", ARM_SMOOTH, 2, 1e-3, 3000, [0.6, -0.3], nominal,
-               actuator_fault={"shape": "step", "magnitude": f, "onset": 0.2, "frequency": 0.0})
+    cfg = _cfg(
+        "arm",
+        ARM_SMOOTH,
+        2,
+        1e-3,
+        3000,
+        [0.6, -0.3],
+        nominal,
+        actuator_fault={"shape": "step", "magnitude": f, "onset": 0.2, "frequency": 0.0},
+    )
     out = ref.simulate_reference(cfg)
     for j in range(2):
         assert abs(out["error"][-1][j] - f[j] / kp[j]) < 0.01 * abs(f[j] / kp[j])
@@ -200,13 +241,15 @@ def test_pdplus_step_fault_arm_with_coulomb_friction_off():
 
 def test_sensor_bias_shifts_true_position():
     b = 0.05
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 3000, [0.5], PDP_PEND,
-               sensor_fault={"bias": [b], "drift": [0.0], "onset": 0.3})
+    cfg = _cfg(
+        "pendulum", PEND, 1, 1e-3, 3000, [0.5], PDP_PEND, sensor_fault={"bias": [b], "drift": [0.0], "onset": 0.3}
+    )
     out = ref.simulate_reference(cfg)
     assert abs(out["error"][299][0]) < 1e-12
     # PD+ compensates gravity at the measured q_m = q + b, the plant feels g(q):
     # steady state Kp (r - q - b) + G (sin(q + b) - sin q) = 0
     from scipy.optimize import brentq
+
     G = (1.0 / PEND["N"]) * (PEND["M"] / 2.0 + PEND["m"]) * PEND["g"] * PEND["L"]
     q_ss = brentq(lambda x: 20.0 * (0.5 - x - b) + G * (math.sin(x + b) - math.sin(x)), -1.0, 1.0)
     assert abs(out["q"][-1][0] - q_ss) < 1e-3 * b
@@ -214,8 +257,9 @@ def test_sensor_bias_shifts_true_position():
 
 
 def test_parameter_fault_only_true_plant():
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 1000, [0.5], PDP_PEND,
-               parameter_fault={"name": "m", "delta": 0.1, "onset": 0.4})
+    cfg = _cfg(
+        "pendulum", PEND, 1, 1e-3, 1000, [0.5], PDP_PEND, parameter_fault={"name": "m", "delta": 0.1, "onset": 0.4}
+    )
     out = ref.simulate_reference(cfg)
     # tick 400 is the first tick whose step uses the faulted plant -> q differs from tick 401 on
     assert all(out["q"][k] == out["q_n"][k] for k in range(401))
@@ -223,44 +267,77 @@ def test_parameter_fault_only_true_plant():
     assert all(abs(qn[0] - 0.5) < 1e-12 for qn in out["q_n"])
 
 
-GPI_PEND = {"kind": "gpi", "zeta": [1.0], "omega_n": [10.0],
-            "lambdas": [_poly_from_roots([-40.0] * 4)], "discretization": "euler",
-            "observer_input": "commanded"}
+GPI_PEND = {
+    "kind": "gpi",
+    "zeta": [1.0],
+    "omega_n": [10.0],
+    "lambdas": [_poly_from_roots([-40.0] * 4)],
+    "discretization": "euler",
+    "observer_input": "commanded",
+}
 
 
 @pytest.mark.parametrize("disc,obs_in", [("euler", "commanded"), ("zoh", "applied")])
 def test_gpi_rejects_step_fault(disc, obs_in):
     nominal = dict(GPI_PEND, discretization=disc, observer_input=obs_in)
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 3000, [0.5], nominal,
-               actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0})
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        1,
+        1e-3,
+        3000,
+        [0.5],
+        nominal,
+        actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0},
+    )
     out = ref.simulate_reference(cfg)
     assert all(math.isfinite(x[0]) for x in out["q"])
     assert max(abs(e[0]) for e in out["error"][1000:]) > 1e-3  # the fault does kick the loop
-    assert abs(out["error"][-1][0]) < 1e-5                       # ... and is rejected
+    assert abs(out["error"][-1][0]) < 1e-5  # ... and is rejected
     # the nominal model (same controller, no fault) reaches the reference too
     assert abs(out["q_n"][-1][0] - 0.5) < 1e-5
 
 
 # Reference injection feeds tau_FTC through Kp, so the literal eq. (13) loop is only stable for a
 # small Kp (with Kp = 20 it diverges); the torque injection works with the stiff PD+.
-@pytest.mark.parametrize("injection,obs_in,kp,kv", [("torque", "ftc_output", 20.0, 2.0),
-                                                    ("torque", "applied_torque", 20.0, 2.0),
-                                                    ("reference", "ftc_output", 1.0, 0.2),
-                                                    ("reference", "applied_torque", 1.0, 0.2)])
+@pytest.mark.parametrize(
+    "injection,obs_in,kp,kv",
+    [
+        ("torque", "ftc_output", 20.0, 2.0),
+        ("torque", "applied_torque", 20.0, 2.0),
+        ("reference", "ftc_output", 1.0, 0.2),
+        ("reference", "applied_torque", 1.0, 0.2),
+    ],
+)
 def test_ftc_detects_and_compensates_step_fault(injection, obs_in, kp, kv):
     f, onset = 0.4, 1.0
-    ftc = {"zeta": [1.0], "omega_n": [10.0], "lambdas": [_poly_from_roots([-40.0] * 4)],
-           "discretization": "euler", "injection": injection, "observer_input": obs_in,
-           "threshold": 0.5}
+    ftc = {
+        "zeta": [1.0],
+        "omega_n": [10.0],
+        "lambdas": [_poly_from_roots([-40.0] * 4)],
+        "discretization": "euler",
+        "injection": injection,
+        "observer_input": obs_in,
+        "threshold": 0.5,
+    }
     pdp = {"kind": "pdplus", "kp": [kp], "kv": [kv]}
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 3000, [0.5], pdp, ftc=ftc,
-               actuator_fault={"shape": "step", "magnitude": [f], "onset": onset, "frequency": 0.0})
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        1,
+        1e-3,
+        3000,
+        [0.5],
+        pdp,
+        ftc=ftc,
+        actuator_fault={"shape": "step", "magnitude": [f], "onset": onset, "frequency": 0.0},
+    )
     out = ref.simulate_reference(cfg)
     k0 = int(round(onset / 1e-3))
     # before the fault q == q_n exactly, so the outer loop is silent
     assert all(out["q"][k] == out["q_n"][k] for k in range(k0 + 1))
-    assert all(z == [0.0] for z in out["zhat1"][:k0 + 2])
-    assert not any(out["alarm"][:k0 + 2])
+    assert all(z == [0.0] for z in out["zhat1"][: k0 + 2])
+    assert not any(out["alarm"][: k0 + 2])
     t_a = out["first_alarm_time"]
     assert t_a is not None and onset < t_a < onset + 0.2
     assert out["alarm"][int(round(t_a / 1e-3))]
@@ -279,8 +356,18 @@ def test_ftc_detects_and_compensates_step_fault(injection, obs_in, kp, kv):
 
 def test_saturation_and_non_finite_input():
     n = 1
-    cfg = _cfg("pendulum", PEND, n, 1e-3, 200, [0.5], PDP_PEND, tau_max=[0.3],
-               q0=[0.0], sensor_fault={"bias": [float("nan")], "drift": [0.0], "onset": 0.1})
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        n,
+        1e-3,
+        200,
+        [0.5],
+        PDP_PEND,
+        tau_max=[0.3],
+        q0=[0.0],
+        sensor_fault={"bias": [float("nan")], "drift": [0.0], "onset": 0.1},
+    )
     out = ref.simulate_reference(cfg)
     assert all(abs(t[0]) <= 0.3 for t in out["tau_applied"])
     assert out["tau_cmd"][0][0] == pytest.approx(20.0 * 0.5)  # Kp r (g(0) = 0)
@@ -294,10 +381,26 @@ def test_outer_observer_is_predictor_form():
     """Rebuild the FTC observer from the records: zhat1 at tick k+1 = row 3 of Phi x_k + G_u u_k + G_y y_k."""
     dt = 1e-3
     lam = _poly_from_roots([-40.0] * 4)
-    ftc = {"zeta": [1.0], "omega_n": [10.0], "lambdas": [lam], "discretization": "zoh",
-           "injection": "torque", "observer_input": "ftc_output", "threshold": INF}
-    cfg = _cfg("pendulum", PEND, 1, dt, 400, [0.5], PDP_PEND, ftc=ftc,
-               actuator_fault={"shape": "ramp", "magnitude": [2.0], "onset": 0.1, "frequency": 0.0})
+    ftc = {
+        "zeta": [1.0],
+        "omega_n": [10.0],
+        "lambdas": [lam],
+        "discretization": "zoh",
+        "injection": "torque",
+        "observer_input": "ftc_output",
+        "threshold": INF,
+    }
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        1,
+        dt,
+        400,
+        [0.5],
+        PDP_PEND,
+        ftc=ftc,
+        actuator_fault={"shape": "ramp", "magnitude": [2.0], "onset": 0.1, "frequency": 0.0},
+    )
     out = ref.simulate_reference(cfg)
     assert out["first_alarm_time"] is None
     Phi, Gu, Gy = (np.array(M) for M in ref.observer_matrices(lam, dt, "zoh"))
@@ -321,6 +424,7 @@ def test_nominal_model_params_differ_from_the_plant():
     # the true plant (m = 0.2) feels the model's gravity compensation: a static offset
     G = lambda p: (1.0 / p["N"]) * (p["M"] / 2.0 + p["m"]) * p["g"] * p["L"]
     from scipy.optimize import brentq
+
     q_ss = brentq(lambda x: 20.0 * (0.5 - x) + G(model) * math.sin(x) - G(plant) * math.sin(x), -1.0, 1.5)
     assert abs(out["q"][-1][0] - q_ss) < 1e-4
     # the same cfg without 'model' uses the plant's params for everything
@@ -328,21 +432,56 @@ def test_nominal_model_params_differ_from_the_plant():
     cfg_explicit = _cfg("pendulum", plant, 1, 1e-3, 1500, [0.5], PDP_PEND, model={"params": plant})
     assert ref.simulate_reference(cfg_same)["q"] == ref.simulate_reference(cfg_explicit)["q"]
     # a parameter fault changes the plant's value, not the model's
-    cfg_pf = _cfg("pendulum", plant, 1, 1e-3, 600, [0.5], PDP_PEND, model={"params": model},
-                  parameter_fault={"name": "m", "delta": 0.05, "onset": 0.3})
+    cfg_pf = _cfg(
+        "pendulum",
+        plant,
+        1,
+        1e-3,
+        600,
+        [0.5],
+        PDP_PEND,
+        model={"params": model},
+        parameter_fault={"name": "m", "delta": 0.05, "onset": 0.3},
+    )
     out_pf = ref.simulate_reference(cfg_pf)
-    cfg_ref = _cfg("pendulum", dict(plant, m=0.25), 1, 1e-3, 600, [0.5], PDP_PEND, model={"params": model},
-                   q0=out_pf["q"][300], qd0=out_pf["qd"][300])
+    cfg_ref = _cfg(
+        "pendulum",
+        dict(plant, m=0.25),
+        1,
+        1e-3,
+        600,
+        [0.5],
+        PDP_PEND,
+        model={"params": model},
+        q0=out_pf["q"][300],
+        qd0=out_pf["qd"][300],
+    )
     cfg_ref["q_d"] = cfg_ref["q_d"][:300]
     cfg_ref["steps"] = 300
     assert abs(ref.simulate_reference(cfg_ref)["q"][-1][0] - out_pf["q"][-1][0]) < 1e-12
 
 
 def test_per_joint_threshold():
-    ftc = {"zeta": [1.0], "omega_n": [10.0], "lambdas": [_poly_from_roots([-40.0] * 4)], "discretization": "zoh",
-           "injection": "torque", "observer_input": "ftc_output", "threshold": [0.5]}
-    cfg = _cfg("pendulum", PEND, 1, 1e-3, 2000, [0.5], PDP_PEND, ftc=ftc,
-               actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0})
+    ftc = {
+        "zeta": [1.0],
+        "omega_n": [10.0],
+        "lambdas": [_poly_from_roots([-40.0] * 4)],
+        "discretization": "zoh",
+        "injection": "torque",
+        "observer_input": "ftc_output",
+        "threshold": [0.5],
+    }
+    cfg = _cfg(
+        "pendulum",
+        PEND,
+        1,
+        1e-3,
+        2000,
+        [0.5],
+        PDP_PEND,
+        ftc=ftc,
+        actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0},
+    )
     a = ref.simulate_reference(cfg)
     b = ref.simulate_reference(dict(cfg, ftc=dict(ftc, threshold=0.5)))
     assert a["alarm"] == b["alarm"] and a["first_alarm_time"] == b["first_alarm_time"] is not None

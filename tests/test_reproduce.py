@@ -1,14 +1,14 @@
 """gpiftc reproduce, the tolerance search and the command line."""
+
 import json
 import math
-import os
 import subprocess
 import sys
 
 import pytest
 
 import gpiftc
-from gpiftc import ActuatorFault, Constant, Pendulum, PdPlus, Scenario
+from gpiftc import Constant, Pendulum, PdPlus, Scenario
 from gpiftc.cli import main
 from gpiftc.reproduce import CONTROLS, EXPLAINED, disagrees
 from gpiftc.search import tolerance_limit
@@ -28,8 +28,16 @@ def test_reproduce_writes_all_rows_and_files(reproduction):
     assert len(rows) == 12
     assert {(r["table"], r["control"]) for r in rows} == {(t, c) for t in (1, 2, 3) for c in CONTROLS}
     for r in rows:
-        assert set(r) >= {"table", "control", "max_torque", "max_error_deg", "fault_magnitude", "limited_by",
-                          "alarm_time", "paper"}
+        assert set(r) >= {
+            "table",
+            "control",
+            "max_torque",
+            "max_error_deg",
+            "fault_magnitude",
+            "limited_by",
+            "alarm_time",
+            "paper",
+        }
         assert set(r["paper"]) == {"max_torque", "max_error_deg", "fault_magnitude"}
         assert isinstance(r["max_torque"], float) and isinstance(r["max_error_deg"], float)
         if r["table"] == 1:
@@ -39,11 +47,27 @@ def test_reproduce_writes_all_rows_and_files(reproduction):
             assert r["limited_by"] in ("error", "torque", "divergence")
         if r["control"] == "FTC(Cn GPI)":
             assert r["paper"] == {"max_torque": None, "max_error_deg": None, "fault_magnitude": None}
-    for key in ("viscous_friction_B", "coulomb_friction_Fc", "trajectory", "disturbance", "initial_state",
-                "horizon_s", "dt_s", "integrator", "observer_discretization"):
+    for key in (
+        "viscous_friction_B",
+        "coulomb_friction_Fc",
+        "trajectory",
+        "disturbance",
+        "initial_state",
+        "horizon_s",
+        "dt_s",
+        "integrator",
+        "observer_discretization",
+    ):
         assert key in data["assumptions"]
-    for name in ("tables.md", "fig08_trajectory.png", "fig09_error_nominal.png", "fig10_error_f1.png",
-                 "fig11_zhat_f1.png", "fig12_error_f2.png", "fig13_zhat_f2.png"):
+    for name in (
+        "tables.md",
+        "fig08_trajectory.png",
+        "fig09_error_nominal.png",
+        "fig10_error_f1.png",
+        "fig11_zhat_f1.png",
+        "fig12_error_f2.png",
+        "fig13_zhat_f2.png",
+    ):
         assert (out / name).stat().st_size > 1000, name
 
 
@@ -51,8 +75,12 @@ def test_every_cell_far_from_the_paper_is_explained(reproduction):
     """Each cell more than 10 % from the paper has a section of docs/reproduction.md, and the
     tables say so; none is left unexplained."""
     out, data = reproduction
-    flagged = [(r["table"], r["control"], col) for r in data["rows"]
-               for col in ("max_torque", "max_error_deg", "fault_magnitude") if disagrees(r[col], r["paper"][col])]
+    flagged = [
+        (r["table"], r["control"], col)
+        for r in data["rows"]
+        for col in ("max_torque", "max_error_deg", "fault_magnitude")
+        if disagrees(r[col], r["paper"][col])
+    ]
     assert flagged and all(cell in EXPLAINED for cell in flagged), [c for c in flagged if c not in EXPLAINED]
     md = (out / "tables.md").read_text(encoding="utf-8")
     assert "not explained" not in md
@@ -82,8 +110,14 @@ def test_tolerance_search_finds_closed_form_limit():
     """PD+ on a constant reference under a constant actuator fault settles to f/K_p: the largest
     tolerated f is K_p * 2 deg (in rad)."""
     kp = 100.0
-    sc = Scenario(plant=Pendulum(B=0.0, Fc=0.0), nominal=PdPlus(kp=kp, kv=50.0), ftc=None,
-                  trajectory=Constant(0.5), disturbance=None, duration=20.0)
+    sc = Scenario(
+        plant=Pendulum(B=0.0, Fc=0.0),
+        nominal=PdPlus(kp=kp, kv=50.0),
+        ftc=None,
+        trajectory=Constant(0.5),
+        disturbance=None,
+        duration=20.0,
+    )
     r = tolerance_limit(sc, "actuator", tol=1e-3, onset=5.0)
     exact = kp * math.radians(2.0)
     assert r.limited_by == "error"
@@ -94,9 +128,16 @@ def test_tolerance_search_finds_closed_form_limit():
 
 def test_tolerance_search_torque_bound():
     """With a tight torque limit the torque binds: the controller must cancel f, so f* ≈ limit."""
-    sc = Scenario(plant=Pendulum(B=0.0, Fc=0.0), nominal=PdPlus(), ftc=None, trajectory=Constant(0.0),
-                  disturbance=None, duration=10.0, tau_max=math.inf,
-                  limits=gpiftc.Limits(error_deg=10.0, torque=1.0))
+    sc = Scenario(
+        plant=Pendulum(B=0.0, Fc=0.0),
+        nominal=PdPlus(),
+        ftc=None,
+        trajectory=Constant(0.0),
+        disturbance=None,
+        duration=10.0,
+        tau_max=math.inf,
+        limits=gpiftc.Limits(error_deg=10.0, torque=1.0),
+    )
     r = tolerance_limit(sc, "actuator", tol=1e-4, onset=5.0)
     assert r.limited_by == "torque"
     # |τ| = f plus a small discrete-time overshoot of the overdamped PD+ loop: f* just below 1.
@@ -107,14 +148,17 @@ def _cli(*args):
     return subprocess.run([sys.executable, "-m", "gpiftc.cli", *args], capture_output=True, text=True)
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["tolerance", "--control", "LQR"], "unknown control 'LQR'"),
-    (["tolerance", "--error-limit", "-1"], "limits.error_deg must be positive"),
-    (["tolerance", "--torque-limit", "-2"], "limits.torque must be positive, got -2"),
-    (["tolerance", "--family", "parameter:wingspan"], "no parameter 'wingspan'"),
-    (["tolerance", "--family", "magic"], "unknown fault family 'magic'"),
-    (["reproduce", "--tol", "0"], "--tol must be positive"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["tolerance", "--control", "LQR"], "unknown control 'LQR'"),
+        (["tolerance", "--error-limit", "-1"], "limits.error_deg must be positive"),
+        (["tolerance", "--torque-limit", "-2"], "limits.torque must be positive, got -2"),
+        (["tolerance", "--family", "parameter:wingspan"], "no parameter 'wingspan'"),
+        (["tolerance", "--family", "magic"], "unknown fault family 'magic'"),
+        (["reproduce", "--tol", "0"], "--tol must be positive"),
+    ],
+)
 def test_cli_bad_input_clear_message(args, needle):
     p = _cli(*args)
     assert p.returncode != 0
@@ -135,7 +179,7 @@ def test_cli_simulate_config_typo(tmp_path):
     cfg.write_text('duration = 1.0\n[nominal]\nkind = "pd_plus"\nkpp = 3\n')
     p = _cli("simulate", str(cfg))
     assert p.returncode != 0 and "unknown key 'kpp'" in p.stderr and "Traceback" not in p.stderr
-    cfg.write_text('duration = 1.0\ndt = 1e-3\n[actuator_fault]\nmagnitude = 1.0\nonset = 0.5\n')
+    cfg.write_text("duration = 1.0\ndt = 1e-3\n[actuator_fault]\nmagnitude = 1.0\nonset = 0.5\n")
     p = _cli("simulate", str(cfg))
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["bounded"] is True

@@ -1,6 +1,7 @@
 """The run configuration is stated once, in C++ (gpiftc/run_config.hpp), and bound one-to-one:
 the Python defaults are the kernel's, the summary's fields are the kernel's, and the batch's
 nominal-sharing key covers every field of NominalConfig."""
+
 import dataclasses
 
 import numpy as np
@@ -103,11 +104,16 @@ def test_the_summary_fields_are_the_kernels():
 
 
 def test_to_spec_copies_every_field_of_a_scenario():
-    sc = gpiftc.Scenario(duration=0.5, ftc=gpiftc.Ftc(zeta=3.0, injection="reference", prefilter_order=2),
-                         actuator_fault=gpiftc.ActuatorFault(magnitude=1.5, onset=0.2, shape="ramp"),
-                         sensor_fault=gpiftc.SensorFault(bias=0.01, onset=0.3),
-                         parameter_fault=gpiftc.ParameterFault(name="m", delta=0.1, onset=0.1),
-                         noise_std=1e-5, seed=7, integrator="semi_implicit_euler")
+    sc = gpiftc.Scenario(
+        duration=0.5,
+        ftc=gpiftc.Ftc(zeta=3.0, injection="reference", prefilter_order=2),
+        actuator_fault=gpiftc.ActuatorFault(magnitude=1.5, onset=0.2, shape="ramp"),
+        sensor_fault=gpiftc.SensorFault(bias=0.01, onset=0.3),
+        parameter_fault=gpiftc.ParameterFault(name="m", delta=0.1, onset=0.1),
+        noise_std=1e-5,
+        seed=7,
+        integrator="semi_implicit_euler",
+    )
     c = sc.to_spec()
     assert c.ftc.zeta == [3.0] and c.ftc.prefilter_order == 2 and c.ftc.enabled
     assert c.plant.actuator_fault.shape == _core.FaultShape.ramp and c.plant.actuator_fault.magnitude == [1.5]
@@ -119,8 +125,16 @@ def test_to_spec_copies_every_field_of_a_scenario():
     assert not gpiftc.Scenario(ftc=None).to_spec().ftc.enabled
 
 
-@pytest.mark.parametrize("path,bad", [("nominal.dt", "0.1"), ("nominal.controller.kind", "gpi"),
-                                      ("nominal.q0", "a"), ("ftc.enabled", 1.5), ("record.decimation", 0.5)])
+@pytest.mark.parametrize(
+    "path,bad",
+    [
+        ("nominal.dt", "0.1"),
+        ("nominal.controller.kind", "gpi"),
+        ("nominal.q0", "a"),
+        ("ftc.enabled", 1.5),
+        ("record.decimation", 0.5),
+    ],
+)
 def test_the_bound_structs_refuse_a_wrong_type(path, bad):
     c = _core.RunConfig()
     with pytest.raises(TypeError):

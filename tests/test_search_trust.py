@@ -2,6 +2,7 @@
 fault that never acts, and says "no limit found up to X" instead of reporting X as a limit.
 Checked against the closed form of PD+ under a constant actuator fault (e = f/K_p at steady
 state, so the largest tolerated f is K_p · 2°) and against single kernel runs."""
+
 import math
 import warnings
 
@@ -19,8 +20,15 @@ EXACT = KP * math.radians(2.0)  # largest tolerated constant actuator fault, N·
 
 def _pd(**kw):
     """PD+ (critically damped for the pendulum) on a constant reference: e → f/K_p, no overshoot."""
-    base = dict(plant=Pendulum(B=0.0, Fc=0.0), nominal=PdPlus(kp=KP, kv=20.0), ftc=None, trajectory=Constant(0.5),
-                disturbance=None, tau_max=math.inf, limits=Limits(error_deg=2.0, torque=1e6))
+    base = dict(
+        plant=Pendulum(B=0.0, Fc=0.0),
+        nominal=PdPlus(kp=KP, kv=20.0),
+        ftc=None,
+        trajectory=Constant(0.5),
+        disturbance=None,
+        tau_max=math.inf,
+        limits=Limits(error_deg=2.0, torque=1e6),
+    )
     return Scenario(**{**base, **kw})
 
 
@@ -49,16 +57,26 @@ def test_an_explicit_onset_overrides_the_scenarios():
     assert r.onset == 0.5 and abs(r.magnitude - EXACT) <= 1e-3 + 1e-6
 
 
-@pytest.mark.parametrize("kw, needle", [
-    (dict(scenario=dict(duration=5.0)), "actuator_fault.onset = 10 s is at or after the end of the run "
-                                        "(duration = 5 s)"),
-    (dict(scenario=dict(duration=5.0, actuator_fault=ActuatorFault(onset=6.0))),
-     "actuator_fault.onset = 6 s is at or after the end of the run"),
-    (dict(scenario=dict(duration=5.0), onset=5.0), "onset = 5 s is at or after the end of the run"),
-    (dict(scenario=dict(duration=5.0), family="mass", onset=7.0), "onset = 7 s"),
-    (dict(scenario=dict(duration=5.0), family="sensor_bias"), "sensor_fault.onset = 10 s is at or after the end of the run"),
-    (dict(scenario=dict(duration=5.0), onset=-1.0), "actuator_fault.onset must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "kw, needle",
+    [
+        (
+            dict(scenario=dict(duration=5.0)),
+            "actuator_fault.onset = 10 s is at or after the end of the run (duration = 5 s)",
+        ),
+        (
+            dict(scenario=dict(duration=5.0, actuator_fault=ActuatorFault(onset=6.0))),
+            "actuator_fault.onset = 6 s is at or after the end of the run",
+        ),
+        (dict(scenario=dict(duration=5.0), onset=5.0), "onset = 5 s is at or after the end of the run"),
+        (dict(scenario=dict(duration=5.0), family="mass", onset=7.0), "onset = 7 s"),
+        (
+            dict(scenario=dict(duration=5.0), family="sensor_bias"),
+            "sensor_fault.onset = 10 s is at or after the end of the run",
+        ),
+        (dict(scenario=dict(duration=5.0), onset=-1.0), "actuator_fault.onset must be >= 0"),
+    ],
+)
 def test_a_fault_that_never_acts_is_refused(kw, needle):
     with pytest.raises(ValueError) as e:  # by the Scenario itself, or by the search
         tolerance_limit(_pd(**kw.pop("scenario")), kw.pop("family", "actuator"), **kw)
@@ -85,9 +103,16 @@ def test_the_search_tries_max_magnitude_itself():
 
 
 def _arm(**kw):
-    base = dict(plant=PlanarArm(B1=0.0, B2=0.0), nominal=PdPlus(kp=KP, kv=20.0), ftc=None,
-                trajectory=Constant([0.3, 0.5]), disturbance=None, duration=5.0, tau_max=math.inf,
-                limits=Limits(error_deg=2.0, torque=1e6))
+    base = dict(
+        plant=PlanarArm(B1=0.0, B2=0.0),
+        nominal=PdPlus(kp=KP, kv=20.0),
+        ftc=None,
+        trajectory=Constant([0.3, 0.5]),
+        disturbance=None,
+        duration=5.0,
+        tau_max=math.inf,
+        limits=Limits(error_deg=2.0, torque=1e6),
+    )
     return Scenario(**{**base, **kw})
 
 
@@ -128,12 +153,19 @@ def test_units_and_the_scenarios_other_fault_fields_are_kept():
 
 def test_the_lockstep_search_refuses_a_fault_that_never_acts():
     base = Scenario(duration=1.5, dt=2e-4)  # no actuator fault: its default onset (10 s) is after the run
-    with pytest.raises(ValueError, match=r"actuator_fault.onset = 10 s is at or after the end of the run "
-                                         r"\(duration = 1.5 s\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"actuator_fault.onset = 10 s is at or after the end of the run "
+        r"\(duration = 1.5 s\)",
+    ):
         tolerance_limit_per_point(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=2, high=8.0, tol=1e-1)
     with pytest.raises(ValueError, match=r"actuator_fault.onset = 2 s is at or after the end of the run"):
-        tolerance_limit_per_point(base.replace(actuator_fault=ActuatorFault(onset=0.5)), grid={"actuator_fault.onset": [0.5, 2.0]},
-                         high=8.0, tol=1e-1)
+        tolerance_limit_per_point(
+            base.replace(actuator_fault=ActuatorFault(onset=0.5)),
+            grid={"actuator_fault.onset": [0.5, 2.0]},
+            high=8.0,
+            tol=1e-1,
+        )
 
 
 def test_the_lockstep_search_says_where_no_limit_was_found():

@@ -1,5 +1,6 @@
 """gpiftc sensitivity: each variation's control choice is a parameter of compute_tables; the
 reproduce module is left as it is (no monkeypatching), also when the computation fails."""
+
 import pytest
 
 import gpiftc.reproduce as rep
@@ -23,12 +24,17 @@ def _recorded(monkeypatch, fail: bool = False):
     return seen
 
 
-@pytest.mark.parametrize("name, options", [("GPI observer fed applied torque", {"observer_input": "applied"}),
-                                           ("Euler observers", {"discretization": "euler"})])
+@pytest.mark.parametrize(
+    "name, options",
+    [
+        ("GPI observer fed applied torque", {"observer_input": "applied"}),
+        ("Euler observers", {"discretization": "euler"}),
+    ],
+)
 def test_a_nominal_variation_is_a_builder_not_a_patch(monkeypatch, name, options):
     seen = _recorded(monkeypatch)
     sensitivity._tables_for(name, Scenario(), 1e-2)
-    (build, untouched), = seen
+    ((build, untouched),) = seen
     assert untouched and rep.control_scenario is ORIGINAL
     base = Scenario()
     for control in rep.CONTROLS:

@@ -1,14 +1,26 @@
 """Controller(...), simulate() and sweep() warn when the loop sampled at the chosen dt is unstable
 by the linear analysis, and a Scenario with a reading of eqs. (12)–(13) that the analysis predicts
 unstable warns when it is built. Each warning is checked against what the kernel then does."""
+
 import math
 import warnings
 
 import pytest
 
 import gpiftc
-from gpiftc import (ActuatorFault, Controller, Ftc, GpiController, LoopInstabilityWarning, PdPlus, Scenario,
-                    SampledInstabilityWarning, UnstableReadingWarning, analysis, simulate)
+from gpiftc import (
+    ActuatorFault,
+    Controller,
+    Ftc,
+    GpiController,
+    LoopInstabilityWarning,
+    PdPlus,
+    Scenario,
+    SampledInstabilityWarning,
+    UnstableReadingWarning,
+    analysis,
+    simulate,
+)
 from gpiftc.sweep import sweep
 
 GRID = {"plant.B": [0.0, 0.01]}
@@ -23,9 +35,11 @@ def _caught(call):
 
 def _three_call_sites(sc):
     """The loop-instability warnings of Controller(sc), simulate(sc) and sweep(sc, …)."""
-    return {"Controller": _caught(lambda: Controller(sc))[1],
-            "simulate": _caught(lambda: simulate(sc, record=False))[1],
-            "sweep": _caught(lambda: sweep(sc, grid=GRID, progress=False, as_frame=False))[1]}
+    return {
+        "Controller": _caught(lambda: Controller(sc))[1],
+        "simulate": _caught(lambda: simulate(sc, record=False))[1],
+        "sweep": _caught(lambda: sweep(sc, grid=GRID, progress=False, as_frame=False))[1],
+    }
 
 
 def test_paper_default_at_1e_4_does_not_warn():
@@ -68,9 +82,19 @@ def test_sampled_check_is_cached_per_configuration():
 
 
 def test_euler_observer_named_when_it_is_the_cause():
-    sc = Scenario(dt=3e-3, duration=3e-3, nominal=PdPlus(20.0, 2.0),
-                  ftc=Ftc(zeta=1.0, omega_n=10.0, observer=gpiftc.ObserverDesign.bandwidth(800.0, 1),
-                          discretization="euler", injection="torque", observer_input="applied_torque"))
+    sc = Scenario(
+        dt=3e-3,
+        duration=3e-3,
+        nominal=PdPlus(20.0, 2.0),
+        ftc=Ftc(
+            zeta=1.0,
+            omega_n=10.0,
+            observer=gpiftc.ObserverDesign.bandwidth(800.0, 1),
+            discretization="euler",
+            injection="torque",
+            observer_input="applied_torque",
+        ),
+    )
     _, caught = _caught(lambda: simulate(sc, record=False))
     sampled = [w for w in caught if w.category is SampledInstabilityWarning]
     assert sampled and "forward-Euler observer is unstable" in str(sampled[0].message)
@@ -99,9 +123,16 @@ def test_torque_injection_reading_warns_at_construction():
     assert 0.2 < st.abscissa < 0.3
 
 
-@pytest.mark.parametrize("ftc,dt", [(Ftc(), 1e-4), (Ftc(injection="torque", observer_input="applied_torque"), 1e-4),
-                                    (Ftc(observer_input="applied_torque"), 1e-5), (None, 1e-4)],
-                         ids=["default reading", "torque + applied torque", "applied torque at 1e-5", "no FTC"])
+@pytest.mark.parametrize(
+    "ftc,dt",
+    [
+        (Ftc(), 1e-4),
+        (Ftc(injection="torque", observer_input="applied_torque"), 1e-4),
+        (Ftc(observer_input="applied_torque"), 1e-5),
+        (None, 1e-4),
+    ],
+    ids=["default reading", "torque + applied torque", "applied torque at 1e-5", "no FTC"],
+)
 def test_stable_readings_do_not_warn_at_construction(ftc, dt):
     """The default reading, and the other readings where the analysis finds them stable."""
     sc, caught = _caught(lambda: Scenario(ftc=ftc, dt=dt, duration=0.5))
@@ -113,8 +144,15 @@ def test_redundant_observers_are_a_neutral_mode_not_an_instability():
     """Torque injection around a GPI inner loop: both observers estimate the same perturbation, and
     the split between them is free (a mode at s = 0 to rounding). That is no growth: no warning,
     and the kernel run decays."""
-    linear = dict(plant=gpiftc.Pendulum(Fc=0.0), trajectory=gpiftc.Constant(0.0), q0=0.01, disturbance=None,
-                  tau_max=math.inf, duration=20.0, decimation=1)  # the linear regime
+    linear = dict(
+        plant=gpiftc.Pendulum(Fc=0.0),
+        trajectory=gpiftc.Constant(0.0),
+        q0=0.01,
+        disturbance=None,
+        tau_max=math.inf,
+        duration=20.0,
+        decimation=1,
+    )  # the linear regime
     sc, caught = _caught(lambda: Scenario(nominal=GpiController(), ftc=Ftc(injection="torque"), **linear))
     assert not caught, [str(w.message) for w in caught]
     st = analysis.sampled_stability(sc)

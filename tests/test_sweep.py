@@ -1,6 +1,7 @@
 """Batch simulation (_core.simulate_batch) and parameter sweeps (gpiftc.sweep): equality with
 single runs, thread-count independence, parameter paths, seeded Monte Carlo, resumable chunk
 files, executors (thread/process pools, a Dask LocalCluster), the CLI and the plots."""
+
 import concurrent.futures
 import os
 import subprocess
@@ -13,13 +14,33 @@ import pytest
 
 import gpiftc
 from gpiftc import ActuatorFault, GpiController, ParameterFault, PlanarArm, Scenario, _core
-from gpiftc.sweep import (LogUniform, Normal, Uniform, apply_point, load, plot_tolerance_map, plot_tolerated_histogram,
-                          sweep, tolerated_magnitudes, valid_paths)
+from gpiftc.sweep import (
+    LogUniform,
+    Normal,
+    Uniform,
+    apply_point,
+    load,
+    plot_tolerance_map,
+    plot_tolerated_histogram,
+    sweep,
+    tolerated_magnitudes,
+    valid_paths,
+)
 
 BASE = Scenario(duration=1.0, dt=2e-4)
 FAULTED = BASE.replace(actuator_fault=ActuatorFault(magnitude=0.0, onset=0.5))  # a swept magnitude acts from 0.5 s
-SUMMARY = ("max_error_deg", "max_tau_commanded", "max_tau_applied", "max_nominal_error_deg", "bounded", "tolerant",
-           "first_alarm_time", "alarm_latency", "steps_run", "false_alarm")
+SUMMARY = (
+    "max_error_deg",
+    "max_tau_commanded",
+    "max_tau_applied",
+    "max_nominal_error_deg",
+    "bounded",
+    "tolerant",
+    "first_alarm_time",
+    "alarm_latency",
+    "steps_run",
+    "false_alarm",
+)
 
 
 def _single(sc):
@@ -53,7 +74,9 @@ def test_batch_equals_single_runs_bit_for_bit_whatever_the_threads():
     specs = [s.to_spec() for s in scs]
     ref = BASE.reference()
     singles = [_single(s) for s in scs]
-    outs = [_core.simulate_batch(specs, [ref], threads=t, share_nominal=share) for t in (1, 2) for share in (True, False)]
+    outs = [
+        _core.simulate_batch(specs, [ref], threads=t, share_nominal=share) for t in (1, 2) for share in (True, False)
+    ]
     assert outs[0]["shared_nominals"] >= 2  # PD+ runs share one nominal trajectory, GPI runs another
     assert outs[1]["shared_nominals"] == 0
     for out in outs:
@@ -61,14 +84,20 @@ def test_batch_equals_single_runs_bit_for_bit_whatever_the_threads():
             expected = np.array([_as(getattr(s, k)) for s in singles], dtype=float)
             np.testing.assert_array_equal(np.asarray(out["summary"][k], dtype=float), expected, err_msg=k)
     assert list(outs[0]["summary"]["first_violation"]) == [
-        {None: 0, "error": 1, "torque": 2, "divergence": 3}[s.first_violation] for s in singles]
+        {None: 0, "error": 1, "torque": 2, "divergence": 3}[s.first_violation] for s in singles
+    ]
 
 
 def test_batch_planar_arm_per_run_references_and_traces():
     arm = Scenario(plant=PlanarArm(), duration=0.5, dt=2e-4, decimation=50)
-    scs = [arm.replace(trajectory=gpiftc.Sinusoid(amplitude=a, frequency=0.5),
-                       actuator_fault=ActuatorFault(magnitude=[0.0, m], onset=0.1))
-           for a in (0.3, 0.6) for m in (0.0, 2.0)]
+    scs = [
+        arm.replace(
+            trajectory=gpiftc.Sinusoid(amplitude=a, frequency=0.5),
+            actuator_fault=ActuatorFault(magnitude=[0.0, m], onset=0.1),
+        )
+        for a in (0.3, 0.6)
+        for m in (0.0, 2.0)
+    ]
     refs = [scs[0].reference(), scs[2].reference()]
     out = _core.simulate_batch([s.to_spec() for s in scs], refs, [0, 0, 1, 1], threads=2, traces=True)
     for sc, got, tr in zip(scs, out["summary"]["max_error_deg"], out["traces"]):
@@ -93,9 +122,19 @@ def test_batch_errors_name_the_run():
 
 # ----------------------------------------------------------------------------- parameter paths
 def test_paths_apply_and_unknown_paths_list_the_valid_ones():
-    sc = apply_point(BASE, {"actuator_fault.magnitude": 1.5, "actuator_fault.onset": 0.4, "plant.B": 0.02,
-                            "nominal.kp": 80.0, "ftc.omega_n": 40.0, "ftc.observer.order": 2,
-                            "parameter_fault.delta": 3.0, "parameter_fault.onset": 0.5})
+    sc = apply_point(
+        BASE,
+        {
+            "actuator_fault.magnitude": 1.5,
+            "actuator_fault.onset": 0.4,
+            "plant.B": 0.02,
+            "nominal.kp": 80.0,
+            "ftc.omega_n": 40.0,
+            "ftc.observer.order": 2,
+            "parameter_fault.delta": 3.0,
+            "parameter_fault.onset": 0.5,
+        },
+    )
     assert sc.actuator_fault.magnitude == (1.5,) and sc.actuator_fault.onset == 0.4
     assert sc.plant.B == 0.02 and sc.nominal.kp == (80.0,) and sc.ftc.omega_n == (40.0,)
     assert sc.ftc.observer.order == 2 and sc.parameter_fault.delta == 3.0
@@ -148,8 +187,12 @@ def test_grid_and_monte_carlo_rows_match_single_runs():
 
 
 def test_resume_after_a_failing_chunk_callback(tmp_path):
-    kw = dict(grid={"actuator_fault.magnitude": np.linspace(0, 5, 6), "plant.B": [0.0, 0.02]}, chunk_size=3,
-              progress=False, as_frame=False)
+    kw = dict(
+        grid={"actuator_fault.magnitude": np.linspace(0, 5, 6), "plant.B": [0.0, 0.02]},
+        chunk_size=3,
+        progress=False,
+        as_frame=False,
+    )
     ref = sweep(FAULTED, out=str(tmp_path / "ref"), **kw)
 
     def boom(i, rows):
@@ -178,8 +221,9 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path):
         def kill(i, rows):
             if i == 2:
                 os.kill(os.getpid(), signal.SIGKILL)
-        sweep(Scenario(duration=1.0, dt=2e-4, actuator_fault=ActuatorFault(magnitude=0.0, onset=0.5)), grid={{"actuator_fault.magnitude": np.linspace(0, 5, 12)}},
-              chunk_size=2, out={str(tmp_path / 'run')!r}, progress=False, on_chunk=kill)
+        sweep(Scenario(duration=1.0, dt=2e-4, actuator_fault=ActuatorFault(magnitude=0.0, onset=0.5)),
+              grid={{"actuator_fault.magnitude": np.linspace(0, 5, 12)}},
+              chunk_size=2, out={str(tmp_path / "run")!r}, progress=False, on_chunk=kill)
     """)
     p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert p.returncode == -9, p.stderr
@@ -195,8 +239,15 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path):
 
 
 def test_executors_give_the_in_process_results():
-    kw = dict(grid={"actuator_fault.magnitude": [0.0, 3.0, 5.0]}, random={"plant.B": Uniform(0.0, 0.04)}, samples=2,
-              seed=3, chunk_size=2, progress=False, as_frame=False)
+    kw = dict(
+        grid={"actuator_fault.magnitude": [0.0, 3.0, 5.0]},
+        random={"plant.B": Uniform(0.0, 0.04)},
+        samples=2,
+        seed=3,
+        chunk_size=2,
+        progress=False,
+        as_frame=False,
+    )
     local = sweep(FAULTED, **kw)
     with concurrent.futures.ThreadPoolExecutor(2) as ex:
         _same(sweep(FAULTED, executor=ex, **kw), local)
@@ -206,11 +257,17 @@ def test_executors_give_the_in_process_results():
 
 def test_dask_local_cluster_with_two_worker_processes():
     distributed = pytest.importorskip("distributed")
-    kw = dict(grid={"actuator_fault.magnitude": [0.0, 1.0, 3.0, 5.0], "actuator_fault.onset": [0.3, 0.6]},
-              chunk_size=3, progress=False, as_frame=False)
+    kw = dict(
+        grid={"actuator_fault.magnitude": [0.0, 1.0, 3.0, 5.0], "actuator_fault.onset": [0.3, 0.6]},
+        chunk_size=3,
+        progress=False,
+        as_frame=False,
+    )
     local = sweep(BASE, **kw)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         remote = sweep(BASE, executor=client, **kw)
         assert len(client.scheduler_info()["workers"]) == 2
     _same(remote, local)
@@ -243,8 +300,12 @@ histogram = {magnitude = "actuator_fault.magnitude", file = "hist.png"}
 def _cli(tmp_path, text, *args):
     cfg = tmp_path / "sweep.toml"
     cfg.write_text(text)
-    return subprocess.run([sys.executable, "-m", "gpiftc.cli", "sweep", str(cfg), "--out", str(tmp_path / "out"), "--no-progress", *args],
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "gpiftc.cli", "sweep", str(cfg), "--out", str(tmp_path / "out"), "--no-progress", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_cli_sweep_and_plots(tmp_path):
@@ -257,13 +318,16 @@ def test_cli_sweep_and_plots(tmp_path):
     assert len(res) == 36 and "plant.B" in res.columns
 
 
-@pytest.mark.parametrize("old, new, message", [
-    ("chunk_size = 4", "chunk_sise = 4", "[sweep] unknown key 'chunk_sise'"),
-    ("actuator_fault.onset =", "actuator_fault.onsett =", "unknown sweep parameter 'actuator_fault.onsett'"),
-    ("uniform = [0.0, 0.04]", "uniformm = [0.0, 0.04]", "random 'plant.B': unknown key 'uniformm'"),
-    ("num = 6", "num = 0", "grid 'actuator_fault.magnitude': num must be an integer >= 1"),
-    ("duration = 1.0", "duraton = 1.0", "unknown key 'duraton'"),
-])
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("chunk_size = 4", "chunk_sise = 4", "[sweep] unknown key 'chunk_sise'"),
+        ("actuator_fault.onset =", "actuator_fault.onsett =", "unknown sweep parameter 'actuator_fault.onsett'"),
+        ("uniform = [0.0, 0.04]", "uniformm = [0.0, 0.04]", "random 'plant.B': unknown key 'uniformm'"),
+        ("num = 6", "num = 0", "grid 'actuator_fault.magnitude': num must be an integer >= 1"),
+        ("duration = 1.0", "duraton = 1.0", "unknown key 'duraton'"),
+    ],
+)
 def test_cli_config_typos_name_the_key(tmp_path, old, new, message):
     assert old in CONFIG
     p = _cli(tmp_path, CONFIG.replace(old, new))
@@ -272,8 +336,13 @@ def test_cli_config_typos_name_the_key(tmp_path, old, new, message):
 
 
 def test_plot_functions_write_pngs(tmp_path):
-    a = sweep(BASE, grid={"actuator_fault.magnitude": [0.0, 2.0, 4.0, 6.0], "actuator_fault.onset": [0.3, 0.6]},
-              random={"plant.Fc": Uniform(0.0, 0.03)}, samples=2, progress=False)
+    a = sweep(
+        BASE,
+        grid={"actuator_fault.magnitude": [0.0, 2.0, 4.0, 6.0], "actuator_fault.onset": [0.3, 0.6]},
+        random={"plant.Fc": Uniform(0.0, 0.03)},
+        samples=2,
+        progress=False,
+    )
     plot_tolerance_map(a, path=str(tmp_path / "map.png"))
     plot_tolerated_histogram(a, path=str(tmp_path / "hist.png"), by=["sample"])
     assert (tmp_path / "map.png").stat().st_size > 0 and (tmp_path / "hist.png").stat().st_size > 0
@@ -286,8 +355,9 @@ def test_tolerance_limits_per_draw_match_the_serial_search():
     from gpiftc.sweep import tolerance_limit_per_point
 
     base = BASE.replace(duration=1.5, actuator_fault=ActuatorFault(onset=0.5))
-    r = tolerance_limit_per_point(base, random={"plant.B": Uniform(0.0, 0.05)}, samples=3, seed=4, high=8.0, tol=1e-2,
-                         as_frame=False)
+    r = tolerance_limit_per_point(
+        base, random={"plant.B": Uniform(0.0, 0.05)}, samples=3, seed=4, high=8.0, tol=1e-2, as_frame=False
+    )
     assert len(r) == 3 and set(r["limited_by"]) <= {"error", "torque", "divergence"}
     sc = apply_point(base, {"plant.B": r["plant.B"][0]})
     serial = tolerance_limit(sc, "actuator", tol=1e-2, onset=0.5)

@@ -1,5 +1,6 @@
 """A sweep checks its values once per distinct axis value (not per run), behind a progress bar
 of its own, before anything runs."""
+
 import numpy as np
 import pytest
 
@@ -15,8 +16,11 @@ BASE = Scenario(duration=0.2, dt=1e-3, actuator_fault=ActuatorFault(onset=0.05))
 def _count_validations(monkeypatch):
     calls = []
     validated = sw._validated
-    monkeypatch.setattr(definition, "_validated", lambda base, point, *a, **k: calls.append(dict(point)) or
-                        validated(base, point, *a, **k))
+    monkeypatch.setattr(
+        definition,
+        "_validated",
+        lambda base, point, *a, **k: calls.append(dict(point)) or validated(base, point, *a, **k),
+    )
     paths = []
     check_path = sw.check_path
     monkeypatch.setattr(definition, "check_path", lambda base, path: paths.append(path) or check_path(base, path))
@@ -25,9 +29,13 @@ def _count_validations(monkeypatch):
 
 def test_values_are_checked_once_per_distinct_axis_value_not_per_point(monkeypatch):
     calls, paths = _count_validations(monkeypatch)
-    defn = sw.SweepDefinition.build(BASE, grid={"actuator_fault.magnitude": np.linspace(0, 4, 50),
-                                                "plant.B": [0.0, 0.01, 0.01, 0.02]},
-                                    random={"plant.Fc": Uniform(0.0, 0.03)}, samples=30, seed=1)
+    defn = sw.SweepDefinition.build(
+        BASE,
+        grid={"actuator_fault.magnitude": np.linspace(0, 4, 50), "plant.B": [0.0, 0.01, 0.01, 0.02]},
+        random={"plant.Fc": Uniform(0.0, 0.03)},
+        samples=30,
+        seed=1,
+    )
     assert defn.runs == 50 * 4 * 30
     assert len(calls) == 50 + 3 + 2  # each distinct grid value, and the extremes of the drawn column
     # each check sets one value, with the other grid axes at their first value
@@ -66,8 +74,11 @@ def test_the_check_runs_behind_a_progress_bar_before_the_sweep_bar(monkeypatch):
     _Bars.events = []
     checked = []
     validated = sw._validated
-    monkeypatch.setattr(definition, "_validated", lambda base, point, *a, **k: checked.append(len(_Bars.events)) or
-                        validated(base, point, *a, **k))
+    monkeypatch.setattr(
+        definition,
+        "_validated",
+        lambda base, point, *a, **k: checked.append(len(_Bars.events)) or validated(base, point, *a, **k),
+    )
     sweep(BASE, grid={"actuator_fault.magnitude": np.linspace(0, 4, 7)}, progress=True)
     ev = _Bars.events
     assert ev[0][:3] == ("open", "checking values", 7) and ev[0][3] > 0  # shown only when checking is slow

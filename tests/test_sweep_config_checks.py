@@ -1,9 +1,9 @@
 """Sweep configurations are checked whole before the sweep runs: the output directory, every
 [sweep.plot] table (a map needs 2 values of each axis, known columns, numbers, writable files),
 and the sweep TOML that docs/sweeps.md shows is valid and runs."""
+
 import os
 import re
-import subprocess
 import sys
 
 import pytest
@@ -43,14 +43,20 @@ def _sweep(tmp_path, onsets="[0.05, 0.1]", file="map.png", extra="", *args):
     return _cli("sweep", cfg, "--out", tmp_path / "out", "--no-progress", *args)
 
 
-@pytest.mark.parametrize("kw, needles", [
-    (dict(file="nodir/map.png"), ["[sweep.plot.map] file", "does not exist"]),
-    (dict(file="map.xyz"), ["[sweep.plot.map] file", "cannot write .xyz files"]),
-    (dict(onsets="[0.1]"), ["[sweep.plot.map] x = 'actuator_fault.onset': a tolerance map needs at least 2 values"]),
-    (dict(extra=', value = "max_errr_deg"'), ["[sweep.plot.map] value = 'max_errr_deg' is not a numeric column"]),
-    (dict(extra=', value = "first_violation"'), ["value = 'first_violation' is not a numeric column"]),
-    (dict(extra=', limit = "a"'), ["[sweep.plot.map] limit must be a finite number, got 'a'"]),
-])
+@pytest.mark.parametrize(
+    "kw, needles",
+    [
+        (dict(file="nodir/map.png"), ["[sweep.plot.map] file", "does not exist"]),
+        (dict(file="map.xyz"), ["[sweep.plot.map] file", "cannot write .xyz files"]),
+        (
+            dict(onsets="[0.1]"),
+            ["[sweep.plot.map] x = 'actuator_fault.onset': a tolerance map needs at least 2 values"],
+        ),
+        (dict(extra=', value = "max_errr_deg"'), ["[sweep.plot.map] value = 'max_errr_deg' is not a numeric column"]),
+        (dict(extra=', value = "first_violation"'), ["value = 'first_violation' is not a numeric column"]),
+        (dict(extra=', limit = "a"'), ["[sweep.plot.map] limit must be a finite number, got 'a'"]),
+    ],
+)
 def test_sweep_plots_are_checked_before_the_sweep_runs(tmp_path, kw, needles):
     p = _sweep(tmp_path, **kw)
     _one_line_error(p, *needles)
@@ -61,8 +67,11 @@ def test_sweep_out_in_the_toml_is_checked_before_the_sweep_runs(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
     cfg = tmp_path / "sweep.toml"
-    cfg.write_text(SWEEP.format(onsets="[0.05, 0.1]", file="map.png", extra="").replace(
-        "chunk_size = 2", f"chunk_size = 2\nout = {str(blocker)!r}"))
+    cfg.write_text(
+        SWEEP.format(onsets="[0.05, 0.1]", file="map.png", extra="").replace(
+            "chunk_size = 2", f"chunk_size = 2\nout = {str(blocker)!r}"
+        )
+    )
     _one_line_error(_cli("sweep", cfg), "[sweep] out", "is not a directory")
     p = _sweep(tmp_path)
     assert p.returncode == 0, p.stderr

@@ -1,6 +1,7 @@
 """gpiftc.sweep is a package of one module per concern; every name it exported as a single module
 (and the private ones the docs and tests name) still imports from gpiftc.sweep, as the object
 its own module defines."""
+
 import importlib
 import pickle
 
@@ -10,19 +11,35 @@ import gpiftc.sweep as sw
 
 # name → the module that defines it
 HOME = {
-    "Uniform": "gpiftc.sweep.distributions", "LogUniform": "gpiftc.sweep.distributions",
-    "Normal": "gpiftc.sweep.distributions", "DISTRIBUTIONS": "gpiftc.sweep.distributions",
-    "valid_paths": "gpiftc.sweep.paths", "check_path": "gpiftc.sweep.paths", "apply_point": "gpiftc.sweep.paths",
+    "Uniform": "gpiftc.sweep.distributions",
+    "LogUniform": "gpiftc.sweep.distributions",
+    "Normal": "gpiftc.sweep.distributions",
+    "DISTRIBUTIONS": "gpiftc.sweep.distributions",
+    "valid_paths": "gpiftc.sweep.paths",
+    "check_path": "gpiftc.sweep.paths",
+    "apply_point": "gpiftc.sweep.paths",
     "_validated": "gpiftc.sweep.paths",
-    "SweepDefinition": "gpiftc.sweep.definition", "MAX_RUNS": "gpiftc.sweep.definition",
+    "SweepDefinition": "gpiftc.sweep.definition",
+    "MAX_RUNS": "gpiftc.sweep.definition",
     "_axis": "gpiftc.sweep.definition",
-    "FORMAT": "gpiftc.sweep.store", "load": "gpiftc.sweep.store", "save_npz": "gpiftc.sweep.store",
-    "save_csv": "gpiftc.sweep.store", "_load_npz": "gpiftc.sweep.store", "_write_atomic": "gpiftc.sweep.store",
-    "sweep": "gpiftc.sweep.runner", "_run_chunk": "gpiftc.sweep.runner",
-    "tolerance_limit_per_point": "gpiftc.sweep.tolerance", "tolerance_limits": "gpiftc.sweep.tolerance", "tolerated_magnitudes": "gpiftc.sweep.tolerance",
-    "_batch": "gpiftc.sweep.tolerance", "_TOLERANCE_BATCH": "gpiftc.sweep.tolerance",
-    "plot_tolerance_map": "gpiftc.plots", "plot_tolerated_histogram": "gpiftc.plots",
-    "from_config": "gpiftc.cli_config", "run_config": "gpiftc.cli_config", "_check_plots": "gpiftc.cli_config",
+    "FORMAT": "gpiftc.sweep.store",
+    "load": "gpiftc.sweep.store",
+    "save_npz": "gpiftc.sweep.store",
+    "save_csv": "gpiftc.sweep.store",
+    "_load_npz": "gpiftc.sweep.store",
+    "_write_atomic": "gpiftc.sweep.store",
+    "sweep": "gpiftc.sweep.runner",
+    "_run_chunk": "gpiftc.sweep.runner",
+    "tolerance_limit_per_point": "gpiftc.sweep.tolerance",
+    "tolerance_limits": "gpiftc.sweep.tolerance",
+    "tolerated_magnitudes": "gpiftc.sweep.tolerance",
+    "_batch": "gpiftc.sweep.tolerance",
+    "_TOLERANCE_BATCH": "gpiftc.sweep.tolerance",
+    "plot_tolerance_map": "gpiftc.plots",
+    "plot_tolerated_histogram": "gpiftc.plots",
+    "from_config": "gpiftc.cli_config",
+    "run_config": "gpiftc.cli_config",
+    "_check_plots": "gpiftc.cli_config",
 }
 
 
@@ -32,10 +49,25 @@ def test_every_name_still_imports_from_gpiftc_sweep(name):
 
 
 def test_the_public_names_are_the_single_modules_all():
-    assert set(sw.__all__) == {"Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limit_per_point",
-                               "valid_paths", "apply_point", "check_path", "load", "save_csv", "save_npz",
-                               "tolerated_magnitudes", "plot_tolerance_map", "plot_tolerated_histogram",
-                               "from_config", "run_config"}
+    assert set(sw.__all__) == {
+        "Uniform",
+        "Normal",
+        "LogUniform",
+        "SweepDefinition",
+        "sweep",
+        "tolerance_limit_per_point",
+        "valid_paths",
+        "apply_point",
+        "check_path",
+        "load",
+        "save_csv",
+        "save_npz",
+        "tolerated_magnitudes",
+        "plot_tolerance_map",
+        "plot_tolerated_histogram",
+        "from_config",
+        "run_config",
+    }
     assert all(hasattr(sw, name) for name in sw.__all__)
 
 

@@ -1,5 +1,6 @@
 """The sweep figures (gpiftc.plots): a figure of their own is written and closed; one drawn on
 given axes is the caller's, left open."""
+
 import numpy as np
 import pytest
 
@@ -9,9 +10,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from gpiftc.plots import plot_tolerance_map, plot_tolerated_histogram  # noqa: E402
 
-ROWS = np.array([(x, y, 0.5 * x * y, 2.0, x * y < 4.0) for x in (1.0, 2.0, 3.0) for y in (0.5, 1.0, 2.0)],
-                dtype=[("actuator_fault.onset", "f8"), ("actuator_fault.magnitude", "f8"), ("max_error_deg", "f8"),
-                       ("error_limit_deg", "f8"), ("tolerant", "?")])
+ROWS = np.array(
+    [(x, y, 0.5 * x * y, 2.0, x * y < 4.0) for x in (1.0, 2.0, 3.0) for y in (0.5, 1.0, 2.0)],
+    dtype=[
+        ("actuator_fault.onset", "f8"),
+        ("actuator_fault.magnitude", "f8"),
+        ("max_error_deg", "f8"),
+        ("error_limit_deg", "f8"),
+        ("tolerant", "?"),
+    ],
+)
 LIMITS = np.array([(0, 1.5), (1, 2.5), (2, np.nan)], dtype=[("sample", "i8"), ("tolerated", "f8")])
 
 

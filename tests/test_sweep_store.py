@@ -1,5 +1,6 @@
 """The sweep's checkpoint store trusts no file blindly: a chunk file must hold its own runs,
 temporary files of dead writers are removed, a corrupt manifest says so."""
+
 import json
 import os
 import shutil
@@ -102,11 +103,17 @@ def test_a_corrupt_manifest_says_so(tmp_path, text):
 
 def test_cli_corrupt_manifest_exit_2_one_line(tmp_path):
     cfg = tmp_path / "s.toml"
-    cfg.write_text('[scenario]\nduration = 0.2\ndt = 1e-3\n[scenario.actuator_fault]\nonset = 0.05\n'
-                   '[sweep]\n[sweep.grid]\n"actuator_fault.magnitude" = [0.0, 1.0]\n')
+    cfg.write_text(
+        "[scenario]\nduration = 0.2\ndt = 1e-3\n[scenario.actuator_fault]\nonset = 0.05\n"
+        '[sweep]\n[sweep.grid]\n"actuator_fault.magnitude" = [0.0, 1.0]\n'
+    )
     out = tmp_path / "out"
-    run = lambda: subprocess.run([sys.executable, "-m", "gpiftc.cli", "sweep", str(cfg), "--out", str(out),
-                                  "--no-progress"], capture_output=True, text=True, timeout=120)
+    run = lambda: subprocess.run(
+        [sys.executable, "-m", "gpiftc.cli", "sweep", str(cfg), "--out", str(out), "--no-progress"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert run().returncode == 0
     (out / "manifest.json").write_text("{")
     p = run()

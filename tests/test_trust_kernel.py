@@ -2,6 +2,7 @@
 controller (a controller state gone NaN/inf) is not bounded; `bounded` says what it means; a
 finite glitch is held and the loop recovers; a trace that cannot fit is refused before it is
 allocated; a non-finite reset is refused; a batch survives threads that cannot be started."""
+
 import dataclasses
 import json
 import math
@@ -16,8 +17,20 @@ import numpy as np
 import pytest
 
 import gpiftc
-from gpiftc import (ActuatorFault, Constant, Controller, Ftc, GpiController, ImplausibleMeasurementWarning,
-                    ParameterFault, PdPlus, Pendulum, PlanarArm, Scenario, SensorFault, _core)
+from gpiftc import (
+    ActuatorFault,
+    Constant,
+    Controller,
+    Ftc,
+    ImplausibleMeasurementWarning,
+    ParameterFault,
+    PdPlus,
+    Pendulum,
+    PlanarArm,
+    Scenario,
+    SensorFault,
+    _core,
+)
 from gpiftc import Plausibility
 from gpiftc.reproduce import CONTROLS, FAMILY, ILLUSTRATION, control_scenario
 from gpiftc.search import tolerance_limit
@@ -30,12 +43,15 @@ NON_FINITE_STATE = _core.STEP_STATUS["non_finite_state"]
 
 
 # ----------------------------------------------------------------------------- models that overflow
-@pytest.mark.parametrize("kw, value", [
-    (dict(L=1e160), "1e+160"),
-    (dict(L=1e160, M=0.0, m=0.0), "1e+160"),  # inf · 0: NaN
-    (dict(g=1e308, L=1e4), "1e+308"),          # the gravity gain overflows
-    (dict(J=1e-320, L=1e-200), "J="),          # H = J > 0 but 1/H overflows
-])
+@pytest.mark.parametrize(
+    "kw, value",
+    [
+        (dict(L=1e160), "1e+160"),
+        (dict(L=1e160, M=0.0, m=0.0), "1e+160"),  # inf · 0: NaN
+        (dict(g=1e308, L=1e4), "1e+308"),  # the gravity gain overflows
+        (dict(J=1e-320, L=1e-200), "J="),  # H = J > 0 but 1/H overflows
+    ],
+)
 def test_a_pendulum_that_overflows_its_model_is_refused(kw, value):
     with pytest.raises(ValueError, match="pendulum") as e:
         Pendulum(**kw)
@@ -54,7 +70,7 @@ def test_the_issue_case_is_refused_at_construction():
 def test_every_accepted_pendulum_has_a_finite_model(name, exp):
     """Either a ValueError naming the plant, or H_n, G_n finite and H_n > 0 (never OverflowError)."""
     try:
-        p = Pendulum(**{name: 10.0 ** exp})
+        p = Pendulum(**{name: 10.0**exp})
     except ValueError as e:
         assert "pendulum" in str(e)
         return
@@ -67,11 +83,14 @@ def test_a_large_gear_ratio_no_longer_raises_overflow_error():
     assert p.inertia == p.J
 
 
-@pytest.mark.parametrize("kw, match", [
-    (dict(m1=1e300, lc1=1e10), "overflow"),
-    (dict(lc1=0.0, I1=0.0, I2=0.0), "singular"),
-    (dict(m2=1e200, l1=1e200), "overflow"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(m1=1e300, lc1=1e10), "overflow"),
+        (dict(lc1=0.0, I1=0.0, I2=0.0), "singular"),
+        (dict(m2=1e200, l1=1e200), "overflow"),
+    ],
+)
 def test_a_planar_arm_with_a_broken_inertia_matrix_is_refused(kw, match):
     with pytest.raises(ValueError, match=match):
         PlanarArm(**kw)
@@ -134,8 +153,9 @@ def test_summary_says_bounded_and_stable_is_deprecated():
 
 def test_a_bounded_run_can_still_be_far_from_fine():
     """46° of error is bounded (and not tolerant): the field says only what it checked."""
-    sc = Scenario(duration=3.0, ftc=None, nominal=PdPlus(kp=5.0, kv=2.5),
-                  actuator_fault=ActuatorFault(magnitude=4.0, onset=0.5))
+    sc = Scenario(
+        duration=3.0, ftc=None, nominal=PdPlus(kp=5.0, kv=2.5), actuator_fault=ActuatorFault(magnitude=4.0, onset=0.5)
+    )
     s = gpiftc.simulate(sc, record=False).summary
     assert s.bounded and not s.tolerant and s.max_error_deg > 10 and s.first_violation == "error"
 
@@ -150,8 +170,13 @@ def test_cli_output_does_not_say_stable(tmp_path):
 
 @pytest.mark.filterwarnings("ignore::gpiftc.ImplausibleMeasurementWarning")
 def test_divergence_is_named_divergence():
-    sc = Scenario(duration=1.0, dt=1e-3, ftc=None, tau_max=math.inf,  # the sampled PD+ loop is unstable
-                  limits=gpiftc.config.Limits(error_deg=1e9, torque=math.inf))
+    sc = Scenario(
+        duration=1.0,
+        dt=1e-3,
+        ftc=None,
+        tau_max=math.inf,  # the sampled PD+ loop is unstable
+        limits=gpiftc.config.Limits(error_deg=1e9, torque=math.inf),
+    )
     with pytest.warns(DivergenceWarning):
         s = gpiftc.simulate(sc, record=False).summary
     assert not s.bounded and s.first_violation == "divergence"
@@ -176,8 +201,9 @@ def _drive(sc, glitch_at=None, glitch=None):
         tau.append(out["tau"][0])
         flags.append(out["flags"])
         fa = f.magnitude[0] if f is not None and k * sc.dt >= f.onset else 0.0
-        qs, qds = integrate_plant(sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd,
-                                        (out["tau"] + fa).reshape(1, 1))
+        qs, qds = integrate_plant(
+            sc.plant.kind, sc.plant.values(), sc.integrator, sc.dt, q, qd, (out["tau"] + fa).reshape(1, 1)
+        )
         q, qd = qs[1].copy(), qds[1].copy()
     return np.array(err), np.array(zhat), np.array(tau), flags
 
@@ -185,10 +211,14 @@ def _drive(sc, glitch_at=None, glitch=None):
 GLITCH_SCENARIO = Scenario(duration=2.0, disturbance=None, actuator_fault=ActuatorFault(magnitude=3.4, onset=0.5))
 
 
-@pytest.mark.parametrize("glitch", [
-    lambda q, qd: (q + 1e6, qd),  # one 1e6 rad encoder sample
-    lambda q, qd: (q, qd - 3e4),  # one absurd velocity sample
-], ids=["position-1e6", "velocity-3e4"])
+@pytest.mark.parametrize(
+    "glitch",
+    [
+        lambda q, qd: (q + 1e6, qd),  # one 1e6 rad encoder sample
+        lambda q, qd: (q, qd - 3e4),  # one absurd velocity sample
+    ],
+    ids=["position-1e6", "velocity-3e4"],
+)
 def test_one_glitching_sample_is_held_and_the_loop_recovers(glitch):
     at = 10000  # t = 1 s, after the fault
     clean = _drive(GLITCH_SCENARIO)
@@ -202,9 +232,9 @@ def test_one_glitching_sample_is_held_and_the_loop_recovers(glitch):
     np.testing.assert_array_equal(hit[1], nan[1])
     np.testing.assert_array_equal(hit[2], nan[2])
     # and the loop is back to normal: error and ẑ₁ as without the glitch
-    assert hit[0][at + 1:].max() == pytest.approx(clean[0][at + 1:].max(), abs=0.02)
-    assert hit[0][at + 1:].max() < 1.0
-    assert np.abs(hit[1][at + 1:]).max() == pytest.approx(np.abs(clean[1][at + 1:]).max(), rel=0.05)
+    assert hit[0][at + 1 :].max() == pytest.approx(clean[0][at + 1 :].max(), abs=0.02)
+    assert hit[0][at + 1 :].max() < 1.0
+    assert np.abs(hit[1][at + 1 :]).max() == pytest.approx(np.abs(clean[1][at + 1 :]).max(), rel=0.05)
 
 
 def test_without_the_guard_the_glitch_destroys_the_loop():
@@ -262,24 +292,36 @@ def test_no_run_of_the_paper_trips_the_guard(control, table):
         assert gpiftc.simulate(sc, record=False).summary.implausible_ticks == 0
         return
     family = FAMILY[table]
-    fault = (ActuatorFault(magnitude=ILLUSTRATION[table], onset=10.0) if family == "actuator" else None)
-    faulty = sc.replace(actuator_fault=fault) if fault else sc.replace(
-        parameter_fault=ParameterFault(name="m", delta=ILLUSTRATION[table], onset=10.0))
+    fault = ActuatorFault(magnitude=ILLUSTRATION[table], onset=10.0) if family == "actuator" else None
+    faulty = (
+        sc.replace(actuator_fault=fault)
+        if fault
+        else sc.replace(parameter_fault=ParameterFault(name="m", delta=ILLUSTRATION[table], onset=10.0))
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DivergenceWarning)
         assert gpiftc.simulate(faulty, record=False).summary.implausible_ticks == 0
         limit = tolerance_limit(sc, family, tol=1e-2)
         assert limit.at_limit.implausible_ticks == 0
-        above = (sc.replace(actuator_fault=ActuatorFault(magnitude=limit.first_failing, onset=10.0))
-                 if family == "actuator" else
-                 sc.replace(parameter_fault=ParameterFault(name="m", delta=limit.first_failing, onset=10.0)))
+        above = (
+            sc.replace(actuator_fault=ActuatorFault(magnitude=limit.first_failing, onset=10.0))
+            if family == "actuator"
+            else sc.replace(parameter_fault=ParameterFault(name="m", delta=limit.first_failing, onset=10.0))
+        )
         assert gpiftc.simulate(above, record=False).summary.implausible_ticks == 0
 
 
 # ----------------------------------------------------------------------------- status names
 def test_controller_status_bits_have_names():
-    assert Controller.STATUS == {0: "ok", 1: "non_finite_input", 2: "diverged", 4: "saturated",
-                                 8: "invalid_controller", 16: "non_finite_state", 32: "implausible_measurement"}
+    assert Controller.STATUS == {
+        0: "ok",
+        1: "non_finite_input",
+        2: "diverged",
+        4: "saturated",
+        8: "invalid_controller",
+        16: "non_finite_state",
+        32: "implausible_measurement",
+    }
     assert Controller.flags(0) == ()
     assert Controller.flags(IMPLAUSIBLE | 4) == ("saturated", "implausible_measurement")
     out = Controller(Scenario(duration=0.1)).step(0.0, 0.0, 0.0, 0.0, 0.0)
@@ -310,8 +352,22 @@ def test_a_trace_that_would_not_fit_is_refused_before_anything_is_allocated():
 def test_the_trace_estimate_is_the_trace_size():
     sc = Scenario(duration=0.3, decimation=7)
     r = gpiftc.simulate(sc)
-    actual = sum(getattr(r, name).nbytes for name in ("t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd",
-                                                       "tau_applied", "tau_ftc", "zhat1", "alarm"))
+    actual = sum(
+        getattr(r, name).nbytes
+        for name in (
+            "t",
+            "q",
+            "dq",
+            "q_d",
+            "q_n",
+            "tracking_error",
+            "tau_cmd",
+            "tau_applied",
+            "tau_ftc",
+            "zhat1",
+            "alarm",
+        )
+    )
     assert actual == _trace_bytes(sc)
     gpiftc.simulate(sc, max_trace_bytes=actual)  # exactly the budget: fine
     with pytest.raises(ValueError, match="decimation=7"):
@@ -335,10 +391,16 @@ def test_batch_traces_are_held_to_the_budget_together():
 
 
 # ----------------------------------------------------------------------------- reset
-@pytest.mark.parametrize("q0, qd0, name", [
-    (math.nan, 0.0, r"q0\[0\]"), (0.0, math.inf, r"dq0\[0\]"), ([0.0, -math.inf], [0, 0], r"q0\[1\]"),
-    ("a", 0.0, "q0"), ([0.0], [0.0, 0.0, 0.0], "dq0"),
-])
+@pytest.mark.parametrize(
+    "q0, qd0, name",
+    [
+        (math.nan, 0.0, r"q0\[0\]"),
+        (0.0, math.inf, r"dq0\[0\]"),
+        ([0.0, -math.inf], [0, 0], r"q0\[1\]"),
+        ("a", 0.0, "q0"),
+        ([0.0], [0.0, 0.0, 0.0], "dq0"),
+    ],
+)
 def test_a_non_finite_reset_is_refused_and_the_controller_left_as_it_was(q0, qd0, name):
     arm = isinstance(q0, list) and len(q0) == 2
     sc = Scenario(plant=PlanarArm(), tau_max=[60.0, 15.0], duration=0.1) if arm else Scenario(duration=0.1)
@@ -398,8 +460,13 @@ _NO_THREADS_CHILD = textwrap.dedent("""
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc/self/status are Linux's")
 def test_a_batch_runs_when_no_thread_can_be_started():
-    p = subprocess.run([sys.executable, "-c", _NO_THREADS_CHILD], capture_output=True, text=True, timeout=300,
-                       env={**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"})
+    p = subprocess.run(
+        [sys.executable, "-c", _NO_THREADS_CHILD],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
+    )
     assert p.returncode == 0, (p.returncode, p.stdout, p.stderr)
     assert "terminate" not in p.stderr
     assert p.stdout.strip() == "threads 1"

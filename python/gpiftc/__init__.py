@@ -1,9 +1,25 @@
 """gpiftc: cascade fault-tolerant control of Euler–Lagrange systems with a GPI observer-based
 controller (the paper's eqs. 11–13), a C++17/Eigen kernel with a thin Python layer."""
+
 from . import _core
-from .config import (ActuatorFault, Constant, Disturbance, Ftc, GpiController, Limits, ObserverDesign,
-                     ParameterFault, PdPlus, Pendulum, PlanarArm, Plausibility, RestToRest, Scenario, SensorFault,
-                     Sinusoid)
+from .config import (
+    ActuatorFault,
+    Constant,
+    Disturbance,
+    Ftc,
+    GpiController,
+    Limits,
+    ObserverDesign,
+    ParameterFault,
+    PdPlus,
+    Pendulum,
+    PlanarArm,
+    Plausibility,
+    RestToRest,
+    Scenario,
+    SensorFault,
+    Sinusoid,
+)
 from .analysis import LoopInstabilityWarning, SampledInstabilityWarning, UnstableReadingWarning
 from .simulate import DivergenceWarning, ImplausibleMeasurementWarning, Result, Summary, nominal_trajectory, simulate
 from .controller import Controller
@@ -11,8 +27,34 @@ from . import search, sweep
 from .search import tolerance_limit
 
 __version__ = "0.1.0"
-__all__ = ["ActuatorFault", "Constant", "Controller", "Disturbance", "DivergenceWarning", "Ftc", "GpiController",
-           "ImplausibleMeasurementWarning", "Limits", "LoopInstabilityWarning", "ObserverDesign", "ParameterFault",
-           "PdPlus", "Pendulum", "PlanarArm", "Plausibility", "RestToRest", "Result", "SampledInstabilityWarning",
-           "Scenario", "SensorFault", "Sinusoid", "Summary", "UnstableReadingWarning", "nominal_trajectory", "search",
-           "simulate", "sweep", "tolerance_limit"]
+__all__ = [
+    "ActuatorFault",
+    "Constant",
+    "Controller",
+    "Disturbance",
+    "DivergenceWarning",
+    "Ftc",
+    "GpiController",
+    "ImplausibleMeasurementWarning",
+    "Limits",
+    "LoopInstabilityWarning",
+    "ObserverDesign",
+    "ParameterFault",
+    "PdPlus",
+    "Pendulum",
+    "PlanarArm",
+    "Plausibility",
+    "RestToRest",
+    "Result",
+    "SampledInstabilityWarning",
+    "Scenario",
+    "SensorFault",
+    "Sinusoid",
+    "Summary",
+    "UnstableReadingWarning",
+    "nominal_trajectory",
+    "search",
+    "simulate",
+    "sweep",
+    "tolerance_limit",
+]

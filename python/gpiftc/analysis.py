@@ -30,6 +30,7 @@ The scenario-level functions (:func:`sampled_stability`, :func:`check_sampled_st
 (and, with a parameter fault, for the faulty plant too) and warn with
 :class:`SampledInstabilityWarning` / :class:`UnstableReadingWarning`.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -55,8 +56,7 @@ class SampledInstabilityWarning(LoopInstabilityWarning):
     Attributes: dt, radius, stable_dt (the largest dt ≤ dt found stable, None if none).
     """
 
-    def __init__(self, message: str, dt: float = math.nan, radius: float = math.nan,
-                 stable_dt: Optional[float] = None):
+    def __init__(self, message: str, dt: float = math.nan, radius: float = math.nan, stable_dt: Optional[float] = None):
         super().__init__(message)
         self.dt, self.radius, self.stable_dt = dt, radius, stable_dt
 
@@ -85,9 +85,16 @@ def observer_error_matrix(lambdas: Sequence[float]) -> np.ndarray:
     return np.array(_kernel_observer(tuple(float(v) for v in lambdas), 1.0, "euler")["error_matrix"])
 
 
-def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
-                              lambdas: Optional[Sequence[float]] = None, injection: str = "reference",
-                              observer_input: str = "ftc_output") -> np.ndarray:
+def continuous_cascade_matrix(
+    kp: float,
+    kv: float,
+    inertia: float,
+    zeta: float = 10.0,
+    omega_n: float = 60.0,
+    lambdas: Optional[Sequence[float]] = None,
+    injection: str = "reference",
+    observer_input: str = "ftc_output",
+) -> np.ndarray:
     """The continuous-time error loop (module docstring): the matrix of the state
     (e, ė, ê₁, ê₂, ẑ₁ … ẑ_p) of the FTC around a continuous PD+ on H q̈ = τ."""
     lam = list(lambdas) if lambdas is not None else _paper_lambdas()
@@ -95,7 +102,7 @@ def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float 
     n = 2 + m
     H = float(inertia)
     w = np.zeros(n)  # w as a row over the state
-    w[0] = -omega_n**2
+    w[0] = -(omega_n**2)
     w[3] = -2 * zeta * omega_n
     w[4] = -1.0
     # ë = (K_p/H)(r − e) − (K_v/H) ė + τ_inj/H  as a row over the state
@@ -123,23 +130,35 @@ def continuous_cascade_matrix(kp: float, kv: float, inertia: float, zeta: float 
     return A
 
 
-def continuous_cascade_poles(kp: float, kv: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
-                             lambdas: Optional[Sequence[float]] = None, injection: str = "reference",
-                             observer_input: str = "ftc_output") -> np.ndarray:
+def continuous_cascade_poles(
+    kp: float,
+    kv: float,
+    inertia: float,
+    zeta: float = 10.0,
+    omega_n: float = 60.0,
+    lambdas: Optional[Sequence[float]] = None,
+    injection: str = "reference",
+    observer_input: str = "ftc_output",
+) -> np.ndarray:
     """Poles [rad/s] of the continuous-time error loop (:func:`continuous_cascade_matrix`)."""
-    return np.linalg.eigvals(continuous_cascade_matrix(kp, kv, inertia, zeta, omega_n, lambdas, injection,
-                                                       observer_input))
+    return np.linalg.eigvals(
+        continuous_cascade_matrix(kp, kv, inertia, zeta, omega_n, lambdas, injection, observer_input)
+    )
 
 
-def continuous_stable_kp_range(kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid=None,
-                               **loop) -> Dict[str, Optional[float]]:
+def continuous_stable_kp_range(
+    kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid=None, **loop
+) -> Dict[str, Optional[float]]:
     """Scan K_p (with K_v = kv_over_kp·K_p) over the continuous-time error loop and report the
     stable interval containing the smallest stable K_p of the grid. ``loop``: the keyword
     arguments of :func:`continuous_cascade_poles` (zeta, omega_n, lambdas, injection, observer_input)."""
     grid = np.asarray(kp_grid if kp_grid is not None else np.logspace(-2, 5, 400))
     stable = np.array([np.max(continuous_cascade_poles(k, kv_over_kp * k, inertia, **loop).real) < 0 for k in grid])
-    out = {"kp_min_stable": float(grid[stable][0]) if stable.any() else None,
-           "kp_max_stable": None, "all_stable_on_grid": bool(stable.all())}
+    out = {
+        "kp_min_stable": float(grid[stable][0]) if stable.any() else None,
+        "kp_max_stable": None,
+        "all_stable_on_grid": bool(stable.all()),
+    }
     if stable.any():
         first = int(np.argmax(stable))
         last = first
@@ -183,8 +202,9 @@ def linearize_at_rest(model, q) -> RestLinearization:
     if isinstance(model, Pendulum):
         G = model.gravity_gain
         one = np.ones((1, 1))
-        return RestLinearization(model.inertia * one, G * math.cos(q[0]) * one, model.B * one,
-                                 np.array([G * math.sin(q[0])]), (0 * one,))
+        return RestLinearization(
+            model.inertia * one, G * math.cos(q[0]) * one, model.B * one, np.array([G * math.sin(q[0])]), (0 * one,)
+        )
     if isinstance(model, PlanarArm):
         p = model
         c2, s2 = math.cos(q[1]), math.sin(q[1])
@@ -200,7 +220,8 @@ def linearize_at_rest(model, q) -> RestLinearization:
             np.array([[a * c1 + b * c12, b * c12], [b * c12, b * c12]]),
             np.diag([p.B1, p.B2]),
             np.array([a * s1 + b * s12, b * s12]),
-            (np.zeros((2, 2)), np.array([[-2 * d, -d], [-d, 0.0]])))
+            (np.zeros((2, 2)), np.array([[-2 * d, -d], [-d, 0.0]])),
+        )
     raise ValueError(f"model must be a Pendulum or a PlanarArm, got {model!r}")
 
 
@@ -208,8 +229,9 @@ def linearize_at_rest(model, q) -> RestLinearization:
 # Each discrete block is kept in increment form x⁺ = x + dt (Δ x + Γ̄ u): the tick map is
 # M = I + dt·D, and its eigenvalues z = 1 + dt μ are read from those μ of D, which stay accurate
 # for any dt (forming I + dt·D would round away a slow mode for a small dt).
-def held_input_increment(A: np.ndarray, B: np.ndarray, dt: float,
-                         integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
+def held_input_increment(
+    A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4"
+) -> Tuple[np.ndarray, np.ndarray]:
     """One integrator step of ẋ = A x + B u with u held, exactly as the kernel's integrator
     computes it on a linear plant, as x⁺ = x + dt (Δ x + Γ̄ u); returns (Δ, Γ̄).
 
@@ -361,14 +383,26 @@ def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: str):
     return (A, B) if dt is None else held_input_increment(A, B, dt, integrator)
 
 
-def _build_loop(plant: RestLinearization, model: RestLinearization, nominal, ftc: Optional[Ftc],
-                dt: Optional[float], integrator: str = "rk4") -> np.ndarray:
+def _build_loop(
+    plant: RestLinearization,
+    model: RestLinearization,
+    nominal,
+    ftc: Optional[Ftc],
+    dt: Optional[float],
+    integrator: str = "rk4",
+) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows gives inf: unstable
         return _loop_matrix(plant, model, nominal, ftc, dt, integrator)
 
 
-def _loop_matrix(plant: RestLinearization, model: RestLinearization, nominal, ftc: Optional[Ftc],
-                 dt: Optional[float], integrator: str) -> np.ndarray:
+def _loop_matrix(
+    plant: RestLinearization,
+    model: RestLinearization,
+    nominal,
+    ftc: Optional[Ftc],
+    dt: Optional[float],
+    integrator: str,
+) -> np.ndarray:
     """D with X_{k+1} = X_k + dt D X_k (dt given) or Ẋ = D X (dt None) for the stacked state
     (q, q̇ | inner GPI observer | q_n, q̇_n | nominal GPI observer | FTC observer | prefilter),
     each block present only where the configuration has it (docs/discrete-equations.md)."""
@@ -405,8 +439,11 @@ def _loop_matrix(plant: RestLinearization, model: RestLinearization, nominal, ft
             return kp @ (shift - pos) - kv @ vel + model.stiffness @ pos
         zeta, wn = _per_channel(nominal.zeta, n), _per_channel(nominal.omega_n, n)
         e_in = pos - shift
-        v = (-np.diag(2 * zeta * wn) @ loop.component(obs_name, 1, mg) - np.diag(wn**2) @ e_in
-             - loop.component(obs_name, 2, mg))  # eq. (3)
+        v = (
+            -np.diag(2 * zeta * wn) @ loop.component(obs_name, 1, mg)
+            - np.diag(wn**2) @ e_in
+            - loop.component(obs_name, 2, mg)
+        )  # eq. (3)
         M[rows(obs_name)] = Fg @ loop.pick(obs_name) + Gug @ v + Gyg @ e_in
         v_rest = np.linalg.solve(model.inertia, rest.gravity)  # v* holding the plant at rest
         dH = sum(np.outer(model.inertia_gradient[j] @ v_rest, np.eye(n)[j]) for j in range(n))
@@ -431,8 +468,11 @@ def _loop_matrix(plant: RestLinearization, model: RestLinearization, nominal, ft
             else:  # updated with this tick's input before its output is read
                 e = Cf @ (loop.pick("prefilter") + dt * M[rows("prefilter")])
         zeta, wn = _per_channel(ftc.zeta, n), _per_channel(ftc.omega_n, n)
-        w = (-np.diag(2 * zeta * wn) @ loop.component("ftc_obs", 1, mf) - np.diag(wn**2) @ e
-             - loop.component("ftc_obs", 2, mf))  # eq. (13)
+        w = (
+            -np.diag(2 * zeta * wn) @ loop.component("ftc_obs", 1, mf)
+            - np.diag(wn**2) @ e
+            - loop.component("ftc_obs", 2, mf)
+        )  # eq. (13)
         tau_ftc = model.inertia @ w
         if ftc.injection == "reference":  # eq. (12)
             tau = inner_torque("x", "inner_obs", tau_ftc, plant)
@@ -480,8 +520,14 @@ def _split_neutral(X: np.ndarray) -> Tuple[np.ndarray, int]:
     return ev[~neutral], int(neutral.sum())
 
 
-def sampled_loop_increment(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
-                           model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
+def sampled_loop_increment(
+    dt: float,
+    plant: RestLinearization,
+    nominal,
+    ftc: Optional[Ftc] = None,
+    model: Optional[RestLinearization] = None,
+    integrator: str = "rk4",
+) -> np.ndarray:
     """D of one tick of the sampled loop as the kernel runs it (module docstring):
     X_{k+1} = X_k + dt D X_k.
 
@@ -492,22 +538,35 @@ def sampled_loop_increment(dt: float, plant: RestLinearization, nominal, ftc: Op
     return _build_loop(plant, model if model is not None else plant, nominal, ftc, dt, integrator)
 
 
-def sampled_loop_matrix(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
-                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> np.ndarray:
+def sampled_loop_matrix(
+    dt: float,
+    plant: RestLinearization,
+    nominal,
+    ftc: Optional[Ftc] = None,
+    model: Optional[RestLinearization] = None,
+    integrator: str = "rk4",
+) -> np.ndarray:
     """M = I + dt D of :func:`sampled_loop_increment`: one tick, X_{k+1} = M X_k."""
     D = sampled_loop_increment(dt, plant, nominal, ftc, model, integrator)
     return np.eye(len(D)) + dt * D
 
 
-def sampled_loop_radius(dt: float, plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
-                        model: Optional[RestLinearization] = None, integrator: str = "rk4") -> float:
+def sampled_loop_radius(
+    dt: float,
+    plant: RestLinearization,
+    nominal,
+    ftc: Optional[Ftc] = None,
+    model: Optional[RestLinearization] = None,
+    integrator: str = "rk4",
+) -> float:
     """Spectral radius of :func:`sampled_loop_matrix` (computed as exp(dt·sampled_growth_rate))."""
     dt = _positive_dt(dt)
     return math.exp(dt * sampled_growth_rate(sampled_loop_increment(dt, plant, nominal, ftc, model, integrator), dt))
 
 
-def continuous_loop_matrix(plant: RestLinearization, nominal, ftc: Optional[Ftc] = None,
-                           model: Optional[RestLinearization] = None) -> np.ndarray:
+def continuous_loop_matrix(
+    plant: RestLinearization, nominal, ftc: Optional[Ftc] = None, model: Optional[RestLinearization] = None
+) -> np.ndarray:
     """The same loop as :func:`sampled_loop_matrix` with every block in continuous time, Ẋ = A X."""
     return _build_loop(plant, model if model is not None else plant, nominal, ftc, None)
 
@@ -525,14 +584,29 @@ def _positive_dt(dt) -> float:
 # ============================================================================ 1-DOF, paper-style entry points
 def _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization) -> Ftc:
     observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
-    return Ftc(zeta=zeta, omega_n=omega_n, observer=observer, injection=injection, observer_input=observer_input,
-               discretization=discretization)
+    return Ftc(
+        zeta=zeta,
+        omega_n=omega_n,
+        observer=observer,
+        injection=injection,
+        observer_input=observer_input,
+        discretization=discretization,
+    )
 
 
-def sampled_cascade_matrix(dt: float, kp: float, kv: float, inertia: float, zeta: float = 10.0,
-                           omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None,
-                           injection: str = "reference", observer_input: str = "ftc_output",
-                           discretization: str = "zoh", integrator: str = "rk4") -> np.ndarray:
+def sampled_cascade_matrix(
+    dt: float,
+    kp: float,
+    kv: float,
+    inertia: float,
+    zeta: float = 10.0,
+    omega_n: float = 60.0,
+    lambdas: Optional[Sequence[float]] = None,
+    injection: str = "reference",
+    observer_input: str = "ftc_output",
+    discretization: str = "zoh",
+    integrator: str = "rk4",
+) -> np.ndarray:
     """One tick of FTC(PD+) on H q̈ = τ as the kernel samples it: the plant and the nominal model
     each integrated over dt with the PD+ torque of t_k held, the FTC observer with the kernel's
     discretization, the tick order of docs/discrete-equations.md. Stable iff its spectral radius < 1."""
@@ -541,10 +615,19 @@ def sampled_cascade_matrix(dt: float, kp: float, kv: float, inertia: float, zeta
     return sampled_loop_matrix(dt, lin, PdPlus(kp, kv), ftc, integrator=integrator)
 
 
-def sampled_spectral_radius(dt: float, kp: float, kv: float, inertia: float, zeta: float = 10.0,
-                            omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None,
-                            injection: str = "reference", observer_input: str = "ftc_output",
-                            discretization: str = "zoh", integrator: str = "rk4") -> float:
+def sampled_spectral_radius(
+    dt: float,
+    kp: float,
+    kv: float,
+    inertia: float,
+    zeta: float = 10.0,
+    omega_n: float = 60.0,
+    lambdas: Optional[Sequence[float]] = None,
+    injection: str = "reference",
+    observer_input: str = "ftc_output",
+    discretization: str = "zoh",
+    integrator: str = "rk4",
+) -> float:
     """Spectral radius of :func:`sampled_cascade_matrix` (FTC(PD+) on H q̈ = τ as the kernel samples it)."""
     lin = RestLinearization.double_integrator(inertia)
     ftc = _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization)
@@ -557,9 +640,15 @@ def sampled_pd_plus_radius(dt: float, kp: float, kv: float, inertia: float, inte
     return sampled_loop_radius(dt, lin, PdPlus(kp, kv), None, integrator=integrator)
 
 
-def sampled_gpi_radius(dt: float, inertia: float, zeta: float = 10.0, omega_n: float = 60.0,
-                       lambdas: Optional[Sequence[float]] = None, discretization: str = "zoh",
-                       integrator: str = "rk4") -> float:
+def sampled_gpi_radius(
+    dt: float,
+    inertia: float,
+    zeta: float = 10.0,
+    omega_n: float = 60.0,
+    lambdas: Optional[Sequence[float]] = None,
+    discretization: str = "zoh",
+    integrator: str = "rk4",
+) -> float:
     """Spectral radius of the GPI loop alone (eq. 3) on H q̈ = τ as the kernel samples it."""
     lin = RestLinearization.double_integrator(inertia)
     observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
@@ -567,8 +656,9 @@ def sampled_gpi_radius(dt: float, inertia: float, zeta: float = 10.0, omega_n: f
     return sampled_loop_radius(dt, lin, gpi, None, integrator=integrator)
 
 
-def largest_stable_dt(is_stable: Callable[[float], bool], dt: float, lowest: Optional[float] = None,
-                      rtol: float = 1e-4) -> Optional[float]:
+def largest_stable_dt(
+    is_stable: Callable[[float], bool], dt: float, lowest: Optional[float] = None, rtol: float = 1e-4
+) -> Optional[float]:
     """The largest step ≤ dt at which is_stable(step): steps down from dt by factors of 0.8 to the
     first stable step (not below ``lowest``, default dt/10⁴), then bisects to relative precision
     rtol. None when no step tried in [lowest, dt] is stable."""
@@ -642,8 +732,11 @@ def _finite_linearization(model, q) -> RestLinearization:
 @functools.lru_cache(maxsize=512)
 def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration, parameter_fault) -> LoopStability:
     configs = _rest_configurations(trajectory, duration, plant.dof)
-    pairs = [(_finite_linearization(p, q), _finite_linearization(model, q))
-             for p in _plants(plant, parameter_fault, duration) for q in configs]
+    pairs = [
+        (_finite_linearization(p, q), _finite_linearization(model, q))
+        for p in _plants(plant, parameter_fault, duration)
+        for q in configs
+    ]
 
     def sampled(step: float) -> Tuple[float, int]:
         """Growth rate of the modes that are not neutral, and the neutral ones, worst configuration."""
@@ -680,8 +773,9 @@ def sampled_stability(scenario) -> LoopStability:
     worst of them. Cached per configuration (plant, model, controllers, dt, integrator, trajectory,
     duration, parameter fault). ValueError if the model is not finite."""
     s = scenario
-    return _stability(s.plant, s.design_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration,
-                      s.parameter_fault)
+    return _stability(
+        s.plant, s.design_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration, s.parameter_fault
+    )
 
 
 def _analysable(scenario) -> Optional[LoopStability]:
@@ -714,8 +808,10 @@ def check_sampled_stability(scenario, stacklevel: int = 2) -> Optional[LoopStabi
     st = _analysable(scenario)
     if st is not None and not st.sampled_stable:
         loop = "FTC" if scenario.ftc is not None else "nominal"
-        msg = (f"the sampled {loop} loop is unstable at dt={st.dt:g} s: the linearized loop as the kernel runs it "
-               f"has spectral radius {_radius_text(st)} > 1; {_stable_dt_text(st)}")
+        msg = (
+            f"the sampled {loop} loop is unstable at dt={st.dt:g} s: the linearized loop as the kernel runs it "
+            f"has spectral radius {_radius_text(st)} > 1; {_stable_dt_text(st)}"
+        )
         bad = [f"{where}.observer (spectral radius {r:.4g})" for where, r in st.observer_radii if r >= 1.0]
         if bad:
             msg += f"; the forward-Euler observer is unstable at this dt: {', '.join(bad)}, use discretization='zoh'"
@@ -733,21 +829,29 @@ def check_ftc_reading(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     st = _analysable(scenario)
     if st is None or (st.continuous_stable and st.sampled_stable):
         return st
-    options = [f"ftc.{k}={getattr(ftc, k)!r}" for k, default in (("injection", "reference"),
-                                                                   ("observer_input", "ftc_output"))
-               if getattr(ftc, k) != default]
+    options = [
+        f"ftc.{k}={getattr(ftc, k)!r}"
+        for k, default in (("injection", "reference"), ("observer_input", "ftc_output"))
+        if getattr(ftc, k) != default
+    ]
     if not st.continuous_stable:
-        what = (f"unstable in continuous time (a pole with real part {st.abscissa:+.3g} rad/s: the error grows "
-                f"like exp({st.abscissa:.3g} t))")
+        what = (
+            f"unstable in continuous time (a pole with real part {st.abscissa:+.3g} rad/s: the error grows "
+            f"like exp({st.abscissa:.3g} t))"
+        )
     else:
         what = "stable in continuous time"
     if not st.sampled_stable:
         what += f", unstable sampled at dt={st.dt:g} s (spectral radius {_radius_text(st)}; {_stable_dt_text(st)})"
     else:
         what += f", spectral radius {_radius_text(st)} sampled at dt={st.dt:g} s"
-    warnings.warn(UnstableReadingWarning(f"{' with '.join(options)}: the linear analysis predicts this loop "
-                                         f"{what} (docs/reproduction.md, 'The three readings')"),
-                  stacklevel=stacklevel + 1)
+    warnings.warn(
+        UnstableReadingWarning(
+            f"{' with '.join(options)}: the linear analysis predicts this loop "
+            f"{what} (docs/reproduction.md, 'The three readings')"
+        ),
+        stacklevel=stacklevel + 1,
+    )
     return st
 
 
@@ -779,23 +883,34 @@ def readings_table(dt: float = 1e-4, kp: float = 100.0, kv: float = 50.0, inerti
             return sampled_growth_rate(sampled_loop_increment(step, lin, nominal, ftc), step) < 0.0
 
         poles = np.linalg.eigvals(continuous_loop_matrix(lin, nominal, ftc))
-        rows.append({"loop": name, "slowest_pole": complex(poles[np.argmax(poles.real)]),
-                     "slowest_error_loop_pole": None if error_loop is None
-                     else complex(error_loop[np.argmax(error_loop.real)]),
-                     "radius": sampled_loop_radius(dt, lin, nominal, ftc),
-                     "largest_stable_dt": largest_stable_dt(stable, 1e-2, lowest=1e-8)})
+        rows.append(
+            {
+                "loop": name,
+                "slowest_pole": complex(poles[np.argmax(poles.real)]),
+                "slowest_error_loop_pole": None
+                if error_loop is None
+                else complex(error_loop[np.argmax(error_loop.real)]),
+                "radius": sampled_loop_radius(dt, lin, nominal, ftc),
+                "largest_stable_dt": largest_stable_dt(stable, 1e-2, lowest=1e-8),
+            }
+        )
     return rows
 
 
 def print_readings_table(dt: float = 1e-4) -> None:
     """:func:`readings_table` as the markdown table of docs/reproduction.md."""
+
     def pole(p):
         return "" if p is None else f"{p.real:+.3g} ± {abs(p.imag):.3g}j" if abs(p.imag) > 1e-9 else f"{p.real:+.3g}"
 
-    print(f"| loop | slowest pole, whole loop [1/s] | slowest pole, error loop [1/s] | spectral radius at "
-          f"dt = {dt:g} s | largest stable dt [s] |")
+    print(
+        f"| loop | slowest pole, whole loop [1/s] | slowest pole, error loop [1/s] | spectral radius at "
+        f"dt = {dt:g} s | largest stable dt [s] |"
+    )
     print("|---|---|---|---|---|")
     for r in readings_table(dt):
         sdt = "none" if r["largest_stable_dt"] is None else f"{r['largest_stable_dt']:.3g}"
-        print(f"| {r['loop']} | {pole(r['slowest_pole'])} | {pole(r['slowest_error_loop_pole'])} | "
-              f"{r['radius']:.6f} | {sdt} |")
+        print(
+            f"| {r['loop']} | {pole(r['slowest_pole'])} | {pole(r['slowest_error_loop_pole'])} | "
+            f"{r['radius']:.6f} | {sdt} |"
+        )

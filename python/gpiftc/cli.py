@@ -4,6 +4,7 @@ Exit status: 0 done, 2 a bad input (one line naming it), 130 interrupted (Ctrl-C
 Ctrl-C exits at once), 141 when stdout is closed early (`gpiftc … | head`), as a tool killed by
 SIGPIPE would.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,9 +18,11 @@ import threading
 def _version() -> str:
     try:
         from importlib.metadata import PackageNotFoundError, version
+
         return version("gpiftc")
     except (ImportError, PackageNotFoundError):  # not installed (a source tree on sys.path)
         from . import __version__
+
         return __version__
 
 
@@ -71,15 +74,23 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--csv", help="write the recorded trace to this CSV file (columns as Result.columns())")
     tol = sub.add_parser("tolerance", help="largest tolerated fault magnitude for a scenario")
     tol.add_argument("config", nargs="?", help="scenario TOML file (default: the paper's scenario)")
-    tol.add_argument("--family", default="actuator", help="actuator [N m] | mass [kg] | sensor_bias [rad] | "
-                                                          "parameter:NAME [the parameter's unit]")
+    tol.add_argument(
+        "--family",
+        default="actuator",
+        help="actuator [N m] | mass [kg] | sensor_bias [rad] | parameter:NAME [the parameter's unit]",
+    )
     tol.add_argument("--control", help="Cn GPI | Cn PD+ | FTC(Cn PD+) | FTC(Cn GPI) (overrides the file)")
-    tol.add_argument("--onset", type=float, help="fault onset t_f [s] (default: the scenario's fault of that "
-                                                 "family, else 10)")
-    tol.add_argument("--joint", type=int, help="faulty joint, 0-based (default: the joint of the scenario's fault, "
-                                               "else 0)")
-    tol.add_argument("--max-magnitude", type=float,
-                     help="search up to this magnitude (default: tolerance_limit's, 1e4); beyond it: 'no limit found'")
+    tol.add_argument(
+        "--onset", type=float, help="fault onset t_f [s] (default: the scenario's fault of that family, else 10)"
+    )
+    tol.add_argument(
+        "--joint", type=int, help="faulty joint, 0-based (default: the joint of the scenario's fault, else 0)"
+    )
+    tol.add_argument(
+        "--max-magnitude",
+        type=float,
+        help="search up to this magnitude (default: tolerance_limit's, 1e4); beyond it: 'no limit found'",
+    )
     tol.add_argument("--tol", type=float, default=1e-3)
     tol.add_argument("--error-limit", type=float, help="max |q - q_d| [deg] (default 2)")
     tol.add_argument("--torque-limit", type=float, help="max |tau| [N m] (default 4.48)")
@@ -90,11 +101,15 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument("--chunk-size", type=int, help="runs per chunk (default: [sweep] chunk_size)")
     swp.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) to spread chunks over")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
-    swp.add_argument("--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory")
+    swp.add_argument(
+        "--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory"
+    )
     exp = sub.add_parser("export-firmware", help="a C header with every constant of a scenario's controller (C API)")
     exp.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
     exp.add_argument("--out", required=True, help="header to write, e.g. gains.h")
-    exp.add_argument("--scalar", default="float", choices=("float", "double"), help="the target's scalar (default float)")
+    exp.add_argument(
+        "--scalar", default="float", choices=("float", "double"), help="the target's scalar (default float)"
+    )
     exp.add_argument("--name", default="gpiftc_config", help="name of the config constant (default gpiftc_config)")
     return parser
 
@@ -129,8 +144,10 @@ class _Interrupts:
         os._exit(130)
 
     def install(self) -> None:
-        if threading.current_thread() is threading.main_thread() and \
-                signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when SIGINT is ignored
+        if (
+            threading.current_thread() is threading.main_thread()
+            and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        ):  # not when SIGINT is ignored
             self.previous = signal.signal(signal.SIGINT, self)
 
     def restore(self) -> None:
@@ -226,8 +243,12 @@ def _run(args) -> int:
         if args.control:
             sc = control_scenario(sc, args.control)
         if args.error_limit is not None or args.torque_limit is not None:
-            sc = sc.replace(limits=Limits(error_deg=args.error_limit if args.error_limit is not None else sc.limits.error_deg,
-                                          torque=args.torque_limit if args.torque_limit is not None else sc.limits.torque))
+            sc = sc.replace(
+                limits=Limits(
+                    error_deg=args.error_limit if args.error_limit is not None else sc.limits.error_deg,
+                    torque=args.torque_limit if args.torque_limit is not None else sc.limits.torque,
+                )
+            )
         _check_tol(args.tol)
         extra = {} if args.max_magnitude is None else {"max_magnitude": args.max_magnitude}
         r = tolerance_limit(sc, args.family, tol=args.tol, onset=args.onset, joint=args.joint, **extra)
@@ -250,8 +271,16 @@ def _run(args) -> int:
                 raise ValueError("--scheduler needs dask[distributed] (pip install 'gpiftc[sweep]')") from None
             client = Client(args.scheduler)
         try:
-            report = run_config(data, where=args.config, out=args.out, threads=args.threads, executor=client,
-                                progress=not args.no_progress, chunk_size=args.chunk_size, overwrite=args.overwrite)
+            report = run_config(
+                data,
+                where=args.config,
+                out=args.out,
+                threads=args.threads,
+                executor=client,
+                progress=not args.no_progress,
+                chunk_size=args.chunk_size,
+                overwrite=args.overwrite,
+            )
         finally:
             if client is not None:
                 client.close()

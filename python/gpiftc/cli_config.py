@@ -2,6 +2,7 @@
 ``[sweep]`` (grid, random, samples, seed, chunk_size, out, stop_on_violation, threads, plot), every
 key checked by name before anything runs (docs/sweeps.md), then the sweep and its plots.
 ``from_config`` and ``run_config`` are also importable from :mod:`gpiftc.sweep`."""
+
 from __future__ import annotations
 
 import inspect
@@ -102,22 +103,29 @@ def _check_plots(base: Scenario, kw: Mapping[str, Any], plot: Mapping[str, Mappi
             for axis in ("x", "y"):
                 path = table.get(axis, _plot_default(plot_tolerance_map, axis))
                 if values_of(path) < 2:
-                    raise ValueError(f"{label} {axis} = {path!r}: a tolerance map needs at least 2 values of each "
-                                     f"axis; the sweep gives it {values_of(path)} (sweep it in [sweep.grid] with 2 or "
-                                     f"more values)")
+                    raise ValueError(
+                        f"{label} {axis} = {path!r}: a tolerance map needs at least 2 values of each "
+                        f"axis; the sweep gives it {values_of(path)} (sweep it in [sweep.grid] with 2 or "
+                        f"more values)"
+                    )
             value = table.get("value", _plot_default(plot_tolerance_map, "value"))
             if value not in columns:
-                raise ValueError(f"{label} value = {value!r} is not a numeric column of the results "
-                                 f"(known: {', '.join(sorted(columns))})")
+                raise ValueError(
+                    f"{label} value = {value!r} is not a numeric column of the results "
+                    f"(known: {', '.join(sorted(columns))})"
+                )
             limit = table.get("limit")
-            if limit is not None and (isinstance(limit, bool) or not isinstance(limit, (int, float))
-                                      or not math.isfinite(limit)):
+            if limit is not None and (
+                isinstance(limit, bool) or not isinstance(limit, (int, float)) or not math.isfinite(limit)
+            ):
                 raise ValueError(f"{label} limit must be a finite number, got {limit!r}")
         else:
             path = table.get("magnitude", _plot_default(plot_tolerated_histogram, "magnitude"))
             if path not in grid:
-                raise ValueError(f"{label} magnitude = {path!r} must be a [sweep.grid] parameter (the histogram reads "
-                                 f"the largest tolerated grid value of each other point)")
+                raise ValueError(
+                    f"{label} magnitude = {path!r} must be a [sweep.grid] parameter (the histogram reads "
+                    f"the largest tolerated grid value of each other point)"
+                )
             bins = table.get("bins")
             if "bins" in table and (isinstance(bins, bool) or not isinstance(bins, int) or bins < 1):
                 raise ValueError(f"{label} bins must be an integer >= 1, got {bins!r}")
@@ -125,9 +133,14 @@ def _check_plots(base: Scenario, kw: Mapping[str, Any], plot: Mapping[str, Mappi
 
 def _sweep_options(sw: Mapping) -> Dict[str, Any]:
     """The scalar [sweep] keys, each checked."""
-    checks = {"samples": lambda n, v: _integer(n, v, 1, MAX_RUNS), "seed": lambda n, v: _integer(n, v, 0, 2**128),
-              "chunk_size": lambda n, v: _integer(n, v, 1, MAX_RUNS), "threads": lambda n, v: _integer(n, v, 0, 4096),
-              "out": _directory, "stop_on_violation": _bool}
+    checks = {
+        "samples": lambda n, v: _integer(n, v, 1, MAX_RUNS),
+        "seed": lambda n, v: _integer(n, v, 0, 2**128),
+        "chunk_size": lambda n, v: _integer(n, v, 1, MAX_RUNS),
+        "threads": lambda n, v: _integer(n, v, 0, 4096),
+        "out": _directory,
+        "stop_on_violation": _bool,
+    }
     return {k: checks[k](f"[sweep] {k}", v) for k, v in sw.items() if k in checks}
 
 
@@ -149,8 +162,10 @@ def _plot_options(base: Scenario, plot: Mapping, swept: set) -> Dict[str, Dict[s
             if key in opts:
                 check_path(base, _string(f"{where} {key}", opts[key]))
         if "value" in opts and opts["value"] not in columns:
-            raise ValueError(f"{where} value = {opts['value']!r} is not a numeric column of the results "
-                             f"(known: {', '.join(sorted(columns))})")
+            raise ValueError(
+                f"{where} value = {opts['value']!r} is not a numeric column of the results "
+                f"(known: {', '.join(sorted(columns))})"
+            )
         if "limit" in opts:
             if not _is_number(opts["limit"]) or not math.isfinite(opts["limit"]):
                 raise ValueError(f"{where} limit must be a finite number, got {opts['limit']!r}")
@@ -163,9 +178,16 @@ def _plot_options(base: Scenario, plot: Mapping, swept: set) -> Dict[str, Dict[s
     return out
 
 
-def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, threads: Optional[int] = None,
-               executor=None, progress: bool = True, chunk_size: Optional[int] = None,
-               overwrite: bool = False) -> Dict[str, Any]:
+def run_config(
+    data: Mapping,
+    where: str = "config",
+    out: Optional[str] = None,
+    threads: Optional[int] = None,
+    executor=None,
+    progress: bool = True,
+    chunk_size: Optional[int] = None,
+    overwrite: bool = False,
+) -> Dict[str, Any]:
     """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report.
     The output directory and the plots' configuration are checked before anything runs."""
     from .outputs import writable_dir
@@ -182,8 +204,12 @@ def run_config(data: Mapping, where: str = "config", out: Optional[str] = None, 
     writable_dir("out" if out is not None else f"{where}: [sweep] out", kw["out"])
     _check_plots(base, kw, plot, where)
     res = sweep(base, executor=executor, progress=progress, as_frame=False, overwrite=overwrite, **kw)
-    report = {"runs": int(len(res)), "tolerant": int(res["tolerant"].sum()), "out": kw["out"],
-              "files": [os.path.join(kw["out"], f) for f in ("results.npz", "results.csv")]}
+    report = {
+        "runs": int(len(res)),
+        "tolerant": int(res["tolerant"].sum()),
+        "out": kw["out"],
+        "files": [os.path.join(kw["out"], f) for f in ("results.npz", "results.csv")],
+    }
     for name, function in (("map", plot_tolerance_map), ("histogram", plot_tolerated_histogram)):
         if name in plot:
             p = dict(plot[name])

@@ -5,6 +5,7 @@ names the field and the value. ``Scenario.from_dict`` rejects unknown keys by na
 Defaults are the paper's (§4.3-4.4) where it gives a value, and this project's documented choice
 where it does not (docs/reproduction.md lists every one).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -61,8 +62,9 @@ def _nonnegative(name: str, value: Any) -> float:
 
 def _integer(name: str, value: Any, low: Optional[int] = None, high: Optional[int] = None) -> int:
     """An integral number (3 or 3.0; not True, 1.5, inf or nan) in [low, high]."""
-    integral = _is_number(value) and (isinstance(value, (int, np.integer)) or
-                                      (math.isfinite(value) and float(value).is_integer()))
+    integral = _is_number(value) and (
+        isinstance(value, (int, np.integer)) or (math.isfinite(value) and float(value).is_integer())
+    )
     if not integral:
         raise ValueError(f"{name} must be an integer{f' >= {low}' if low is not None else ''}, got {value!r}")
     v = int(value)
@@ -262,8 +264,12 @@ class PlanarArm:
         m2 lc2 g ≈ 8.6 N m at the shoulder and 0.46 N m at the elbow. The error margin is the
         pendulum's 2°: with the same K_p = 100, PD+ turns a constant torque f into an error of
         f/K_p on any plant, so 2° means the same 3.5 N m of uncompensated torque."""
-        return PlantDefaults(tau_max=(150.0, 15.0), torque_limit=(150.0, 15.0), error_deg=2.0,
-                             trajectory=Sinusoid(amplitude=(math.pi / 4, math.pi / 4), frequency=0.2))
+        return PlantDefaults(
+            tau_max=(150.0, 15.0),
+            torque_limit=(150.0, 15.0),
+            error_deg=2.0,
+            trajectory=Sinusoid(amplitude=(math.pi / 4, math.pi / 4), frequency=0.2),
+        )
 
     def __post_init__(self):
         for name in ("m1", "m2", "l1"):
@@ -301,14 +307,17 @@ class ObserverDesign:
         if lam is None:
             lam = (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
         if not isinstance(lam, (list, tuple, np.ndarray)) or len(lam) == 0:
-            raise ValueError(f"observer.lambdas must be a non-empty list of coefficients (or one list per "
-                             f"channel), got {lam!r}")
+            raise ValueError(
+                f"observer.lambdas must be a non-empty list of coefficients (or one list per channel), got {lam!r}"
+            )
         if not any(isinstance(c, (list, tuple, np.ndarray)) for c in lam):  # a single channel given flat
             lam = (lam,)
         for i, ch in enumerate(lam):
             if not isinstance(ch, (list, tuple, np.ndarray)):
                 raise ValueError(f"observer.lambdas[{i}] must be a list of coefficients, got {ch!r}")
-        lam = tuple(tuple(_finite(f"observer.lambdas[{i}][{j}]", c) for j, c in enumerate(ch)) for i, ch in enumerate(lam))
+        lam = tuple(
+            tuple(_finite(f"observer.lambdas[{i}][{j}]", c) for j, c in enumerate(ch)) for i, ch in enumerate(lam)
+        )
         for i, ch in enumerate(lam):
             if len(ch) < 3 or len(ch) > 8:
                 raise ValueError(f"observer.lambdas[{i}] must have p+2 coefficients with 1 <= p <= 6, got {len(ch)}")
@@ -330,7 +339,9 @@ class ObserverDesign:
     @classmethod
     def paper(cls, zeta_o: float = 2.0, omega_o: float = 10.0, p_o: float = 10.0) -> "ObserverDesign":
         """§4.3: p_o(s) = (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), p = 3."""
-        args = [_positive(f"observer.paper.{n}", v) for n, v in (("zeta_o", zeta_o), ("omega_o", omega_o), ("p_o", p_o))]
+        args = [
+            _positive(f"observer.paper.{n}", v) for n, v in (("zeta_o", zeta_o), ("omega_o", omega_o), ("p_o", p_o))
+        ]
         return cls._coefficients("observer.paper", _core.paper_observer_coefficients(*args))
 
     @classmethod
@@ -411,8 +422,10 @@ def _observer(value, where: str) -> ObserverDesign:
     if "order" in value:
         order = _integer(f"{where}.order", value["order"], 1, 6)
         if order != design.order:
-            raise ValueError(f"{where}: order = {order} disagrees with the {kind} design, whose order is "
-                             f"{design.order}; give the order with bandwidth, or drop it")
+            raise ValueError(
+                f"{where}: order = {order} disagrees with the {kind} design, whose order is "
+                f"{design.order}; give the order with bandwidth, or drop it"
+            )
     return design
 
 
@@ -422,7 +435,7 @@ def _named(where: str, build):
         return build()
     except ValueError as e:
         msg = str(e)
-        raise ValueError(where + msg[len("observer"):] if msg.startswith("observer") else f"{where}: {msg}") from None
+        raise ValueError(where + msg[len("observer") :] if msg.startswith("observer") else f"{where}: {msg}") from None
 
 
 # ----------------------------------------------------------------------------- controllers
@@ -653,7 +666,9 @@ class Limits:
         if self.error_deg is not None:
             object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
         if self.torque is not None:
-            object.__setattr__(self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True)))
+            object.__setattr__(
+                self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True))
+            )
 
 
 MAX_STEPS = 10**8  # the most steps one run may take (10⁴ s at dt = 1e-4 s)
@@ -673,8 +688,9 @@ class Plausibility:
 
     def __post_init__(self):
         for name in ("max_error", "max_velocity"):
-            object.__setattr__(self, name, _vector(f"plausibility.{name}", getattr(self, name),
-                                                   lambda n, v: _positive(n, v, True)))
+            object.__setattr__(
+                self, name, _vector(f"plausibility.{name}", getattr(self, name), lambda n, v: _positive(n, v, True))
+            )
 
 
 @dataclass(frozen=True)
@@ -723,8 +739,13 @@ class Scenario:
         _instance("ftc", self.ftc, (Ftc,), optional=True)
         _instance("plausibility", self.plausibility, (Plausibility,))
         _instance("trajectory", self.trajectory, _TRAJECTORY_CLASSES, optional=True)
-        for name, cls in (("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
-                          ("parameter_fault", ParameterFault), ("disturbance", Disturbance), ("limits", Limits)):
+        for name, cls in (
+            ("actuator_fault", ActuatorFault),
+            ("sensor_fault", SensorFault),
+            ("parameter_fault", ParameterFault),
+            ("disturbance", Disturbance),
+            ("limits", Limits),
+        ):
             _instance(name, getattr(self, name), (cls,), optional=True)
         self._fill_plant_defaults()
         n = self.plant.dof
@@ -733,8 +754,10 @@ class Scenario:
         if self.duration < self.dt:
             raise ValueError(f"duration ({self.duration}) must be at least one step dt ({self.dt})")
         if self.duration / self.dt > MAX_STEPS:
-            raise ValueError(f"duration / dt = {self.duration:g} / {self.dt:g} = {self.duration / self.dt:.3g} steps; "
-                             f"a run takes at most {MAX_STEPS:.0e} (raise dt or shorten duration)")
+            raise ValueError(
+                f"duration / dt = {self.duration:g} / {self.dt:g} = {self.duration / self.dt:.3g} steps; "
+                f"a run takes at most {MAX_STEPS:.0e} (raise dt or shorten duration)"
+            )
         _choice("integrator", self.integrator, ("rk4", "semi_implicit_euler"))
         object.__setattr__(self, "tau_max", _vector("tau_max", self.tau_max, lambda a, v: _positive(a, v, True)))
         object.__setattr__(self, "noise_std", _vector("noise_std", self.noise_std, _nonnegative))
@@ -748,8 +771,10 @@ class Scenario:
         for name in ("actuator_fault", "sensor_fault", "parameter_fault"):
             fault = getattr(self, name)
             if fault is not None and fault.onset >= self.duration:
-                raise ValueError(f"{name}.onset = {fault.onset:g} s is at or after the end of the run "
-                                 f"(duration = {self.duration:g} s): the fault would never act")
+                raise ValueError(
+                    f"{name}.onset = {fault.onset:g} s is at or after the end of the run "
+                    f"(duration = {self.duration:g} s): the fault would never act"
+                )
         names = parameter_names(self.plant.kind)
         if self.parameter_fault is not None and self.parameter_fault.name not in names:
             raise ValueError(
@@ -761,11 +786,14 @@ class Scenario:
             try:
                 dataclasses.replace(self.plant, **{pf.name: getattr(self.plant, pf.name) + pf.delta})
             except ValueError as e:
-                raise ValueError(f"parameter_fault: {pf.name} + delta = {getattr(self.plant, pf.name) + pf.delta!r} "
-                                 f"is not a valid plant ({e})") from None
+                raise ValueError(
+                    f"parameter_fault: {pf.name} + delta = {getattr(self.plant, pf.name) + pf.delta!r} "
+                    f"is not a valid plant ({e})"
+                ) from None
         for label, vec in self._vectors():
             _check_dof(label, vec, n)
         from .analysis import check_ftc_reading  # the linear analysis of a non-default reading
+
         check_ftc_reading(self, stacklevel=3)
 
     def _fill_plant_defaults(self) -> None:
@@ -781,9 +809,14 @@ class Scenario:
         limits = self.limits if self.limits is not None else Limits()
         if limits.error_deg is None or limits.torque is None:
             given["limits"] = self.limits
-            object.__setattr__(self, "limits", Limits(
-                error_deg=limits.error_deg if limits.error_deg is not None else d.error_deg,
-                torque=limits.torque if limits.torque is not None else d.torque_limit))
+            object.__setattr__(
+                self,
+                "limits",
+                Limits(
+                    error_deg=limits.error_deg if limits.error_deg is not None else d.error_deg,
+                    torque=limits.torque if limits.torque is not None else d.torque_limit,
+                ),
+            )
         object.__setattr__(self, "_plant_defaulted", given)
 
     def _vectors(self):
@@ -806,8 +839,10 @@ class Scenario:
         for name in ("q0", "dq0"):
             if getattr(self, name) is not None:
                 yield name, getattr(self, name)
-        for label, obs in (("nominal.observer", getattr(self.nominal, "observer", None)),
-                           ("ftc.observer", getattr(self.ftc, "observer", None))):
+        for label, obs in (
+            ("nominal.observer", getattr(self.nominal, "observer", None)),
+            ("ftc.observer", getattr(self.ftc, "observer", None)),
+        ):
             if obs is not None:
                 yield f"{label}.lambdas (channels)", tuple(range(len(obs.lambdas)))
 
@@ -821,8 +856,12 @@ class Scenario:
     @property
     def nominal_model(self):
         """Deprecated name of :attr:`design_model` ("nominal" is the nominal controller)."""
-        warnings.warn("Scenario.nominal_model is deprecated: use Scenario.design_model (Scenario.nominal is the "
-                      "nominal controller)", DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "Scenario.nominal_model is deprecated: use Scenario.design_model (Scenario.nominal is the "
+            "nominal controller)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return self.design_model
 
     @property
@@ -841,8 +880,11 @@ class Scenario:
     def reference(self):
         """(q_d, q̇_d, q̈_d), each (steps, n)."""
         q, qd, qdd = self.trajectory.sample(self.time(), self.plant.dof)
-        return (np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qd, dtype=float),
-                np.ascontiguousarray(qdd, dtype=float))
+        return (
+            np.ascontiguousarray(q, dtype=float),
+            np.ascontiguousarray(qd, dtype=float),
+            np.ascontiguousarray(qdd, dtype=float),
+        )
 
     def initial_state(self) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
         """(q(0), q̇(0)) of the true plant, one entry per joint: q0 and dq0, or where None the
@@ -895,8 +937,13 @@ class Scenario:
             kw["limits"] = _from_dict(Limits, kw["limits"], "limits")
         if "plausibility" in kw:
             kw["plausibility"] = _from_dict(Plausibility, kw["plausibility"], "plausibility")
-        for key, klass in (("ftc", Ftc), ("actuator_fault", ActuatorFault), ("sensor_fault", SensorFault),
-                           ("parameter_fault", ParameterFault), ("disturbance", Disturbance)):
+        for key, klass in (
+            ("ftc", Ftc),
+            ("actuator_fault", ActuatorFault),
+            ("sensor_fault", SensorFault),
+            ("parameter_fault", ParameterFault),
+            ("disturbance", Disturbance),
+        ):
             if key in kw:
                 kw[key] = None if kw[key] is False or kw[key] is None else _from_dict(klass, kw[key], key)
         return cls(**kw)
@@ -966,5 +1013,9 @@ def _nominal_controller_config(nominal) -> "_core.NominalControllerConfig":
 
 
 def _ftc_config(ftc: Optional[Ftc]) -> "_core.FtcConfig":
-    return _fill(_core.FtcConfig(), ftc if ftc is not None else Ftc(), enabled=ftc is not None,
-                 lambdas=(ftc if ftc is not None else Ftc()).observer.lambdas)
+    return _fill(
+        _core.FtcConfig(),
+        ftc if ftc is not None else Ftc(),
+        enabled=ftc is not None,
+        lambdas=(ftc if ftc is not None else Ftc()).observer.lambdas,
+    )

@@ -1,5 +1,6 @@
 """The step-by-step cascade controller for loops driven from Python (same C++ object the
 simulator uses): give it the measurement and the reference, get the torque."""
+
 from __future__ import annotations
 
 import math
@@ -38,8 +39,9 @@ class Controller:
     def step(self, q, dq, q_d, dq_d, ddq_d) -> dict:
         """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm,
         status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
-        out = self._c.step(np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d),
-                           np.atleast_1d(ddq_d))
+        out = self._c.step(
+            np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d), np.atleast_1d(ddq_d)
+        )
         out["flags"] = self.flags(out["status"])
         return out
 
@@ -50,8 +52,9 @@ class Controller:
 
     def torque(self, q, dq, q_d, dq_d, ddq_d) -> np.ndarray:
         """One tick, the applied torque only."""
-        return self._c.step_torque(np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d),
-                                   np.atleast_1d(ddq_d))
+        return self._c.step_torque(
+            np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d), np.atleast_1d(ddq_d)
+        )
 
     def torque_scalar(self, q: float, dq: float, q_d: float, dq_d: float, ddq_d: float) -> float:
         """One tick for a 1-DOF plant with plain floats (the fastest call from Python)."""

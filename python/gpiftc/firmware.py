@@ -10,6 +10,7 @@ matrix exponential and no double-precision arithmetic in the image.
 The C API runs FTC around PD+ (eqs. 11–13, 20–21) with observers up to order
 ``GPIFTC_C_MAX_ORDER`` (3, the paper's); other scenarios are refused by name.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,7 +27,8 @@ STATES = MAX_ORDER + 2
 _C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto if inline int long "
     "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while "
-    "_Bool _Complex _Imaginary _Alignas _Alignof _Atomic _Generic _Noreturn _Static_assert _Thread_local".split())
+    "_Bool _Complex _Imaginary _Alignas _Alignof _Atomic _Generic _Noreturn _Static_assert _Thread_local".split()
+)
 _PLANTS = {"pendulum": "pendulum", "planar_arm": "arm"}
 _SCALARS = {"float": "f32", "double": "f64"}
 _OPTIONS = {
@@ -67,43 +69,60 @@ def config_values(scenario: Scenario) -> dict:
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a gpiftc.Scenario, got {scenario!r}")
     if not isinstance(scenario.nominal, PdPlus):
-        raise ValueError(f"nominal: the firmware controller (C API) runs FTC around PD+; nominal.kind must be "
-                         f"'pd_plus', got {scenario.nominal.kind!r}")
+        raise ValueError(
+            f"nominal: the firmware controller (C API) runs FTC around PD+; nominal.kind must be "
+            f"'pd_plus', got {scenario.nominal.kind!r}"
+        )
     n = scenario.plant.dof
     ftc = scenario.ftc if scenario.ftc is not None else Ftc()
     lambdas = [list(ch) for ch in ftc.observer.lambdas]
     lambdas = lambdas * n if len(lambdas) == 1 else lambdas
     order = len(lambdas[0]) - 2
     if order > MAX_ORDER:
-        raise ValueError(f"ftc.observer: the firmware controller (C API) takes observers up to order p = {MAX_ORDER} "
-                         f"(GPIFTC_C_MAX_ORDER), got p = {order}")
+        raise ValueError(
+            f"ftc.observer: the firmware controller (C API) takes observers up to order p = {MAX_ORDER} "
+            f"(GPIFTC_C_MAX_ORDER), got p = {order}"
+        )
     phi, gamma_u, gamma_y, rho = [], [], [], 0.0
     for ch in lambdas:
-        m = _core.firmware_matrices(ch, scenario.dt, ftc.discretization, int(ftc.prefilter_order),
-                                    ftc.prefilter_cutoff, ftc.prefilter_damping)
+        m = _core.firmware_matrices(
+            ch, scenario.dt, ftc.discretization, int(ftc.prefilter_order), ftc.prefilter_cutoff, ftc.prefilter_damping
+        )
         phi.append(m["phi"])
         gamma_u.append(m["gamma_u"])
         gamma_y.append(m["gamma_y"])
         rho = max(rho, m["spectral_radius"])
     return {
         "model": scenario.design_model.values(),
-        "kp": _per_joint(scenario.nominal.kp, n), "kv": _per_joint(scenario.nominal.kv, n),
-        "zeta": _per_joint(ftc.zeta, n), "omega_n": _per_joint(ftc.omega_n, n),
-        "threshold": _per_joint(ftc.threshold, n), "tau_max": _per_joint(scenario.tau_max, n),
+        "kp": _per_joint(scenario.nominal.kp, n),
+        "kv": _per_joint(scenario.nominal.kv, n),
+        "zeta": _per_joint(ftc.zeta, n),
+        "omega_n": _per_joint(ftc.omega_n, n),
+        "threshold": _per_joint(ftc.threshold, n),
+        "tau_max": _per_joint(scenario.tau_max, n),
         "dt": scenario.dt,
-        "integrator": scenario.integrator, "injection": ftc.injection, "observer_input": ftc.observer_input,
+        "integrator": scenario.integrator,
+        "injection": ftc.injection,
+        "observer_input": ftc.observer_input,
         "ftc_enabled": scenario.ftc is not None,
-        "order": order, "lambdas": [ch + [0.0] * (STATES - len(ch)) for ch in lambdas],
+        "order": order,
+        "lambdas": [ch + [0.0] * (STATES - len(ch)) for ch in lambdas],
         "discretization": ftc.discretization,
-        "prefilter_order": int(ftc.prefilter_order), "prefilter_cutoff": ftc.prefilter_cutoff,
+        "prefilter_order": int(ftc.prefilter_order),
+        "prefilter_cutoff": ftc.prefilter_cutoff,
         "prefilter_damping": ftc.prefilter_damping,
-        "phi": phi, "gamma_u": gamma_u, "gamma_y": gamma_y, "spectral_radius": rho,
-        "prefilter_phi": m["prefilter_phi"], "prefilter_gamma": m["prefilter_gamma"],
+        "phi": phi,
+        "gamma_u": gamma_u,
+        "gamma_y": gamma_y,
+        "spectral_radius": rho,
+        "prefilter_phi": m["prefilter_phi"],
+        "prefilter_gamma": m["prefilter_gamma"],
     }
 
 
-def export_header(scenario: Scenario, scalar: str = "float", name: str = "gpiftc_config",
-                  source: Optional[str] = None) -> str:
+def export_header(
+    scenario: Scenario, scalar: str = "float", name: str = "gpiftc_config", source: Optional[str] = None
+) -> str:
     """The C header text: ``static const <type>_config <name> = {...};`` for ``scenario``."""
     ctype = controller_type(scenario, scalar)
     if not (name.isascii() and name.isidentifier()) or name in _C_KEYWORDS:
@@ -136,17 +155,20 @@ def export_header(scenario: Scenario, scalar: str = "float", name: str = "gpiftc
     ]
     body = "\n".join("    " + f for f in fields)
     origin = f" from {source}" if source else ""
-    return (f"/* Written by gpiftc export-firmware{origin}: every constant of the scenario's controller\n"
-            f" * (FTC around PD+ on the {scenario.plant.kind}, {scalar}, dt = {scenario.dt:g} s), with the observer's\n"
-            f" * discrete matrices computed on the host. Build it with\n"
-            f" *   {ctype}_init_discrete(&controller, &{name});\n"
-            f" * (C99; regenerate rather than edit: phi, gamma_u, gamma_y belong to lambdas and dt). */\n"
-            f"#ifndef {guard}\n#define {guard}\n\n#include <math.h>\n\n#include <gpiftc/c_api.h>\n\n"
-            f"static const {ctype}_config {name} = {{\n{body}\n}};\n\n#endif /* {guard} */\n")
+    return (
+        f"/* Written by gpiftc export-firmware{origin}: every constant of the scenario's controller\n"
+        f" * (FTC around PD+ on the {scenario.plant.kind}, {scalar}, dt = {scenario.dt:g} s), with the observer's\n"
+        f" * discrete matrices computed on the host. Build it with\n"
+        f" *   {ctype}_init_discrete(&controller, &{name});\n"
+        f" * (C99; regenerate rather than edit: phi, gamma_u, gamma_y belong to lambdas and dt). */\n"
+        f"#ifndef {guard}\n#define {guard}\n\n#include <math.h>\n\n#include <gpiftc/c_api.h>\n\n"
+        f"static const {ctype}_config {name} = {{\n{body}\n}};\n\n#endif /* {guard} */\n"
+    )
 
 
-def write_header(scenario: Scenario, path, scalar: str = "float", name: str = "gpiftc_config",
-                 source: Optional[str] = None) -> Path:
+def write_header(
+    scenario: Scenario, path, scalar: str = "float", name: str = "gpiftc_config", source: Optional[str] = None
+) -> Path:
     """Write :func:`export_header` to ``path`` (replaced atomically); returns the path."""
     text = export_header(scenario, scalar=scalar, name=name, source=source)
     path = Path(path)

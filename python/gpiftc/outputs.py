@@ -1,6 +1,7 @@
 """Checks of output paths before a long run: a directory that can be written (created if
 missing), a file whose directory exists and is writable, a figure format matplotlib can write.
 Each raises ValueError naming the option and the path."""
+
 from __future__ import annotations
 
 import os
@@ -58,6 +59,7 @@ def figure_file(option: str, path) -> str:
 
         known = FigureCanvasBase.get_supported_filetypes()
         if ext not in known:
-            raise ValueError(f"{option} {path!r}: matplotlib cannot write .{ext} files "
-                             f"(it writes {', '.join(sorted(known))})")
+            raise ValueError(
+                f"{option} {path!r}: matplotlib cannot write .{ext} files (it writes {', '.join(sorted(known))})"
+            )
     return path

@@ -3,6 +3,7 @@ sweep results: the tolerance map and the histogram of the tolerated magnitude.
 
 The file name's extension (.png, .pdf, .svg) chooses the format.
 """
+
 from __future__ import annotations
 
 import math
@@ -95,8 +96,9 @@ def plot_result(result, path: Optional[str] = None, title: Optional[str] = None)
     sc, s = result.scenario, result.summary
     n = result.q.shape[1] if result.q.ndim == 2 else 1
     rows = 1 + n * (2 if sc.ftc is not None else 1)
-    fig, axes = plt.subplots(rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True, squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        rows, 1, figsize=(10, 2.3 * rows + 0.6), sharex=True, squeeze=False, constrained_layout=True
+    )
     axes = axes[:, 0]
     joint = (lambda i: f", joint {i + 1}") if n > 1 else (lambda i: "")
     ax = axes[0]
@@ -150,20 +152,30 @@ def _error_axis(ax, runs: Sequence, limit_deg: Optional[float], onset: Optional[
     _legend_outside(ax)
 
 
-def plot_errors(results: Sequence, labels: Sequence[str], path: str, title: str, limit_deg: Optional[float] = 2.0,
-                onset: Optional[float] = None, colors: Optional[Sequence[str]] = None):
+def plot_errors(
+    results: Sequence,
+    labels: Sequence[str],
+    path: str,
+    title: str,
+    limit_deg: Optional[float] = 2.0,
+    onset: Optional[float] = None,
+    colors: Optional[Sequence[str]] = None,
+):
     """Tracking errors of several runs on one axis (the paper's Fig. 9)."""
-    return plot_error_panels([("", list(zip(labels, results, colors or [None] * len(results))))], path, title,
-                             limit_deg, onset)
+    return plot_error_panels(
+        [("", list(zip(labels, results, colors or [None] * len(results))))], path, title, limit_deg, onset
+    )
 
 
-def plot_error_panels(panels: Sequence, path: str, title: str, limit_deg: Optional[float] = 2.0,
-                      onset: Optional[float] = None):
+def plot_error_panels(
+    panels: Sequence, path: str, title: str, limit_deg: Optional[float] = 2.0, onset: Optional[float] = None
+):
     """Tracking errors, one axis per panel (the paper's Figs. 10, 12 with the GPI rows below).
     panels: (panel title, [(label, result, colour or None), ...])."""
     plt = _pyplot()
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 3.6 * len(panels) + 0.4), sharex=True, squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(10, 3.6 * len(panels) + 0.4), sharex=True, squeeze=False, constrained_layout=True
+    )
     for ax, (subtitle, runs) in zip(axes[:, 0], panels):
         _error_axis(ax, runs, limit_deg, onset)
         if subtitle:
@@ -212,10 +224,22 @@ def plot_trajectory(result, path: str, title: str = "Nominal trajectory", label:
     deg = np.degrees
     ax.plot(result.t, deg(result.q_d[:, 0]), lw=3, color="0.75", label="desired q_d")
     dn = np.max(np.abs(deg(result.q_n[:, 0] - result.q_d[:, 0])))
-    ax.plot(result.t, deg(result.q_n[:, 0]), lw=1.2, ls="--", color="tab:blue",
-            label=f"nominal output q_n (max |q_n − q_d| = {dn:.2g}°)")
-    ax.plot(result.t, deg(result.q[:, 0]), lw=1.2, ls=":", color="tab:orange",
-            label=f"{label} (max |q − q_d| = {result.summary.max_error_deg:.2g}°)")
+    ax.plot(
+        result.t,
+        deg(result.q_n[:, 0]),
+        lw=1.2,
+        ls="--",
+        color="tab:blue",
+        label=f"nominal output q_n (max |q_n − q_d| = {dn:.2g}°)",
+    )
+    ax.plot(
+        result.t,
+        deg(result.q[:, 0]),
+        lw=1.2,
+        ls=":",
+        color="tab:orange",
+        label=f"{label} (max |q − q_d| = {result.summary.max_error_deg:.2g}°)",
+    )
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle θ [°]")
     ax.set_title(title)
@@ -227,37 +251,65 @@ def plot_trajectory(result, path: str, title: str = "Nominal trajectory", label:
 
 # ----------------------------------------------------------------------------- names and units of sweep columns
 _PARAMETER_UNITS = {
-    "L": ("length L", "m"), "l1": ("link 1 length l₁", "m"), "lc1": ("link 1 centre of mass l_c1", "m"),
-    "lc2": ("link 2 centre of mass l_c2", "m"), "M": ("bar mass M", "kg"), "m": ("extra mass m", "kg"),
-    "m1": ("link 1 mass m₁", "kg"), "m2": ("link 2 mass m₂", "kg"), "N": ("gear ratio N", ""),
-    "J": ("inertia J", "kg·m²"), "I1": ("link 1 inertia I₁", "kg·m²"), "I2": ("link 2 inertia I₂", "kg·m²"),
-    "g": ("gravity g", "m/s²"), "B": ("viscous friction B", "N·m·s/rad"), "B1": ("viscous friction B₁", "N·m·s/rad"),
-    "B2": ("viscous friction B₂", "N·m·s/rad"), "Fc": ("Coulomb friction F_c", "N·m"),
-    "Fc1": ("Coulomb friction F_c1", "N·m"), "Fc2": ("Coulomb friction F_c2", "N·m"),
+    "L": ("length L", "m"),
+    "l1": ("link 1 length l₁", "m"),
+    "lc1": ("link 1 centre of mass l_c1", "m"),
+    "lc2": ("link 2 centre of mass l_c2", "m"),
+    "M": ("bar mass M", "kg"),
+    "m": ("extra mass m", "kg"),
+    "m1": ("link 1 mass m₁", "kg"),
+    "m2": ("link 2 mass m₂", "kg"),
+    "N": ("gear ratio N", ""),
+    "J": ("inertia J", "kg·m²"),
+    "I1": ("link 1 inertia I₁", "kg·m²"),
+    "I2": ("link 2 inertia I₂", "kg·m²"),
+    "g": ("gravity g", "m/s²"),
+    "B": ("viscous friction B", "N·m·s/rad"),
+    "B1": ("viscous friction B₁", "N·m·s/rad"),
+    "B2": ("viscous friction B₂", "N·m·s/rad"),
+    "Fc": ("Coulomb friction F_c", "N·m"),
+    "Fc1": ("Coulomb friction F_c1", "N·m"),
+    "Fc2": ("Coulomb friction F_c2", "N·m"),
 }
 _COLUMN_UNITS = {
     "actuator_fault.magnitude": ("actuator fault magnitude a", "N·m; N·m/s for a ramp"),
     "actuator_fault.onset": ("actuator fault onset t_f", "s"),
     "actuator_fault.frequency": ("actuator fault frequency", "Hz"),
-    "sensor_fault.bias": ("sensor bias", "rad"), "sensor_fault.drift": ("sensor drift", "rad/s"),
+    "sensor_fault.bias": ("sensor bias", "rad"),
+    "sensor_fault.drift": ("sensor drift", "rad/s"),
     "sensor_fault.onset": ("sensor fault onset t_f", "s"),
     "parameter_fault.delta": ("parameter fault Δα", "unit of the parameter"),
     "parameter_fault.onset": ("parameter fault onset t_f", "s"),
-    "nominal.kp": ("PD+ gain K_p", "N·m/rad"), "nominal.kv": ("PD+ gain K_v", "N·m·s/rad"),
-    "nominal.zeta": ("GPI controller ζ", ""), "nominal.omega_n": ("GPI controller ωₙ", "rad/s"),
-    "ftc.zeta": ("FTC ζ", ""), "ftc.omega_n": ("FTC ωₙ", "rad/s"), "ftc.threshold": ("detection threshold", ZHAT_UNIT),
-    "ftc.observer.order": ("FTC observer order p", ""), "ftc.observer.bandwidth": ("FTC observer bandwidth ω_o", "rad/s"),
+    "nominal.kp": ("PD+ gain K_p", "N·m/rad"),
+    "nominal.kv": ("PD+ gain K_v", "N·m·s/rad"),
+    "nominal.zeta": ("GPI controller ζ", ""),
+    "nominal.omega_n": ("GPI controller ωₙ", "rad/s"),
+    "ftc.zeta": ("FTC ζ", ""),
+    "ftc.omega_n": ("FTC ωₙ", "rad/s"),
+    "ftc.threshold": ("detection threshold", ZHAT_UNIT),
+    "ftc.observer.order": ("FTC observer order p", ""),
+    "ftc.observer.bandwidth": ("FTC observer bandwidth ω_o", "rad/s"),
     "nominal.observer.order": ("GPI observer order p", ""),
     "nominal.observer.bandwidth": ("GPI observer bandwidth ω_o", "rad/s"),
-    "limits.error_deg": ("error limit", "°"), "limits.torque": ("torque limit", "N·m"),
-    "tau_max": ("actuator saturation τ_max", "N·m"), "dt": ("time step dt", "s"), "duration": ("duration", "s"),
-    "noise_std": ("measurement noise σ", "rad"), "seed": ("noise seed", ""),
-    "trajectory.amplitude": ("trajectory amplitude", "rad"), "trajectory.frequency": ("trajectory frequency", "Hz"),
-    "trajectory.offset": ("trajectory offset", "rad"), "trajectory.phase": ("trajectory phase", "rad"),
-    "max_error_deg": ("max |q − q_d|", "°"), "error_margin_deg": ("error margin (limit − max |e|)", "°"),
-    "max_nominal_error_deg": ("max |q − q_n|", "°"), "max_tau_commanded": ("max |τ| commanded", "N·m"),
-    "max_tau_applied": ("max |τ| after saturation", "N·m"), "torque_margin": ("torque margin (limit − max |τ|)", "N·m"),
-    "first_alarm_time": ("first alarm", "s"), "alarm_latency": ("alarm latency", "s"),
+    "limits.error_deg": ("error limit", "°"),
+    "limits.torque": ("torque limit", "N·m"),
+    "tau_max": ("actuator saturation τ_max", "N·m"),
+    "dt": ("time step dt", "s"),
+    "duration": ("duration", "s"),
+    "noise_std": ("measurement noise σ", "rad"),
+    "seed": ("noise seed", ""),
+    "trajectory.amplitude": ("trajectory amplitude", "rad"),
+    "trajectory.frequency": ("trajectory frequency", "Hz"),
+    "trajectory.offset": ("trajectory offset", "rad"),
+    "trajectory.phase": ("trajectory phase", "rad"),
+    "max_error_deg": ("max |q − q_d|", "°"),
+    "error_margin_deg": ("error margin (limit − max |e|)", "°"),
+    "max_nominal_error_deg": ("max |q − q_n|", "°"),
+    "max_tau_commanded": ("max |τ| commanded", "N·m"),
+    "max_tau_applied": ("max |τ| after saturation", "N·m"),
+    "torque_margin": ("torque margin (limit − max |τ|)", "N·m"),
+    "first_alarm_time": ("first alarm", "s"),
+    "alarm_latency": ("alarm latency", "s"),
 }
 
 
@@ -287,6 +339,7 @@ def quantity_label(column: str) -> str:
 def _sweep_axes(ax, path: Optional[str], figsize: Tuple[float, float]):
     """(fig, ax, own): the given axes' figure, or a new figure (own), headless when it is only saved."""
     import matplotlib
+
     if path is not None and ax is None:
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
@@ -307,9 +360,16 @@ def _save_sweep_figure(fig, path: Optional[str], own: bool) -> None:
             plt.close(fig)
 
 
-def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actuator_fault.magnitude",
-                       value: str = "max_error_deg", limit: Optional[float] = None, path: Optional[str] = None,
-                       ax=None, title: Optional[str] = None):
+def plot_tolerance_map(
+    results,
+    x: str = "actuator_fault.onset",
+    y: str = "actuator_fault.magnitude",
+    value: str = "max_error_deg",
+    limit: Optional[float] = None,
+    path: Optional[str] = None,
+    ax=None,
+    title: Optional[str] = None,
+):
     """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
     Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
     from .sweep.tolerance import _cols
@@ -332,8 +392,12 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     vmax = 3 * limit if limit is not None else (float(finite.max()) if finite.size else 1.0)
     zc = np.minimum(np.where(np.isfinite(z), z, vmax), vmax)  # diverged runs (inf/NaN) shown at the top colour
     mesh = ax.pcolormesh(xs, ys, zc, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label=f"worst-case {quantity_label(value)}" + (f", clipped at {vmax:g}" if limit is not None else ""),
-                 extend="max")
+    fig.colorbar(
+        mesh,
+        ax=ax,
+        label=f"worst-case {quantity_label(value)}" + (f", clipped at {vmax:g}" if limit is not None else ""),
+        extend="max",
+    )
     if "tolerant" in c:  # cells where some run breaks Definition 1 (error, torque or divergence)
         bad = np.zeros_like(z, dtype=bool)
         np.logical_or.at(bad, (iy, ix), ~c["tolerant"].astype(bool))
@@ -352,8 +416,15 @@ def plot_tolerance_map(results, x: str = "actuator_fault.onset", y: str = "actua
     return fig
 
 
-def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude", by: Optional[Sequence[str]] = None,
-                             bins: int = 20, path: Optional[str] = None, ax=None, title: Optional[str] = None):
+def plot_tolerated_histogram(
+    results,
+    magnitude: str = "actuator_fault.magnitude",
+    by: Optional[Sequence[str]] = None,
+    bins: int = 20,
+    path: Optional[str] = None,
+    ax=None,
+    title: Optional[str] = None,
+):
     """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limit_per_point
     table (its 'tolerated' column, bisection precision) or from sweep results
     (tolerated_magnitudes: grid resolution)."""
@@ -367,8 +438,13 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
     finite = tol[np.isfinite(tol)]
     ax.hist(finite, bins=bins, color="tab:blue", edgecolor="k")
     if len(finite) < len(tol):
-        ax.text(0.02, 0.95, f"not drawn: {len(tol) - len(finite)} not tolerant at the smallest magnitude",
-                transform=ax.transAxes, va="top")
+        ax.text(
+            0.02,
+            0.95,
+            f"not drawn: {len(tol) - len(finite)} not tolerant at the smallest magnitude",
+            transform=ax.transAxes,
+            va="top",
+        )
     name = quantity(magnitude)[0]
     ax.set_xlabel(f"largest tolerated {quantity_label(magnitude)}" + ("" if "tolerated" in c else " (grid resolution)"))
     ax.set_ylabel("samples")
@@ -377,4 +453,3 @@ def plot_tolerated_histogram(results, magnitude: str = "actuator_fault.magnitude
     ax.set_title(title or f"largest tolerated {name}: {drawn}")
     _save_sweep_figure(fig, path, own)
     return fig
-

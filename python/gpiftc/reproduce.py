@@ -6,6 +6,7 @@ f₁ N m more than commanded from t_f = 10 s). Case 3: mass increase f₂ (Δm k
 from t_f = 10 s). For cases 2–3 the reported magnitude is the largest tolerated one (Definition 1,
 by bisection) and the torque/error columns are those of the run at that magnitude.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -28,8 +29,11 @@ PAPER = {
     2: {"Cn GPI": (4.480, 0.911, 4.412), "Cn PD+": (3.496, 2.000, 3.436), "FTC(Cn PD+)": (4.480, 0.005, 4.419)},
     3: {"Cn GPI": (0.332, 2.000, 3.339), "Cn PD+": (3.879, 2.000, 26.220), "FTC(Cn PD+)": (4.480, 0.247, 49.230)},
 }
-TITLES = {1: "Nominal system with disturbances", 2: "System with an actuator fault (f1)",
-          3: "System with a fault due to a mass increase (f2)"}
+TITLES = {
+    1: "Nominal system with disturbances",
+    2: "System with an actuator fault (f1)",
+    3: "System with a fault due to a mass increase (f2)",
+}
 FAMILY = {2: "actuator", 3: "mass"}
 FAULT_UNIT = {2: "N·m", 3: "kg"}
 ILLUSTRATION = {2: 3.4, 3: 26.0}  # the magnitudes of the paper's Figs. 10–13
@@ -66,16 +70,22 @@ def assumptions(base: Scenario) -> dict:
     """Every value the paper does not give, as used."""
     p, d, tr = base.plant, base.disturbance, base.trajectory
     return {
-        "viscous_friction_B": p.B, "coulomb_friction_Fc": p.Fc,
+        "viscous_friction_B": p.B,
+        "coulomb_friction_Fc": p.Fc,
         "nominal_model": "plant without friction (eq. 21 compensates none)",
         "trajectory": {"kind": type(tr).__name__, **dataclasses.asdict(tr)},
         "disturbance": None if d is None else dataclasses.asdict(d),
         "initial_state": "on the reference: q(0) = q_d(0), q'(0) = q_d'(0)",
-        "horizon_s": base.duration, "dt_s": base.dt, "integrator": base.integrator,
+        "horizon_s": base.duration,
+        "dt_s": base.dt,
+        "integrator": base.integrator,
         "observer_discretization": (base.ftc or Ftc()).discretization,
-        "ftc_injection": (base.ftc or Ftc()).injection, "ftc_observer_input": (base.ftc or Ftc()).observer_input,
-        "gpi_observer_input": "commanded", "actuator_saturation_N_m": list(base.tau_max),
-        "fault_onset_s": 10.0, "tolerance_search": "bisection to 1e-3 in the fault's unit",
+        "ftc_injection": (base.ftc or Ftc()).injection,
+        "ftc_observer_input": (base.ftc or Ftc()).observer_input,
+        "gpi_observer_input": "commanded",
+        "actuator_saturation_N_m": list(base.tau_max),
+        "fault_onset_s": 10.0,
+        "tolerance_search": "bisection to 1e-3 in the fault's unit",
         "f1_shape": "step (actuator delivers f1 more than commanded)",
         "f2_parameter": "m (the extra mass) += f2",
     }
@@ -84,17 +94,28 @@ def assumptions(base: Scenario) -> dict:
 def _row(table: int, control: str, summary, magnitude, limited_by) -> dict:
     paper = PAPER[table].get(control)
     return {
-        "table": table, "control": control,
-        "max_torque": summary.max_tau_commanded, "max_error_deg": summary.max_error_deg,
-        "fault_magnitude": magnitude, "limited_by": limited_by, "alarm_time": summary.first_alarm_time,
+        "table": table,
+        "control": control,
+        "max_torque": summary.max_tau_commanded,
+        "max_error_deg": summary.max_error_deg,
+        "fault_magnitude": magnitude,
+        "limited_by": limited_by,
+        "alarm_time": summary.first_alarm_time,
         "false_alarm": summary.false_alarm,
-        "paper": {"max_torque": paper[0] if paper else None, "max_error_deg": paper[1] if paper else None,
-                  "fault_magnitude": paper[2] if paper else None},
+        "paper": {
+            "max_torque": paper[0] if paper else None,
+            "max_error_deg": paper[1] if paper else None,
+            "fault_magnitude": paper[2] if paper else None,
+        },
     }
 
 
-def compute_tables(base: Scenario, tol: float = 1e-3, progress: Callable[[str], None] = lambda s: None,
-                   control_scenario: Callable[[Scenario, str], Scenario] = control_scenario) -> List[dict]:
+def compute_tables(
+    base: Scenario,
+    tol: float = 1e-3,
+    progress: Callable[[str], None] = lambda s: None,
+    control_scenario: Callable[[Scenario, str], Scenario] = control_scenario,
+) -> List[dict]:
     """The rows of Tables 1–3; control_scenario(base, control) builds the scenario of each control
     (default: :func:`control_scenario`; gpiftc.sensitivity passes variations of it)."""
     rows = []
@@ -205,14 +226,17 @@ def format_tables(rows: List[dict], markdown: bool = False, out_dir: Optional[st
             out += ["  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip() for cells in lines]
             out += legend
         out.append("")
-    out.append("max |T|: the commanded torque, before saturation. Fault rows: the largest tolerated magnitude "
-               "(Definition 1) and the run at it. alarm: the first |ẑ₁| above the threshold "
-               "(— none; n/a without FTC; false: before the fault).")
+    out.append(
+        "max |T|: the commanded torque, before saturation. Fault rows: the largest tolerated magnitude "
+        "(Definition 1) and the run at it. alarm: the first |ẑ₁| above the threshold "
+        "(— none; n/a without FTC; false: before the fault)."
+    )
     return "\n".join(out) + "\n"
 
 
-def make_figures(base: Scenario, out_dir: str, progress: Callable[[str], None] = lambda s: None,
-                 fmt: str = "png") -> List[str]:
+def make_figures(
+    base: Scenario, out_dir: str, progress: Callable[[str], None] = lambda s: None, fmt: str = "png"
+) -> List[str]:
     from . import plots
 
     runs = {c: control_scenario(base, c) for c in ("Cn PD+", "FTC(Cn PD+)", "Cn GPI", "FTC(Cn GPI)")}
@@ -224,13 +248,18 @@ def make_figures(base: Scenario, out_dir: str, progress: Callable[[str], None] =
 
     progress("figures: nominal case")
     r_pd, r_ftc = simulate(runs["Cn PD+"]), simulate(runs["FTC(Cn PD+)"])
-    plots.plot_trajectory(r_ftc, path("fig08_trajectory"), "Fig. 8: nominal trajectory",
-                          label="measured q, FTC(Cn PD+)")
-    plots.plot_errors([r_pd, r_ftc], ["Cn PD+", "FTC(Cn PD+)"], path("fig09_error_nominal"),
-                      "Fig. 9: tracking error, nominal conditions", limit_deg=None,
-                      colors=[COLORS["Cn PD+"], COLORS["FTC(Cn PD+)"]])
-    for table, (fig_e, fig_z) in ((2, ("fig10_error_f1", "fig11_zhat_f1")),
-                                  (3, ("fig12_error_f2", "fig13_zhat_f2"))):
+    plots.plot_trajectory(
+        r_ftc, path("fig08_trajectory"), "Fig. 8: nominal trajectory", label="measured q, FTC(Cn PD+)"
+    )
+    plots.plot_errors(
+        [r_pd, r_ftc],
+        ["Cn PD+", "FTC(Cn PD+)"],
+        path("fig09_error_nominal"),
+        "Fig. 9: tracking error, nominal conditions",
+        limit_deg=None,
+        colors=[COLORS["Cn PD+"], COLORS["FTC(Cn PD+)"]],
+    )
+    for table, (fig_e, fig_z) in ((2, ("fig10_error_f1", "fig11_zhat_f1")), (3, ("fig12_error_f2", "fig13_zhat_f2"))):
         progress(f"figures: case {table}")
         if table == 2:
             fault = dict(actuator_fault=ActuatorFault(magnitude=ILLUSTRATION[2], onset=10.0))
@@ -240,16 +269,25 @@ def make_figures(base: Scenario, out_dir: str, progress: Callable[[str], None] =
             what = f"f₂ = +{ILLUSTRATION[3]:g} kg"
         results = {c: simulate(sc.replace(**fault)) for c, sc in runs.items()}
         n = 10 if table == 2 else 12
-        panels = [(f"{inner} inner loop", [(c, results[c], COLORS[c]) for c in (f"Cn {inner}", f"FTC(Cn {inner})")])
-                  for inner in ("PD+", "GPI")]
-        plots.plot_error_panels(panels, path(fig_e), f"Fig. {n}: tracking error with {what}",
-                                limit_deg=base.limits.error_deg, onset=10.0)
+        panels = [
+            (f"{inner} inner loop", [(c, results[c], COLORS[c]) for c in (f"Cn {inner}", f"FTC(Cn {inner})")])
+            for inner in ("PD+", "GPI")
+        ]
+        plots.plot_error_panels(
+            panels, path(fig_e), f"Fig. {n}: tracking error with {what}", limit_deg=base.limits.error_deg, onset=10.0
+        )
         plots.plot_zhat(results["FTC(Cn PD+)"], path(fig_z), f"Fig. {n + 1}: ẑ₁ of FTC(Cn PD+), {what}")
     return files
 
 
-def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, tol: float = 1e-3,
-              figures: bool = True, quiet: bool = False, fmt: str = "png") -> Dict:
+def reproduce(
+    out_dir: str = "reproduction",
+    base: Optional[Scenario] = None,
+    tol: float = 1e-3,
+    figures: bool = True,
+    quiet: bool = False,
+    fmt: str = "png",
+) -> Dict:
     """Run everything; write tables.json, tables.md and the figures (fmt: png, pdf or svg) into out_dir."""
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}, got {fmt!r}")
@@ -269,8 +307,7 @@ def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, to
             print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
 
     rows = compute_tables(base, tol=tol, progress=progress)
-    data = {"rows": rows, "assumptions": assumptions(base),
-            "command": "gpiftc reproduce", "elapsed_s": None}
+    data = {"rows": rows, "assumptions": assumptions(base), "command": "gpiftc reproduce", "elapsed_s": None}
     files = make_figures(base, out_dir, progress, fmt) if figures else []
     data["elapsed_s"] = time.perf_counter() - t0
     data["figures"] = files
@@ -287,11 +324,15 @@ def reproduce(out_dir: str = "reproduction", base: Optional[Scenario] = None, to
     with open(os.path.join(out_dir, "tables.json"), "w") as f:
         json.dump(clean(data), f, indent=2)
     with open(os.path.join(out_dir, "tables.md"), "w") as f:
-        f.write("# gpiftc reproduction of Tables 1–3\n\nProduced by `gpiftc reproduce`; "
-                "each cell beside the paper's value.\n\n")
+        f.write(
+            "# gpiftc reproduction of Tables 1–3\n\nProduced by `gpiftc reproduce`; "
+            "each cell beside the paper's value.\n\n"
+        )
         f.write(format_tables(rows, markdown=True, out_dir=out_dir))
     if not quiet:
         print(format_tables(rows), end="")
-        print(f"wrote {os.path.join(out_dir, 'tables.json')}, tables.md and {len(files)} figures "
-              f"in {data['elapsed_s']:.1f} s")
+        print(
+            f"wrote {os.path.join(out_dir, 'tables.json')}, tables.md and {len(files)} figures "
+            f"in {data['elapsed_s']:.1f} s"
+        )
     return data

@@ -4,21 +4,25 @@
 Every run of a search shares one nominal trajectory (it does not depend on the fault) and stops
 at the first broken limit.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Callable, List, Optional, Sequence, Union
+from typing import Callable, Optional, Sequence, Union
 
-from . import _core
 from .config import ActuatorFault, ParameterFault, Scenario, SensorFault, parameter_names
 from .simulate import Summary, nominal_trajectory, simulate
 
 FAMILIES = ("actuator", "mass", "sensor_bias", "parameter:<name>")
-SLOT = {"actuator": "actuator_fault", "sensor_bias": "sensor_fault", "mass": "parameter_fault",
-        "parameter": "parameter_fault"}  # the Scenario field each family sets
+SLOT = {
+    "actuator": "actuator_fault",
+    "sensor_bias": "sensor_fault",
+    "mass": "parameter_fault",
+    "parameter": "parameter_fault",
+}  # the Scenario field each family sets
 
 
 class NotToleratedError(ValueError):
@@ -32,10 +36,30 @@ class NotToleratedError(ValueError):
 # Units of the plant parameters (config.Pendulum, config.PlanarArm), for reporting a
 # parameter-fault magnitude.
 PARAMETER_UNITS = {
-    "pendulum": {"L": "m", "M": "kg", "m": "kg", "N": "(ratio)", "J": "kg·m²", "g": "m/s²", "B": "N·m·s/rad",
-                 "Fc": "N·m"},
-    "planar_arm": {"m1": "kg", "m2": "kg", "l1": "m", "lc1": "m", "lc2": "m", "I1": "kg·m²", "I2": "kg·m²",
-                   "g": "m/s²", "B1": "N·m·s/rad", "B2": "N·m·s/rad", "Fc1": "N·m", "Fc2": "N·m"},
+    "pendulum": {
+        "L": "m",
+        "M": "kg",
+        "m": "kg",
+        "N": "(ratio)",
+        "J": "kg·m²",
+        "g": "m/s²",
+        "B": "N·m·s/rad",
+        "Fc": "N·m",
+    },
+    "planar_arm": {
+        "m1": "kg",
+        "m2": "kg",
+        "l1": "m",
+        "lc1": "m",
+        "lc2": "m",
+        "I1": "kg·m²",
+        "I2": "kg·m²",
+        "g": "m/s²",
+        "B1": "N·m·s/rad",
+        "B2": "N·m·s/rad",
+        "Fc1": "N·m",
+        "Fc2": "N·m",
+    },
 }
 
 
@@ -63,15 +87,26 @@ class ToleranceResult:
             where = f"fault from t = {self.onset:g} s" + ("" if self.joint is None else f" on joint {self.joint}")
         if not self.limit_found:
             return f"{self.family}: no limit found up to {self.searched_up_to:g}{unit} ({where})"
-        return (f"{self.family}: largest tolerated magnitude {self.magnitude:.6g}{unit} (within {self.tolerance:g}; "
-                f"limited by {self.limited_by} at {self.first_failing:.6g}{unit}; {where})")
+        return (
+            f"{self.family}: largest tolerated magnitude {self.magnitude:.6g}{unit} (within {self.tolerance:g}; "
+            f"limited by {self.limited_by} at {self.first_failing:.6g}{unit}; {where})"
+        )
 
     def as_dict(self) -> dict:
-        return {"family": self.family, "magnitude": self.magnitude, "unit": self.unit,
-                "limit_found": self.limit_found, "limited_by": self.limited_by,
-                "searched_up_to": self.searched_up_to, "largest_tolerated": self.largest_tolerated,
-                "first_failing": self.first_failing, "onset": self.onset, "joint": self.joint,
-                "tolerance": self.tolerance, "runs": self.runs}
+        return {
+            "family": self.family,
+            "magnitude": self.magnitude,
+            "unit": self.unit,
+            "limit_found": self.limit_found,
+            "limited_by": self.limited_by,
+            "searched_up_to": self.searched_up_to,
+            "largest_tolerated": self.largest_tolerated,
+            "first_failing": self.first_failing,
+            "onset": self.onset,
+            "joint": self.joint,
+            "tolerance": self.tolerance,
+            "runs": self.runs,
+        }
 
 
 @dataclass(frozen=True)
@@ -98,8 +133,10 @@ def check_onset_within_run(onset: float, duration: float, where: str = "fault on
     """A fault whose onset is at or after the end of the run never acts: a search over its
     magnitude would report the fault-free loop. Refuse it, naming both values."""
     if not onset < duration:
-        raise ValueError(f"{where} = {onset:g} s is at or after the end of the run (duration = {duration:g} s): "
-                         f"the fault would never act; give an onset below the duration")
+        raise ValueError(
+            f"{where} = {onset:g} s is at or after the end of the run (duration = {duration:g} s): "
+            f"the fault would never act; give an onset below the duration"
+        )
 
 
 def _joint_of(own: Optional[Sequence[float]], n: int, joint: Optional[int], where: str) -> int:
@@ -115,13 +152,16 @@ def _joint_of(own: Optional[Sequence[float]], n: int, joint: Optional[int], wher
         return 0
     nonzero = [i for i, v in enumerate(own) if v] if len(own) == n else list(range(n))
     if len(nonzero) != 1:
-        raise ValueError(f"the scenario's {where} = {list(own)} acts on joints {nonzero}: give joint= "
-                         f"(gpiftc tolerance --joint) to search one of them")
+        raise ValueError(
+            f"the scenario's {where} = {list(own)} acts on joints {nonzero}: give joint= "
+            f"(gpiftc tolerance --joint) to search one of them"
+        )
     return nonzero[0]
 
 
-def fault_family(scenario: Scenario, family: str, onset: Optional[float] = None,
-                 joint: Optional[int] = None) -> FaultFamily:
+def fault_family(
+    scenario: Scenario, family: str, onset: Optional[float] = None, joint: Optional[int] = None
+) -> FaultFamily:
     """magnitude → scenario with that fault. Families: 'actuator' (f₁: the scenario's actuator
     fault, default a step, of the given N m on `joint`), 'mass' (f₂: Δm on the pendulum's extra
     mass m, kg), 'sensor_bias' (rad on `joint`), 'parameter:NAME' (Δ on any plant parameter).
@@ -156,14 +196,20 @@ def fault_family(scenario: Scenario, family: str, onset: Optional[float] = None,
         name = "m" if family == "mass" else family.split(":", 1)[1]
         names = parameter_names(scenario.plant.kind)
         if name not in names:
-            raise ValueError(f"fault family {family!r}: the {scenario.plant.kind} has no parameter {name!r} "
-                             f"(it has {', '.join(names)})")
+            raise ValueError(
+                f"fault family {family!r}: the {scenario.plant.kind} has no parameter {name!r} "
+                f"(it has {', '.join(names)})"
+            )
         own = scenario.parameter_fault
         if own is not None and own.name != name:
-            raise ValueError(f"fault family {family!r}: the scenario's parameter_fault is on {own.name!r}, which "
-                             f"the search would replace; search 'parameter:{own.name}' or remove that fault")
+            raise ValueError(
+                f"fault family {family!r}: the scenario's parameter_fault is on {own.name!r}, which "
+                f"the search would replace; search 'parameter:{own.name}' or remove that fault"
+            )
         if joint is not None:
-            raise ValueError(f"fault family {family!r} is a plant parameter fault: it has no joint (got joint={joint!r})")
+            raise ValueError(
+                f"fault family {family!r} is a plant parameter fault: it has no joint (got joint={joint!r})"
+            )
         j, unit = None, PARAMETER_UNITS.get(scenario.plant.kind, {}).get(name, "(parameter units)")
         at = (own.onset if own is not None else _field_default(ParameterFault, "onset")) if onset is None else onset
         make = lambda f: scenario.replace(parameter_fault=ParameterFault(name=name, delta=f, onset=at))
@@ -176,9 +222,16 @@ def fault_family(scenario: Scenario, family: str, onset: Optional[float] = None,
     return FaultFamily(family, unit, at, j, make)
 
 
-def tolerance_limit(scenario: Scenario, family: Union[str, Callable[[float], Scenario]], tol: float = 1e-3,
-                    initial: float = 1.0, max_magnitude: float = 1e4, onset: Optional[float] = None,
-                    joint: Optional[int] = None, progress: Optional[Callable[[str], None]] = None) -> ToleranceResult:
+def tolerance_limit(
+    scenario: Scenario,
+    family: Union[str, Callable[[float], Scenario]],
+    tol: float = 1e-3,
+    initial: float = 1.0,
+    max_magnitude: float = 1e4,
+    onset: Optional[float] = None,
+    joint: Optional[int] = None,
+    progress: Optional[Callable[[str], None]] = None,
+) -> ToleranceResult:
     """Largest magnitude f ≥ 0 with the loop fault tolerant, to within `tol` (bisection).
 
     The fault acts from `onset` on `joint`, by default those of the scenario's own fault of that
@@ -209,13 +262,15 @@ def tolerance_limit(scenario: Scenario, family: Union[str, Callable[[float], Sce
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # divergence is an answer here, not a surprise
-            return simulate(make(f), nominal=nominal, reference=reference, stop_on_violation=True,
-                            record=False).summary
+            return simulate(make(f), nominal=nominal, reference=reference, stop_on_violation=True, record=False).summary
 
     s0 = verdict(0.0)
     if not s0.tolerant:
-        raise NotToleratedError(f"the fault-free loop is not fault tolerant already (limit '{s0.first_violation}' broken "
-                         f"at t = {s0.first_violation_time}); no tolerance limit to search", s0)
+        raise NotToleratedError(
+            f"the fault-free loop is not fault tolerant already (limit '{s0.first_violation}' broken "
+            f"at t = {s0.first_violation_time}); no tolerance limit to search",
+            s0,
+        )
     lo, hi, hi_summary = 0.0, min(float(initial), float(max_magnitude)), None
     while True:  # bracket: initial, 2 initial, …, max_magnitude
         s = verdict(hi)
@@ -229,8 +284,19 @@ def tolerance_limit(scenario: Scenario, family: Union[str, Callable[[float], Sce
     common = dict(onset=at, joint=j, unit=unit)
     if hi_summary is None:
         at_lo = simulate(make(lo), nominal=nominal, reference=reference, record=False).summary
-        return ToleranceResult(label, None, None, tol, runs + 1, at_lo, None, limit_found=False, searched_up_to=lo,
-                               largest_tolerated=lo, **common)
+        return ToleranceResult(
+            label,
+            None,
+            None,
+            tol,
+            runs + 1,
+            at_lo,
+            None,
+            limit_found=False,
+            searched_up_to=lo,
+            largest_tolerated=lo,
+            **common,
+        )
     searched = hi
     while hi - lo > tol:  # bisect
         mid = 0.5 * (lo + hi)
@@ -242,5 +308,16 @@ def tolerance_limit(scenario: Scenario, family: Union[str, Callable[[float], Sce
         if progress:
             progress(f"{label}: [{lo:.6g}, {hi:.6g}]")
     at_lo = simulate(make(lo), nominal=nominal, reference=reference, record=False).summary
-    return ToleranceResult(label, lo, hi_summary.first_violation, tol, runs + 1, at_lo, hi, limit_found=True,
-                           searched_up_to=searched, largest_tolerated=lo, **common)
+    return ToleranceResult(
+        label,
+        lo,
+        hi_summary.first_violation,
+        tol,
+        runs + 1,
+        at_lo,
+        hi,
+        limit_found=True,
+        searched_up_to=searched,
+        largest_tolerated=lo,
+        **common,
+    )

@@ -3,6 +3,7 @@ linear analysis of the GPI loop's response to a step disturbance (docs/reproduct
 
 Run: `gpiftc sensitivity --out DIR` (writes DIR/sensitivity.json and DIR/sensitivity.md).
 """
+
 from __future__ import annotations
 
 import json
@@ -39,13 +40,16 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
         "FTC reading: applied torque": base.replace(ftc=Ftc(observer_input="applied_torque")),
         "FTC reading: torque injection": base.replace(ftc=Ftc(injection="torque")),
         "FTC: torque injection + applied torque": base.replace(
-            ftc=Ftc(injection="torque", observer_input="applied_torque")),
+            ftc=Ftc(injection="torque", observer_input="applied_torque")
+        ),
     }
 
 
 # variation → the GpiController of every GPI row (its observer's input or discretization)
-_GPI_NOMINAL = {"GPI observer fed applied torque": {"observer_input": "applied"},
-                "Euler observers": {"discretization": "euler"}}
+_GPI_NOMINAL = {
+    "GPI observer fed applied torque": {"observer_input": "applied"},
+    "Euler observers": {"discretization": "euler"},
+}
 
 
 def _control_builder(name: str) -> Callable[[Scenario, str], Scenario]:
@@ -57,6 +61,7 @@ def _control_builder(name: str) -> Callable[[Scenario, str], Scenario]:
     def build(base: Scenario, control: str) -> Scenario:
         s = control_scenario(base, control)
         return s.replace(nominal=GpiController(**options)) if "GPI" in control else s
+
     return build
 
 
@@ -88,8 +93,12 @@ def gpi_step_disturbance_peak(zeta=10.0, omega_n=60.0, lambdas=None) -> Dict[str
         x = Phi @ x + Gam
         if abs(x[0]) > peak:
             peak, t_peak = abs(x[0]), (k + 1) * dt
-    return {"peak_error_per_unit_accel": peak, "t_peak": t_peak, "final_error": float(x[0]),
-            "slowest_pole": float(max(poles.real))}
+    return {
+        "peak_error_per_unit_accel": peak,
+        "t_peak": t_peak,
+        "final_error": float(x[0]),
+        "slowest_pole": float(max(poles.real)),
+    }
 
 
 def run(out_dir: str, tol: float = 1e-2) -> dict:
@@ -114,8 +123,17 @@ def run(out_dir: str, tol: float = 1e-2) -> dict:
 
 
 def format_markdown(data: dict) -> str:
-    cells = [(1, "Cn GPI"), (1, "Cn PD+"), (1, "FTC(Cn PD+)"), (2, "Cn GPI"), (2, "Cn PD+"), (2, "FTC(Cn PD+)"),
-             (3, "Cn GPI"), (3, "Cn PD+"), (3, "FTC(Cn PD+)")]
+    cells = [
+        (1, "Cn GPI"),
+        (1, "Cn PD+"),
+        (1, "FTC(Cn PD+)"),
+        (2, "Cn GPI"),
+        (2, "Cn PD+"),
+        (2, "FTC(Cn PD+)"),
+        (3, "Cn GPI"),
+        (3, "Cn PD+"),
+        (3, "FTC(Cn PD+)"),
+    ]
 
     def cell(rows, t, c):
         r = next(r for r in rows if r["table"] == t and r["control"] == c)
@@ -128,11 +146,15 @@ def format_markdown(data: dict) -> str:
     for name, rows in data["tables"].items():
         lines.append("| " + " | ".join([name] + [cell(rows, t, c) for t, c in cells]) + " |")
     a = data["gpi_analysis"]
-    lines += ["", "Table 1 cells: max |e|; Tables 2–3 cells: tolerated magnitude (limited by e = error, "
-              "t = torque, d = divergence); tolerance search resolution "
-              f"{data['tol']:g}.", "",
-              f"GPI loop (ζ=10, ωₙ=60, paper observer), linear analysis: peak |e| per unit step of the "
-              f"acceleration disturbance = {a['peak_error_per_unit_accel']:.4g} rad/(rad/s²) at t = {a['t_peak']:.3g} s; "
-              f"slowest closed-loop pole {a['slowest_pole']:.4g} rad/s; with H = {a['pendulum_inertia']:.5g} kg m² "
-              f"a step actuator fault of {a['f1_for_2deg']:.4g} N m already gives a 2° peak error."]
+    lines += [
+        "",
+        "Table 1 cells: max |e|; Tables 2–3 cells: tolerated magnitude (limited by e = error, "
+        "t = torque, d = divergence); tolerance search resolution "
+        f"{data['tol']:g}.",
+        "",
+        f"GPI loop (ζ=10, ωₙ=60, paper observer), linear analysis: peak |e| per unit step of the "
+        f"acceleration disturbance = {a['peak_error_per_unit_accel']:.4g} rad/(rad/s²) at t = {a['t_peak']:.3g} s; "
+        f"slowest closed-loop pole {a['slowest_pole']:.4g} rad/s; with H = {a['pendulum_inertia']:.5g} kg m² "
+        f"a step actuator fault of {a['f1_for_2deg']:.4g} N m already gives a 2° peak error.",
+    ]
     return "\n".join(lines) + "\n"

@@ -1,4 +1,5 @@
 """Whole closed-loop simulations in one C++ call, and their results."""
+
 from __future__ import annotations
 
 import csv
@@ -43,8 +44,12 @@ class Summary:
     @property
     def stable(self) -> bool:
         """Deprecated: the run stayed bounded (see ``bounded``); it never meant "performed well"."""
-        warnings.warn("Summary.stable is deprecated: it only ever meant bounded (state below divergence_bound); "
-                      "use Summary.bounded", DeprecationWarning, stacklevel=2)
+        warnings.warn(
+            "Summary.stable is deprecated: it only ever meant bounded (state below divergence_bound); "
+            "use Summary.bounded",
+            DeprecationWarning,
+            stacklevel=2,
+        )
         return self.bounded
 
     @classmethod
@@ -55,8 +60,20 @@ class Summary:
         return cls(**{f.name: opt(d[f.name]) if f.type.startswith("Optional") else d[f.name] for f in fields(cls)})
 
 
-_TRACE = ("t", "q", "dq", "q_d", "q_n", "tracking_error", "tau_cmd", "tau_applied", "tau_plant", "tau_ftc",
-          "zhat1", "alarm")
+_TRACE = (
+    "t",
+    "q",
+    "dq",
+    "q_d",
+    "q_n",
+    "tracking_error",
+    "tau_cmd",
+    "tau_applied",
+    "tau_plant",
+    "tau_ftc",
+    "zhat1",
+    "alarm",
+)
 _RENAMED = {"qd": "dq", "error": "tracking_error"}  # old Result attribute → new, deprecated for one release
 
 
@@ -105,8 +122,10 @@ class Result:
         try:
             import pandas as pd
         except ImportError:
-            raise ImportError("Result.to_dataframe() needs pandas (pip install pandas); "
-                              "Result.to_csv() and Result.columns() work without it") from None
+            raise ImportError(
+                "Result.to_dataframe() needs pandas (pip install pandas); "
+                "Result.to_csv() and Result.columns() work without it"
+            ) from None
         return pd.DataFrame(self.columns())
 
     def to_csv(self, path: str) -> None:
@@ -127,8 +146,10 @@ class Result:
 
     def __repr__(self) -> str:
         s = self.summary
-        return (f"Result(max_error_deg={s.max_error_deg:.4g}, max_tau={s.max_tau_commanded:.4g}, "
-                f"bounded={s.bounded}, tolerant={s.tolerant}, first_alarm_time={s.first_alarm_time})")
+        return (
+            f"Result(max_error_deg={s.max_error_deg:.4g}, max_tau={s.max_tau_commanded:.4g}, "
+            f"bounded={s.bounded}, tolerant={s.tolerant}, first_alarm_time={s.first_alarm_time})"
+        )
 
 
 class DivergenceWarning(RuntimeWarning):
@@ -147,8 +168,9 @@ def _bounds(v) -> str:
     return ", ".join(f"{x:g}" for x in v)
 
 
-def run_spec(scenario: Scenario, stop_on_violation: bool = False, record: bool = True,
-             max_trace_bytes: Optional[float] = None):
+def run_spec(
+    scenario: Scenario, stop_on_violation: bool = False, record: bool = True, max_trace_bytes: Optional[float] = None
+):
     """The kernel's run specification of `scenario`: the one place a spec is built, for single runs
     (:func:`simulate`) and batched ones (:func:`simulate_batch`)."""
     spec = scenario.to_spec()
@@ -156,15 +178,19 @@ def run_spec(scenario: Scenario, stop_on_violation: bool = False, record: bool =
     if not record:
         spec.record.decimation = 0
     if max_trace_bytes is not None:
-        if isinstance(max_trace_bytes, bool) or not isinstance(max_trace_bytes, (int, float)) or \
-                not max_trace_bytes >= 0:
+        if (
+            isinstance(max_trace_bytes, bool)
+            or not isinstance(max_trace_bytes, (int, float))
+            or not max_trace_bytes >= 0
+        ):
             raise ValueError(f"max_trace_bytes must be a number >= 0, got {max_trace_bytes!r}")
         spec.record.max_trace_bytes = float(max_trace_bytes)
     return spec
 
 
-def simulate_batch(scenarios, threads: int = 0, stop_on_violation: bool = False,
-                   share_nominal: bool = True) -> Dict[str, np.ndarray]:
+def simulate_batch(
+    scenarios, threads: int = 0, stop_on_violation: bool = False, share_nominal: bool = True
+) -> Dict[str, np.ndarray]:
     """Run many scenarios in one C++ call on a thread pool (GIL released), summaries only.
 
     Returns the summary as column arrays (``first_violation`` as codes 0 none, 1 error, 2 torque,
@@ -179,7 +205,9 @@ def simulate_batch(scenarios, threads: int = 0, stop_on_violation: bool = False,
             refs.append(sc.reference())
         specs.append(run_spec(sc, stop_on_violation=stop_on_violation, record=False))
         ref_index.append(keys[key])
-    return _core.simulate_batch(specs, refs, ref_index, threads=int(threads), share_nominal=bool(share_nominal))["summary"]
+    return _core.simulate_batch(specs, refs, ref_index, threads=int(threads), share_nominal=bool(share_nominal))[
+        "summary"
+    ]
 
 
 def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, np.ndarray]:
@@ -189,8 +217,14 @@ def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, 
     return _core.nominal_trajectory(scenario.to_spec(), q_d, qd_d, qdd_d)
 
 
-def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation: bool = False,
-             record: bool = True, max_trace_bytes: Optional[float] = None) -> Result:
+def simulate(
+    scenario: Scenario,
+    nominal=None,
+    reference=None,
+    stop_on_violation: bool = False,
+    record: bool = True,
+    max_trace_bytes: Optional[float] = None,
+) -> Result:
     """Run one scenario in one C++ call.
 
     nominal: optional (q_n, τ_n) from :func:`nominal_trajectory` (reused instead of recomputed).
@@ -212,12 +246,20 @@ def simulate(scenario: Scenario, nominal=None, reference=None, stop_on_violation
         s = result.summary
         when = s.diverged_time if s.diverged_time is not None else s.first_violation_time
         where = f" at t = {when:.6g} s" if when is not None else ""
-        warnings.warn(f"the simulation diverged{where} (state beyond divergence_bound={scenario.divergence_bound:g}, "
-                      f"or a non-finite torque or controller state)", DivergenceWarning, stacklevel=2)
+        warnings.warn(
+            f"the simulation diverged{where} (state beyond divergence_bound={scenario.divergence_bound:g}, "
+            f"or a non-finite torque or controller state)",
+            DivergenceWarning,
+            stacklevel=2,
+        )
     if result.summary.implausible_ticks:
         p = scenario.plausibility
-        warnings.warn(f"the controller held its torque on {result.summary.implausible_ticks} ticks with "
-                      f"|q - q_n| > {_bounds(p.max_error)} rad or |dq| > {_bounds(p.max_velocity)} rad/s "
-                      f"(Scenario.plausibility): a measurement beyond belief, or a nominal model q_n that lost "
-                      f"the plant", ImplausibleMeasurementWarning, stacklevel=2)
+        warnings.warn(
+            f"the controller held its torque on {result.summary.implausible_ticks} ticks with "
+            f"|q - q_n| > {_bounds(p.max_error)} rad or |dq| > {_bounds(p.max_velocity)} rad/s "
+            f"(Scenario.plausibility): a measurement beyond belief, or a nominal model q_n that lost "
+            f"the plant",
+            ImplausibleMeasurementWarning,
+            stacklevel=2,
+        )
     return result

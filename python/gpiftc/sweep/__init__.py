@@ -38,6 +38,7 @@ chunks on an executor, progress), ``tolerance`` (tolerance_limit_per_point, tole
 figures are in :mod:`gpiftc.plots`, the TOML file of ``gpiftc sweep`` in :mod:`gpiftc.cli_config`;
 every name is importable from ``gpiftc.sweep``.
 """
+
 from __future__ import annotations
 
 from .distributions import DISTRIBUTIONS, LogUniform, Normal, Uniform
@@ -49,7 +50,22 @@ from .tolerance import _TOLERANCE_BATCH, _batch, tolerance_limit_per_point, tole
 from ..plots import plot_tolerance_map, plot_tolerated_histogram
 from ..cli_config import _check_plots, from_config, run_config  # after the modules it imports
 
-__all__ = ["Uniform", "Normal", "LogUniform", "SweepDefinition", "sweep", "tolerance_limit_per_point", "valid_paths",
-           "apply_point", "check_path", "load",
-           "save_csv", "save_npz", "tolerated_magnitudes", "plot_tolerance_map", "plot_tolerated_histogram",
-           "from_config", "run_config"]
+__all__ = [
+    "Uniform",
+    "Normal",
+    "LogUniform",
+    "SweepDefinition",
+    "sweep",
+    "tolerance_limit_per_point",
+    "valid_paths",
+    "apply_point",
+    "check_path",
+    "load",
+    "save_csv",
+    "save_npz",
+    "tolerated_magnitudes",
+    "plot_tolerance_map",
+    "plot_tolerated_histogram",
+    "from_config",
+    "run_config",
+]

@@ -1,5 +1,6 @@
 """The definition of a sweep: grid axes × Monte Carlo samples, as the parameter columns of its
 runs, checked value by value before anything runs."""
+
 from __future__ import annotations
 
 import hashlib
@@ -43,7 +44,9 @@ def _axis(path: str, values) -> np.ndarray:
                     raise ValueError(f"{where}: an empty range (start={start}, stop={stop}, step={step})")
                 count = math.floor((stop - start) / step + 1e-9) + 1
                 if not count <= MAX_RUNS:
-                    raise ValueError(f"{where}: {start} to {stop} by {step} is {count:.3g} values; at most {MAX_RUNS:.0e}")
+                    raise ValueError(
+                        f"{where}: {start} to {stop} by {step} is {count:.3g} values; at most {MAX_RUNS:.0e}"
+                    )
                 values = start + step * np.arange(int(count))
     if isinstance(values, (str, bytes)) or np.ndim(values) == 0:
         values = [values]
@@ -62,7 +65,6 @@ def _axis(path: str, values) -> np.ndarray:
     return np.asarray(values, dtype=str)
 
 
-
 @dataclass(frozen=True)
 class SweepDefinition:
     """The list of runs: grid axes × Monte Carlo samples, as parameter columns."""
@@ -75,8 +77,15 @@ class SweepDefinition:
     draws: Tuple[Tuple[str, np.ndarray], ...]  # (path, (samples,) values)
 
     @classmethod
-    def build(cls, base: Scenario, grid: Optional[Mapping] = None, random: Optional[Mapping] = None,
-              samples: Optional[int] = None, seed: int = 0, validate: bool = True) -> "SweepDefinition":
+    def build(
+        cls,
+        base: Scenario,
+        grid: Optional[Mapping] = None,
+        random: Optional[Mapping] = None,
+        samples: Optional[int] = None,
+        seed: int = 0,
+        validate: bool = True,
+    ) -> "SweepDefinition":
         """The definition; validate=False leaves the values unchecked (call .validate())."""
         if not isinstance(base, Scenario):
             raise ValueError(f"base must be a gpiftc.Scenario, got {type(base).__name__}")
@@ -118,8 +127,9 @@ class SweepDefinition:
         out += [(p, v) for p, arr in self.draws if arr.size for v in np.unique([arr.min(), arr.max()])]
         return out
 
-    def validate(self, values: Optional[Sequence[Tuple[str, Any]]] = None,
-                 on_value: Optional[Callable[[], None]] = None) -> None:
+    def validate(
+        self, values: Optional[Sequence[Tuple[str, Any]]] = None, on_value: Optional[Callable[[], None]] = None
+    ) -> None:
         """Each of `values` (default values_to_check()) on the base scenario with the other grid
         axes at their first value (a magnitude axis beside an onset axis is checked at that onset),
         so that a bad value fails before anything runs, by name. (The paths were checked in build;
@@ -168,4 +178,3 @@ class SweepDefinition:
             h.update(str(arr.dtype).encode())
             h.update(np.ascontiguousarray(arr).tobytes())
         return h.hexdigest()
-

@@ -1,5 +1,6 @@
 """The distributions of a sweep's random parameters: Uniform, LogUniform, Normal, and a
 ``[sweep.random]`` table (``uniform = [low, high]``…) read as one of them."""
+
 from __future__ import annotations
 
 import math
@@ -84,7 +85,6 @@ def _check_interval(name, low, high):
         raise ValueError(f"{name}: the range [{low!r}, {high!r}] is wider than the largest float")
 
 
-
 def _distribution(path: str, d) -> Any:
     if isinstance(d, (Uniform, Normal, LogUniform)):
         return d
@@ -93,9 +93,12 @@ def _distribution(path: str, d) -> Any:
         unknown = sorted(set(d) - set(DISTRIBUTIONS) - {"low", "high"})
         if unknown or len(kinds) != 1:
             bad = unknown[0] if unknown else None
-            raise ValueError(f"random {path!r}: " + (f"unknown key {bad!r}; " if bad else "") +
-                             "give one of uniform = [low, high], loguniform = [low, high], "
-                             "normal = [mean, std] (with optional low, high)")
+            raise ValueError(
+                f"random {path!r}: "
+                + (f"unknown key {bad!r}; " if bad else "")
+                + "give one of uniform = [low, high], loguniform = [low, high], "
+                "normal = [mean, std] (with optional low, high)"
+            )
         kind = kinds[0]
         args = d[kind]
         if not isinstance(args, (list, tuple)) or len(args) != 2:
@@ -108,4 +111,3 @@ def _distribution(path: str, d) -> Any:
         except (ValueError, TypeError) as e:
             raise ValueError(f"random {path!r}: {e}") from None
     raise ValueError(f"random {path!r}: expected Uniform, Normal, LogUniform or a table, got {d!r}")
-

@@ -1,6 +1,7 @@
 """Parameter paths: a swept parameter is named by its path in :class:`gpiftc.Scenario`
 (``plant.B``, ``actuator_fault.onset``, ``ftc.observer.bandwidth``, ``q0[1]``…); the paths a base
 scenario has, their check, and a scenario with some of them set."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -10,11 +11,25 @@ import numpy as np
 
 from ..config import ActuatorFault, Disturbance, ObserverDesign, ParameterFault, Scenario, SensorFault
 
-_SECTIONS = ("plant", "model", "nominal", "ftc", "trajectory", "actuator_fault", "sensor_fault", "parameter_fault",
-             "disturbance", "limits")
+_SECTIONS = (
+    "plant",
+    "model",
+    "nominal",
+    "ftc",
+    "trajectory",
+    "actuator_fault",
+    "sensor_fault",
+    "parameter_fault",
+    "disturbance",
+    "limits",
+)
 _TOP = ("dt", "duration", "integrator", "tau_max", "noise_std", "seed", "divergence_bound", "q0", "dq0")
-_DEFAULTS = {"actuator_fault": ActuatorFault, "sensor_fault": SensorFault, "parameter_fault": ParameterFault,
-             "disturbance": Disturbance}
+_DEFAULTS = {
+    "actuator_fault": ActuatorFault,
+    "sensor_fault": SensorFault,
+    "parameter_fault": ParameterFault,
+    "disturbance": Disturbance,
+}
 _OBSERVER_KEYS = ("order", "bandwidth")
 
 
@@ -113,7 +128,9 @@ def apply_point(base: Scenario, values: Mapping[str, Any], check: bool = True) -
             value = value.item()
         parts = head.split(".")
         if len(parts) == 1:
-            top[head] = _vector_with(top.get(head, _current_vector(base, head)), n, idx, value) if idx is not None else value
+            top[head] = (
+                _vector_with(top.get(head, _current_vector(base, head)), n, idx, value) if idx is not None else value
+            )
         elif len(parts) == 3:  # <section>.observer.<order|bandwidth>
             observers.setdefault(parts[0], {})[parts[2]] = value
         else:
@@ -137,7 +154,6 @@ def _current_vector(base: Scenario, name: str):
     if name in ("q0", "dq0") and getattr(base, name) is None:
         return base.initial_state()[0 if name == "q0" else 1]
     return getattr(base, name)
-
 
 
 def _validated(base: Scenario, point: Mapping[str, Any], where: str = "", check: bool = True) -> Scenario:

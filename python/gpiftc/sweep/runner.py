@@ -1,6 +1,7 @@
 """Running a sweep: its runs in chunks, each one ``simulate_batch`` call, in-process or on any
 executor (``concurrent.futures`` or a Dask Client), resumed from the finished chunk files,
 behind a progress bar."""
+
 from __future__ import annotations
 
 import concurrent.futures
@@ -17,12 +18,29 @@ from .paths import _validated
 from .store import _directory, _finish, _load_chunk, _prepare_dir, save_csv, save_npz
 
 _SUMMARY_FIELDS = [
-    ("max_error_deg", "f8"), ("error_limit_deg", "f8"), ("error_margin_deg", "f8"),
-    ("max_tau_commanded", "f8"), ("torque_limit", "f8"), ("torque_margin", "f8"), ("max_tau_applied", "f8"),
-    ("max_nominal_error_deg", "f8"), ("bounded", "?"), ("error_ok", "?"), ("torque_ok", "?"), ("tolerant", "?"),
-    ("first_violation", "U10"), ("first_violation_time", "f8"), ("first_alarm_time", "f8"), ("fault_onset", "f8"),
-    ("alarm_latency", "f8"), ("false_alarm", "?"), ("diverged_time", "f8"), ("steps_run", "i8"),
-    ("stopped_early", "?"), ("non_finite_ticks", "i8"), ("implausible_ticks", "i8"),
+    ("max_error_deg", "f8"),
+    ("error_limit_deg", "f8"),
+    ("error_margin_deg", "f8"),
+    ("max_tau_commanded", "f8"),
+    ("torque_limit", "f8"),
+    ("torque_margin", "f8"),
+    ("max_tau_applied", "f8"),
+    ("max_nominal_error_deg", "f8"),
+    ("bounded", "?"),
+    ("error_ok", "?"),
+    ("torque_ok", "?"),
+    ("tolerant", "?"),
+    ("first_violation", "U10"),
+    ("first_violation_time", "f8"),
+    ("first_alarm_time", "f8"),
+    ("fault_onset", "f8"),
+    ("alarm_latency", "f8"),
+    ("false_alarm", "?"),
+    ("diverged_time", "f8"),
+    ("steps_run", "i8"),
+    ("stopped_early", "?"),
+    ("non_finite_ticks", "i8"),
+    ("implausible_ticks", "i8"),
 ]
 _VIOLATIONS = np.array(["", "error", "torque", "divergence"])
 
@@ -36,8 +54,16 @@ def _dtype(defn: SweepDefinition) -> np.dtype:
     return np.dtype(fields + _SUMMARY_FIELDS)
 
 
-def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: List[str], dtype: np.dtype,
-               threads: int, stop_on_violation: bool, share_nominal: bool = True) -> np.ndarray:
+def _run_chunk(
+    base: Scenario,
+    start: int,
+    cols: Dict[str, np.ndarray],
+    params: List[str],
+    dtype: np.dtype,
+    threads: int,
+    stop_on_violation: bool,
+    share_nominal: bool = True,
+) -> np.ndarray:
     """Runs start, start+1, … (parameter values in `cols`) in one simulate_batch call; one
     structured row per run. Module-level and given only picklable values, for any executor."""
     count = len(next(iter(cols.values()))) if cols else 0
@@ -70,7 +96,6 @@ def _run_chunk(base: Scenario, start: int, cols: Dict[str, np.ndarray], params: 
     return out
 
 
-
 def _default_chunk(runs: int) -> int:
     return max(1, min(256, -(-runs // 8)))
 
@@ -85,11 +110,24 @@ def _executor_of(executor):
     return executor
 
 
-def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Optional[Mapping[str, Any]] = None,
-          samples: Optional[int] = None, seed: int = 0, *, out: Optional[str] = None,
-          chunk_size: Optional[int] = None, executor=None, threads: Optional[int] = None, progress: bool = True,
-          as_frame: Optional[bool] = None, stop_on_violation: bool = False, share_nominal: bool = True,
-          on_chunk: Optional[Callable[[int, np.ndarray], None]] = None, overwrite: bool = False):
+def sweep(
+    base: Scenario,
+    grid: Optional[Mapping[str, Any]] = None,
+    random: Optional[Mapping[str, Any]] = None,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    *,
+    out: Optional[str] = None,
+    chunk_size: Optional[int] = None,
+    executor=None,
+    threads: Optional[int] = None,
+    progress: bool = True,
+    as_frame: Optional[bool] = None,
+    stop_on_violation: bool = False,
+    share_nominal: bool = True,
+    on_chunk: Optional[Callable[[int, np.ndarray], None]] = None,
+    overwrite: bool = False,
+):
     """Run every point of a grid × Monte Carlo sweep; one row per run (see the module docstring).
 
     grid: path → values (a sequence, or {start, stop, num} / {start, stop, step} / {values}).
@@ -126,8 +164,9 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
         chunk_dir = _prepare_dir(out, defn, digest, n, chunk_size, len(bounds), overwrite)
         dtype = _dtype(defn)
         for i in range(len(bounds)):
-            arr = _load_chunk(os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz"), dtype, *bounds[i],
-                              defn.columns(*bounds[i]))
+            arr = _load_chunk(
+                os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz"), dtype, *bounds[i], defn.columns(*bounds[i])
+            )
             if arr is not None:
                 done[i] = arr
 
@@ -171,7 +210,6 @@ def sweep(base: Scenario, grid: Optional[Mapping[str, Any]] = None, random: Opti
     return _finish(results, as_frame)
 
 
-
 def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep", unit: str = "run", **kw):
     if not progress:
         return None
@@ -192,4 +230,3 @@ def _validate_with_progress(defn: SweepDefinition, progress: bool) -> None:
     finally:
         if bar is not None:
             bar.close()
-

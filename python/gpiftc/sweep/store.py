@@ -1,6 +1,7 @@
 """A sweep's files: chunks written atomically (tmp file + ``os.replace``) next to a manifest keyed
 by the hash of the sweep definition, results as byte-reproducible .npz and round-trip CSV, and
 their reading back (a structured array, or a pandas DataFrame)."""
+
 from __future__ import annotations
 
 import csv
@@ -145,7 +146,6 @@ def _finish(arr: np.ndarray, as_frame: Optional[bool]):
     return pd.DataFrame({n: arr[n] for n in arr.dtype.names})
 
 
-
 def _directory(name: str, value) -> str:
     """An output directory: a non-empty path (str or os.PathLike)."""
     if isinstance(value, os.PathLike):
@@ -153,23 +153,34 @@ def _directory(name: str, value) -> str:
     return _string(name, value)
 
 
-def _prepare_dir(out: str, defn: SweepDefinition, digest: str, n: int, chunk_size: int, chunks: int,
-                 overwrite: bool) -> str:
+def _prepare_dir(
+    out: str, defn: SweepDefinition, digest: str, n: int, chunk_size: int, chunks: int, overwrite: bool
+) -> str:
     chunk_dir = os.path.join(out, "chunks")
     os.makedirs(chunk_dir, exist_ok=True)
     manifest_path = os.path.join(out, "manifest.json")
-    manifest = {"format": FORMAT, "hash": digest, "runs": n, "chunk_size": chunk_size, "chunks": chunks,
-                "parameters": defn.parameters, "grid_shape": list(defn.grid_shape), "samples": defn.samples,
-                "seed": defn.seed}
+    manifest = {
+        "format": FORMAT,
+        "hash": digest,
+        "runs": n,
+        "chunk_size": chunk_size,
+        "chunks": chunks,
+        "parameters": defn.parameters,
+        "grid_shape": list(defn.grid_shape),
+        "samples": defn.samples,
+        "seed": defn.seed,
+    }
     for d in (out, chunk_dir):
         _remove_stale_tmp(d)
     if os.path.exists(manifest_path):
         old = _read_manifest(manifest_path, overwrite)
         if old is None or old["hash"] != digest:
             if not overwrite:
-                raise ValueError(f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
-                                 f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "
-                                 f"--overwrite)")
+                raise ValueError(
+                    f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
+                    f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "
+                    f"--overwrite)"
+                )
             for name in os.listdir(chunk_dir):
                 os.remove(os.path.join(chunk_dir, name))
     if not os.path.exists(manifest_path) or overwrite:
@@ -189,14 +200,17 @@ def _read_manifest(path: str, overwrite: bool) -> Optional[dict]:
     except (UnicodeDecodeError, ValueError) as e:  # json.JSONDecodeError is a ValueError
         if overwrite:
             return None
-        raise ValueError(f"{path} is corrupt ({e}); delete it, or overwrite=True (gpiftc sweep --overwrite) "
-                         f"to start this sweep afresh in that directory") from None
+        raise ValueError(
+            f"{path} is corrupt ({e}); delete it, or overwrite=True (gpiftc sweep --overwrite) "
+            f"to start this sweep afresh in that directory"
+        ) from None
     except OSError as e:
         raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
 
 
-def _load_chunk(path: str, dtype: np.dtype, start: int, stop: int,
-                columns: Mapping[str, np.ndarray]) -> Optional[np.ndarray]:
+def _load_chunk(
+    path: str, dtype: np.dtype, start: int, stop: int, columns: Mapping[str, np.ndarray]
+) -> Optional[np.ndarray]:
     """Chunk rows start … stop−1 from `path`, or None (the chunk is redone) when the file is
     missing, unreadable, or holds other rows: another dtype or length, or other run indices or
     parameter values than `columns` (a chunk file copied over another one, with a warning)."""
@@ -211,8 +225,11 @@ def _load_chunk(path: str, dtype: np.dtype, start: int, stop: int,
     expected = {"index": np.arange(start, stop), **columns}
     wrong = [name for name, col in expected.items() if not np.array_equal(arr[name], col)]
     if wrong:
-        warnings.warn(f"{path} does not hold runs {start}…{stop - 1} of this sweep (its {wrong[0]!r} column "
-                      f"differs): the chunk is run again", RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            f"{path} does not hold runs {start}…{stop - 1} of this sweep (its {wrong[0]!r} column "
+            f"differs): the chunk is run again",
+            RuntimeWarning,
+            stacklevel=3,
+        )
         return None
     return arr
-

@@ -1,6 +1,7 @@
 """Tolerance per point of a sweep: the largest tolerated fault magnitude of every grid × Monte
 Carlo point by lockstep bisection (tolerance_limit_per_point), or read off a sweep's magnitude grid
 (tolerated_magnitudes)."""
+
 from __future__ import annotations
 
 import math
@@ -16,6 +17,7 @@ from .paths import _validated, check_path
 from .runner import _SUMMARY_FIELDS, _VIOLATIONS, _progress_bar, _validate_with_progress
 from .store import _as_array, _finish
 
+
 def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool) -> Dict[str, np.ndarray]:
     return simulate_batch(scenarios, threads=threads, stop_on_violation=stop_on_violation)
 
@@ -23,10 +25,20 @@ def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool)
 _TOLERANCE_BATCH = 4096  # points per simulate_batch call of tolerance_limit_per_point (bounds the memory of the specs)
 
 
-def tolerance_limit_per_point(base: Scenario, magnitude: str = "actuator_fault.magnitude", random: Optional[Mapping] = None,
-                              samples: Optional[int] = None, seed: int = 0, grid: Optional[Mapping] = None,
-                              low: float = 0.0, high: float = 10.0, tol: float = 1e-3, threads: int = 0,
-                              as_frame: Optional[bool] = None, progress: bool = False):
+def tolerance_limit_per_point(
+    base: Scenario,
+    magnitude: str = "actuator_fault.magnitude",
+    random: Optional[Mapping] = None,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    grid: Optional[Mapping] = None,
+    low: float = 0.0,
+    high: float = 10.0,
+    tol: float = 1e-3,
+    threads: int = 0,
+    as_frame: Optional[bool] = None,
+    progress: bool = False,
+):
     """The largest tolerated `magnitude` (Definition 1) for every point of a grid × Monte Carlo
     definition, by bisection on [low, high] to `tol`, all points in lockstep: each bisection step
     is one simulate_batch call per 4096 points (runs stop at their first broken limit).
@@ -73,8 +85,10 @@ def tolerance_limit_per_point(base: Scenario, magnitude: str = "actuator_fault.m
     def run(mags: np.ndarray, which: np.ndarray, first: bool = False) -> Dict[str, np.ndarray]:
         parts = []
         for k in range(0, len(which), _TOLERANCE_BATCH):  # the points' scenarios are built per batch
-            scs = [scenario(j, float(m), first) for j, m in zip(which[k:k + _TOLERANCE_BATCH],
-                                                                  mags[k:k + _TOLERANCE_BATCH])]
+            scs = [
+                scenario(j, float(m), first)
+                for j, m in zip(which[k : k + _TOLERANCE_BATCH], mags[k : k + _TOLERANCE_BATCH])
+            ]
             parts.append(_batch(scs, threads, True))
         return {key: np.concatenate([p[key] for p in parts]) for key in ("tolerant", "first_violation")}
 
@@ -161,11 +175,13 @@ def tolerated_magnitudes(results, magnitude: str = "actuator_fault.magnitude", b
     return garr, tol
 
 
-
 def tolerance_limits(*args, **kwargs):
     """Deprecated name of :func:`tolerance_limit_per_point`."""
     import warnings
 
-    warnings.warn("gpiftc.sweep.tolerance_limits is deprecated: use gpiftc.sweep.tolerance_limit_per_point",
-                  DeprecationWarning, stacklevel=2)
+    warnings.warn(
+        "gpiftc.sweep.tolerance_limits is deprecated: use gpiftc.sweep.tolerance_limit_per_point",
+        DeprecationWarning,
+        stacklevel=2,
+    )
     return tolerance_limit_per_point(*args, **kwargs)
