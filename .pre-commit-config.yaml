@@ -1,0 +1,24 @@
+# pre-commit install, then every commit runs the checks .ci/run runs (pinned as in pyproject's
+# `lint` extra): ruff lint and format for Python, clang-format (.clang-format) for C and C++.
+repos:
+  - repo: local
+    hooks:
+      - id: ruff-check
+        name: ruff check
+        entry: ruff check --force-exclude
+        language: python
+        additional_dependencies: ["ruff==0.17.7"]
+        types: [python]
+      - id: ruff-format
+        name: ruff format
+        entry: ruff format --force-exclude
+        language: python
+        additional_dependencies: ["ruff==0.17.7"]
+        types: [python]
+      - id: clang-format
+        name: clang-format
+        entry: clang-format -i
+        language: python
+        additional_dependencies: ["clang-format==23.1.5"]
+        types_or: [c, c++]
+        exclude: ^examples/firmware_mcu/gains\.h$  # generated (.clang-format-ignore)
