@@ -156,3 +156,15 @@ def test_kernel_conversions_name_the_field():
     with pytest.raises(ValueError, match="nominal.lambdas: observer order p must be in 1..6, got 0"):
         _core.simulate(c, *ref)
     np.testing.assert_equal(_core.simulate(BASE.to_spec(), *ref)["summary"]["bounded"], True)
+
+
+@pytest.mark.parametrize("plant", [gpiftc.Pendulum(), gpiftc.PlanarArm()], ids=["pendulum", "planar_arm"])
+def test_plant_defaults_are_the_kernel_models(plant):
+    kind = _core.PlantKind.__members__[plant.kind]
+    assert plant.values() == list(_core.parameter_defaults(kind))
+    assert [f.name for f in dataclasses.fields(plant)] == list(_core.parameter_names(kind))
+
+
+def test_the_default_observer_is_the_kernels_paper_design():
+    assert gpiftc.ObserverDesign().lambdas == gpiftc.ObserverDesign.paper().lambdas
+    assert gpiftc.ObserverDesign().lambdas == (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)

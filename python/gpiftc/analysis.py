@@ -68,7 +68,7 @@ class UnstableReadingWarning(LoopInstabilityWarning):
 
 # ============================================================================ continuous error loop
 def _paper_lambdas() -> List[float]:
-    return list(_core.paper_observer_coefficients(2.0, 10.0, 10.0))
+    return list(_core.FtcConfig().lambdas[0])  # the kernel's default observer, the paper's §4.3 design
 
 
 @functools.lru_cache(maxsize=256)

@@ -171,6 +171,12 @@ def _from_dict(cls, data: Any, where: str):
 
 
 # ----------------------------------------------------------------------------- plants
+def _parameter_default(kind: str, name: str) -> float:
+    """A model parameter's default, from the C++ model's Parameters (stated there once)."""
+    kernel_kind = _core.PlantKind.__members__[kind]
+    return dict(zip(_core.parameter_names(kernel_kind), _core.parameter_defaults(kernel_kind)))[name]
+
+
 def parameter_names(kind: str) -> list:
     """The parameter names of a plant kind ('pendulum', 'planar_arm'), in the kernel's order."""
     return _core.parameter_names(_enum(_core.PlantKind, kind))
@@ -192,14 +198,14 @@ class PlantDefaults:
 class Pendulum:
     """The paper's geared pendulum, eq. (19). B and Fc are not given in the paper (our defaults)."""
 
-    L: float = 0.24
-    M: float = 0.0883
-    m: float = 0.05
-    N: float = 26.0
-    J: float = 0.0079
-    g: float = 9.8
-    B: float = 0.01
-    Fc: float = 0.01
+    L: float = _parameter_default("pendulum", "L")
+    M: float = _parameter_default("pendulum", "M")
+    m: float = _parameter_default("pendulum", "m")
+    N: float = _parameter_default("pendulum", "N")
+    J: float = _parameter_default("pendulum", "J")
+    g: float = _parameter_default("pendulum", "g")
+    B: float = _parameter_default("pendulum", "B")
+    Fc: float = _parameter_default("pendulum", "Fc")
 
     kind = "pendulum"
     dof = 1
@@ -240,18 +246,18 @@ class Pendulum:
 class PlanarArm:
     """2-link planar arm of Kelly & Santibáñez (their Pelican prototype); friction is our choice."""
 
-    m1: float = 6.5225
-    m2: float = 2.0458
-    l1: float = 0.26
-    lc1: float = 0.0983
-    lc2: float = 0.0229
-    I1: float = 0.1213
-    I2: float = 0.0116
-    g: float = 9.81
-    B1: float = 0.2
-    B2: float = 0.1
-    Fc1: float = 0.0
-    Fc2: float = 0.0
+    m1: float = _parameter_default("planar_arm", "m1")
+    m2: float = _parameter_default("planar_arm", "m2")
+    l1: float = _parameter_default("planar_arm", "l1")
+    lc1: float = _parameter_default("planar_arm", "lc1")
+    lc2: float = _parameter_default("planar_arm", "lc2")
+    I1: float = _parameter_default("planar_arm", "I1")
+    I2: float = _parameter_default("planar_arm", "I2")
+    g: float = _parameter_default("planar_arm", "g")
+    B1: float = _parameter_default("planar_arm", "B1")
+    B2: float = _parameter_default("planar_arm", "B2")
+    Fc1: float = _parameter_default("planar_arm", "Fc1")
+    Fc2: float = _parameter_default("planar_arm", "Fc2")
 
     kind = "planar_arm"
     dof = 2
@@ -305,7 +311,7 @@ class ObserverDesign:
     def __post_init__(self):
         lam = self.lambdas
         if lam is None:
-            lam = (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
+            lam = tuple(tuple(ch) for ch in _core.FtcConfig().lambdas)  # the kernel's default: the paper's
         if not isinstance(lam, (list, tuple, np.ndarray)) or len(lam) == 0:
             raise ValueError(
                 f"observer.lambdas must be a non-empty list of coefficients (or one list per channel), got {lam!r}"
