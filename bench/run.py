@@ -188,7 +188,10 @@ def run_peers(quick: bool, horizon: float | None, only: list[str] | None) -> dic
     if horizon is None:
         horizon = 0.5 if quick else 20.0
     sc = paper_scenario()
-    check = gpiftc.simulate(sc.replace(duration=horizon, decimation=1))
+    # a horizon that ends before the fault's onset checks the fault-free stretch (a fault that would
+    # never act is refused)
+    fault = sc.actuator_fault if horizon > sc.actuator_fault.onset else None
+    check = gpiftc.simulate(sc.replace(duration=horizon, decimation=1, actuator_fault=fault))
     q_ref = check.q[:, 0]
     prob = P.problem_from_scenario(sc, steps=int(round(horizon / sc.dt)))
     out = {}
