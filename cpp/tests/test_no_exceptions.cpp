@@ -109,11 +109,24 @@ void test_overflowing_model_reports() {
   CHECK_CONTAINS(bad.status().message, "L=1e+160");
 }
 
+/// An out-of-range parameter index gives an invalid copy (ModelBase::with_parameter), not an edit
+/// of parameter 0.
+void test_parameter_index_reports() {
+  const Pendulum<double> model;
+  const Pendulum<double> bad = model.with_parameter(8, 1.0);
+  CHECK(!bad.is_valid() && model.is_valid());
+  CHECK_CONTAINS(bad.status().message, "parameter index 8 out of range 0..7");
+  CHECK(bad.parameter(0) == model.parameter(0));
+  const gpiftc::Chain<double, 3> chain;
+  CHECK_CONTAINS(chain.with_parameter(-1, 1.0).status().message, "parameter index -1 out of range 0..13");
+}
+
 }  // namespace
 
 int main() {
   test_blocks_report();
   test_invalid_controller_does_not_run();
   test_overflowing_model_reports();
+  test_parameter_index_reports();
   return check::finish();
 }

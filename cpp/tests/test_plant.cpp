@@ -4,6 +4,7 @@
 #include "check.hpp"
 
 #include <gpiftc/integrate.hpp>
+#include <gpiftc/model/chain.hpp>
 #include <gpiftc/model/pendulum.hpp>
 #include <gpiftc/model/planar_arm.hpp>
 
@@ -416,6 +417,28 @@ void test_arm_validation() {
   CHECK(other.parameters().m2 == T(3) && base.parameters().m2 == T(2.0458));
 }
 
+
+/// parameter(i) and with_parameter(i, v) (ModelBase, one implementation for every model) read and
+/// write exactly the field parameter_field() names, leave the original untouched, and refuse an
+/// index out of range instead of editing parameter 0.
+template <class Model>
+void test_parameter_access(const char* name) {
+  using T = typename Model::Scalar;
+  const Model base;
+  for (int i = 0; i < Model::num_parameters; ++i) {
+    typename Model::Parameters p = base.parameters();
+    const T field = *Model::parameter_field(p, i);
+    CHECK(base.parameter(i) == field);
+    const T value = field == T(0) ? T(0.125) : field * T(1.25);  // valid, and different
+    const Model changed = base.with_parameter(i, value);
+    CHECK(changed.parameter(i) == value && value != field && base.parameter(i) == field);
+    for (int j = 0; j < Model::num_parameters; ++j)
+      if (j != i) CHECK(changed.parameter(j) == base.parameter(j));
+  }
+  for (int bad : {-1, Model::num_parameters}) CHECK_THROWS(base.with_parameter(bad, T(1)), gpiftc::ConfigError, "parameter index");
+  std::printf("  parameter access: %s, %d parameters\n", name, Model::num_parameters);
+}
+
 }  // namespace
 
 int main() {
@@ -456,5 +479,8 @@ int main() {
   test_pendulum_validation<float>();
   test_arm_validation<double>();
   test_arm_validation<float>();
+  test_parameter_access<Pendulum<double>>("pendulum double");
+  test_parameter_access<PlanarArm<float>>("planar arm float");
+  test_parameter_access<gpiftc::Chain<double, 4>>("chain n = 4 double");
   return check::finish();
 }

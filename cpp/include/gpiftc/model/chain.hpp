@@ -37,8 +37,12 @@ struct ChainParameters {
 };
 
 template <class T, int N>
-class Chain {
+class Chain : public ModelBase<Chain<T, N>, T> {
+  using Base = ModelBase<Chain<T, N>, T>;
+  using Base::status_;
+
  public:
+  using Base::parameter;
   using Scalar = T;
   static constexpr int dof = N;
   static constexpr int num_parameters = 5 * N - 1;
@@ -63,8 +67,6 @@ class Chain {
   }
 
   const Parameters& parameters() const { return p_; }
-  const ConfigStatus& status() const { return status_; }
-  bool is_valid() const { return status_.ok; }
 
   MatN inertia(const VecN& q) const {
     MatN H = MatN::Zero();
@@ -129,19 +131,6 @@ class Chain {
     static const Names names;
     return (i >= 0 && i < num_parameters) ? names.s[i] : "";
   }
-  T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
-  /// A copy with parameter i set to value (eq. 10: α = α₀ + Δα).
-  Chain with_parameter(int i, T value) const {
-    if (i < 0 || i >= num_parameters) {  // never silently edit parameter 0
-      Chain copy = *this;
-      copy.status_.fail("parameter index %d out of range 0..%d", i, num_parameters - 1);
-      detail::raise_if_failed(copy.status_);
-      return copy;
-    }
-    Parameters q = p_;
-    *parameter_field(q, i) = value;
-    return Chain(q);
-  }
   /// Pointer to parameter i of a parameter struct (index order of parameter_name()).
   static T* parameter_field(Parameters& p, int i) {
     if (i < 0 || i >= num_parameters) i = 0;
@@ -168,7 +157,6 @@ class Chain {
   }
 
   Parameters p_;
-  ConfigStatus status_;
 };
 
 /// More specialized than the generic solve_inertia<Model> of euler_lagrange.hpp (found by

@@ -8,8 +8,11 @@
 //   Vec gravity(q)                    g(q)
 //   Vec friction(qd)                  viscous + Coulomb friction
 //   static constexpr int num_parameters; static const char* parameter_name(int);
+//   using Parameters; const Parameters& parameters() const; explicit M(const Parameters&);
+//   static Scalar* parameter_field(Parameters&, int);        pointer to parameter i of a struct
+// and derives from ModelBase<M, Scalar>, which adds, written once for every model,
 //   Scalar parameter(int) const;  M with_parameter(int, Scalar) const;   (for parameter faults, eq. 10)
-//   const ConfigStatus& status() const;
+//   const ConfigStatus& status() const;  bool is_valid() const;
 // Models are immutable values: a parameter fault makes a second model, it never edits one.
 #pragma once
 
@@ -44,6 +47,43 @@ Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
       tau - model.coriolis(q, qd, qd) - model.gravity(q) - model.friction(qd);
   return solve_inertia(model, q, rhs);
 }
+
+/// What every model shares: its ConfigStatus and its parameters by index (the index order of
+/// Derived::parameter_name()), through Derived::parameters(), Derived::parameter_field() and the
+/// validating constructor Derived(Parameters).
+template <class Derived, class T>
+class ModelBase {
+ public:
+  const ConfigStatus& status() const { return status_; }
+  bool is_valid() const { return status_.ok; }
+
+  /// Parameter i (parameter 0 when i is out of range; with_parameter() refuses such an i).
+  T parameter(int i) const {
+    typename Derived::Parameters p = self().parameters();
+    return *Derived::parameter_field(p, i);
+  }
+  /// A copy with parameter i set to value (eq. 10: α = α₀ + Δα), validated like any model. An
+  /// index out of range is refused (ConfigError, or an invalid copy with -fno-exceptions): it never
+  /// silently edits parameter 0.
+  Derived with_parameter(int i, T value) const {
+    if (i < 0 || i >= Derived::num_parameters) {
+      Derived copy = self();
+      ConfigStatus& status = static_cast<ModelBase&>(copy).status_;
+      status.fail("parameter index %d out of range 0..%d", i, Derived::num_parameters - 1);
+      detail::raise_if_failed(status);
+      return copy;
+    }
+    typename Derived::Parameters p = self().parameters();
+    *Derived::parameter_field(p, i) = value;
+    return Derived(p);
+  }
+
+ protected:
+  ConfigStatus status_;
+
+ private:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+};
 
 /// Index of a parameter by name, or -1.
 template <class Model>

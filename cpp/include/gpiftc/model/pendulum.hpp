@@ -21,8 +21,12 @@ struct PendulumParameters {
 };
 
 template <class T>
-class Pendulum {
+class Pendulum : public ModelBase<Pendulum<T>, T> {
+  using Base = ModelBase<Pendulum<T>, T>;
+  using Base::status_;
+
  public:
+  using Base::parameter;
   using Scalar = T;
   static constexpr int dof = 1;
   static constexpr int num_parameters = 8;
@@ -37,8 +41,6 @@ class Pendulum {
   }
 
   const Parameters& parameters() const { return p_; }
-  const ConfigStatus& status() const { return status_; }
-  bool is_valid() const { return status_.ok; }
 
   MatN inertia(const VecN&) const { return MatN::Constant(inertia_); }
   /// H⁻¹ rhs: H is constant, so its inverse is computed once (a multiply instead of a division
@@ -52,20 +54,6 @@ class Pendulum {
     static const char* const names[num_parameters] = {"L", "M", "m", "N", "J", "g", "B", "Fc"};
     return (i >= 0 && i < num_parameters) ? names[i] : "";
   }
-  T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
-  /// A copy with parameter i set to value (eq. 10: α = α₀ + Δα).
-  Pendulum with_parameter(int i, T value) const {
-    if (i < 0 || i >= num_parameters) {  // never silently edit parameter 0
-      Pendulum copy = *this;
-      copy.status_.fail("parameter index %d out of range 0..%d", i, num_parameters - 1);
-      detail::raise_if_failed(copy.status_);
-      return copy;
-    }
-    Parameters q = p_;
-    *parameter_field(q, i) = value;
-    return Pendulum(q);
-  }
-
   /// Pointer to parameter i of a parameter struct (index order of parameter_name()).
   static T* parameter_field(Parameters& p, int i) {
     T* const f[num_parameters] = {&p.L, &p.M, &p.m, &p.N, &p.J, &p.g, &p.B, &p.Fc};
@@ -100,7 +88,6 @@ class Pendulum {
   }
 
   Parameters p_;
-  ConfigStatus status_;
   T inertia_ = T(1);
   T inverse_inertia_ = T(1);
   T gravity_gain_ = T(0);

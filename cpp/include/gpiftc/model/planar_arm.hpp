@@ -18,8 +18,12 @@ struct PlanarArmParameters {
 };
 
 template <class T>
-class PlanarArm {
+class PlanarArm : public ModelBase<PlanarArm<T>, T> {
+  using Base = ModelBase<PlanarArm<T>, T>;
+  using Base::status_;
+
  public:
+  using Base::parameter;
   using Scalar = T;
   static constexpr int dof = 2;
   static constexpr int num_parameters = 12;
@@ -38,8 +42,6 @@ class PlanarArm {
   }
 
   const Parameters& parameters() const { return p_; }
-  const ConfigStatus& status() const { return status_; }
-  bool is_valid() const { return status_.ok; }
 
   MatN inertia(const VecN& q) const {
     const T c2 = std::cos(q(1));
@@ -70,19 +72,6 @@ class PlanarArm {
                                                       "I2", "g",  "B1", "B2",  "Fc1", "Fc2"};
     return (i >= 0 && i < num_parameters) ? names[i] : "";
   }
-  T parameter(int i) const { return *parameter_field(const_cast<Parameters&>(p_), i); }
-  PlanarArm with_parameter(int i, T value) const {
-    if (i < 0 || i >= num_parameters) {  // never silently edit parameter 0
-      PlanarArm copy = *this;
-      copy.status_.fail("parameter index %d out of range 0..%d", i, num_parameters - 1);
-      detail::raise_if_failed(copy.status_);
-      return copy;
-    }
-    Parameters q = p_;
-    *parameter_field(q, i) = value;
-    return PlanarArm(q);
-  }
-
   /// Pointer to parameter i of a parameter struct (index order of parameter_name()).
   static T* parameter_field(Parameters& p, int i) {
     T* const f[num_parameters] = {&p.m1, &p.m2, &p.l1, &p.lc1, &p.lc2, &p.I1,
@@ -114,7 +103,6 @@ class PlanarArm {
   }
 
   Parameters p_;
-  ConfigStatus status_;
 };
 
 }  // namespace gpiftc
