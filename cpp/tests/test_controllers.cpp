@@ -17,6 +17,15 @@ using gpiftc::Pendulum;
 using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
+// One observer-input enum for both GPI laws; the former spellings are aliases of its two values.
+static_assert(gpiftc::ObserverInput::commanded == gpiftc::ObserverInput::law_output, "GpiController's old name");
+static_assert(gpiftc::FtcObserverInput::ftc_output == gpiftc::ObserverInput::law_output, "FtcController's old name");
+static_assert(gpiftc::FtcObserverInput::applied_torque == gpiftc::ObserverInput::applied, "FtcController's old name");
+static_assert(gpiftc::ObserverInput::law_output != gpiftc::ObserverInput::applied, "two distinct inputs");
+// The outer law and the nominal GPI controller's law are one block.
+static_assert(std::is_same<gpiftc::FtcLaw<Pendulum<double>>, gpiftc::GpiController<Pendulum<double>>::Law>::value,
+              "FtcLaw is GpiController's law");
+
 /// Smooth test plants: Coulomb friction off (the PD+ steady state is exact only without it).
 template <class Model>
 Model smooth_model();
@@ -395,15 +404,18 @@ void test_blocks() {
 
   gpiftc::FaultDetector<T, 2> det(Vec<T, 2>(T(1), T(2)));
   CHECK(!det.has_alarmed() && std::isnan(det.first_alarm_time()));
-  CHECK(!det.check(Vec<T, 2>(T(0.9), T(-1.9)), 1.0));
-  CHECK(!det.check(Vec<T, 2>(T(1), T(2)), 1.5));  // strictly greater
-  CHECK(det.check(Vec<T, 2>(T(0), T(-2.5)), 2.0));
+  const double dt = 0.5;  // ticks 2, 3, 4, 6, 8: t = 1, 1.5, 2, 3, 4
+  CHECK(!det.check(Vec<T, 2>(T(0.9), T(-1.9)), 2, dt));
+  CHECK(!det.check(Vec<T, 2>(T(1), T(2)), 3, dt));  // strictly greater
+  CHECK(det.check(Vec<T, 2>(T(0), T(-2.5)), 4, dt));
   CHECK(det.alarm() && det.has_alarmed() && det.first_alarm_time() == 2.0);
-  CHECK(!det.check(Vec<T, 2>::Zero(), 3.0));
-  CHECK(det.check(Vec<T, 2>(T(-1.5), T(0)), 4.0));
+  CHECK(!det.check(Vec<T, 2>::Zero(), 6, dt));
+  CHECK(det.check(Vec<T, 2>(T(-1.5), T(0)), 8, dt));
   CHECK(det.first_alarm_time() == 2.0);  // latched
   det.reset();
-  CHECK(!det.has_alarmed() && !det.alarm());
+  CHECK(!det.has_alarmed() && !det.alarm() && std::isnan(det.first_alarm_time()));
+  CHECK(det.check(Vec<T, 2>(T(0), T(3)), 7, 0.25));  // latched anew after a reset, at 7 · 0.25
+  CHECK(det.first_alarm_time() == 1.75);
 }
 
 }  // namespace

@@ -92,7 +92,7 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
     if (ftc_enabled) {
       if (gains.observer_input == gpiftc::FtcObserverInput::ftc_output) obs.update(e, w);
       else obs.update(e, gpiftc::solve_inertia(model, q, V(applied - n.tau)));
-      alarm = det.check(zhat1, double(k) * dt);
+      alarm = det.check(zhat1, k, dt);
     }
 
     worst = std::max({worst, rel_diff(out.q_nominal, n.q), rel_diff(out.tau_nominal, n.tau), rel_diff(out.error, e),

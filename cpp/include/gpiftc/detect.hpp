@@ -19,18 +19,10 @@ class FaultDetector {
   const ConfigStatus& status() const { return status_; }
   const VecN& threshold() const { return threshold_; }
 
-  /// Checks ẑ₁ at time t; returns whether the alarm is raised at this tick.
-  bool check(const VecN& zhat1, double t) {
-    alarm_ = (zhat1.cwiseAbs().array() > threshold_.array()).any();
-    if (alarm_ && !has_alarmed_) {
-      has_alarmed_ = true;
-      first_alarm_time_ = t;
-    }
-    return alarm_;
-  }
-  /// check() at t = tick·dt, with the time formed only when first_alarm_time() is asked: no double
-  /// arithmetic per tick (single-precision FPUs, e.g. the Cortex-M4F's, do double in software).
-  bool check_tick(const VecN& zhat1, long long tick, double dt) {
+  /// Checks ẑ₁ at tick `tick` (time tick·dt); returns whether the alarm is raised at this tick.
+  /// The time is formed only when first_alarm_time() is asked: no double arithmetic per tick
+  /// (single-precision FPUs, e.g. the Cortex-M4F's, do double in software).
+  bool check(const VecN& zhat1, long long tick, double dt) {
     alarm_ = (zhat1.cwiseAbs().array() > threshold_.array()).any();
     if (alarm_ && !has_alarmed_) {
       has_alarmed_ = true;
@@ -44,11 +36,10 @@ class FaultDetector {
   /// NaN until the first alarm.
   double first_alarm_time() const {
     if (!has_alarmed_) return std::numeric_limits<double>::quiet_NaN();
-    return first_alarm_tick_ >= 0 ? double(first_alarm_tick_) * tick_dt_ : first_alarm_time_;
+    return double(first_alarm_tick_) * tick_dt_;
   }
   void reset() {
     alarm_ = has_alarmed_ = false;
-    first_alarm_time_ = 0.0;
     first_alarm_tick_ = -1;
   }
 
@@ -56,8 +47,7 @@ class FaultDetector {
   VecN threshold_;
   ConfigStatus status_;
   bool alarm_ = false, has_alarmed_ = false;
-  double first_alarm_time_ = 0.0;
-  long long first_alarm_tick_ = -1;  // latched by check_tick()
+  long long first_alarm_tick_ = -1;  // latched by check()
   double tick_dt_ = 0.0;
 };
 

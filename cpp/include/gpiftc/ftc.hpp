@@ -22,18 +22,15 @@ namespace gpiftc {
 /// Where τ_FTC enters the inner loop: eq. (12) adds it to the reference the nominal controller
 /// sees (default); `torque` adds it to the nominal controller's torque instead.
 enum class Injection { reference, torque };
-/// What the outer observer is told the input was: eq. (13) read literally, H⁻¹(q) τ_FTC (default),
-/// or the torque input of the error dynamics of e = q − q_n, H⁻¹(q) (τ_applied − τ_n).
-enum class FtcObserverInput { ftc_output, applied_torque };
+/// What the outer observer is told the input was (ObserverInput, gpi_controller.hpp): eq. (13)
+/// read literally, H⁻¹(q) τ_FTC (law_output, default), or the torque input of the error dynamics
+/// of e = q − q_n, H⁻¹(q) (τ_applied − τ_n) (applied). The former name of the enum, kept.
+using FtcObserverInput = ObserverInput;
 
+/// The outer law's parameters (GpiLawGains) and the rest of the outer loop's.
 template <class T, int N, int MaxOrder = 6>
-struct FtcGains {
-  Vec<T, N> zeta = Vec<T, N>::Constant(T(10));     // §4.3
-  Vec<T, N> omega_n = Vec<T, N>::Constant(T(60));  // §4.3
-  ObserverGains<N, MaxOrder> observer = ObserverGains<N, MaxOrder>::paper();
-  Discretization discretization = Discretization::zoh;
+struct FtcGains : GpiLawGains<T, N, MaxOrder> {
   Injection injection = Injection::reference;
-  FtcObserverInput observer_input = FtcObserverInput::ftc_output;
   Vec<T, N> threshold = Vec<T, N>::Ones();  // detector threshold on |ẑ₁| (§4.4)
   PrefilterDesign prefilter;                 // low-pass on e before the outer loop (default: none)
 };
@@ -47,61 +44,9 @@ struct FtcDiscretization {
   DiscretePrefilter<T> prefilter;
 };
 
-/// The outer loop alone: GPI observer-based control law on e = q − q_n (eq. 13).
+/// The outer loop's law, eq. (13): the GPI law of eq. (3) (GpiLaw) on e = q − q_n.
 template <class Model, int MaxOrder = 6>
-class FtcLaw {
- public:
-  using T = typename Model::Scalar;
-  static constexpr int N = Model::dof;
-  using VecN = Vec<T, N>;
-  using Gains = FtcGains<T, N, MaxOrder>;
-  using Observer = GpiObserver<T, N, MaxOrder>;
-
-  FtcLaw(const Model& model, const Gains& gains, double dt)
-      : model_(model), gains_(gains), observer_(gains.observer, dt, gains.discretization, false) {
-    validate();
-  }
-  /// With the observer's matrices computed elsewhere (GpiObserver's precomputed constructor).
-  FtcLaw(const Model& model, const Gains& gains, double dt, const typename Observer::Discrete& observer)
-      : model_(model), gains_(gains), observer_(gains.observer, dt, gains.discretization, observer, false) {
-    validate();
-  }
-  const ConfigStatus& status() const { return status_; }
-  bool is_valid() const { return status_.ok; }
-  const Gains& gains() const { return gains_; }
-  const Observer& observer() const { return observer_; }
-
-  /// w = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ and τ_FTC = H(q) w, from the prior estimates.
-  VecN output(const VecN& q, const VecN& e) {
-    w_ = gpi_law(gains_.zeta, gains_.omega_n, observer_, e);  // the law of eq. (3), on e = q − q_n
-    return model_.inertia(q) * w_;
-  }
-  /// Observer update with y = e and the input chosen by observer_input. `blend` ∈ [0, 1] is the
-  /// share of τ_FTC that was actually injected (1 when engaged; see FtcController::set_engaged).
-  void update(const VecN& q, const VecN& e, const VecN& tau_applied, const VecN& tau_nominal, T blend = T(1)) {
-    if (gains_.observer_input == FtcObserverInput::ftc_output) observer_.update(e, VecN(blend * w_));
-    else observer_.update(e, solve_inertia(model_, q, VecN(tau_applied - tau_nominal)));
-  }
-  VecN zhat1() const { return observer_.z(1); }
-  bool state_finite() const { return observer_.state_finite(); }
-  void reset() {
-    observer_.reset();
-    w_.setZero();
-  }
-
- private:
-  void validate() {
-    detail::validate_pc(status_, "ftc", gains_.zeta, gains_.omega_n);
-    if (!observer_.is_valid()) status_.fail("ftc.%s", observer_.status().message);
-    detail::raise_if_failed(status_);
-  }
-
-  Model model_;
-  Gains gains_;
-  Observer observer_;
-  ConfigStatus status_;
-  VecN w_ = VecN::Zero();
-};
+using FtcLaw = GpiLaw<Model, MaxOrder>;
 
 /// Plausibility bounds on a finite measurement (a glitching encoder, a corrupted frame): a sample
 /// with |q − q_n| > max_error or |q̇| > max_velocity on some joint is held like a NaN sample (last
@@ -160,12 +105,13 @@ class FtcController {
                 const Plausibility<T, N>& plausibility = Plausibility<T, N>())
       : model_(model),
         inner_(inner),
-        law_(model, gains, dt),
+        law_("ftc", model, gains, dt),
         nominal_(model, inner, saturation, T(dt), integrator),
         saturation_(saturation),
         detector_(gains.threshold),
         prefilter_(gains.prefilter, dt),
         dt_(dt),
+        injection_(gains.injection),
         ftc_enabled_(ftc_enabled),
         plausibility_(plausibility) {
     finish_construction();
@@ -178,12 +124,13 @@ class FtcController {
                 bool ftc_enabled = true, const Plausibility<T, N>& plausibility = Plausibility<T, N>())
       : model_(model),
         inner_(inner),
-        law_(model, gains, dt, d.observer),
+        law_("ftc", model, gains, dt, d.observer),
         nominal_(model, inner, saturation, T(dt), integrator),
         saturation_(saturation),
         detector_(gains.threshold),
         prefilter_(gains.prefilter, dt, d.prefilter),
         dt_(dt),
+        injection_(gains.injection),
         ftc_enabled_(ftc_enabled),
         plausibility_(plausibility) {
     finish_construction();
@@ -275,7 +222,7 @@ class FtcController {
     out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.error)) : VecN::Zero();  // eq. (13)
 
     VecN tau;
-    if (ftc_enabled_ && law_.gains().injection == Injection::reference) {
+    if (ftc_enabled_ && injection_ == Injection::reference) {
       Ref shifted = ref;
       shifted.q += out_.tau_ftc;  // eq. (12): the correction is added to the nominal reference
       tau = inner_.output(q, qd, shifted);
@@ -292,8 +239,8 @@ class FtcController {
     if (saturation_.saturates(tau)) out_.status |= step_saturated;
     inner_.update(out_.tau_applied);
     if (ftc_enabled_) {
-      law_.update(q, out_.error, out_.tau_applied, tau_n, blend_);
-      out_.alarm = detector_.check_tick(out_.zhat1, k, dt_);
+      law_.update(q, out_.error, VecN(out_.tau_applied - tau_n), blend_);
+      out_.alarm = detector_.check(out_.zhat1, k, dt_);
     }
     last_applied_ = out_.tau_applied;
     return out_;
@@ -340,6 +287,7 @@ class FtcController {
   FaultDetector<T, N> detector_;
   Prefilter<T, N> prefilter_;
   double dt_;
+  Injection injection_;
   bool ftc_enabled_;
   Plausibility<T, N> plausibility_;
   ConfigStatus status_, reset_status_;
