@@ -13,6 +13,7 @@ set(GPIFTC_TEST_NAMES
     random        # the specified Gaussian noise source
     guards        # model overflow, non-finite state, plausibility, refused reset, thread start, trace size
     precomputed   # the controller built from another's discretization (host-to-firmware hand-off)
+    loop_blocks   # the blocks simulate() is made of: the faulty plant, the Definition 1 monitor
 )
 
 foreach(name IN LISTS GPIFTC_TEST_NAMES)

@@ -260,6 +260,50 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   }
 }
 
+/// The plant side of simulate() (FaultyPlant::measure and advance, with every fault, a parameter
+/// fault switching the model, and seeded noise) allocates nothing per tick either.
+template <class Model>
+void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  using V = Vec<T, N>;
+  gpiftc::PlantFaults<T, N> f;
+  f.actuator.shape = gpiftc::FaultShape::sinusoid;
+  f.actuator.magnitude = V::Constant(T(0.2));
+  f.actuator.onset = T(0.3);
+  f.sensor.bias = V::Constant(T(0.01));
+  f.sensor.drift = V::Constant(T(0.02));
+  f.sensor.onset = T(0.4);
+  f.parameter.index = parameter_index;
+  f.parameter.delta = T(0.05);
+  f.parameter.onset = T(0.5);
+  f.disturbance.amplitude = V::Constant(T(0.05));
+  f.noise_std = V::Constant(T(1e-3));
+  f.seed = 7;
+  gpiftc::FaultyPlant<Model> plant(Model(), f, 1e-4);
+  plant.reset(V::Constant(T(0.1)), V::Zero());
+  long long news = 0, eigen = 0, throws = 0, non_finite = 0;
+  Region region;
+  region.begin();
+  for (long long k = 0; k < 10000; ++k) {
+    try {
+      const double t = double(k) * 1e-4;
+      const auto& m = plant.measure(t);
+      const V tau = V(-T(2) * m.q - T(0.5) * m.qd);
+      if (!gpiftc::all_finite(plant.advance(t, tau))) ++non_finite;
+    } catch (...) {
+      ++throws;
+    }
+  }
+  region.end(news, eigen);
+  std::printf("  %-40s 10000 ticks, operator new x%lld, Eigen heap x%lld, throws %lld\n", name, news, eigen, throws);
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+  CHECK(throws == 0);
+  CHECK(non_finite == 0);
+  CHECK(gpiftc::all_finite(plant.state().q));
+}
+
 }  // namespace
 
 int main() {
@@ -298,5 +342,8 @@ int main() {
     check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
                    gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
   }
+  check_loop_blocks_no_alloc<Pendulum<double>>(2, "faulty plant: pendulum double");
+  check_loop_blocks_no_alloc<PlanarArm<double>>(1, "faulty plant: arm double");
+  check_loop_blocks_no_alloc<Pendulum<float>>(2, "faulty plant: pendulum float");
   return check::finish();
 }

@@ -4,6 +4,7 @@
 #include "detect.hpp"
 #include "expm.hpp"
 #include "faults.hpp"
+#include "faulty_plant.hpp"
 #include "ftc.hpp"
 #include "gains.hpp"
 #include "gpi_controller.hpp"

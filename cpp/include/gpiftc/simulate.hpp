@@ -1,11 +1,11 @@
 // gpiftc/simulate.hpp: the closed-loop simulator. It wraps the step-by-step FtcController (the same
-// object a real loop uses) with the last row of Fig. 3 — actuator fault, disturbance, the true plant
-// with its parameter fault, the sensor fault — records a trace and the Definition 1 summary.
+// object a real loop uses) with the last row of Fig. 3 (FaultyPlant: actuator fault, disturbance,
+// the true plant with its parameter fault, the sensor fault), records a trace and the Definition 1
+// summary.
 #pragma once
 
-#include "faults.hpp"
+#include "faulty_plant.hpp"
 #include "ftc.hpp"
-#include "random.hpp"
 
 #include <vector>
 
@@ -106,13 +106,10 @@ template <class T, int N>
 void push(std::vector<double>& v, const Vec<T, N>& x) {
   for (int i = 0; i < N; ++i) v.push_back(double(x(i)));
 }
+/// The scenario's faults and noise, as the FaultyPlant block takes them.
 template <class T, int N>
-double earliest_onset(const Scenario<T, N>& s) {
-  double onset = std::numeric_limits<double>::infinity();
-  if (s.actuator_fault.shape != FaultShape::none && s.actuator_fault.magnitude.any()) onset = std::min(onset, double(s.actuator_fault.onset));
-  if (s.sensor_fault.bias.any() || s.sensor_fault.drift.any()) onset = std::min(onset, double(s.sensor_fault.onset));
-  if (s.parameter_fault.enabled() && s.parameter_fault.delta != T(0)) onset = std::min(onset, double(s.parameter_fault.onset));
-  return onset;
+PlantFaults<T, N> plant_faults(const Scenario<T, N>& s) {
+  return {s.actuator_fault, s.sensor_fault, s.parameter_fault, s.disturbance, s.noise_std, s.seed};
 }
 }  // namespace detail
 
@@ -146,31 +143,23 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   using V = Vec<T, N>;
-  const Model faulty = sc.parameter_fault.enabled()
-                           ? plant.with_parameter(sc.parameter_fault.index,
-                                                  plant.parameter(sc.parameter_fault.index) + sc.parameter_fault.delta)
-                           : plant;
+  FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
   Summary s;
-  const double onset = detail::earliest_onset(sc);
+  const double onset = true_plant.faults().onset();
   if (onset < std::numeric_limits<double>::infinity()) s.fault_onset = onset;
   controller.reset(sc.q0, sc.qd0);
-  MechanicalState<T, N> x;
-  x.q = sc.q0;
-  x.qd = sc.qd0;
-  NormalSource normal(sc.seed);  // specified, so a seeded noisy run is the same on every toolchain
-  const bool noisy = sc.noise_std.any();
+  true_plant.reset(sc.q0, sc.qd0);
+  const MechanicalState<T, N>& x = true_plant.state();
   if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
   const double rad2deg = 180.0 / 3.14159265358979323846;
   bool violated = false, torque_broken = false;
 
   for (long long k = 0; k < sc.steps; ++k) {
     const double t = double(k) * sc.dt;
-    const T tt = T(t);
     const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
-    V q_meas = x.q + sc.sensor_fault.position_offset(tt);
-    const V qd_meas = x.qd + sc.sensor_fault.velocity_offset(tt);
-    if (noisy)
-      for (int i = 0; i < N; ++i) q_meas(i) += T(sc.noise_std(i) * normal.next());
+    const MechanicalState<T, N>& measured = true_plant.measure(t);
+    const V& q_meas = measured.q;
+    const V& qd_meas = measured.qd;
 
     const ControlOutput<T, N>& u =
         nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
@@ -214,10 +203,8 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
     }
 
     // Last row of Fig. 3: τ_p = sat(τ) + f_a + Δd on the true (possibly faulty) plant.
-    const V tau_plant = u.tau_applied + sc.actuator_fault.value(tt) + sc.disturbance.value(tt);
+    const V& tau_plant = true_plant.advance(t, u.tau_applied);
     if (trace && sc.decimation > 0 && k % sc.decimation == 0) detail::push(trace->tau_plant, tau_plant);
-    const Model& true_plant = (sc.parameter_fault.enabled() && t >= double(sc.parameter_fault.onset)) ? faulty : plant;
-    integrate_step(sc.integrator, true_plant, x, tau_plant, T(sc.dt));
     s.steps_run = k + 1;
 
     if (!all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > sc.divergence_bound ||
