@@ -1,6 +1,6 @@
 // The blocks simulate() is made of around the controller: FaultyPlant (faulty_plant.hpp, the last
-// row of Fig. 3) against the plant, fault and noise models used one by one, and simulate() against
-// a loop written out from the blocks.
+// row of Fig. 3) against the plant, fault and noise models used one by one, and
+// Definition1Monitor (monitor.hpp) against hand-made ticks whose verdict is known.
 #include "check.hpp"
 #include "scenarios.hpp"
 
@@ -108,6 +108,123 @@ void test_faulty_plant_refuses_invalid_fault() {
   CHECK_THROWS(gpiftc::FaultyPlant<Pendulum<double>>(Pendulum<double>(), f, 1e-3), gpiftc::ConfigError, "pendulum.J");
 }
 
+// ------------------------------------------------------------------ Definition 1 monitor
+
+using Monitor = gpiftc::Definition1Monitor<double, 2>;
+using Out = gpiftc::ControlOutput<double, 2>;
+using V2 = Vec<double, 2>;
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Monitor monitor(bool stop_on_violation = false, double onset = std::numeric_limits<double>::infinity()) {
+  return Monitor(2.0, V2(4.0, 1.0), 1e4, stop_on_violation, 10, onset);
+}
+gpiftc::MechanicalState<double, 2> at(double q) {
+  gpiftc::MechanicalState<double, 2> x;
+  x.q = V2::Constant(q);
+  return x;
+}
+Out output(double tau0, double tau1, unsigned status = gpiftc::step_ok) {
+  Out u;
+  u.tau_commanded = V2(tau0, tau1);
+  u.tau_applied = V2(std::min(tau0, 4.0), std::min(tau1, 1.0));
+  u.status = status;
+  return u;
+}
+
+/// Within every limit: tolerant, with the maxima of the ticks.
+void test_monitor_within_limits() {
+  Monitor m = monitor();
+  Out u = output(3.0, -0.5);
+  u.q_nominal = V2(0.0, 1.5 * kDeg);
+  m.observe(0.0, V2(0.5 * kDeg, 0.0), V2::Zero(), u);
+  CHECK(m.proceed(0, 0.1, at(0.0)));
+  m.observe(0.1, V2(0.0, -1.0 * kDeg), V2::Zero(), output(-3.5, 0.2));
+  CHECK(m.proceed(1, 0.2, at(0.0)));
+  const gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(s.steps_run == 2 && !s.stopped_early && s.bounded && s.error_ok && s.torque_ok && s.tolerant);
+  CHECK(s.first_violation == gpiftc::StopReason::none && std::isnan(s.first_violation_time));
+  CHECK_NEAR(s.max_error_deg, 1.0, 1e-12);
+  CHECK_NEAR(s.max_nominal_error_deg, 1.5, 1e-12);
+  CHECK(s.max_tau_commanded == 3.5 && s.max_tau_applied == 3.5);
+  CHECK(std::isnan(s.fault_onset) && std::isnan(s.first_alarm_time) && !s.false_alarm);
+  CHECK(s.non_finite_ticks == 0 && s.implausible_ticks == 0);
+}
+
+/// The first broken limit and its time are latched; each verdict names only what it checked.
+void test_monitor_first_violation() {
+  Monitor m = monitor();
+  m.observe(0.0, V2::Zero(), V2::Zero(), output(0.0, 1.5));  // joint 1 over its 1.0 limit
+  CHECK(m.proceed(0, 0.1, at(0.0)));
+  m.observe(0.1, V2(3.0 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));  // error over 2°
+  CHECK(m.proceed(1, 0.2, at(0.0)));  // without stop_on_violation the run goes on
+  gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(s.first_violation == gpiftc::StopReason::torque && s.first_violation_time == 0.0);
+  CHECK(!s.error_ok && !s.torque_ok && !s.tolerant && s.bounded && !s.stopped_early);
+
+  Monitor e = monitor();  // the error is checked before the torque on the same tick
+  e.observe(0.3, V2(0.0, -2.5 * kDeg), V2::Zero(), output(9.0, 0.0));
+  s = e.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(s.first_violation == gpiftc::StopReason::error && s.first_violation_time == 0.3);
+  CHECK(!s.error_ok && !s.torque_ok);
+
+  Monitor t = monitor();  // the torque alone: the error verdict stays true
+  t.observe(0.0, V2::Zero(), V2::Zero(), output(-4.5, 0.0));
+  s = t.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(s.error_ok && !s.torque_ok && !s.tolerant);
+}
+
+/// Divergence: a non-finite torque or controller state on a tick (at its time), or a state beyond
+/// the bound after the plant step (at t + dt, and the run stops); neither verdict holds then.
+void test_monitor_divergence() {
+  Monitor m = monitor();
+  m.observe(0.0, V2::Zero(), V2::Zero(), output(0.0, 0.0, gpiftc::step_non_finite_input));
+  m.observe(0.1, V2::Zero(), V2::Zero(), output(0.0, 0.0, gpiftc::step_implausible_measurement));
+  m.observe(0.2, V2::Zero(), V2::Zero(), output(0.0, 0.0, gpiftc::step_diverged));
+  CHECK(m.proceed(2, 0.3, at(0.0)));
+  gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(!s.bounded && s.diverged_time == 0.2 && s.first_violation == gpiftc::StopReason::divergence);
+  CHECK(s.first_violation_time == 0.2 && !s.error_ok && !s.torque_ok && !s.tolerant);
+  CHECK(s.non_finite_ticks == 2 && s.implausible_ticks == 1);
+
+  Monitor d = monitor();
+  d.observe(0.0, V2::Zero(), V2::Zero(), output(0.0, 0.0));
+  CHECK(!d.proceed(4, 0.5, at(2e4)));  // |q| > 1e4
+  s = d.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(!s.bounded && s.diverged_time == 0.5 && s.first_violation_time == 0.5);
+  CHECK(s.steps_run == 5 && s.stopped_early);
+  Monitor n = monitor();
+  CHECK(!n.proceed(9, 1.0, at(std::numeric_limits<double>::quiet_NaN())));  // NaN, at the last tick
+  s = n.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(!s.bounded && s.steps_run == 10 && !s.stopped_early);
+}
+
+/// stop_on_violation stops the run after the tick that broke a limit.
+void test_monitor_stop_on_violation() {
+  Monitor m = monitor(true);
+  m.observe(0.0, V2::Zero(), V2::Zero(), output(0.0, 0.0));
+  CHECK(m.proceed(0, 0.1, at(0.0)));
+  m.observe(0.1, V2::Zero(), V2::Zero(), output(5.0, 0.0));
+  CHECK(!m.proceed(1, 0.2, at(0.0)));
+  const gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(s.steps_run == 2 && s.stopped_early && s.bounded && s.first_violation == gpiftc::StopReason::torque);
+}
+
+/// The first alarm against the fault onset: latency, or a false alarm (before the onset, or with
+/// no fault at all).
+void test_monitor_alarm_verdict() {
+  gpiftc::FaultDetector<double, 2> det;
+  det.check(V2(0.0, 2.0), 30, 0.01);  // first alarm at 0.3 s
+  gpiftc::Summary s = monitor(false, 0.25).summary(det);
+  CHECK(s.fault_onset == 0.25 && s.first_alarm_time == 0.3 && !s.false_alarm);
+  CHECK_NEAR(s.alarm_latency, 0.05, 1e-15);
+  s = monitor(false, 0.5).summary(det);
+  CHECK(s.false_alarm && std::isnan(s.alarm_latency));
+  s = monitor().summary(det);
+  CHECK(std::isnan(s.fault_onset) && s.false_alarm && std::isnan(s.alarm_latency));
+  s = monitor(false, 0.25).summary(gpiftc::FaultDetector<double, 2>());
+  CHECK(std::isnan(s.first_alarm_time) && !s.false_alarm && std::isnan(s.alarm_latency));
+}
+
 }  // namespace
 
 int main() {
@@ -116,5 +233,10 @@ int main() {
   test_faulty_plant_composes<PlanarArm<double>>(1, Integrator::rk4, "planar arm double, rk4");
   test_faulty_plant_without_faults();
   test_faulty_plant_refuses_invalid_fault();
+  test_monitor_within_limits();
+  test_monitor_first_violation();
+  test_monitor_divergence();
+  test_monitor_stop_on_violation();
+  test_monitor_alarm_verdict();
   return check::finish();
 }

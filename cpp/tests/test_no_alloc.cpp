@@ -260,8 +260,9 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   }
 }
 
-/// The plant side of simulate() (FaultyPlant::measure and advance, with every fault, a parameter
-/// fault switching the model, and seeded noise) allocates nothing per tick either.
+/// The blocks of simulate() around the controller (FaultyPlant::measure and advance, with every
+/// fault, a parameter fault switching the model, and seeded noise; Definition1Monitor::observe and
+/// proceed) allocate nothing per tick either.
 template <class Model>
 void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
   using T = typename Model::Scalar;
@@ -282,15 +283,20 @@ void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
   f.seed = 7;
   gpiftc::FaultyPlant<Model> plant(Model(), f, 1e-4);
   plant.reset(V::Constant(T(0.1)), V::Zero());
-  long long news = 0, eigen = 0, throws = 0, non_finite = 0;
+  gpiftc::Definition1Monitor<T, N> monitor(2.0, V::Constant(T(0.5)), 1e4, false, 10000, f.onset());
+  gpiftc::ControlOutput<T, N> u;
+  long long news = 0, eigen = 0, throws = 0, non_finite = 0, stops = 0;
   Region region;
   region.begin();
   for (long long k = 0; k < 10000; ++k) {
     try {
       const double t = double(k) * 1e-4;
       const auto& m = plant.measure(t);
-      const V tau = V(-T(2) * m.q - T(0.5) * m.qd);
-      if (!gpiftc::all_finite(plant.advance(t, tau))) ++non_finite;
+      u.tau_commanded = V(-T(2) * m.q - T(0.5) * m.qd);
+      u.tau_applied = u.tau_commanded;
+      monitor.observe(t, plant.state().q, V::Zero(), u);
+      if (!gpiftc::all_finite(plant.advance(t, u.tau_applied))) ++non_finite;
+      if (!monitor.proceed(k, t + 1e-4, plant.state())) ++stops;
     } catch (...) {
       ++throws;
     }
@@ -300,8 +306,40 @@ void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
   CHECK(news == 0);
   CHECK(eigen == 0);
   CHECK(throws == 0);
-  CHECK(non_finite == 0);
+  CHECK(non_finite == 0 && stops == 0);
   CHECK(gpiftc::all_finite(plant.state().q));
+  CHECK(monitor.summary(gpiftc::FaultDetector<T, N>()).steps_run == 10000);
+}
+
+/// simulate() without a trace allocates nothing at all: the faulty plant, the monitor and the
+/// controller's tick are fixed-size, and so is its set-up.
+void check_simulate_no_alloc() {
+  using M = Pendulum<double>;
+  const M p;
+  const gpiftc::PdPlus<M> pd(p, gpiftc::PdPlusGains<double, 1>());
+  gpiftc::FtcController<M, gpiftc::PdPlus<M>> ctl(p, pd, gpiftc::FtcGains<double, 1>(),
+                                                  gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
+  const auto ref = scenarios::paper_reference(5000, 1e-4);
+  gpiftc::Scenario<double, 1> sc;
+  sc.steps = 5000;
+  sc.actuator_fault.shape = gpiftc::FaultShape::step;
+  sc.actuator_fault.magnitude(0) = 0.5;
+  sc.actuator_fault.onset = 0.2;
+  sc.parameter_fault.index = 2;
+  sc.parameter_fault.delta = 0.1;
+  sc.parameter_fault.onset = 0.3;
+  sc.noise_std(0) = 1e-4;
+  sc.seed = 3;
+  long long news = 0, eigen = 0;
+  Region region;
+  region.begin();
+  const gpiftc::Summary s = gpiftc::simulate(ctl, p, sc, ref.table());
+  region.end(news, eigen);
+  std::printf("  %-40s %lld steps, operator new x%lld, Eigen heap x%lld\n", "simulate(), no trace", s.steps_run, news,
+              eigen);
+  CHECK(s.steps_run == 5000);
+  CHECK(news == 0);
+  CHECK(eigen == 0);
 }
 
 }  // namespace
@@ -342,8 +380,9 @@ int main() {
     check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
                    gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
   }
-  check_loop_blocks_no_alloc<Pendulum<double>>(2, "faulty plant: pendulum double");
-  check_loop_blocks_no_alloc<PlanarArm<double>>(1, "faulty plant: arm double");
-  check_loop_blocks_no_alloc<Pendulum<float>>(2, "faulty plant: pendulum float");
+  check_loop_blocks_no_alloc<Pendulum<double>>(2, "plant + monitor: pendulum double");
+  check_loop_blocks_no_alloc<PlanarArm<double>>(1, "plant + monitor: arm double");
+  check_loop_blocks_no_alloc<Pendulum<float>>(2, "plant + monitor: pendulum float");
+  check_simulate_no_alloc();
   return check::finish();
 }

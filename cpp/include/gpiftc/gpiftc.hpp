@@ -13,6 +13,7 @@
 #include "model/chain.hpp"
 #include "model/pendulum.hpp"
 #include "model/planar_arm.hpp"
+#include "monitor.hpp"
 #include "nominal_model.hpp"
 #include "observer.hpp"
 #include "pd_plus.hpp"

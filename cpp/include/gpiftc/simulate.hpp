@@ -6,6 +6,7 @@
 
 #include "faulty_plant.hpp"
 #include "ftc.hpp"
+#include "monitor.hpp"
 
 #include <vector>
 
@@ -44,30 +45,6 @@ struct Scenario {
   double divergence_bound = 1e4;   // |q|, |q̇| beyond this (or NaN) is divergence
   bool stop_on_violation = false;  // stop at the first broken limit (tolerance searches)
   long long decimation = 1;        // record every k-th tick (0: no trace)
-};
-
-/// Which Definition 1 check broke first. divergence: the state left divergence_bound (or went
-/// NaN), or the controller's torque or internal state went non-finite.
-enum class StopReason { none = 0, error = 1, torque = 2, divergence = 3 };
-
-struct Summary {
-  long long steps_run = 0;
-  bool stopped_early = false;
-  StopReason first_violation = StopReason::none;  // which Definition 1 limit broke first
-  double first_violation_time = std::numeric_limits<double>::quiet_NaN();
-  double max_tau_commanded = 0.0, max_tau_applied = 0.0;
-  double max_error_deg = 0.0;          // max |q − q_d| [°]
-  double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
-  bool bounded = true;  // the state stayed finite and within divergence_bound, and so did the
-                        // controller's torque and internal state (only that: not "performed well")
-  double diverged_time = std::numeric_limits<double>::quiet_NaN();
-  bool error_ok = true, torque_ok = true, tolerant = true;
-  double first_alarm_time = std::numeric_limits<double>::quiet_NaN();
-  double fault_onset = std::numeric_limits<double>::quiet_NaN();
-  double alarm_latency = std::numeric_limits<double>::quiet_NaN();
-  bool false_alarm = false;  // an alarm before the fault onset (or with no fault at all)
-  long long non_finite_ticks = 0;   // ticks held: NaN/inf measurement, torque or controller state
-  long long implausible_ticks = 0;  // ticks held: measurement beyond the plausibility bounds
 };
 
 /// Recorded signals, row-major (rows × n), every `decimation`-th tick.
@@ -144,51 +121,24 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   constexpr int N = Model::dof;
   using V = Vec<T, N>;
   FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
-  Summary s;
-  const double onset = true_plant.faults().onset();
-  if (onset < std::numeric_limits<double>::infinity()) s.fault_onset = onset;
+  Definition1Monitor<T, N> monitor(sc.error_limit_deg, sc.torque_limit, sc.divergence_bound, sc.stop_on_violation,
+                                   sc.steps, true_plant.faults().onset());
   controller.reset(sc.q0, sc.qd0);
   true_plant.reset(sc.q0, sc.qd0);
   const MechanicalState<T, N>& x = true_plant.state();
   if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
-  const double rad2deg = 180.0 / 3.14159265358979323846;
-  bool violated = false, torque_broken = false;
 
   for (long long k = 0; k < sc.steps; ++k) {
     const double t = double(k) * sc.dt;
     const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
     const MechanicalState<T, N>& measured = true_plant.measure(t);
-    const V& q_meas = measured.q;
-    const V& qd_meas = measured.qd;
-
     const ControlOutput<T, N>& u =
-        nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
+        nominal ? controller.step_with_nominal(measured.q, measured.qd, r, detail::row<T, N>(nominal->q, k),
                                                detail::row<T, N>(nominal->tau, k))
-                : controller.step(q_meas, qd_meas, r);
-    if (u.status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s.non_finite_ticks;
-    if (u.status & step_implausible_measurement) ++s.implausible_ticks;
-
-    // Definition 1 bookkeeping on this tick.
-    const double err = double((x.q - r.q).cwiseAbs().maxCoeff()) * rad2deg;
-    s.max_error_deg = std::max(s.max_error_deg, err);
-    s.max_nominal_error_deg = std::max(s.max_nominal_error_deg, double((x.q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
-    s.max_tau_commanded = std::max(s.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
-    s.max_tau_applied = std::max(s.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
-    const bool torque_over = (u.tau_commanded.cwiseAbs().array() > sc.torque_limit.array()).any();
-    torque_broken = torque_broken || torque_over;
-    StopReason broke = StopReason::none;
-    if (u.status & (step_diverged | step_non_finite_state)) {
-      broke = StopReason::divergence;
-      s.bounded = false;
-      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t;  // first non-finite torque or state
-    }
-    else if (err > sc.error_limit_deg) broke = StopReason::error;
-    else if (torque_over) broke = StopReason::torque;
-    if (broke != StopReason::none && s.first_violation == StopReason::none) {
-      s.first_violation = broke;
-      s.first_violation_time = t;
-    }
-    if (trace && sc.decimation > 0 && k % sc.decimation == 0) {
+                : controller.step(measured.q, measured.qd, r);
+    monitor.observe(t, x.q, r.q, u);  // Definition 1 on the true state of this tick
+    const bool record = trace && sc.decimation > 0 && k % sc.decimation == 0;
+    if (record) {
       trace->t.push_back(t);
       detail::push(trace->q, x.q);
       detail::push(trace->qd, x.qd);
@@ -201,38 +151,11 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
       detail::push(trace->zhat1, u.zhat1);
       trace->alarm.push_back(u.alarm ? 1 : 0);
     }
-
-    // Last row of Fig. 3: τ_p = sat(τ) + f_a + Δd on the true (possibly faulty) plant.
-    const V& tau_plant = true_plant.advance(t, u.tau_applied);
-    if (trace && sc.decimation > 0 && k % sc.decimation == 0) detail::push(trace->tau_plant, tau_plant);
-    s.steps_run = k + 1;
-
-    if (!all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > sc.divergence_bound ||
-        x.qd.cwiseAbs().maxCoeff() > sc.divergence_bound) {
-      s.bounded = false;
-      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t + sc.dt;
-      if (s.first_violation == StopReason::none) {
-        s.first_violation = StopReason::divergence;
-        s.first_violation_time = t + sc.dt;
-      }
-      s.stopped_early = k + 1 < sc.steps;
-      break;
-    }
-    violated = s.first_violation != StopReason::none;
-    if (violated && sc.stop_on_violation) {
-      s.stopped_early = k + 1 < sc.steps;
-      break;
-    }
+    const V& tau_plant = true_plant.advance(t, u.tau_applied);  // τ_p = sat(τ) + f_a + Δd
+    if (record) detail::push(trace->tau_plant, tau_plant);
+    if (!monitor.proceed(k, t + sc.dt, x)) break;
   }
-  s.error_ok = s.bounded && !(s.max_error_deg > sc.error_limit_deg);
-  s.torque_ok = s.bounded && !torque_broken;
-  s.tolerant = s.error_ok && s.torque_ok;
-  if (controller.detector().has_alarmed()) {
-    s.first_alarm_time = controller.detector().first_alarm_time();
-    s.false_alarm = !(s.first_alarm_time >= s.fault_onset);  // NaN onset (no fault) → false alarm
-    if (!s.false_alarm) s.alarm_latency = s.first_alarm_time - s.fault_onset;
-  }
-  return s;
+  return monitor.summary(controller.detector());
 }
 
 }  // namespace gpiftc
