@@ -121,6 +121,34 @@ void test_parameter_index_reports() {
   CHECK_CONTAINS(chain.with_parameter(-1, 1.0).status().message, "parameter index -1 out of range 0..13");
 }
 
+/// The discretization of an invalid design builds nothing valid: its matrices (zeros) carry a NaN
+/// dt, which every observer, prefilter and controller refuses.
+void test_invalid_discretization_is_refused() {
+  gpiftc::ObserverGains<1, 3> og = gpiftc::ObserverGains<1, 3>::paper();
+  og.coeffs(1, 0) = -og.coeffs(1, 0);  // not Hurwitz
+  const gpiftc::GpiObserver<double, 1, 3> bad(og, 1e-4);
+  CHECK(!bad.is_valid() && std::isnan(bad.discrete().dt));
+  const gpiftc::GpiObserver<double, 1, 3> from_bad(og, 1e-4, gpiftc::Discretization::zoh, bad.discrete());
+  CHECK(!from_bad.is_valid());
+  CHECK_CONTAINS(from_bad.status().message, "not those of this design and dt");
+  gpiftc::PrefilterDesign pd;
+  pd.order = 1;
+  pd.cutoff = -5.0;
+  const gpiftc::Prefilter<double, 1> bad_filter(pd, 1e-4);
+  const gpiftc::Prefilter<double, 1> from_bad_filter(pd, 1e-4, bad_filter.discrete());
+  CHECK(!bad_filter.is_valid() && !from_bad_filter.is_valid());
+
+  using Model = Pendulum<double>;
+  using C = gpiftc::FtcController<Model, gpiftc::PdPlus<Model>, 3>;
+  gpiftc::FtcGains<double, 1, 3> g;
+  g.observer = og;
+  const auto d = C::discretize(g, 1e-4);
+  const Model model;
+  const C c(model, gpiftc::PdPlus<Model>(model, gpiftc::PdPlusGains<double, 1>()), g, d,
+            gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
+  CHECK(!c.is_valid());
+}
+
 }  // namespace
 
 int main() {
@@ -128,5 +156,6 @@ int main() {
   test_invalid_controller_does_not_run();
   test_overflowing_model_reports();
   test_parameter_index_reports();
+  test_invalid_discretization_is_refused();
   return check::finish();
 }

@@ -1,12 +1,15 @@
 // The host-to-firmware hand-off (observer.hpp, prefilter.hpp, ftc.hpp): a controller built from
 // another's discretization() computes the same torques bit for bit, for float and double, the
 // pendulum and the arm, Euler and ZOH, with and without a prefilter; matrices of another design or
-// dt, non-finite ones and a non-zero padding are refused.
+// dt, non-finite ones and a non-zero padding are refused. One discretization, computed once
+// (FtcController::discretize, discretize_observer), builds many controllers, inner GPI controllers
+// included, that run bit for bit like controllers that computed their own.
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
 
 #include <cstring>
+#include <vector>
 
 namespace {
 
@@ -92,10 +95,100 @@ void test_refusals() {
   CHECK(!f.is_valid());
 }
 
+template <class T, int N>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0);
+}
+
+/// Controllers (FTC outer loop and GPI inner controller) built from one shared discretization
+/// against one that computed its own: the same trace and summary, bit for bit, in a faulty noisy
+/// run; and the shared matrices are used as given (a perturbed copy shows in the observers),
+/// i.e. they are not computed again.
+template <class Model>
+void test_shared_discretization(const char* name) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  using Inner = gpiftc::GpiController<Model, 3>;
+  using C = gpiftc::FtcController<Model, Inner, 3>;
+  const double dt = 1e-4;
+  const Model model;
+  gpiftc::FtcGains<T, N, 3> g;
+  g.prefilter.order = 2;
+  g.prefilter.cutoff = 400.0;
+  gpiftc::GpiControllerGains<T, N, 3> gi;
+  gi.zeta = Vec<T, N>::Constant(T(2));
+  gi.omega_n = Vec<T, N>::Constant(T(20));
+  gi.observer_input = gpiftc::ObserverInput::applied;
+  const gpiftc::Saturation<T, N> sat(Vec<T, N>::Constant(T(20)));
+
+  const auto shared = C::discretize(g, dt);  // once, for every controller below
+  const auto shared_inner = gpiftc::discretize_observer<T>(gi.observer, dt, gi.discretization);
+  C own(model, Inner(model, gi, dt), g, sat, dt);
+  C one(model, Inner(model, gi, dt, shared_inner), g, shared, sat, dt);
+  C two(model, Inner(model, gi, dt, shared_inner), g, shared, sat, dt);
+  CHECK(own.is_valid() && one.is_valid() && two.is_valid());
+  const auto mine = own.discretization();
+  int same_matrices = 1;
+  for (int i = 0; i < N; ++i)
+    same_matrices &= (mine.observer.phi[i] == shared.observer.phi[i]) && (own.inner().observer().phi(i) == shared_inner.phi[i]);
+  same_matrices &= mine.observer.gamma_u == shared.observer.gamma_u && mine.observer.gamma_y == shared.observer.gamma_y &&
+                   mine.prefilter.phi == shared.prefilter.phi && mine.prefilter.gamma == shared.prefilter.gamma &&
+                   own.inner().observer().discrete().gamma_y == shared_inner.gamma_y;
+  CHECK(same_matrices == 1);
+
+  const long long steps = 8000;
+  std::vector<double> q(size_t(steps * N)), qd(q.size()), qdd(q.size());
+  for (long long k = 0; k < steps; ++k)
+    for (int i = 0; i < N; ++i) {
+      const double w = 2 * 3.14159265358979 * (0.5 + 0.2 * i), t = double(k) * dt;
+      q[size_t(k * N + i)] = 0.4 * std::sin(w * t);
+      qd[size_t(k * N + i)] = 0.4 * w * std::cos(w * t);
+      qdd[size_t(k * N + i)] = -0.4 * w * w * std::sin(w * t);
+    }
+  const gpiftc::ReferenceTable ref{q.data(), qd.data(), qdd.data(), steps};
+  gpiftc::Scenario<T, N> sc;
+  sc.dt = dt;
+  sc.steps = steps;
+  sc.actuator_fault.shape = gpiftc::FaultShape::step;
+  sc.actuator_fault.magnitude = Vec<T, N>::Constant(T(0.4));
+  sc.actuator_fault.onset = T(0.3);
+  sc.noise_std = Vec<T, N>::Constant(T(1e-4));
+  sc.seed = 11;
+  sc.torque_limit = Vec<T, N>::Constant(T(20));
+  gpiftc::Trace t_own, t_one, t_two;
+  const gpiftc::Summary s_own = gpiftc::simulate(own, model, sc, ref, &t_own);
+  const gpiftc::Summary s_one = gpiftc::simulate(one, model, sc, ref, &t_one);
+  const gpiftc::Summary s_two = gpiftc::simulate(two, model, sc, ref, &t_two);
+  int identical = 0;
+  for (const gpiftc::Trace* t : {&t_one, &t_two})
+    identical += same_bits<double, N>(t->q, t_own.q) && same_bits<double, N>(t->tau_applied, t_own.tau_applied) &&
+                 same_bits<double, N>(t->tau_ftc, t_own.tau_ftc) && same_bits<double, N>(t->zhat1, t_own.zhat1) &&
+                 t->alarm == t_own.alarm;
+  CHECK(identical == 2);
+  CHECK(!t_own.q.empty() && s_own.steps_run == steps && s_own.first_alarm_time == s_one.first_alarm_time);
+  CHECK(std::memcmp(&s_one.max_error_deg, &s_own.max_error_deg, sizeof(double)) == 0 &&
+        std::memcmp(&s_two.max_tau_commanded, &s_own.max_tau_commanded, sizeof(double)) == 0);
+  std::printf("  shared discretization: %s, %lld ticks, %d/2 controllers bit-identical to their own-discretized twin\n",
+              name, steps, identical);
+
+  auto perturbed = shared;  // still valid, but not what expm gives: used as is
+  perturbed.observer.gamma_y(0, 0) *= T(1.0 + 1.0 / 1024);
+  auto perturbed_inner = shared_inner;
+  perturbed_inner.gamma_u(1, 0) *= T(1.0 + 1.0 / 1024);
+  const C used(model, Inner(model, gi, dt, perturbed_inner), g, perturbed, sat, dt);
+  CHECK(used.is_valid());
+  CHECK(used.law().observer().gamma_y(0)(0) == perturbed.observer.gamma_y(0, 0));
+  CHECK(used.law().observer().gamma_y(0)(0) != own.law().observer().gamma_y(0)(0));
+  CHECK(used.inner().observer().gamma_u(0)(1) == perturbed_inner.gamma_u(1, 0));
+}
+
 }  // namespace
 
 int main() {
   test_round_trips();
   test_refusals();
+  test_shared_discretization<gpiftc::Pendulum<double>>("pendulum double");
+  test_shared_discretization<gpiftc::Pendulum<float>>("pendulum float");
+  test_shared_discretization<gpiftc::PlanarArm<double>>("arm double");
   return check::finish();
 }

@@ -154,6 +154,12 @@ class FtcController {
   bool ftc_enabled() const { return ftc_enabled_; }
   /// The observer's and the prefilter's discrete matrices, for building this controller without expm.
   FtcDiscretization<T, N, MaxOrder> discretization() const { return {law_.observer().discrete(), prefilter_.discrete()}; }
+  /// The same, for the gains at dt, without building a controller: computed once (expm), it builds
+  /// any number of controllers through the FtcDiscretization constructor. ConfigError on an invalid
+  /// observer or prefilter design (with -fno-exceptions: matrices every controller refuses).
+  static FtcDiscretization<T, N, MaxOrder> discretize(const Gains& gains, double dt) {
+    return {discretize_observer<T>(gains.observer, dt, gains.discretization), Prefilter<T, N>(gains.prefilter, dt).discrete()};
+  }
   /// Share of τ_FTC currently injected (0 … 1).
   T blend() const { return blend_; }
   bool engaged() const { return engaged_; }

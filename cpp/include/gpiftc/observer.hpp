@@ -88,12 +88,15 @@ class GpiObserver {
   /// With raise_on_error = false an invalid design leaves is_valid() false instead of throwing
   /// (for blocks that own an observer and report its message under their own name).
   GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh,
-              bool raise_on_error = true)
-      : gains_(gains), dt_(dt), method_(method) {
-    for (auto& phi : phi_) phi.setZero();
+              bool raise_on_error = true) {
+    stamp(gains, dt, method);
+    m_.spectral_radius = 0.0;
     validate();
     if (raise_on_error) detail::raise_if_failed(status_);
-    if (status_.ok) discretize();
+    if (status_.ok) {
+      discretize();
+      m_.dt = dt;
+    }
     reset();
   }
 
@@ -102,47 +105,32 @@ class GpiObserver {
   /// non-finite entries or a non-zero padding beyond (p+2)×(p+2) are refused; the design itself is
   /// not re-checked (it was where the matrices were made).
   GpiObserver(const Gains& gains, double dt, Discretization method, const Discrete& d, bool raise_on_error = true)
-      : gains_(gains), dt_(dt), method_(method) {
-    for (int i = 0; i < N; ++i) phi_[i] = d.phi[i];
-    gamma_u_ = d.gamma_u;
-    gamma_y_ = d.gamma_y;
-    spectral_radius_ = d.spectral_radius;
+      : m_(d) {
+    stamp(gains, dt, method);
     validate_matrices();
     if (status_.ok && !(detail::same_bits(d.dt, dt) && d.method == method && detail::same_design(d.gains, gains)))
       status_.fail("observer: the precomputed matrices are not those of this design and dt");
     if (raise_on_error) detail::raise_if_failed(status_);
-    if (!status_.ok) {
-      for (auto& phi : phi_) phi.setZero();
-      gamma_u_.setZero();
-      gamma_y_.setZero();
-    }
+    if (status_.ok) m_.dt = dt;
+    else clear_matrices();
     reset();
   }
-  /// The discrete matrices, for building the same observer where expm is not wanted.
-  Discrete discrete() const {
-    Discrete d;
-    d.gains = gains_;
-    d.dt = dt_;
-    d.method = method_;
-    d.spectral_radius = spectral_radius_;
-    for (int i = 0; i < N; ++i) d.phi[i] = phi_[i];
-    d.gamma_u = gamma_u_;
-    d.gamma_y = gamma_y_;
-    return d;
-  }
+  /// The fixed part (design, dt, Φ, Γ_u, Γ_y), to build the same observer, or many, without expm.
+  /// An invalid observer's has a NaN dt, so that no observer accepts it.
+  const Discrete& discrete() const { return m_; }
 
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
-  int order() const { return gains_.order; }
-  int states() const { return gains_.order + 2; }
+  int order() const { return m_.gains.order; }
+  int states() const { return m_.gains.order + 2; }
   double dt() const { return dt_; }
-  Discretization discretization() const { return method_; }
-  const Gains& gains() const { return gains_; }
+  Discretization discretization() const { return m_.method; }
+  const Gains& gains() const { return m_.gains; }
 
   /// Largest |eigenvalue| of Φ over the channels: the discrete observer is stable iff < 1.
-  double spectral_radius() const { return spectral_radius_; }
+  double spectral_radius() const { return m_.spectral_radius; }
   /// ZOH is stable by construction; Euler iff ρ(Φ) < 1 (unknown, false, under GPIFTC_NO_EIGENSOLVER).
-  bool discrete_stable() const { return status_.ok && (method_ == Discretization::zoh || spectral_radius_ < 1.0); }
+  bool discrete_stable() const { return status_.ok && (m_.method == Discretization::zoh || m_.spectral_radius < 1.0); }
 
   void reset() { x_.setZero(); }
   void reset(const State& x) { x_ = x; }
@@ -157,7 +145,8 @@ class GpiObserver {
   /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data.
   void update(const VecN& y, const VecN& u) {
     for (int i = 0; i < N; ++i) {
-      const Eigen::Matrix<T, max_states, 1> next = phi_[i].lazyProduct(x_.col(i)) + gamma_u_.col(i) * u(i) + gamma_y_.col(i) * y(i);
+      const Eigen::Matrix<T, max_states, 1> next =
+          m_.phi[i].lazyProduct(x_.col(i)) + m_.gamma_u.col(i) * u(i) + m_.gamma_y.col(i) * y(i);
       x_.col(i) = next;
     }
   }
@@ -167,17 +156,30 @@ class GpiObserver {
     Eigen::Matrix<double, max_states, max_states> a = Eigen::Matrix<double, max_states, max_states>::Zero();
     const int m = states() < max_states ? (states() > 0 ? states() : 0) : max_states;  // invalid designs stay in bounds
     for (int r = 0; r + 1 < m; ++r) a(r, r + 1) = 1.0;
-    for (int r = 0; r < m; ++r) a(r, 0) -= gains_.coeffs(r, i);
+    for (int r = 0; r < m; ++r) a(r, 0) -= m_.gains.coeffs(r, i);
     return a;
   }
   /// Discrete matrices of channel i (padded to max_states; rows/cols ≥ states() are zero).
-  Eigen::Matrix<T, max_states, max_states> phi(int i) const { return phi_[i]; }
-  Eigen::Matrix<T, max_states, 1> gamma_u(int i) const { return gamma_u_.col(i); }
-  Eigen::Matrix<T, max_states, 1> gamma_y(int i) const { return gamma_y_.col(i); }
+  Eigen::Matrix<T, max_states, max_states> phi(int i) const { return m_.phi[i]; }
+  Eigen::Matrix<T, max_states, 1> gamma_u(int i) const { return m_.gamma_u.col(i); }
+  Eigen::Matrix<T, max_states, 1> gamma_y(int i) const { return m_.gamma_y.col(i); }
 
  private:
+  /// The design of the fixed part; its dt is set only once the matrices are known to be valid.
+  void stamp(const Gains& gains, double dt, Discretization method) {
+    m_.gains = gains;
+    m_.method = method;
+    m_.dt = std::numeric_limits<double>::quiet_NaN();
+    dt_ = dt;
+  }
+  void clear_matrices() {
+    for (auto& phi : m_.phi) phi.setZero();
+    m_.gamma_u.setZero();
+    m_.gamma_y.setZero();
+  }
+
   void validate() {
-    const int p = gains_.order;
+    const int p = m_.gains.order;
     if (p < 1 || p > MaxOrder) {
       status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
       return;
@@ -186,7 +188,7 @@ class GpiObserver {
     for (int i = 0; i < N && status_.ok; ++i) {
       double c[max_states];
       for (int j = 0; j < p + 2; ++j) {
-        c[j] = gains_.coeffs(j, i);
+        c[j] = m_.gains.coeffs(j, i);
         if (!is_finite(c[j])) {
           status_.fail("observer.lambda[channel %d][%d] must be finite, got %g", i, j, c[j]);
           return;
@@ -201,7 +203,7 @@ class GpiObserver {
   }
 
   void validate_matrices() {
-    const int p = gains_.order;
+    const int p = m_.gains.order;
     if (p < 1 || p > MaxOrder) {
       status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
       return;
@@ -210,10 +212,10 @@ class GpiObserver {
     for (int i = 0; i < N && status_.ok; ++i)
       for (int r = 0; r < max_states; ++r) {  // row r of [Φ Γ_u Γ_y]
         const bool in_block = r < p + 2;
-        bool ok = is_finite(gamma_u_(r, i)) && is_finite(gamma_y_(r, i)) &&
-                  (in_block || (gamma_u_(r, i) == T(0) && gamma_y_(r, i) == T(0)));
+        bool ok = is_finite(m_.gamma_u(r, i)) && is_finite(m_.gamma_y(r, i)) &&
+                  (in_block || (m_.gamma_u(r, i) == T(0) && m_.gamma_y(r, i) == T(0)));
         for (int c = 0; c < max_states; ++c)
-          ok = ok && is_finite(phi_[i](r, c)) && ((in_block && c < p + 2) || phi_[i](r, c) == T(0));
+          ok = ok && is_finite(m_.phi[i](r, c)) && ((in_block && c < p + 2) || m_.phi[i](r, c) == T(0));
         if (!ok) {
           status_.fail("observer matrices of channel %d, row %d: entries must be finite, and zero outside the "
                        "(p+2)x(p+2) block",
@@ -230,10 +232,10 @@ class GpiObserver {
     using Sq = Eigen::Matrix<double, max_states, max_states>;
     using Aug = Eigen::Matrix<double, max_states + 2, max_states + 2>;
     const int m = states() < max_states ? states() : max_states;  // only called on valid designs
-    spectral_radius_ = 0.0;
+    m_.spectral_radius = 0.0;
     for (int i = 0; i < N; ++i) {
       const Sq a = error_matrix(i);
-      const double c = std::pow(gains_.coeffs(m - 1, i), 1.0 / m);
+      const double c = std::pow(m_.gains.coeffs(m - 1, i), 1.0 / m);
       double d[max_states];
       for (int r = 0; r < max_states; ++r) d[r] = r < m ? std::pow(c, r) : 1.0;
       Sq a_s = Sq::Zero();
@@ -242,17 +244,17 @@ class GpiObserver {
       Sq phi_s = Sq::Zero();
       Eigen::Matrix<double, max_states, 1> gu_s = Eigen::Matrix<double, max_states, 1>::Zero();
       Eigen::Matrix<double, max_states, 1> gy_s = Eigen::Matrix<double, max_states, 1>::Zero();
-      if (method_ == Discretization::euler) {
+      if (m_.method == Discretization::euler) {
         phi_s = Sq::Identity() + dt_ * a_s;
         for (int r = m; r < max_states; ++r) phi_s(r, r) = 0.0;
         gu_s(1) = dt_ / d[1];
-        for (int r = 0; r < m; ++r) gy_s(r) = dt_ * gains_.coeffs(r, i) / d[r];
+        for (int r = 0; r < m; ++r) gy_s(r) = dt_ * m_.gains.coeffs(r, i) / d[r];
       } else {
         // exp([[Ã, b̃, L̃], [0, 0, 0]] dt) = [[Φ̃, Γ̃_u, Γ̃_y], [0, I]]
         Aug z = Aug::Zero();
         z.template topLeftCorner<max_states, max_states>() = a_s;
         z(1, max_states) = 1.0 / d[1];
-        for (int r = 0; r < m; ++r) z(r, max_states + 1) = gains_.coeffs(r, i) / d[r];
+        for (int r = 0; r < m; ++r) z(r, max_states + 1) = m_.gains.coeffs(r, i) / d[r];
         const Aug e = expm<max_states + 2>(Aug(z * dt_));
         phi_s.topLeftCorner(m, m) = e.topLeftCorner(m, m);
         gu_s.head(m) = e.col(max_states).head(m);
@@ -260,10 +262,10 @@ class GpiObserver {
       }
       Sq phi = Sq::Zero();
       Eigen::Matrix<double, max_states, 1> gu = Eigen::Matrix<double, max_states, 1>::Zero(), gy = gu;
-      if (method_ == Discretization::euler) {  // exact as written: Φ = I + dt A_L, Γ = dt [b L]
+      if (m_.method == Discretization::euler) {  // exact as written: Φ = I + dt A_L, Γ = dt [b L]
         for (int r = 0; r < m; ++r) {
           for (int j = 0; j < m; ++j) phi(r, j) = (r == j ? 1.0 : 0.0) + dt_ * a(r, j);
-          gy(r) = dt_ * gains_.coeffs(r, i);
+          gy(r) = dt_ * m_.gains.coeffs(r, i);
         }
         gu(1) = dt_;
       } else {
@@ -273,9 +275,9 @@ class GpiObserver {
           gy(r) = d[r] * gy_s(r);
         }
       }
-      phi_[i] = phi.template cast<T>();
-      gamma_u_.col(i) = gu.template cast<T>();
-      gamma_y_.col(i) = gy.template cast<T>();
+      m_.phi[i] = phi.template cast<T>();
+      m_.gamma_u.col(i) = gu.template cast<T>();
+      m_.gamma_y.col(i) = gy.template cast<T>();
       // Φ̃ is similar to Φ; its padding rows/columns are zero and add only zero eigenvalues.
 #ifndef GPIFTC_NO_EIGENSOLVER
       const double rho = Eigen::EigenSolver<Sq>(phi_s, false).eigenvalues().cwiseAbs().maxCoeff();
@@ -285,19 +287,24 @@ class GpiObserver {
       // check an Euler design on the host before flashing it.
       const double rho = std::numeric_limits<double>::quiet_NaN();
 #endif
-      if (!(rho <= spectral_radius_)) spectral_radius_ = rho;
+      if (!(rho <= m_.spectral_radius)) m_.spectral_radius = rho;
     }
   }
 
-  Gains gains_;
+  Discrete m_;  // the model: design, dt, Φ, Γ_u, Γ_y (fixed after construction)
   double dt_ = 0.0;
-  Discretization method_ = Discretization::zoh;
   ConfigStatus status_;
-  Eigen::Matrix<T, max_states, max_states> phi_[N];
-  Eigen::Matrix<T, max_states, N> gamma_u_ = Eigen::Matrix<T, max_states, N>::Zero();
-  Eigen::Matrix<T, max_states, N> gamma_y_ = Eigen::Matrix<T, max_states, N>::Zero();
-  State x_ = State::Zero();
-  double spectral_radius_ = 0.0;
+  State x_ = State::Zero();  // the data: x̂, per channel
 };
+
+/// The discrete observer of one design at one dt (expm once), to build any number of observers,
+/// GPI controllers or FTC controllers from: GpiObserver(gains, dt, method, d) and the constructors
+/// that take it. ConfigError on an invalid design (with -fno-exceptions: matrices that every
+/// observer refuses).
+template <class T, int N, int MaxOrder>
+DiscreteObserver<T, N, MaxOrder> discretize_observer(const ObserverGains<N, MaxOrder>& gains, double dt,
+                                                     Discretization method = Discretization::zoh) {
+  return GpiObserver<T, N, MaxOrder>(gains, dt, method).discrete();
+}
 
 }  // namespace gpiftc

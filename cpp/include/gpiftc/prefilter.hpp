@@ -58,11 +58,12 @@ class Prefilter {
       gamma_ = m.gamma;
     }
   }
-  /// The discrete matrices (zero for order 0), for building the same filter without expm.
+  /// The discrete matrices (zero for order 0), for building the same filter without expm. An
+  /// invalid filter's have a NaN dt, so that no filter accepts them.
   Discrete discrete() const {
     Discrete d;
     d.design = design_;
-    d.dt = dt_;
+    d.dt = status_.ok ? dt_ : std::numeric_limits<double>::quiet_NaN();
     d.phi = phi_;
     d.gamma = gamma_;
     return d;
