@@ -16,10 +16,25 @@ set(GPIFTC_TEST_NAMES
     loop_blocks   # the blocks simulate() is made of: the faulty plant, the Definition 1 monitor
 )
 
+# The C++ tests are doctest programs (cpp/tests/check.hpp): found as a CMake package, else as the
+# header alone (Debian's doctest-dev installs both).
+find_package(doctest 2.4 CONFIG QUIET)
+if(NOT TARGET doctest::doctest)
+  find_path(GPIFTC_DOCTEST_INCLUDE_DIR doctest/doctest.h)
+  if(NOT GPIFTC_DOCTEST_INCLUDE_DIR)
+    message(FATAL_ERROR "The C++ tests need doctest 2.4 (the header <doctest/doctest.h>), which was not found: "
+                        "install it (Debian/Ubuntu: apt-get install doctest-dev), point CMake at it with "
+                        "-Ddoctest_DIR=<dir of doctestConfig.cmake> or -DGPIFTC_DOCTEST_INCLUDE_DIR=<include dir>, "
+                        "or configure with -DGPIFTC_BUILD_TESTS=OFF")
+  endif()
+  add_library(doctest::doctest INTERFACE IMPORTED)
+  set_target_properties(doctest::doctest PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${GPIFTC_DOCTEST_INCLUDE_DIR}")
+endif()
+
 foreach(name IN LISTS GPIFTC_TEST_NAMES)
   set(target gpiftc_test_${name})
   add_executable(${target} test_${name}.cpp)
-  target_link_libraries(${target} PRIVATE gpiftc::gpiftc)
+  target_link_libraries(${target} PRIVATE gpiftc::gpiftc doctest::doctest)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${target} PRIVATE -Wall -Wextra)
     if(GPIFTC_SANITIZE)

@@ -420,28 +420,90 @@ void test_blocks() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_pd_plus_law<Pendulum<double>>()") {
   test_pd_plus_law<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_law<Pendulum<float>>()") {
   test_pd_plus_law<Pendulum<float>>();
+}
+
+TEST_CASE("test_pd_plus_law<PlanarArm<double>>()") {
   test_pd_plus_law<PlanarArm<double>>();
+}
+
+TEST_CASE("test_pd_plus_law<PlanarArm<float>>()") {
   test_pd_plus_law<PlanarArm<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<double>>()") {
   test_pd_plus_fault_steady_state<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<float>>()") {
   test_pd_plus_fault_steady_state<Pendulum<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<PlanarArm<double>>()") {
   test_pd_plus_fault_steady_state<PlanarArm<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<PlanarArm<float>>()") {
   test_pd_plus_fault_steady_state<PlanarArm<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_via_simulate<Pendulum<double>>()") {
   test_pd_plus_fault_via_simulate<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_via_simulate<PlanarArm<double>>()") {
   test_pd_plus_fault_via_simulate<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<double>>()") {
   test_gpi_law_and_tick_order<Pendulum<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<float>>()") {
   test_gpi_law_and_tick_order<Pendulum<float>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<double>>()") {
   test_gpi_law_and_tick_order<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<float>>()") {
   test_gpi_law_and_tick_order<PlanarArm<float>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<double>>()") {
   test_gpi_rejects_constant_fault<Pendulum<double>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<float>>()") {
   test_gpi_rejects_constant_fault<Pendulum<float>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<double>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<float>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<float>>();
+}
+
+TEST_CASE("test_validation<double>()") {
   test_validation<double>();
+}
+
+TEST_CASE("test_validation<float>()") {
   test_validation<float>();
+}
+
+TEST_CASE("test_blocks<double>()") {
   test_blocks<double>();
+}
+
+TEST_CASE("test_blocks<float>()") {
   test_blocks<float>();
-  return check::finish();
 }

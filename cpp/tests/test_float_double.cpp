@@ -162,11 +162,22 @@ void test_arm_float_vs_double() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_float_tracks_double<gpiftc::PdPlus>(\"pendulum FTC, PD+ inner\", true)") {
   test_float_tracks_double<gpiftc::PdPlus>("pendulum FTC, PD+ inner", true);
+}
+
+TEST_CASE("test_float_tracks_double<gpiftc::PdPlus>(\"pendulum PD+ alone\", false)") {
   test_float_tracks_double<gpiftc::PdPlus>("pendulum PD+ alone", false);
+}
+
+TEST_CASE("test_float_tracks_double<gpiftc::GpiController>(\"pendulum FTC, GPI inner\", true)") {
   test_float_tracks_double<gpiftc::GpiController>("pendulum FTC, GPI inner", true);
+}
+
+TEST_CASE("test_determinism()") {
   test_determinism();
+}
+
+TEST_CASE("test_arm_float_vs_double()") {
   test_arm_float_vs_double();
-  return check::finish();
 }

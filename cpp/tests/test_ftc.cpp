@@ -594,29 +594,56 @@ void test_arm(int fault_joint, double magnitude) {
 
 }  // namespace
 
-int main() {
+TEST_CASE("tick_contract_cases<double>()") {
   tick_contract_cases<double>();
+}
+
+TEST_CASE("tick_contract_cases<float>()") {
   tick_contract_cases<float>();
+}
+
+TEST_CASE("test_paper_scenario()") {
   test_paper_scenario();
+}
+
+TEST_CASE("test_paper_scenario_frictionless_nominal()") {
   test_paper_scenario_frictionless_nominal();
+}
+
+TEST_CASE("test_parameter_fault()") {
   test_parameter_fault();
-  {
-    const Pendulum<double> pend;
-    const PlanarArm<double> arm;
-    const Pendulum<float> pendf;
-    test_non_finite(pend, gpiftc::PdPlus<Pendulum<double>>(pend, gpiftc::PdPlusGains<double, 1>()),
-                    gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), "pendulum PD+");
-    test_non_finite(pend, gpiftc::GpiController<Pendulum<double>>(pend, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
-                    gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), "pendulum GPI");
-    test_non_finite(arm, gpiftc::PdPlus<PlanarArm<double>>(arm, gpiftc::PdPlusGains<double, 2>()),
-                    gpiftc::Saturation<double, 2>(), "arm PD+");
-    test_non_finite(pendf, gpiftc::PdPlus<Pendulum<float>>(pendf, gpiftc::PdPlusGains<float, 1>()),
-                    gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum PD+ float");
-  }
+}
+
+TEST_CASE("test_non_finite: pendulum PD+, pendulum GPI, arm PD+, pendulum PD+ float") {
+  const Pendulum<double> pend;
+  const PlanarArm<double> arm;
+  const Pendulum<float> pendf;
+  test_non_finite(pend, gpiftc::PdPlus<Pendulum<double>>(pend, gpiftc::PdPlusGains<double, 1>()),
+                  gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), "pendulum PD+");
+  test_non_finite(pend, gpiftc::GpiController<Pendulum<double>>(pend, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
+                  gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), "pendulum GPI");
+  test_non_finite(arm, gpiftc::PdPlus<PlanarArm<double>>(arm, gpiftc::PdPlusGains<double, 2>()),
+                  gpiftc::Saturation<double, 2>(), "arm PD+");
+  test_non_finite(pendf, gpiftc::PdPlus<Pendulum<float>>(pendf, gpiftc::PdPlusGains<float, 1>()),
+                  gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum PD+ float");
+}
+
+TEST_CASE("test_non_finite_inner_state()") {
   test_non_finite_inner_state();
+}
+
+TEST_CASE("test_non_finite_reference()") {
   test_non_finite_reference();
+}
+
+TEST_CASE("test_diverged()") {
   test_diverged();
+}
+
+TEST_CASE("test_arm(1, 0.5)") {
   test_arm(1, 0.5);
+}
+
+TEST_CASE("test_arm(0, 1.0)") {
   test_arm(0, 1.0);
-  return check::finish();
 }

@@ -214,9 +214,14 @@ void test_is_hurwitz() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_paper_coefficients()") {
   test_paper_coefficients();
+}
+
+TEST_CASE("test_polynomial_from_roots()") {
   test_polynomial_from_roots();
+}
+
+TEST_CASE("test_is_hurwitz()") {
   test_is_hurwitz();
-  return check::finish();
 }

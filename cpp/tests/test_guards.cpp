@@ -344,15 +344,38 @@ void test_trace_bytes_is_what_a_trace_takes() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_overflowing_parameters_are_refused()") {
   test_overflowing_parameters_are_refused();
+}
+
+TEST_CASE("test_non_finite_nominal_state_is_not_a_bad_input()") {
   test_non_finite_nominal_state_is_not_a_bad_input();
+}
+
+TEST_CASE("test_internal_nominal_model_overflow_is_a_state_fault()") {
   test_internal_nominal_model_overflow_is_a_state_fault();
+}
+
+TEST_CASE("test_simulate_counts_a_dead_controller_as_divergence()") {
   test_simulate_counts_a_dead_controller_as_divergence();
+}
+
+TEST_CASE("test_a_glitch_is_held_like_a_nan_and_the_loop_recovers()") {
   test_a_glitch_is_held_like_a_nan_and_the_loop_recovers();
+}
+
+TEST_CASE("test_plausibility_bounds_are_validated_and_can_be_disabled()") {
   test_plausibility_bounds_are_validated_and_can_be_disabled();
+}
+
+TEST_CASE("test_a_non_finite_reset_is_refused()") {
   test_a_non_finite_reset_is_refused();
+}
+
+TEST_CASE("test_parallel_for_runs_on_the_threads_that_started()") {
   test_parallel_for_runs_on_the_threads_that_started();
+}
+
+TEST_CASE("test_trace_bytes_is_what_a_trace_takes()") {
   test_trace_bytes_is_what_a_trace_takes();
-  return check::finish();
 }

@@ -227,16 +227,42 @@ void test_monitor_alarm_verdict() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, \"pendulum double, rk4\")") {
   test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, "pendulum double, rk4");
+}
+
+TEST_CASE("test_faulty_plant_composes<Pendulum<float>>(2, Integrator::semi_implicit_euler, \"pendulum float, semi-implicit\")") {
   test_faulty_plant_composes<Pendulum<float>>(2, Integrator::semi_implicit_euler, "pendulum float, semi-implicit");
+}
+
+TEST_CASE("test_faulty_plant_composes<PlanarArm<double>>(1, Integrator::rk4, \"planar arm double, rk4\")") {
   test_faulty_plant_composes<PlanarArm<double>>(1, Integrator::rk4, "planar arm double, rk4");
+}
+
+TEST_CASE("test_faulty_plant_without_faults()") {
   test_faulty_plant_without_faults();
+}
+
+TEST_CASE("test_faulty_plant_refuses_invalid_fault()") {
   test_faulty_plant_refuses_invalid_fault();
+}
+
+TEST_CASE("test_monitor_within_limits()") {
   test_monitor_within_limits();
+}
+
+TEST_CASE("test_monitor_first_violation()") {
   test_monitor_first_violation();
+}
+
+TEST_CASE("test_monitor_divergence()") {
   test_monitor_divergence();
+}
+
+TEST_CASE("test_monitor_stop_on_violation()") {
   test_monitor_stop_on_violation();
+}
+
+TEST_CASE("test_monitor_alarm_verdict()") {
   test_monitor_alarm_verdict();
-  return check::finish();
 }

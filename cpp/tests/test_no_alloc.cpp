@@ -344,45 +344,59 @@ void check_simulate_no_alloc() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_traps_work()") {
   test_traps_work();
-  {
-    using M = Pendulum<double>;
-    const M p;
-    const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
-    gpiftc::FtcGains<double, 1> alt;
-    alt.injection = gpiftc::Injection::torque;
-    alt.observer_input = gpiftc::FtcObserverInput::applied_torque;
-    alt.discretization = gpiftc::Discretization::euler;
-    alt.prefilter.order = 2;
-    alt.prefilter.cutoff = 300.0;
-    gpiftc::GpiControllerGains<double, 1> gg;
-    gg.observer_input = gpiftc::ObserverInput::applied;
-    check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(), sat,
-                   "pendulum double, PD+ inner");
-    check_no_alloc(p, gpiftc::GpiController<M>(p, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
-                   gpiftc::FtcGains<double, 1>(), sat, "pendulum double, GPI inner");
-    check_no_alloc(p, gpiftc::GpiController<M>(p, gg, 1e-4), alt, sat, "pendulum double, GPI appl., torque, prefilt.");
-  }
-  {
-    using M = PlanarArm<double>;
-    const M a;
-    gpiftc::GpiControllerGains<double, 2> gg;
-    gg.zeta = Vec<double, 2>(2, 2), gg.omega_n = Vec<double, 2>(20, 20);
-    check_no_alloc(a, gpiftc::PdPlus<M>(a, gpiftc::PdPlusGains<double, 2>()), gpiftc::FtcGains<double, 2>(),
-                   gpiftc::Saturation<double, 2>(), "arm double, PD+ inner");
-    check_no_alloc(a, gpiftc::GpiController<M>(a, gg, 1e-4), gpiftc::FtcGains<double, 2>(),
-                   gpiftc::Saturation<double, 2>(Vec<double, 2>(50, 15)), "arm double, GPI inner");
-  }
-  {
-    using M = Pendulum<float>;
-    const M p;
-    check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
-                   gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
-  }
+}
+
+TEST_CASE("check_no_alloc: pendulum double (PD+, GPI, GPI applied + torque + prefilter)") {
+  using M = Pendulum<double>;
+  const M p;
+  const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
+  gpiftc::FtcGains<double, 1> alt;
+  alt.injection = gpiftc::Injection::torque;
+  alt.observer_input = gpiftc::FtcObserverInput::applied_torque;
+  alt.discretization = gpiftc::Discretization::euler;
+  alt.prefilter.order = 2;
+  alt.prefilter.cutoff = 300.0;
+  gpiftc::GpiControllerGains<double, 1> gg;
+  gg.observer_input = gpiftc::ObserverInput::applied;
+  check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(), sat,
+                 "pendulum double, PD+ inner");
+  check_no_alloc(p, gpiftc::GpiController<M>(p, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
+                 gpiftc::FtcGains<double, 1>(), sat, "pendulum double, GPI inner");
+  check_no_alloc(p, gpiftc::GpiController<M>(p, gg, 1e-4), alt, sat, "pendulum double, GPI appl., torque, prefilt.");
+}
+
+TEST_CASE("check_no_alloc: arm double (PD+, GPI)") {
+  using M = PlanarArm<double>;
+  const M a;
+  gpiftc::GpiControllerGains<double, 2> gg;
+  gg.zeta = Vec<double, 2>(2, 2), gg.omega_n = Vec<double, 2>(20, 20);
+  check_no_alloc(a, gpiftc::PdPlus<M>(a, gpiftc::PdPlusGains<double, 2>()), gpiftc::FtcGains<double, 2>(),
+                 gpiftc::Saturation<double, 2>(), "arm double, PD+ inner");
+  check_no_alloc(a, gpiftc::GpiController<M>(a, gg, 1e-4), gpiftc::FtcGains<double, 2>(),
+                 gpiftc::Saturation<double, 2>(Vec<double, 2>(50, 15)), "arm double, GPI inner");
+}
+
+TEST_CASE("check_no_alloc: pendulum float (PD+)") {
+  using M = Pendulum<float>;
+  const M p;
+  check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
+                 gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<Pendulum<double>>(2, \"plant + monitor: pendulum double\")") {
   check_loop_blocks_no_alloc<Pendulum<double>>(2, "plant + monitor: pendulum double");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<PlanarArm<double>>(1, \"plant + monitor: arm double\")") {
   check_loop_blocks_no_alloc<PlanarArm<double>>(1, "plant + monitor: arm double");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<Pendulum<float>>(2, \"plant + monitor: pendulum float\")") {
   check_loop_blocks_no_alloc<Pendulum<float>>(2, "plant + monitor: pendulum float");
+}
+
+TEST_CASE("check_simulate_no_alloc()") {
   check_simulate_no_alloc();
-  return check::finish();
 }

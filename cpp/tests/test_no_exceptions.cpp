@@ -151,11 +151,22 @@ void test_invalid_discretization_is_refused() {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_blocks_report()") {
   test_blocks_report();
+}
+
+TEST_CASE("test_invalid_controller_does_not_run()") {
   test_invalid_controller_does_not_run();
+}
+
+TEST_CASE("test_overflowing_model_reports()") {
   test_overflowing_model_reports();
+}
+
+TEST_CASE("test_parameter_index_reports()") {
   test_parameter_index_reports();
+}
+
+TEST_CASE("test_invalid_discretization_is_refused()") {
   test_invalid_discretization_is_refused();
-  return check::finish();
 }

@@ -441,46 +441,104 @@ void test_parameter_access(const char* name) {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_pendulum_formulas<double>()") {
   test_pendulum_formulas<double>();
+}
+
+TEST_CASE("test_pendulum_formulas<float>()") {
   test_pendulum_formulas<float>();
+}
+
+TEST_CASE("test_arm_formulas<double>()") {
   test_arm_formulas<double>();
+}
+
+TEST_CASE("test_arm_formulas<float>()") {
   test_arm_formulas<float>();
+}
+
+TEST_CASE("test_arm_inertia_spd<double>()") {
   test_arm_inertia_spd<double>();
+}
+
+TEST_CASE("test_arm_inertia_spd<float>()") {
   test_arm_inertia_spd<float>();
+}
+
+TEST_CASE("test_arm_christoffel_and_skew()") {
   test_arm_christoffel_and_skew();
-  {
-    gpiftc::PendulumParameters<double> p;
-    p.B = 0, p.Fc = 0;
-    gpiftc::PendulumParameters<double> pf;
-    pf.Fc = 0;
-    test_gravity_and_energy(Pendulum<double>(p), Pendulum<double>(pf));
-    gpiftc::PlanarArmParameters<double> a;
-    a.B1 = a.B2 = 0;
-    test_gravity_and_energy(PlanarArm<double>(a), PlanarArm<double>());
-  }
-  {
-    // Convergence needs smooth dynamics: no Coulomb friction (sign(q̇) is discontinuous).
-    gpiftc::PendulumParameters<double> p;
-    p.Fc = 0;
-    test_convergence(Pendulum<double>(p), 0.1, 50, "pendulum (paper)");
-    gpiftc::PendulumParameters<double> fast;  // the oracle's smoother, faster pendulum
-    fast.L = 0.5, fast.M = 0.3, fast.m = 0.2, fast.N = 1, fast.J = 0.01, fast.g = 9.81, fast.B = 0.05, fast.Fc = 0;
-    test_convergence(Pendulum<double>(fast), 0.02, 50, "pendulum (fast)");
-    test_convergence(PlanarArm<double>(), 0.01, 100, "planar arm");
-  }
+}
+
+TEST_CASE("test_gravity_and_energy: pendulum, planar arm") {
+  gpiftc::PendulumParameters<double> p;
+  p.B = 0, p.Fc = 0;
+  gpiftc::PendulumParameters<double> pf;
+  pf.Fc = 0;
+  test_gravity_and_energy(Pendulum<double>(p), Pendulum<double>(pf));
+  gpiftc::PlanarArmParameters<double> a;
+  a.B1 = a.B2 = 0;
+  test_gravity_and_energy(PlanarArm<double>(a), PlanarArm<double>());
+}
+
+TEST_CASE("test_convergence: pendulum (paper), pendulum (fast), planar arm") {
+  // Convergence needs smooth dynamics: no Coulomb friction (sign(q̇) is discontinuous).
+  gpiftc::PendulumParameters<double> p;
+  p.Fc = 0;
+  test_convergence(Pendulum<double>(p), 0.1, 50, "pendulum (paper)");
+  gpiftc::PendulumParameters<double> fast;  // the oracle's smoother, faster pendulum
+  fast.L = 0.5, fast.M = 0.3, fast.m = 0.2, fast.N = 1, fast.J = 0.01, fast.g = 9.81, fast.B = 0.05, fast.Fc = 0;
+  test_convergence(Pendulum<double>(fast), 0.02, 50, "pendulum (fast)");
+  test_convergence(PlanarArm<double>(), 0.01, 100, "planar arm");
+}
+
+TEST_CASE("test_step_formulas(Pendulum<double>())") {
   test_step_formulas(Pendulum<double>());
+}
+
+TEST_CASE("test_step_formulas(Pendulum<float>())") {
   test_step_formulas(Pendulum<float>());
+}
+
+TEST_CASE("test_step_formulas(PlanarArm<double>())") {
   test_step_formulas(PlanarArm<double>());
+}
+
+TEST_CASE("test_step_formulas(PlanarArm<float>())") {
   test_step_formulas(PlanarArm<float>());
+}
+
+TEST_CASE("test_float_matches_double<Pendulum>(1e-3, 2000, \"pendulum\")") {
   test_float_matches_double<Pendulum>(1e-3, 2000, "pendulum");
+}
+
+TEST_CASE("test_float_matches_double<PlanarArm>(1e-3, 2000, \"planar arm\")") {
   test_float_matches_double<PlanarArm>(1e-3, 2000, "planar arm");
+}
+
+TEST_CASE("test_pendulum_validation<double>()") {
   test_pendulum_validation<double>();
+}
+
+TEST_CASE("test_pendulum_validation<float>()") {
   test_pendulum_validation<float>();
+}
+
+TEST_CASE("test_arm_validation<double>()") {
   test_arm_validation<double>();
+}
+
+TEST_CASE("test_arm_validation<float>()") {
   test_arm_validation<float>();
+}
+
+TEST_CASE("test_parameter_access<Pendulum<double>>(\"pendulum double\")") {
   test_parameter_access<Pendulum<double>>("pendulum double");
+}
+
+TEST_CASE("test_parameter_access<PlanarArm<float>>(\"planar arm float\")") {
   test_parameter_access<PlanarArm<float>>("planar arm float");
+}
+
+TEST_CASE("test_parameter_access<gpiftc::Chain<double, 4>>(\"chain n = 4 double\")") {
   test_parameter_access<gpiftc::Chain<double, 4>>("chain n = 4 double");
-  return check::finish();
 }

@@ -184,11 +184,22 @@ void test_shared_discretization(const char* name) {
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_round_trips()") {
   test_round_trips();
+}
+
+TEST_CASE("test_refusals()") {
   test_refusals();
+}
+
+TEST_CASE("test_shared_discretization<gpiftc::Pendulum<double>>(\"pendulum double\")") {
   test_shared_discretization<gpiftc::Pendulum<double>>("pendulum double");
+}
+
+TEST_CASE("test_shared_discretization<gpiftc::Pendulum<float>>(\"pendulum float\")") {
   test_shared_discretization<gpiftc::Pendulum<float>>("pendulum float");
+}
+
+TEST_CASE("test_shared_discretization<gpiftc::PlanarArm<double>>(\"arm double\")") {
   test_shared_discretization<gpiftc::PlanarArm<double>>("arm double");
-  return check::finish();
 }
