@@ -17,6 +17,15 @@ using gpiftc::Pendulum;
 using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
+// One observer-input enum for both GPI laws; the former spellings are aliases of its two values.
+static_assert(gpiftc::ObserverInput::commanded == gpiftc::ObserverInput::law_output, "GpiController's old name");
+static_assert(gpiftc::FtcObserverInput::ftc_output == gpiftc::ObserverInput::law_output, "FtcController's old name");
+static_assert(gpiftc::FtcObserverInput::applied_torque == gpiftc::ObserverInput::applied, "FtcController's old name");
+static_assert(gpiftc::ObserverInput::law_output != gpiftc::ObserverInput::applied, "two distinct inputs");
+// The outer law and the nominal GPI controller's law are one block.
+static_assert(std::is_same<gpiftc::FtcLaw<Pendulum<double>>, gpiftc::GpiController<Pendulum<double>>::Law>::value,
+              "FtcLaw is GpiController's law");
+
 /// Smooth test plants: Coulomb friction off (the PD+ steady state is exact only without it).
 template <class Model>
 Model smooth_model();
@@ -395,41 +404,106 @@ void test_blocks() {
 
   gpiftc::FaultDetector<T, 2> det(Vec<T, 2>(T(1), T(2)));
   CHECK(!det.has_alarmed() && std::isnan(det.first_alarm_time()));
-  CHECK(!det.check(Vec<T, 2>(T(0.9), T(-1.9)), 1.0));
-  CHECK(!det.check(Vec<T, 2>(T(1), T(2)), 1.5));  // strictly greater
-  CHECK(det.check(Vec<T, 2>(T(0), T(-2.5)), 2.0));
+  const double dt = 0.5;  // ticks 2, 3, 4, 6, 8: t = 1, 1.5, 2, 3, 4
+  CHECK(!det.check(Vec<T, 2>(T(0.9), T(-1.9)), 2, dt));
+  CHECK(!det.check(Vec<T, 2>(T(1), T(2)), 3, dt));  // strictly greater
+  CHECK(det.check(Vec<T, 2>(T(0), T(-2.5)), 4, dt));
   CHECK(det.alarm() && det.has_alarmed() && det.first_alarm_time() == 2.0);
-  CHECK(!det.check(Vec<T, 2>::Zero(), 3.0));
-  CHECK(det.check(Vec<T, 2>(T(-1.5), T(0)), 4.0));
+  CHECK(!det.check(Vec<T, 2>::Zero(), 6, dt));
+  CHECK(det.check(Vec<T, 2>(T(-1.5), T(0)), 8, dt));
   CHECK(det.first_alarm_time() == 2.0);  // latched
   det.reset();
-  CHECK(!det.has_alarmed() && !det.alarm());
+  CHECK(!det.has_alarmed() && !det.alarm() && std::isnan(det.first_alarm_time()));
+  CHECK(det.check(Vec<T, 2>(T(0), T(3)), 7, 0.25));  // latched anew after a reset, at 7 · 0.25
+  CHECK(det.first_alarm_time() == 1.75);
 }
 
 }  // namespace
 
-int main() {
+TEST_CASE("test_pd_plus_law<Pendulum<double>>()") {
   test_pd_plus_law<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_law<Pendulum<float>>()") {
   test_pd_plus_law<Pendulum<float>>();
+}
+
+TEST_CASE("test_pd_plus_law<PlanarArm<double>>()") {
   test_pd_plus_law<PlanarArm<double>>();
+}
+
+TEST_CASE("test_pd_plus_law<PlanarArm<float>>()") {
   test_pd_plus_law<PlanarArm<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<double>>()") {
   test_pd_plus_fault_steady_state<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<float>>()") {
   test_pd_plus_fault_steady_state<Pendulum<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<PlanarArm<double>>()") {
   test_pd_plus_fault_steady_state<PlanarArm<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_steady_state<PlanarArm<float>>()") {
   test_pd_plus_fault_steady_state<PlanarArm<float>>();
+}
+
+TEST_CASE("test_pd_plus_fault_via_simulate<Pendulum<double>>()") {
   test_pd_plus_fault_via_simulate<Pendulum<double>>();
+}
+
+TEST_CASE("test_pd_plus_fault_via_simulate<PlanarArm<double>>()") {
   test_pd_plus_fault_via_simulate<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<double>>()") {
   test_gpi_law_and_tick_order<Pendulum<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<float>>()") {
   test_gpi_law_and_tick_order<Pendulum<float>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<double>>()") {
   test_gpi_law_and_tick_order<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<float>>()") {
   test_gpi_law_and_tick_order<PlanarArm<float>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<double>>()") {
   test_gpi_rejects_constant_fault<Pendulum<double>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<float>>()") {
   test_gpi_rejects_constant_fault<Pendulum<float>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<double>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<double>>();
+}
+
+TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<float>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<float>>();
+}
+
+TEST_CASE("test_validation<double>()") {
   test_validation<double>();
+}
+
+TEST_CASE("test_validation<float>()") {
   test_validation<float>();
+}
+
+TEST_CASE("test_blocks<double>()") {
   test_blocks<double>();
+}
+
+TEST_CASE("test_blocks<float>()") {
   test_blocks<float>();
-  return check::finish();
 }

@@ -260,43 +260,143 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   }
 }
 
+/// The blocks of simulate() around the controller (FaultyPlant::measure and advance, with every
+/// fault, a parameter fault switching the model, and seeded noise; Definition1Monitor::observe and
+/// proceed) allocate nothing per tick either.
+template <class Model>
+void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  using V = Vec<T, N>;
+  gpiftc::PlantFaults<T, N> f;
+  f.actuator.shape = gpiftc::FaultShape::sinusoid;
+  f.actuator.magnitude = V::Constant(T(0.2));
+  f.actuator.onset = T(0.3);
+  f.sensor.bias = V::Constant(T(0.01));
+  f.sensor.drift = V::Constant(T(0.02));
+  f.sensor.onset = T(0.4);
+  f.parameter.index = parameter_index;
+  f.parameter.delta = T(0.05);
+  f.parameter.onset = T(0.5);
+  f.disturbance.amplitude = V::Constant(T(0.05));
+  f.noise_std = V::Constant(T(1e-3));
+  f.seed = 7;
+  gpiftc::FaultyPlant<Model> plant(Model(), f, 1e-4);
+  plant.reset(V::Constant(T(0.1)), V::Zero());
+  gpiftc::Definition1Monitor<T, N> monitor(2.0, V::Constant(T(0.5)), 1e4, false, 10000, f.onset());
+  gpiftc::ControlOutput<T, N> u;
+  long long news = 0, eigen = 0, throws = 0, non_finite = 0, stops = 0;
+  Region region;
+  region.begin();
+  for (long long k = 0; k < 10000; ++k) {
+    try {
+      const double t = double(k) * 1e-4;
+      const auto& m = plant.measure(t);
+      u.tau_commanded = V(-T(2) * m.q - T(0.5) * m.qd);
+      u.tau_applied = u.tau_commanded;
+      monitor.observe(t, plant.state().q, V::Zero(), u);
+      if (!gpiftc::all_finite(plant.advance(t, u.tau_applied))) ++non_finite;
+      if (!monitor.proceed(k, t + 1e-4, plant.state())) ++stops;
+    } catch (...) {
+      ++throws;
+    }
+  }
+  region.end(news, eigen);
+  std::printf("  %-40s 10000 ticks, operator new x%lld, Eigen heap x%lld, throws %lld\n", name, news, eigen, throws);
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+  CHECK(throws == 0);
+  CHECK(non_finite == 0 && stops == 0);
+  CHECK(gpiftc::all_finite(plant.state().q));
+  CHECK(monitor.summary(gpiftc::FaultDetector<T, N>()).steps_run == 10000);
+}
+
+/// simulate() without a trace allocates nothing at all: the faulty plant, the monitor and the
+/// controller's tick are fixed-size, and so is its set-up.
+void check_simulate_no_alloc() {
+  using M = Pendulum<double>;
+  const M p;
+  const gpiftc::PdPlus<M> pd(p, gpiftc::PdPlusGains<double, 1>());
+  gpiftc::FtcController<M, gpiftc::PdPlus<M>> ctl(p, pd, gpiftc::FtcGains<double, 1>(),
+                                                  gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
+  const auto ref = scenarios::paper_reference(5000, 1e-4);
+  gpiftc::Scenario<double, 1> sc;
+  sc.steps = 5000;
+  sc.actuator_fault.shape = gpiftc::FaultShape::step;
+  sc.actuator_fault.magnitude(0) = 0.5;
+  sc.actuator_fault.onset = 0.2;
+  sc.parameter_fault.index = 2;
+  sc.parameter_fault.delta = 0.1;
+  sc.parameter_fault.onset = 0.3;
+  sc.noise_std(0) = 1e-4;
+  sc.seed = 3;
+  long long news = 0, eigen = 0;
+  Region region;
+  region.begin();
+  const gpiftc::Summary s = gpiftc::simulate(ctl, p, sc, ref.table());
+  region.end(news, eigen);
+  std::printf("  %-40s %lld steps, operator new x%lld, Eigen heap x%lld\n", "simulate(), no trace", s.steps_run, news,
+              eigen);
+  CHECK(s.steps_run == 5000);
+  CHECK(news == 0);
+  CHECK(eigen == 0);
+}
+
 }  // namespace
 
-int main() {
+TEST_CASE("test_traps_work()") {
   test_traps_work();
-  {
-    using M = Pendulum<double>;
-    const M p;
-    const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
-    gpiftc::FtcGains<double, 1> alt;
-    alt.injection = gpiftc::Injection::torque;
-    alt.observer_input = gpiftc::FtcObserverInput::applied_torque;
-    alt.discretization = gpiftc::Discretization::euler;
-    alt.prefilter.order = 2;
-    alt.prefilter.cutoff = 300.0;
-    gpiftc::GpiControllerGains<double, 1> gg;
-    gg.observer_input = gpiftc::ObserverInput::applied;
-    check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(), sat,
-                   "pendulum double, PD+ inner");
-    check_no_alloc(p, gpiftc::GpiController<M>(p, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
-                   gpiftc::FtcGains<double, 1>(), sat, "pendulum double, GPI inner");
-    check_no_alloc(p, gpiftc::GpiController<M>(p, gg, 1e-4), alt, sat, "pendulum double, GPI appl., torque, prefilt.");
-  }
-  {
-    using M = PlanarArm<double>;
-    const M a;
-    gpiftc::GpiControllerGains<double, 2> gg;
-    gg.zeta = Vec<double, 2>(2, 2), gg.omega_n = Vec<double, 2>(20, 20);
-    check_no_alloc(a, gpiftc::PdPlus<M>(a, gpiftc::PdPlusGains<double, 2>()), gpiftc::FtcGains<double, 2>(),
-                   gpiftc::Saturation<double, 2>(), "arm double, PD+ inner");
-    check_no_alloc(a, gpiftc::GpiController<M>(a, gg, 1e-4), gpiftc::FtcGains<double, 2>(),
-                   gpiftc::Saturation<double, 2>(Vec<double, 2>(50, 15)), "arm double, GPI inner");
-  }
-  {
-    using M = Pendulum<float>;
-    const M p;
-    check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
-                   gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
-  }
-  return check::finish();
+}
+
+TEST_CASE("check_no_alloc: pendulum double (PD+, GPI, GPI applied + torque + prefilter)") {
+  using M = Pendulum<double>;
+  const M p;
+  const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
+  gpiftc::FtcGains<double, 1> alt;
+  alt.injection = gpiftc::Injection::torque;
+  alt.observer_input = gpiftc::FtcObserverInput::applied_torque;
+  alt.discretization = gpiftc::Discretization::euler;
+  alt.prefilter.order = 2;
+  alt.prefilter.cutoff = 300.0;
+  gpiftc::GpiControllerGains<double, 1> gg;
+  gg.observer_input = gpiftc::ObserverInput::applied;
+  check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(), sat,
+                 "pendulum double, PD+ inner");
+  check_no_alloc(p, gpiftc::GpiController<M>(p, gpiftc::GpiControllerGains<double, 1>(), 1e-4),
+                 gpiftc::FtcGains<double, 1>(), sat, "pendulum double, GPI inner");
+  check_no_alloc(p, gpiftc::GpiController<M>(p, gg, 1e-4), alt, sat, "pendulum double, GPI appl., torque, prefilt.");
+}
+
+TEST_CASE("check_no_alloc: arm double (PD+, GPI)") {
+  using M = PlanarArm<double>;
+  const M a;
+  gpiftc::GpiControllerGains<double, 2> gg;
+  gg.zeta = Vec<double, 2>(2, 2), gg.omega_n = Vec<double, 2>(20, 20);
+  check_no_alloc(a, gpiftc::PdPlus<M>(a, gpiftc::PdPlusGains<double, 2>()), gpiftc::FtcGains<double, 2>(),
+                 gpiftc::Saturation<double, 2>(), "arm double, PD+ inner");
+  check_no_alloc(a, gpiftc::GpiController<M>(a, gg, 1e-4), gpiftc::FtcGains<double, 2>(),
+                 gpiftc::Saturation<double, 2>(Vec<double, 2>(50, 15)), "arm double, GPI inner");
+}
+
+TEST_CASE("check_no_alloc: pendulum float (PD+)") {
+  using M = Pendulum<float>;
+  const M p;
+  check_no_alloc(p, gpiftc::PdPlus<M>(p, gpiftc::PdPlusGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
+                 gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, PD+ inner");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<Pendulum<double>>(2, \"plant + monitor: pendulum double\")") {
+  check_loop_blocks_no_alloc<Pendulum<double>>(2, "plant + monitor: pendulum double");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<PlanarArm<double>>(1, \"plant + monitor: arm double\")") {
+  check_loop_blocks_no_alloc<PlanarArm<double>>(1, "plant + monitor: arm double");
+}
+
+TEST_CASE("check_loop_blocks_no_alloc<Pendulum<float>>(2, \"plant + monitor: pendulum float\")") {
+  check_loop_blocks_no_alloc<Pendulum<float>>(2, "plant + monitor: pendulum float");
+}
+
+TEST_CASE("check_simulate_no_alloc()") {
+  check_simulate_no_alloc();
 }

@@ -4,6 +4,7 @@
 #include "check.hpp"
 
 #include <gpiftc/integrate.hpp>
+#include <gpiftc/model/chain.hpp>
 #include <gpiftc/model/pendulum.hpp>
 #include <gpiftc/model/planar_arm.hpp>
 
@@ -416,45 +417,128 @@ void test_arm_validation() {
   CHECK(other.parameters().m2 == T(3) && base.parameters().m2 == T(2.0458));
 }
 
+
+/// parameter(i) and with_parameter(i, v) (ModelBase, one implementation for every model) read and
+/// write exactly the field parameter_field() names, leave the original untouched, and refuse an
+/// index out of range instead of editing parameter 0.
+template <class Model>
+void test_parameter_access(const char* name) {
+  using T = typename Model::Scalar;
+  const Model base;
+  for (int i = 0; i < Model::num_parameters; ++i) {
+    typename Model::Parameters p = base.parameters();
+    const T field = *Model::parameter_field(p, i);
+    CHECK(base.parameter(i) == field);
+    const T value = field == T(0) ? T(0.125) : field * T(1.25);  // valid, and different
+    const Model changed = base.with_parameter(i, value);
+    CHECK(changed.parameter(i) == value && value != field && base.parameter(i) == field);
+    for (int j = 0; j < Model::num_parameters; ++j)
+      if (j != i) CHECK(changed.parameter(j) == base.parameter(j));
+  }
+  for (int bad : {-1, Model::num_parameters}) CHECK_THROWS(base.with_parameter(bad, T(1)), gpiftc::ConfigError, "parameter index");
+  std::printf("  parameter access: %s, %d parameters\n", name, Model::num_parameters);
+}
+
 }  // namespace
 
-int main() {
+TEST_CASE("test_pendulum_formulas<double>()") {
   test_pendulum_formulas<double>();
+}
+
+TEST_CASE("test_pendulum_formulas<float>()") {
   test_pendulum_formulas<float>();
+}
+
+TEST_CASE("test_arm_formulas<double>()") {
   test_arm_formulas<double>();
+}
+
+TEST_CASE("test_arm_formulas<float>()") {
   test_arm_formulas<float>();
+}
+
+TEST_CASE("test_arm_inertia_spd<double>()") {
   test_arm_inertia_spd<double>();
+}
+
+TEST_CASE("test_arm_inertia_spd<float>()") {
   test_arm_inertia_spd<float>();
+}
+
+TEST_CASE("test_arm_christoffel_and_skew()") {
   test_arm_christoffel_and_skew();
-  {
-    gpiftc::PendulumParameters<double> p;
-    p.B = 0, p.Fc = 0;
-    gpiftc::PendulumParameters<double> pf;
-    pf.Fc = 0;
-    test_gravity_and_energy(Pendulum<double>(p), Pendulum<double>(pf));
-    gpiftc::PlanarArmParameters<double> a;
-    a.B1 = a.B2 = 0;
-    test_gravity_and_energy(PlanarArm<double>(a), PlanarArm<double>());
-  }
-  {
-    // Convergence needs smooth dynamics: no Coulomb friction (sign(q̇) is discontinuous).
-    gpiftc::PendulumParameters<double> p;
-    p.Fc = 0;
-    test_convergence(Pendulum<double>(p), 0.1, 50, "pendulum (paper)");
-    gpiftc::PendulumParameters<double> fast;  // the oracle's smoother, faster pendulum
-    fast.L = 0.5, fast.M = 0.3, fast.m = 0.2, fast.N = 1, fast.J = 0.01, fast.g = 9.81, fast.B = 0.05, fast.Fc = 0;
-    test_convergence(Pendulum<double>(fast), 0.02, 50, "pendulum (fast)");
-    test_convergence(PlanarArm<double>(), 0.01, 100, "planar arm");
-  }
+}
+
+TEST_CASE("test_gravity_and_energy: pendulum, planar arm") {
+  gpiftc::PendulumParameters<double> p;
+  p.B = 0, p.Fc = 0;
+  gpiftc::PendulumParameters<double> pf;
+  pf.Fc = 0;
+  test_gravity_and_energy(Pendulum<double>(p), Pendulum<double>(pf));
+  gpiftc::PlanarArmParameters<double> a;
+  a.B1 = a.B2 = 0;
+  test_gravity_and_energy(PlanarArm<double>(a), PlanarArm<double>());
+}
+
+TEST_CASE("test_convergence: pendulum (paper), pendulum (fast), planar arm") {
+  // Convergence needs smooth dynamics: no Coulomb friction (sign(q̇) is discontinuous).
+  gpiftc::PendulumParameters<double> p;
+  p.Fc = 0;
+  test_convergence(Pendulum<double>(p), 0.1, 50, "pendulum (paper)");
+  gpiftc::PendulumParameters<double> fast;  // the oracle's smoother, faster pendulum
+  fast.L = 0.5, fast.M = 0.3, fast.m = 0.2, fast.N = 1, fast.J = 0.01, fast.g = 9.81, fast.B = 0.05, fast.Fc = 0;
+  test_convergence(Pendulum<double>(fast), 0.02, 50, "pendulum (fast)");
+  test_convergence(PlanarArm<double>(), 0.01, 100, "planar arm");
+}
+
+TEST_CASE("test_step_formulas(Pendulum<double>())") {
   test_step_formulas(Pendulum<double>());
+}
+
+TEST_CASE("test_step_formulas(Pendulum<float>())") {
   test_step_formulas(Pendulum<float>());
+}
+
+TEST_CASE("test_step_formulas(PlanarArm<double>())") {
   test_step_formulas(PlanarArm<double>());
+}
+
+TEST_CASE("test_step_formulas(PlanarArm<float>())") {
   test_step_formulas(PlanarArm<float>());
+}
+
+TEST_CASE("test_float_matches_double<Pendulum>(1e-3, 2000, \"pendulum\")") {
   test_float_matches_double<Pendulum>(1e-3, 2000, "pendulum");
+}
+
+TEST_CASE("test_float_matches_double<PlanarArm>(1e-3, 2000, \"planar arm\")") {
   test_float_matches_double<PlanarArm>(1e-3, 2000, "planar arm");
+}
+
+TEST_CASE("test_pendulum_validation<double>()") {
   test_pendulum_validation<double>();
+}
+
+TEST_CASE("test_pendulum_validation<float>()") {
   test_pendulum_validation<float>();
+}
+
+TEST_CASE("test_arm_validation<double>()") {
   test_arm_validation<double>();
+}
+
+TEST_CASE("test_arm_validation<float>()") {
   test_arm_validation<float>();
-  return check::finish();
+}
+
+TEST_CASE("test_parameter_access<Pendulum<double>>(\"pendulum double\")") {
+  test_parameter_access<Pendulum<double>>("pendulum double");
+}
+
+TEST_CASE("test_parameter_access<PlanarArm<float>>(\"planar arm float\")") {
+  test_parameter_access<PlanarArm<float>>("planar arm float");
+}
+
+TEST_CASE("test_parameter_access<gpiftc::Chain<double, 4>>(\"chain n = 4 double\")") {
+  test_parameter_access<gpiftc::Chain<double, 4>>("chain n = 4 double");
 }

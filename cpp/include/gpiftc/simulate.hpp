@@ -1,11 +1,12 @@
 // gpiftc/simulate.hpp: the closed-loop simulator. It wraps the step-by-step FtcController (the same
-// object a real loop uses) with the last row of Fig. 3 — actuator fault, disturbance, the true plant
-// with its parameter fault, the sensor fault — records a trace and the Definition 1 summary.
+// object a real loop uses) with the last row of Fig. 3 (FaultyPlant: actuator fault, disturbance,
+// the true plant with its parameter fault, the sensor fault), records a trace and the Definition 1
+// summary.
 #pragma once
 
-#include "faults.hpp"
+#include "faulty_plant.hpp"
 #include "ftc.hpp"
-#include "random.hpp"
+#include "monitor.hpp"
 
 #include <vector>
 
@@ -46,30 +47,6 @@ struct Scenario {
   long long decimation = 1;        // record every k-th tick (0: no trace)
 };
 
-/// Which Definition 1 check broke first. divergence: the state left divergence_bound (or went
-/// NaN), or the controller's torque or internal state went non-finite.
-enum class StopReason { none = 0, error = 1, torque = 2, divergence = 3 };
-
-struct Summary {
-  long long steps_run = 0;
-  bool stopped_early = false;
-  StopReason first_violation = StopReason::none;  // which Definition 1 limit broke first
-  double first_violation_time = std::numeric_limits<double>::quiet_NaN();
-  double max_tau_commanded = 0.0, max_tau_applied = 0.0;
-  double max_error_deg = 0.0;          // max |q − q_d| [°]
-  double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
-  bool bounded = true;  // the state stayed finite and within divergence_bound, and so did the
-                        // controller's torque and internal state (only that: not "performed well")
-  double diverged_time = std::numeric_limits<double>::quiet_NaN();
-  bool error_ok = true, torque_ok = true, tolerant = true;
-  double first_alarm_time = std::numeric_limits<double>::quiet_NaN();
-  double fault_onset = std::numeric_limits<double>::quiet_NaN();
-  double alarm_latency = std::numeric_limits<double>::quiet_NaN();
-  bool false_alarm = false;  // an alarm before the fault onset (or with no fault at all)
-  long long non_finite_ticks = 0;   // ticks held: NaN/inf measurement, torque or controller state
-  long long implausible_ticks = 0;  // ticks held: measurement beyond the plausibility bounds
-};
-
 /// Recorded signals, row-major (rows × n), every `decimation`-th tick.
 struct Trace {
   static constexpr int joint_signals = 9;  // q … zhat1, n values per row each
@@ -106,13 +83,10 @@ template <class T, int N>
 void push(std::vector<double>& v, const Vec<T, N>& x) {
   for (int i = 0; i < N; ++i) v.push_back(double(x(i)));
 }
+/// The scenario's faults and noise, as the FaultyPlant block takes them.
 template <class T, int N>
-double earliest_onset(const Scenario<T, N>& s) {
-  double onset = std::numeric_limits<double>::infinity();
-  if (s.actuator_fault.shape != FaultShape::none && s.actuator_fault.magnitude.any()) onset = std::min(onset, double(s.actuator_fault.onset));
-  if (s.sensor_fault.bias.any() || s.sensor_fault.drift.any()) onset = std::min(onset, double(s.sensor_fault.onset));
-  if (s.parameter_fault.enabled() && s.parameter_fault.delta != T(0)) onset = std::min(onset, double(s.parameter_fault.onset));
-  return onset;
+PlantFaults<T, N> plant_faults(const Scenario<T, N>& s) {
+  return {s.actuator_fault, s.sensor_fault, s.parameter_fault, s.disturbance, s.noise_std, s.seed};
 }
 }  // namespace detail
 
@@ -146,60 +120,25 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   using V = Vec<T, N>;
-  const Model faulty = sc.parameter_fault.enabled()
-                           ? plant.with_parameter(sc.parameter_fault.index,
-                                                  plant.parameter(sc.parameter_fault.index) + sc.parameter_fault.delta)
-                           : plant;
-  Summary s;
-  const double onset = detail::earliest_onset(sc);
-  if (onset < std::numeric_limits<double>::infinity()) s.fault_onset = onset;
+  FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
+  Definition1Monitor<T, N> monitor(sc.error_limit_deg, sc.torque_limit, sc.divergence_bound, sc.stop_on_violation,
+                                   sc.steps, true_plant.faults().onset());
   controller.reset(sc.q0, sc.qd0);
-  MechanicalState<T, N> x;
-  x.q = sc.q0;
-  x.qd = sc.qd0;
-  NormalSource normal(sc.seed);  // specified, so a seeded noisy run is the same on every toolchain
-  const bool noisy = sc.noise_std.any();
+  true_plant.reset(sc.q0, sc.qd0);
+  const MechanicalState<T, N>& x = true_plant.state();
   if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
-  const double rad2deg = 180.0 / 3.14159265358979323846;
-  bool violated = false, torque_broken = false;
 
   for (long long k = 0; k < sc.steps; ++k) {
     const double t = double(k) * sc.dt;
-    const T tt = T(t);
     const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
-    V q_meas = x.q + sc.sensor_fault.position_offset(tt);
-    const V qd_meas = x.qd + sc.sensor_fault.velocity_offset(tt);
-    if (noisy)
-      for (int i = 0; i < N; ++i) q_meas(i) += T(sc.noise_std(i) * normal.next());
-
+    const MechanicalState<T, N>& measured = true_plant.measure(t);
     const ControlOutput<T, N>& u =
-        nominal ? controller.step_with_nominal(q_meas, qd_meas, r, detail::row<T, N>(nominal->q, k),
+        nominal ? controller.step_with_nominal(measured.q, measured.qd, r, detail::row<T, N>(nominal->q, k),
                                                detail::row<T, N>(nominal->tau, k))
-                : controller.step(q_meas, qd_meas, r);
-    if (u.status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s.non_finite_ticks;
-    if (u.status & step_implausible_measurement) ++s.implausible_ticks;
-
-    // Definition 1 bookkeeping on this tick.
-    const double err = double((x.q - r.q).cwiseAbs().maxCoeff()) * rad2deg;
-    s.max_error_deg = std::max(s.max_error_deg, err);
-    s.max_nominal_error_deg = std::max(s.max_nominal_error_deg, double((x.q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
-    s.max_tau_commanded = std::max(s.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
-    s.max_tau_applied = std::max(s.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
-    const bool torque_over = (u.tau_commanded.cwiseAbs().array() > sc.torque_limit.array()).any();
-    torque_broken = torque_broken || torque_over;
-    StopReason broke = StopReason::none;
-    if (u.status & (step_diverged | step_non_finite_state)) {
-      broke = StopReason::divergence;
-      s.bounded = false;
-      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t;  // first non-finite torque or state
-    }
-    else if (err > sc.error_limit_deg) broke = StopReason::error;
-    else if (torque_over) broke = StopReason::torque;
-    if (broke != StopReason::none && s.first_violation == StopReason::none) {
-      s.first_violation = broke;
-      s.first_violation_time = t;
-    }
-    if (trace && sc.decimation > 0 && k % sc.decimation == 0) {
+                : controller.step(measured.q, measured.qd, r);
+    monitor.observe(t, x.q, r.q, u);  // Definition 1 on the true state of this tick
+    const bool record = trace && sc.decimation > 0 && k % sc.decimation == 0;
+    if (record) {
       trace->t.push_back(t);
       detail::push(trace->q, x.q);
       detail::push(trace->qd, x.qd);
@@ -212,40 +151,11 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
       detail::push(trace->zhat1, u.zhat1);
       trace->alarm.push_back(u.alarm ? 1 : 0);
     }
-
-    // Last row of Fig. 3: τ_p = sat(τ) + f_a + Δd on the true (possibly faulty) plant.
-    const V tau_plant = u.tau_applied + sc.actuator_fault.value(tt) + sc.disturbance.value(tt);
-    if (trace && sc.decimation > 0 && k % sc.decimation == 0) detail::push(trace->tau_plant, tau_plant);
-    const Model& true_plant = (sc.parameter_fault.enabled() && t >= double(sc.parameter_fault.onset)) ? faulty : plant;
-    integrate_step(sc.integrator, true_plant, x, tau_plant, T(sc.dt));
-    s.steps_run = k + 1;
-
-    if (!all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > sc.divergence_bound ||
-        x.qd.cwiseAbs().maxCoeff() > sc.divergence_bound) {
-      s.bounded = false;
-      if (!(s.diverged_time == s.diverged_time)) s.diverged_time = t + sc.dt;
-      if (s.first_violation == StopReason::none) {
-        s.first_violation = StopReason::divergence;
-        s.first_violation_time = t + sc.dt;
-      }
-      s.stopped_early = k + 1 < sc.steps;
-      break;
-    }
-    violated = s.first_violation != StopReason::none;
-    if (violated && sc.stop_on_violation) {
-      s.stopped_early = k + 1 < sc.steps;
-      break;
-    }
+    const V& tau_plant = true_plant.advance(t, u.tau_applied);  // τ_p = sat(τ) + f_a + Δd
+    if (record) detail::push(trace->tau_plant, tau_plant);
+    if (!monitor.proceed(k, t + sc.dt, x)) break;
   }
-  s.error_ok = s.bounded && !(s.max_error_deg > sc.error_limit_deg);
-  s.torque_ok = s.bounded && !torque_broken;
-  s.tolerant = s.error_ok && s.torque_ok;
-  if (controller.detector().has_alarmed()) {
-    s.first_alarm_time = controller.detector().first_alarm_time();
-    s.false_alarm = !(s.first_alarm_time >= s.fault_onset);  // NaN onset (no fault) → false alarm
-    if (!s.false_alarm) s.alarm_latency = s.first_alarm_time - s.fault_onset;
-  }
-  return s;
+  return monitor.summary(controller.detector());
 }
 
 }  // namespace gpiftc
