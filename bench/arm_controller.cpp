@@ -34,12 +34,12 @@ extern "C" int gpiftc_init(void) {
 }
 
 /// One 10 kHz tick: measurement and reference in, applied torque out.
-extern "C" float gpiftc_tick(float q, float qd, float r, float rd, float rdd) {
+extern "C" float gpiftc_tick(float q, float dq, float r, float rd, float rdd) {
   gpiftc::Reference<float, 1> ref;
   ref.q(0) = r;
-  ref.qd(0) = rd;
-  ref.qdd(0) = rdd;
-  return controller->step(gpiftc::Vec<float, 1>(q), gpiftc::Vec<float, 1>(qd), ref).tau_applied(0);
+  ref.dq(0) = rd;
+  ref.ddq(0) = rdd;
+  return controller->step(gpiftc::Vec<float, 1>(q), gpiftc::Vec<float, 1>(dq), ref).tau_applied(0);
 }
 #else
 extern "C" int gpiftc_init(void) { return 1; }

@@ -130,15 +130,15 @@ std::string json_stats(const Stats& s) {
 /// A sampled reference: joint i follows a_i sin(2π f t + φ_i).
 template <class T, int N>
 struct RefTable {
-  std::vector<double> q, qd, qdd;
+  std::vector<double> q, dq, ddq;
   long long rows = 0;
-  gpiftc::ReferenceTable table() const { return {q.data(), qd.data(), qdd.data(), rows}; }
+  gpiftc::ReferenceTable table() const { return {q.data(), dq.data(), ddq.data(), rows}; }
   gpiftc::Reference<T, N> at(long long k) const {
     gpiftc::Reference<T, N> r;
     for (int i = 0; i < N; ++i) {
       r.q(i) = T(q[size_t(k * N + i)]);
-      r.qd(i) = T(qd[size_t(k * N + i)]);
-      r.qdd(i) = T(qdd[size_t(k * N + i)]);
+      r.dq(i) = T(dq[size_t(k * N + i)]);
+      r.ddq(i) = T(ddq[size_t(k * N + i)]);
     }
     return r;
   }
@@ -149,15 +149,15 @@ RefTable<T, N> sinusoid(long long rows, double dt, const double* amp, const doub
   RefTable<T, N> r;
   r.rows = rows;
   r.q.resize(size_t(rows * N));
-  r.qd.resize(r.q.size());
-  r.qdd.resize(r.q.size());
+  r.dq.resize(r.q.size());
+  r.ddq.resize(r.q.size());
   const double w = 2 * kPi * f;
   for (long long k = 0; k < rows; ++k)
     for (int i = 0; i < N; ++i) {
       const double t = double(k) * dt, s = std::sin(w * t + phase[i]), c = std::cos(w * t + phase[i]);
       r.q[size_t(k * N + i)] = amp[i] * s;
-      r.qd[size_t(k * N + i)] = amp[i] * w * c;
-      r.qdd[size_t(k * N + i)] = -amp[i] * w * w * s;
+      r.dq[size_t(k * N + i)] = amp[i] * w * c;
+      r.ddq[size_t(k * N + i)] = -amp[i] * w * w * s;
     }
   return r;
 }
@@ -185,7 +185,7 @@ Setup<Model> make_setup(const Model& plant, const Model& nominal, const RefTable
   sc.steps = ref.rows;
   for (int i = 0; i < N; ++i) {
     sc.q0(i) = T(ref.q[size_t(i)]);
-    sc.qd0(i) = T(ref.qd[size_t(i)]);
+    sc.dq0(i) = T(ref.dq[size_t(i)]);
   }
   sc.actuator_fault.shape = gpiftc::FaultShape::step;
   sc.actuator_fault.magnitude(0) = T(fault);
@@ -229,23 +229,23 @@ TickResult bench_tick(const Setup<Model>& s, int reps, double per_ns) {
   std::vector<V> rec_q(static_cast<size_t>(K)), rec_qd(static_cast<size_t>(K));
   TickResult res;
   for (int rep = 0; rep < reps; ++rep) {
-    c.reset(s.scenario.q0, s.scenario.qd0);
+    c.reset(s.scenario.q0, s.scenario.dq0);
     gpiftc::MechanicalState<T, N> x;
     x.q = s.scenario.q0;
-    x.qd = s.scenario.qd0;
+    x.dq = s.scenario.dq0;
     for (long long k = 0; k < K; ++k) {
       const T t = T(double(k) * s.scenario.dt);
       gpiftc::Reference<T, N> r = s.ref.at(k);
-      V q = x.q, qd = x.qd;
+      V q = x.q, dq = x.dq;
       if (rep == 0) {
         rec_q[size_t(k)] = q;
-        rec_qd[size_t(k)] = qd;
+        rec_qd[size_t(k)] = dq;
       }
       const unsigned long long t0 = stamp_begin();
       clobber(q);
-      clobber(qd);
+      clobber(dq);
       clobber(r);
-      const auto& u = c.step(q, qd, r);
+      const auto& u = c.step(q, dq, r);
       use(u);
       const unsigned long long t1 = stamp_end();
       cycles.push_back(unsigned(t1 - t0));
@@ -259,7 +259,7 @@ TickResult bench_tick(const Setup<Model>& s, int reps, double per_ns) {
   // Timer-free replay of the recorded measurements (same data, same branches).
   std::vector<double> means;
   for (int rep = 0; rep < std::max(3, reps); ++rep) {
-    c.reset(s.scenario.q0, s.scenario.qd0);
+    c.reset(s.scenario.q0, s.scenario.dq0);
     T sink = T(0);
     const auto t0 = Clock::now();
     for (long long k = 0; k < K; ++k) {

@@ -81,10 +81,7 @@ void bind_config(py::module_& m) {
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
   bind_enum<Injection>(m, "Injection", {{"reference", Injection::reference}, {"torque", Injection::torque}});
   bind_enum<ObserverInput>(m, "ObserverInput",
-                           {{"commanded", ObserverInput::commanded}, {"applied", ObserverInput::applied}});
-  bind_enum<FtcObserverInput>(
-      m, "FtcObserverInput",
-      {{"ftc_output", FtcObserverInput::ftc_output}, {"applied_torque", FtcObserverInput::applied_torque}});
+                           {{"law_output", ObserverInput::law_output}, {"applied", ObserverInput::applied}});
   bind_enum<FaultShape>(m, "FaultShape",
                         {{"none", FaultShape::none},
                          {"step", FaultShape::step},

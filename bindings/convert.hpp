@@ -86,10 +86,10 @@ inline py::dict trace_dict(const Trace& trace) {
   py::dict tr;
   tr["t"] = to_array(trace.t, 0);
   tr["q"] = to_array(trace.q, n);
-  tr["dq"] = to_array(trace.qd, n);
+  tr["dq"] = to_array(trace.dq, n);
   tr["q_d"] = to_array(trace.q_d, n);
   tr["q_n"] = to_array(trace.q_n, n);
-  tr["tracking_error"] = to_array(trace.error, n);
+  tr["tracking_error"] = to_array(trace.tracking_error, n);
   tr["tau_cmd"] = to_array(trace.tau_cmd, n);
   tr["tau_applied"] = to_array(trace.tau_applied, n);
   tr["tau_plant"] = to_array(trace.tau_plant, n);

@@ -95,7 +95,7 @@ class StepControllerImpl final : public StepController {
  public:
   StepControllerImpl(const RunConfig& c, const RunBlocks<Model>& b, const Inner& inner)
       : c_(make_controller(c, b, inner)) {
-    if (!c_.reset(b.scenario.q0, b.scenario.qd0)) fail(c_.reset_status().message);
+    if (!c_.reset(b.scenario.q0, b.scenario.dq0)) fail(c_.reset_status().message);
   }
   py::dict step(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d, const Array& ddq_d) override {
     const auto& o = advance(q, dq, q_d, dq_d, ddq_d);
@@ -117,8 +117,8 @@ class StepControllerImpl final : public StepController {
     if (N != 1) fail("step_scalar is for one-degree-of-freedom plants");
     Reference<double, N> r;
     r.q.setConstant(q_d);
-    r.qd.setConstant(dq_d);
-    r.qdd.setConstant(ddq_d);
+    r.dq.setConstant(dq_d);
+    r.ddq.setConstant(ddq_d);
     return c_.step(V::Constant(q), V::Constant(dq), r).tau_applied(0);
   }
   /// A refused reset (non-finite q0/dq0) raises; the controller then holds zero torque

@@ -120,8 +120,8 @@ def test_readme_cpp_snippet_compiles(tmp_path):
         "\n".join(includes)
         + """
 int main() {
-  const gpiftc::Vec<double, 1> q0 = gpiftc::Vec<double, 1>::Zero(), qd0 = q0, q = q0, qd = q0, q_d = q0,
-                               qd_d = q0, qdd_d = q0;
+  const gpiftc::Vec<double, 1> q0 = gpiftc::Vec<double, 1>::Zero(), dq0 = q0, q = q0, dq = q0, q_d = q0,
+                               dq_d = q0, ddq_d = q0;
 """
         + body
         + """

@@ -87,13 +87,14 @@ def test_python_defaults_are_the_kernels():
     ftc, kernel = gpiftc.Ftc(), _core.FtcConfig()
     for name in ("zeta", "omega_n", "threshold"):
         assert getattr(ftc, name) == tuple(getattr(kernel, name)), name
-    for name in ("discretization", "injection", "observer_input"):
+    for name in ("discretization", "injection"):
         assert getattr(ftc, name) == getattr(kernel, name).name, name
+    assert kernel.observer_input == _core.ObserverInput.law_output and ftc.observer_input == "ftc_output"
     for name in ("prefilter_order", "prefilter_cutoff", "prefilter_damping"):
         assert getattr(ftc, name) == getattr(kernel, name), name
     assert ftc.observer.lambdas == tuple(tuple(c) for c in kernel.lambdas)  # the paper's (2, 10, 10)
     gpi = gpiftc.GpiController()
-    assert gpi.observer_input == _core.GpiConfig().observer_input.name
+    assert _core.GpiConfig().observer_input == _core.ObserverInput.law_output and gpi.observer_input == "commanded"
     assert gpi.observer.lambdas == tuple(tuple(c) for c in _core.GpiConfig().lambdas)
     p = gpiftc.Plausibility()
     assert p.max_error == tuple(_core.PlausibilityConfig().max_error)

@@ -94,7 +94,7 @@ int build(Slot<Model>& s, const Config& cfg) {
   gains.discretization = cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler;
   gains.injection = cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque;
   gains.observer_input =
-      cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? FtcObserverInput::ftc_output : FtcObserverInput::applied_torque;
+      cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? ObserverInput::law_output : ObserverInput::applied;
   gains.observer.order = cfg.order;
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < S; ++j) gains.observer.coeffs(j, i) = cfg.lambdas[i][j];

@@ -15,8 +15,8 @@ constexpr double kPi = 3.14159265358979323846;
 struct ReferenceArrays {
   int n = 0;
   long long rows = 0;
-  std::vector<double> q, qd, qdd;
-  gpiftc::ReferenceTable table() const { return gpiftc::ReferenceTable{q.data(), qd.data(), qdd.data(), rows}; }
+  std::vector<double> q, dq, ddq;
+  gpiftc::ReferenceTable table() const { return gpiftc::ReferenceTable{q.data(), dq.data(), ddq.data(), rows}; }
 };
 
 /// Joint i: amplitude[i] · sin(2π f t + phase[i]).
@@ -26,16 +26,16 @@ inline ReferenceArrays sinusoid(int n, long long rows, double dt, const double* 
   r.n = n;
   r.rows = rows;
   r.q.resize(size_t(rows * n));
-  r.qd.resize(r.q.size());
-  r.qdd.resize(r.q.size());
+  r.dq.resize(r.q.size());
+  r.ddq.resize(r.q.size());
   const double w = 2 * kPi * frequency;
   for (long long k = 0; k < rows; ++k) {
     const double t = double(k) * dt;
     for (int i = 0; i < n; ++i) {
       const double a = amplitude[i], s = std::sin(w * t + phase[i]), c = std::cos(w * t + phase[i]);
       r.q[size_t(k * n + i)] = a * s;
-      r.qd[size_t(k * n + i)] = a * w * c;
-      r.qdd[size_t(k * n + i)] = -a * w * w * s;
+      r.dq[size_t(k * n + i)] = a * w * c;
+      r.ddq[size_t(k * n + i)] = -a * w * w * s;
     }
   }
   return r;
@@ -59,8 +59,8 @@ gpiftc::Reference<T, N> reference_row(const ReferenceArrays& r, long long k) {
   gpiftc::Reference<T, N> out;
   for (int i = 0; i < N; ++i) {
     out.q(i) = T(r.q[size_t(k * N + i)]);
-    out.qd(i) = T(r.qd[size_t(k * N + i)]);
-    out.qdd(i) = T(r.qdd[size_t(k * N + i)]);
+    out.dq(i) = T(r.dq[size_t(k * N + i)]);
+    out.ddq(i) = T(r.ddq[size_t(k * N + i)]);
   }
   return out;
 }
@@ -75,7 +75,7 @@ gpiftc::Scenario<T, N> paper_scenario(const ReferenceArrays& r, double fault, in
   sc.steps = r.rows;
   for (int i = 0; i < N; ++i) {
     sc.q0(i) = T(r.q[size_t(i)]);
-    sc.qd0(i) = T(r.qd[size_t(i)]);
+    sc.dq0(i) = T(r.dq[size_t(i)]);
   }
   if (fault != 0.0) {
     sc.actuator_fault.shape = gpiftc::FaultShape::step;

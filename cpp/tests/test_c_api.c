@@ -55,10 +55,10 @@ static gpiftc_pendulum_f64_config paper_f64(void) {
 
 /* The f1 scenario of gpiftc.Scenario(actuator_fault=ActuatorFault(3.4)) in double: the true
  * pendulum with friction, RK4, disturbance 0.02 sin(2 pi t), the fault from 10 s; q_d = pi/2 sin(2 pi 0.2 t). */
-static double plant_acc(double q, double qd, double tau) {
+static double plant_acc(double q, double dq, double tau) {
   const double H = 0.0079 + 0.24 * 0.24 / (26.0 * 26.0) * (0.0883 / 3.0 + 0.05);
   const double G = (0.0883 / 2.0 + 0.05) * 9.8 * 0.24 / 26.0;
-  return (tau - G * sin(q) - 0.01 * qd - 0.01 * ((qd > 0) - (qd < 0))) / H;
+  return (tau - G * sin(q) - 0.01 * dq - 0.01 * ((dq > 0) - (dq < 0))) / H;
 }
 
 typedef struct {
@@ -69,26 +69,26 @@ typedef struct {
 
 static Run run_f1_f64(gpiftc_pendulum_f64* c, long ticks) {
   const double dt = 1e-4, w = 2 * kPi * 0.2, a = kPi / 2;
-  double q = 0.0, qd = a * w;
+  double q = 0.0, dq = a * w;
   Run r = {0.0, -1, 0u};
-  gpiftc_pendulum_f64_reset(c, &q, &qd);
+  gpiftc_pendulum_f64_reset(c, &q, &dq);
   for (long k = 0; k < ticks; ++k) {
     const double t = (double)k * dt;
     const double qr = a * sin(w * t), dqr = a * w * cos(w * t), ddqr = -a * w * w * sin(w * t);
     double tau;
-    const unsigned s = gpiftc_pendulum_f64_step(c, &q, &qd, &qr, &dqr, &ddqr, &tau);
+    const unsigned s = gpiftc_pendulum_f64_step(c, &q, &dq, &qr, &dqr, &ddqr, &tau);
     r.status |= s & ~(GPIFTC_STEP_SATURATED | GPIFTC_STEP_ALARM);
     if ((s & GPIFTC_STEP_ALARM) && r.first_alarm < 0) r.first_alarm = k;
     const double e = fabs(q - qr) * 180.0 / kPi;
     if (e > r.max_error_deg) r.max_error_deg = e;
     const double tp = tau + (t >= 10.0 ? 3.4 : 0.0) + 0.02 * sin(2 * kPi * t);
     const double h2 = dt / 2;
-    const double k1q = qd, k1v = plant_acc(q, qd, tp);
-    const double k2q = qd + h2 * k1v, k2v = plant_acc(q + h2 * k1q, k2q, tp);
-    const double k3q = qd + h2 * k2v, k3v = plant_acc(q + h2 * k2q, k3q, tp);
-    const double k4q = qd + dt * k3v, k4v = plant_acc(q + dt * k3q, k4q, tp);
+    const double k1q = dq, k1v = plant_acc(q, dq, tp);
+    const double k2q = dq + h2 * k1v, k2v = plant_acc(q + h2 * k1q, k2q, tp);
+    const double k3q = dq + h2 * k2v, k3v = plant_acc(q + h2 * k2q, k3q, tp);
+    const double k4q = dq + dt * k3v, k4v = plant_acc(q + dt * k3q, k4q, tp);
     q += dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q);
-    qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    dq += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
   }
   return r;
 }
@@ -99,18 +99,18 @@ static void test_discrete_matches_design(void) {
   CHECK(gpiftc_pendulum_f32_init(&a, &gpiftc_config) == GPIFTC_OK);
   CHECK(gpiftc_pendulum_f32_init_discrete(&b, &gpiftc_config) == GPIFTC_OK);
   CHECK(strcmp(gpiftc_pendulum_f32_message(&b), "") == 0);
-  float q = 0.3f, qd = 0.0f, max_diff = 0.0f, max_tau = 0.0f;
+  float q = 0.3f, dq = 0.0f, max_diff = 0.0f, max_tau = 0.0f;
   for (long k = 0; k < 30000; ++k) {
     const float t = (float)k * 1e-4f;
     const float qr = 0.5f * sinf(t), dqr = 0.5f * cosf(t), ddqr = -qr;
     float ta, tb;
-    const unsigned sa = gpiftc_pendulum_f32_step(&a, &q, &qd, &qr, &dqr, &ddqr, &ta);
-    const unsigned sb = gpiftc_pendulum_f32_step(&b, &q, &qd, &qr, &dqr, &ddqr, &tb);
+    const unsigned sa = gpiftc_pendulum_f32_step(&a, &q, &dq, &qr, &dqr, &ddqr, &ta);
+    const unsigned sb = gpiftc_pendulum_f32_step(&b, &q, &dq, &qr, &dqr, &ddqr, &tb);
     CHECK(sa == sb);
     max_diff = fabsf(ta - tb) > max_diff ? fabsf(ta - tb) : max_diff;
     max_tau = fabsf(ta) > max_tau ? fabsf(ta) : max_tau;
-    q += 1e-4f * qd;  /* a synthetic measurement that drifts away from the nominal model */
-    qd += 1e-4f * (ta - 0.2f * q);
+    q += 1e-4f * dq;  /* a synthetic measurement that drifts away from the nominal model */
+    dq += 1e-4f * (ta - 0.2f * q);
   }
   printf("  init vs init_discrete, float, 30000 ticks: max |tau_a - tau_b| = %g (max |tau| %g)\n", max_diff, max_tau);
   CHECK(max_tau > 0.1f);
@@ -137,8 +137,8 @@ static void test_refused_configs(void) {
   CHECK(gpiftc_pendulum_f64_init(&c, &cfg) == GPIFTC_ERROR_PD_PLUS);
   CHECK(strstr(gpiftc_pendulum_f64_message(&c), "pd_plus.kp") != NULL);
   printf("  kp = -1: %s: %s\n", gpiftc_error_name(GPIFTC_ERROR_PD_PLUS), gpiftc_pendulum_f64_message(&c));
-  double q = 0.1, qd = 0.0, r = 0.2, tau = 5.0;
-  CHECK(gpiftc_pendulum_f64_step(&c, &q, &qd, &r, &qd, &qd, &tau) == GPIFTC_STEP_INVALID_CONTROLLER);
+  double q = 0.1, dq = 0.0, r = 0.2, tau = 5.0;
+  CHECK(gpiftc_pendulum_f64_step(&c, &q, &dq, &r, &dq, &dq, &tau) == GPIFTC_STEP_INVALID_CONTROLLER);
   CHECK(tau == 0.0);
 
   cfg = paper_f64();
@@ -188,21 +188,21 @@ static void test_tick_guards_reset_engage(void) {
   static gpiftc_pendulum_f64 c;
   const gpiftc_pendulum_f64_config cfg = paper_f64();
   CHECK(gpiftc_pendulum_f64_init(&c, &cfg) == GPIFTC_OK);
-  double q = 0.1, qd = 0.0, r = 0.0, z = 0.0, tau = 0.0, held = 0.0, nan_q = NAN;
-  CHECK((gpiftc_pendulum_f64_step(&c, &q, &qd, &r, &z, &z, &held) & GPIFTC_STEP_NON_FINITE_INPUT) == 0u);
-  const unsigned s = gpiftc_pendulum_f64_step(&c, &nan_q, &qd, &r, &z, &z, &tau);
+  double q = 0.1, dq = 0.0, r = 0.0, z = 0.0, tau = 0.0, held = 0.0, nan_q = NAN;
+  CHECK((gpiftc_pendulum_f64_step(&c, &q, &dq, &r, &z, &z, &held) & GPIFTC_STEP_NON_FINITE_INPUT) == 0u);
+  const unsigned s = gpiftc_pendulum_f64_step(&c, &nan_q, &dq, &r, &z, &z, &tau);
   CHECK((s & GPIFTC_STEP_NON_FINITE_INPUT) != 0u);
   CHECK(tau == held); /* the last torque is held */
-  CHECK(gpiftc_pendulum_f64_step(&c, NULL, &qd, &r, &z, &z, &tau) == GPIFTC_STEP_INVALID_CONTROLLER);
+  CHECK(gpiftc_pendulum_f64_step(&c, NULL, &dq, &r, &z, &z, &tau) == GPIFTC_STEP_INVALID_CONTROLLER);
 
   /* Disengaged, the FTC correction is gone: the torque is the inner PD+'s alone. */
   static gpiftc_pendulum_f64 inner;
   gpiftc_pendulum_f64_config cfg_inner = cfg;
   cfg_inner.ftc_enabled = 0;
   CHECK(gpiftc_pendulum_f64_init(&inner, &cfg_inner) == GPIFTC_OK);
-  double q0 = 0.0, qd0 = 0.0;
-  gpiftc_pendulum_f64_reset(&c, &q0, &qd0);
-  gpiftc_pendulum_f64_reset(&inner, &q0, &qd0);
+  double q0 = 0.0, dq0 = 0.0;
+  gpiftc_pendulum_f64_reset(&c, &q0, &dq0);
+  gpiftc_pendulum_f64_reset(&inner, &q0, &dq0);
   gpiftc_pendulum_f64_engage(&c, 0, 0.0);
   double ta = 0.0, tb = 0.0, diff = 0.0, zhat[1] = {0.0};
   for (int k = 0; k < 2000; ++k) {
@@ -254,13 +254,13 @@ static void test_arm(void) {
   cf.order = 3;
   CHECK(gpiftc_arm_f32_init(&af, &cf) == GPIFTC_OK);
   /* Regulation at rest under gravity: both scalars give the same torque (the gravity term). */
-  double qd0[2] = {0.3, -0.2}, z2[2] = {0, 0}, taud[2];
+  double dq0[2] = {0.3, -0.2}, z2[2] = {0, 0}, taud[2];
   float qf[2] = {0.3f, -0.2f}, zf[2] = {0, 0}, tauf[2];
-  gpiftc_arm_f64_reset(&ad, qd0, z2);
+  gpiftc_arm_f64_reset(&ad, dq0, z2);
   gpiftc_arm_f32_reset(&af, qf, zf);
   unsigned sd = 0, sf = 0;
   for (int k = 0; k < 100; ++k) {
-    sd |= gpiftc_arm_f64_step(&ad, qd0, z2, qd0, z2, z2, taud);
+    sd |= gpiftc_arm_f64_step(&ad, dq0, z2, dq0, z2, z2, taud);
     sf |= gpiftc_arm_f32_step(&af, qf, zf, qf, zf, zf, tauf);
   }
   printf("  arm at rest: tau = (%.6f, %.6f) double, (%.6f, %.6f) float\n", taud[0], taud[1], tauf[0], tauf[1]);

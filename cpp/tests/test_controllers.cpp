@@ -91,7 +91,7 @@ MechanicalState<double, N> closed_loop(const Plant& plant, Controller& ctl, cons
   x.q = ref.q.template cast<double>();
   double late = 0.0;
   for (long long k = 0; k < steps; ++k) {
-    const Vec<T, N> tau = ctl.output(x.q.template cast<T>(), x.qd.template cast<T>(), ref);
+    const Vec<T, N> tau = ctl.output(x.q.template cast<T>(), x.dq.template cast<T>(), ref);
     ctl.update(tau);
     gpiftc::integrate_step(Integrator::rk4, plant, x, Vec<double, N>((tau + fault).template cast<double>()), dt);
     if (k >= steps - steps / 10)
@@ -112,18 +112,18 @@ void test_pd_plus_law() {
   gpiftc::PdPlus<Model> pd(model, gains);
   CHECK(pd.is_valid());
   gpiftc::Reference<T, N> r;
-  Vec<T, N> q, qd;
+  Vec<T, N> q, dq;
   for (int i = 0; i < N; ++i) {
-    r.q(i) = T(0.3 + i), r.qd(i) = T(-0.7 + i), r.qdd(i) = T(2.0 - 3 * i);
-    q(i) = T(0.1 - i), qd(i) = T(0.4 * i - 0.2);
+    r.q(i) = T(0.3 + i), r.dq(i) = T(-0.7 + i), r.ddq(i) = T(2.0 - 3 * i);
+    q(i) = T(0.1 - i), dq(i) = T(0.4 * i - 0.2);
   }
   // τ = Kp (r − q) + Kv (ṙ − q̇) + H(q) r̈ + C(q, q̇) ṙ + g(q); no friction compensation.
-  const Vec<T, N> expected = gains.kp.cwiseProduct(r.q - q) + gains.kv.cwiseProduct(r.qd - qd) + model.inertia(q) * r.qdd +
-                             model.coriolis(q, qd, r.qd) + model.gravity(q);
-  const Vec<T, N> tau = pd.output(q, qd, r);
+  const Vec<T, N> expected = gains.kp.cwiseProduct(r.q - q) + gains.kv.cwiseProduct(r.dq - dq) + model.inertia(q) * r.ddq +
+                             model.coriolis(q, dq, r.dq) + model.gravity(q);
+  const Vec<T, N> tau = pd.output(q, dq, r);
   CHECK((tau - expected).cwiseAbs().maxCoeff() <= (is_float<T>() ? 1e-5 : 1e-13) * expected.cwiseAbs().maxCoeff());
   pd.update(tau);  // static: no state
-  CHECK(pd.output(q, qd, r) == tau);
+  CHECK(pd.output(q, dq, r) == tau);
 }
 
 /// PD+ at rest on a constant reference with a constant actuator fault f: K_p (r − q) + f = 0,
@@ -156,7 +156,7 @@ void test_pd_plus_fault_steady_state() {
       } else {
         CHECK(std::fabs(err) <= 0.01 * double(f.cwiseAbs().maxCoeff() / gains.kp.minCoeff()));
       }
-      CHECK(std::fabs(double(x.qd(i))) < 1e-4);
+      CHECK(std::fabs(double(x.dq(i))) < 1e-4);
     }
   }
 }
@@ -198,7 +198,7 @@ void test_pd_plus_fault_via_simulate() {
   const size_t last = trace.t.size() - 1;
   for (int i = 0; i < N; ++i) {
     const double expected = double(sc.actuator_fault.magnitude(i)) / double(gains.kp(i));
-    CHECK_NEAR(trace.error[last * N + size_t(i)], expected, 0.01 * std::fabs(expected));
+    CHECK_NEAR(trace.tracking_error[last * N + size_t(i)], expected, 0.01 * std::fabs(expected));
     CHECK(trace.tau_ftc[last * N + size_t(i)] == 0.0);
   }
   // ... and it is the loop run by hand: trace row `last` is the state after last·decimation steps.
@@ -222,18 +222,18 @@ void test_gpi_law_and_tick_order() {
   const double tol = is_float<T>() ? 1e-4 : 1e-12;
   double worst = 0.0;
   for (int k = 0; k < 200; ++k) {
-    Vec<T, N> q, qd;
+    Vec<T, N> q, dq;
     gpiftc::Reference<T, N> r;
     for (int i = 0; i < N; ++i) {
-      q(i) = T(0.5 * std::sin(0.05 * k + i)), qd(i) = T(std::cos(0.05 * k));
-      r.q(i) = T(0.4 * std::sin(0.05 * k)), r.qd(i) = T(3), r.qdd(i) = T(-5);
+      q(i) = T(0.5 * std::sin(0.05 * k + i)), dq(i) = T(std::cos(0.05 * k));
+      r.q(i) = T(0.4 * std::sin(0.05 * k)), r.dq(i) = T(3), r.ddq(i) = T(-5);
     }
     // eq. (3): v = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ with the estimates from data up to k−1; τ = H(q) v.
     const Vec<T, N> e = q - r.q;
     const Vec<T, N> v = -T(2) * g.zeta.cwiseProduct(g.omega_n).cwiseProduct(obs.e2()) -
                         g.omega_n.cwiseProduct(g.omega_n).cwiseProduct(e) - obs.z(1);
     const Vec<T, N> expected = model.inertia(q) * v;
-    const Vec<T, N> tau = ctl.output(q, qd, r);
+    const Vec<T, N> tau = ctl.output(q, dq, r);
     worst = std::max(worst, double((tau - expected).cwiseAbs().maxCoeff()) / (1.0 + double(expected.cwiseAbs().maxCoeff())));
     ctl.update(tau);
     obs.update(e, v);  // "commanded": u = v
@@ -247,9 +247,9 @@ void test_gpi_law_and_tick_order() {
   g.observer_input = gpiftc::ObserverInput::applied;
   gpiftc::GpiController<Model> app(model, g, 1e-3);
   gpiftc::GpiObserver<T, N> obs2(g.observer, 1e-3, g.discretization);
-  const Vec<T, N> q = Vec<T, N>::Constant(T(0.2)), qd = Vec<T, N>::Zero();
+  const Vec<T, N> q = Vec<T, N>::Constant(T(0.2)), dq = Vec<T, N>::Zero();
   gpiftc::Reference<T, N> r;
-  const Vec<T, N> tau = app.output(q, qd, r);
+  const Vec<T, N> tau = app.output(q, dq, r);
   const Vec<T, N> clipped = tau * T(0.25);  // pretend saturation cut it
   app.update(clipped);
   obs2.update(Vec<T, N>(q - r.q), gpiftc::solve_inertia(model, q, clipped));
@@ -284,7 +284,7 @@ void test_gpi_rejects_constant_fault() {
       CHECK(gpiftc::all_finite(x.q));
       // ẑ₁ estimates the lumped perturbation ë − v = H⁻¹ (f − g(q) − B q̇) (constant at rest).
       const Vec<double, N> fd = f.template cast<double>();
-      const Vec<double, N> zexp = gpiftc::solve_inertia(plant, x.q, Vec<double, N>(fd - plant.gravity(x.q) - plant.friction(x.qd)));
+      const Vec<double, N> zexp = gpiftc::solve_inertia(plant, x.q, Vec<double, N>(fd - plant.gravity(x.q) - plant.friction(x.dq)));
       CHECK((ctl.observer().z(1).template cast<double>() - zexp).cwiseAbs().maxCoeff() <= 1e-3 * zexp.cwiseAbs().maxCoeff());
     }
   }

@@ -19,8 +19,8 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 bool traces_identical(const gpiftc::Trace& a, const gpiftc::Trace& b) {
-  return a.n == b.n && same_bits(a.t, b.t) && same_bits(a.q, b.q) && same_bits(a.qd, b.qd) && same_bits(a.q_d, b.q_d) &&
-         same_bits(a.q_n, b.q_n) && same_bits(a.error, b.error) && same_bits(a.tau_cmd, b.tau_cmd) &&
+  return a.n == b.n && same_bits(a.t, b.t) && same_bits(a.q, b.q) && same_bits(a.dq, b.dq) && same_bits(a.q_d, b.q_d) &&
+         same_bits(a.q_n, b.q_n) && same_bits(a.tracking_error, b.tracking_error) && same_bits(a.tau_cmd, b.tau_cmd) &&
          same_bits(a.tau_applied, b.tau_applied) && same_bits(a.tau_ftc, b.tau_ftc) && same_bits(a.zhat1, b.zhat1) &&
          a.alarm == b.alarm;
 }

@@ -42,12 +42,12 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
   const double dt = 1e-3;
   const long long ticks = 3000;
   const auto ref_arrays = N == 1 ? scenarios::paper_reference(ticks, dt) : scenarios::arm_reference(ticks, dt);
-  const V q0 = scenarios::reference_row<T, N>(ref_arrays, 0).q, qd0 = scenarios::reference_row<T, N>(ref_arrays, 0).qd;
+  const V q0 = scenarios::reference_row<T, N>(ref_arrays, 0).q, dq0 = scenarios::reference_row<T, N>(ref_arrays, 0).dq;
 
   gpiftc::FtcController<Model, Inner> ctl(model, inner, gains, sat, dt, Integrator::rk4, ftc_enabled);
-  ctl.reset(q0, qd0);
+  ctl.reset(q0, dq0);
   gpiftc::NominalModel<Model, Inner> nominal(model, inner, sat, T(dt), Integrator::rk4);
-  nominal.reset(q0, qd0);
+  nominal.reset(q0, dq0);
   Inner in = inner;
   in.reset();
   gpiftc::GpiObserver<T, N> obs(gains.observer, dt, gains.discretization);
@@ -62,13 +62,13 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
     const auto ref = scenarios::reference_row<T, N>(ref_arrays, k);
     // 2. nominal model output, then it advances
     const gpiftc::NominalOutput<T, N> n = nominal.step(ref);
-    V q, qd;
+    V q, dq;
     for (int i = 0; i < N; ++i) {
       q(i) = n.q(i) + T(0.004 * std::sin(0.011 * double(k) + i) + 0.0015 * std::cos(0.13 * double(k)));
-      qd(i) = n.qd(i) + T(0.05 * std::cos(0.011 * double(k) - i));
+      dq(i) = n.dq(i) + T(0.05 * std::cos(0.011 * double(k) - i));
     }
     CHECK(ctl.time() == double(k) * dt || std::fabs(ctl.time() - double(k) * dt) < 1e-12);
-    const gpiftc::ControlOutput<T, N> out = ctl.step(q, qd, ref);
+    const gpiftc::ControlOutput<T, N> out = ctl.step(q, dq, ref);
 
     // 3.–4. e = q − q_n (prefiltered if asked for); w from the prior estimates; τ_FTC = H(q) w
     const V e = pf.apply(V(q - n.q));
@@ -81,9 +81,9 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
     if (ftc_enabled && gains.injection == gpiftc::Injection::reference) {
       gpiftc::Reference<T, N> shifted = ref;
       shifted.q += tau_ftc;
-      tau = in.output(q, qd, shifted);
+      tau = in.output(q, dq, shifted);
     } else {
-      tau = in.output(q, qd, ref) + tau_ftc;
+      tau = in.output(q, dq, ref) + tau_ftc;
     }
     // 6.–9.
     const V applied = sat.apply(tau);
@@ -95,7 +95,7 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
       alarm = det.check(zhat1, k, dt);
     }
 
-    worst = std::max({worst, rel_diff(out.q_nominal, n.q), rel_diff(out.tau_nominal, n.tau), rel_diff(out.error, e),
+    worst = std::max({worst, rel_diff(out.q_nominal, n.q), rel_diff(out.tau_nominal, n.tau), rel_diff(out.nominal_error, e),
                       rel_diff(out.tau_ftc, tau_ftc), rel_diff(out.tau_commanded, tau), rel_diff(out.tau_applied, applied)});
     if (ftc_enabled) worst = std::max(worst, rel_diff(out.zhat1, zhat1));
     const bool sat_flag = (out.status & gpiftc::step_saturated) != 0;
@@ -118,11 +118,11 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
     if (det.has_alarmed()) CHECK(ctl.detector().first_alarm_time() == det.first_alarm_time());
   }
   // reset() goes back to time 0 with zero observers and the nominal model at the given state.
-  ctl.reset(q0, qd0);
+  ctl.reset(q0, dq0);
   CHECK(ctl.time() == 0.0);
   CHECK(ctl.law().observer().state().cwiseAbs().maxCoeff() == T(0));
   CHECK(!ctl.detector().has_alarmed());
-  const auto& first = ctl.step(q0, qd0, scenarios::reference_row<T, N>(ref_arrays, 0));
+  const auto& first = ctl.step(q0, dq0, scenarios::reference_row<T, N>(ref_arrays, 0));
   CHECK(first.q_nominal == q0);
 }
 
@@ -187,7 +187,7 @@ double max_abs_after(const gpiftc::Trace& tr, double t0, int joint = -1) {
   for (size_t k = 0; k < tr.t.size(); ++k) {
     if (tr.t[k] < t0) continue;
     for (int i = 0; i < tr.n; ++i)
-      if (joint < 0 || joint == i) m = std::max(m, std::fabs(tr.error[k * size_t(tr.n) + size_t(i)]));
+      if (joint < 0 || joint == i) m = std::max(m, std::fabs(tr.tracking_error[k * size_t(tr.n) + size_t(i)]));
   }
   return m;
 }
@@ -200,12 +200,12 @@ bool traces_identical_before(const gpiftc::Trace& a, const gpiftc::Trace& b, dou
   auto same = [&](const std::vector<double>& x, const std::vector<double>& y) {
     return x.size() >= n && y.size() >= n && std::memcmp(x.data(), y.data(), n * sizeof(double)) == 0;
   };
-  return same(a.q, b.q) && same(a.qd, b.qd) && same(a.tau_cmd, b.tau_cmd) && same(a.tau_applied, b.tau_applied) &&
+  return same(a.q, b.q) && same(a.dq, b.dq) && same(a.tau_cmd, b.tau_cmd) && same(a.tau_applied, b.tau_applied) &&
          same(a.tau_ftc, b.tau_ftc) && same(a.zhat1, b.zhat1) && same(a.q_n, b.q_n);
 }
 
 bool traces_identical(const gpiftc::Trace& a, const gpiftc::Trace& b) {
-  return a.t == b.t && a.q == b.q && a.qd == b.qd && a.q_d == b.q_d && a.q_n == b.q_n && a.error == b.error &&
+  return a.t == b.t && a.q == b.q && a.dq == b.dq && a.q_d == b.q_d && a.q_n == b.q_n && a.tracking_error == b.tracking_error &&
          a.tau_cmd == b.tau_cmd && a.tau_applied == b.tau_applied && a.tau_ftc == b.tau_ftc && a.zhat1 == b.zhat1 &&
          a.alarm == b.alarm;
 }
@@ -289,7 +289,7 @@ void test_paper_scenario() {
 
   // The trace records what the docs list, at every tick.
   CHECK(tr_ftc.q_d[123] == ref.q[123] && tr_ftc.t[123] == 123 * dt);
-  CHECK(tr_ftc.error[5000] == tr_ftc.q[5000] - tr_ftc.q_d[5000]);
+  CHECK(tr_ftc.tracking_error[5000] == tr_ftc.q[5000] - tr_ftc.q_d[5000]);
   double applied_max = 0.0;
   for (double v : tr_ftc.tau_applied) applied_max = std::max(applied_max, std::fabs(v));
   CHECK(applied_max <= 4.48);
@@ -389,19 +389,19 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
   const double dt = 1e-4;
   const auto ref = N == 1 ? scenarios::paper_reference(3000, dt) : scenarios::arm_reference(3000, dt);
   Ctl a(model, inner, gpiftc::FtcGains<T, N>(), sat, dt);
-  const V q0 = scenarios::reference_row<T, N>(ref, 0).q, qd0 = scenarios::reference_row<T, N>(ref, 0).qd;
-  a.reset(q0, qd0);
+  const V q0 = scenarios::reference_row<T, N>(ref, 0).q, dq0 = scenarios::reference_row<T, N>(ref, 0).dq;
+  a.reset(q0, dq0);
   Ctl b = a;  // twin that always gets valid data
   gpiftc::MechanicalState<T, N> x;
   x.q = q0;
-  x.qd = qd0;
+  x.dq = dq0;
   V fault = V::Constant(T(0.5));  // so that τ_FTC and ẑ₁ are non-trivial
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
   V last_applied = V::Zero();
   int bad_ticks = 0, held = 0, untouched = 0, nominal_same = 0, finite = 0, safe_output = 0;
   for (long long k = 0; k < 3000; ++k) {
     const auto r = scenarios::reference_row<T, N>(ref, k);
-    V qm = x.q, qdm = x.qd;
+    V qm = x.q, qdm = x.dq;
     auto rm = r;
     const int kind = (k >= 1000 && k % 97 == 0) ? int((k / 97) % 5) + 1 : 0;
     switch (kind) {
@@ -414,7 +414,7 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
     }
     const auto outer_before = a.law().observer().state();
     const gpiftc::ControlOutput<T, N> oa = a.step(qm, qdm, rm);
-    const gpiftc::ControlOutput<T, N> ob = b.step(x.q, x.qd, r);
+    const gpiftc::ControlOutput<T, N> ob = b.step(x.q, x.dq, r);
     if (kind != 0) {
       ++bad_ticks;
       if ((oa.status & gpiftc::step_non_finite_input) && same_bits(oa.tau_applied, last_applied)) ++held;
@@ -437,7 +437,7 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
   CHECK(safe_output == bad_ticks);
   CHECK(nominal_same == bad_ticks);
   CHECK(finite == 3000);
-  CHECK(gpiftc::all_finite(x.q) && gpiftc::all_finite(x.qd));
+  CHECK(gpiftc::all_finite(x.q) && gpiftc::all_finite(x.dq));
 }
 
 /// FTC around a GPI inner controller (ζ = 2, ωₙ = 20) on the pendulum, at rest, dt = 1e-4.
@@ -489,17 +489,17 @@ void test_non_finite_reference() {
   gpiftc::FtcController<Model, Inner> c(model, Inner(model, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(),
                                         gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), dt);
   const auto r0 = scenarios::reference_row<double, 1>(ref, 0);
-  c.reset(r0.q, r0.qd);
+  c.reset(r0.q, r0.dq);
   gpiftc::MechanicalState<double, 1> x;
   x.q = r0.q;
-  x.qd = r0.qd;
+  x.dq = r0.dq;
   Vec<double, 1> last = Vec<double, 1>::Zero();
   int diverged_after = 0, non_finite_torque = 0, non_finite_nominal = 0;
   bool held = false;
   for (long long k = 0; k < 2000; ++k) {
     auto r = scenarios::reference_row<double, 1>(ref, k);
     if (k == 1000) r.q(0) = std::numeric_limits<double>::quiet_NaN();
-    const auto& o = c.step(x.q, x.qd, r);
+    const auto& o = c.step(x.q, x.dq, r);
     if (k == 1000) held = (o.status & gpiftc::step_non_finite_input) && same_bits(o.tau_applied, last);
     if (k > 1000 && (o.status & (gpiftc::step_diverged | gpiftc::step_non_finite_input))) ++diverged_after;
     if (!gpiftc::all_finite(o.tau_applied)) ++non_finite_torque;

@@ -100,17 +100,17 @@ void test_non_finite_nominal_state_is_not_a_bad_input() {
   Ctl c = paper_controller();
   c.reset(V1::Constant(0.0), V1::Zero());
   gpiftc::Reference<double, 1> r;
-  const V1 q = V1::Constant(0.01), qd = V1::Zero();
-  const auto& ok = c.step_with_nominal(q, qd, r, V1::Zero(), V1::Zero());
+  const V1 q = V1::Constant(0.01), dq = V1::Zero();
+  const auto& ok = c.step_with_nominal(q, dq, r, V1::Zero(), V1::Zero());
   CHECK((ok.status & ~unsigned(gpiftc::step_saturated)) == gpiftc::step_ok);
   const V1 last = ok.tau_applied;
   // Supplied q_n / τ_n are the nominal model's state: a NaN there is a state fault, not an input.
-  const auto& bad = c.step_with_nominal(q, qd, r, V1::Constant(kNan), V1::Zero());
+  const auto& bad = c.step_with_nominal(q, dq, r, V1::Constant(kNan), V1::Zero());
   CHECK(bad.status == gpiftc::step_non_finite_state);
   CHECK(bad.tau_applied(0) == last(0));
-  CHECK(c.step_with_nominal(q, qd, r, V1::Zero(), V1::Constant(kInf)).status == gpiftc::step_non_finite_state);
+  CHECK(c.step_with_nominal(q, dq, r, V1::Zero(), V1::Constant(kInf)).status == gpiftc::step_non_finite_state);
   // Both at once: both bits.
-  CHECK(c.step_with_nominal(V1::Constant(kNan), qd, r, V1::Constant(kNan), V1::Zero()).status ==
+  CHECK(c.step_with_nominal(V1::Constant(kNan), dq, r, V1::Constant(kNan), V1::Zero()).status ==
         (gpiftc::step_non_finite_input | gpiftc::step_non_finite_state));
 }
 
@@ -179,17 +179,17 @@ GlitchRun run_with_glitch(const Glitch& glitch, const gpiftc::Plausibility<doubl
   const auto ref = scenarios::paper_reference(steps, 1e-4);
   Ctl c = paper_controller(1e-4, plaus);
   const auto r0 = scenarios::reference_row<double, 1>(ref, 0);
-  c.reset(r0.q, r0.qd);
+  c.reset(r0.q, r0.dq);
   gpiftc::MechanicalState<double, 1> x;
   x.q = r0.q;
-  x.qd = r0.qd;
+  x.dq = r0.dq;
   const M plant;
   GlitchRun g;
   for (long long k = 0; k < steps; ++k) {
     const auto r = scenarios::reference_row<double, 1>(ref, k);
-    V1 q = x.q, qd = x.qd;
-    if (k == glitch.at) (glitch.on_q ? q : qd)(0) = glitch.value;
-    const auto& out = c.step(q, qd, r);
+    V1 q = x.q, dq = x.dq;
+    if (k == glitch.at) (glitch.on_q ? q : dq)(0) = glitch.value;
+    const auto& out = c.step(q, dq, r);
     g.error_deg.push_back((x.q(0) - r.q(0)) * 180.0 / scenarios::kPi);
     g.zhat1.push_back(out.zhat1(0));
     g.tau.push_back(out.tau_applied(0));
@@ -265,7 +265,7 @@ void test_a_non_finite_reset_is_refused() {
   const auto& held = c.step(V1::Zero(), V1::Zero(), r);
   CHECK(held.status == gpiftc::step_invalid_controller && held.tau_applied(0) == 0.0);
   CHECK(!c.reset(V1::Zero(), V1::Constant(-kInf)));
-  CHECK_CONTAINS(c.reset_status().message, "qd0[0]");
+  CHECK_CONTAINS(c.reset_status().message, "dq0[0]");
   CHECK(c.reset(V1::Constant(0.2), V1::Zero()));
   CHECK(c.is_valid() && c.reset_status().ok);
   const auto& ok = c.step(V1::Constant(0.2), V1::Zero(), r);
@@ -329,8 +329,8 @@ void test_trace_bytes_is_what_a_trace_takes() {
     Ctl c = paper_controller();
     gpiftc::Trace trace;
     (void)gpiftc::simulate(c, M(), sc, ref.table(), &trace);
-    double bytes = double(trace.t.size() + trace.q.size() + trace.qd.size() + trace.q_d.size() + trace.q_n.size() +
-                          trace.error.size() + trace.tau_cmd.size() + trace.tau_applied.size() + trace.tau_ftc.size() +
+    double bytes = double(trace.t.size() + trace.q.size() + trace.dq.size() + trace.q_d.size() + trace.q_n.size() +
+                          trace.tracking_error.size() + trace.tau_cmd.size() + trace.tau_applied.size() + trace.tau_ftc.size() +
                           trace.zhat1.size()) *
                        sizeof(double) +
                    double(trace.alarm.size());

@@ -56,28 +56,28 @@ void test_faulty_plant_composes(int parameter_index, Integrator integrator, cons
   CHECK(block.faulty_plant().parameter(parameter_index) == faulty.parameter(parameter_index));
   CHECK(block.faults().onset() == double(T(0.02)));  // the earliest: the actuator fault
 
-  const V q0 = V::Constant(T(0.2)), qd0 = V::Constant(T(-0.1));
+  const V q0 = V::Constant(T(0.2)), dq0 = V::Constant(T(-0.1));
   gpiftc::MechanicalState<T, N> x;
   int mismatches = 0;
   for (int pass = 0; pass < 2; ++pass) {  // the second pass after reset(): the same sequence
-    block.reset(q0, qd0);
+    block.reset(q0, dq0);
     x.q = q0;
-    x.qd = qd0;
+    x.dq = dq0;
     gpiftc::NormalSource normal(42);
     for (long long k = 0; k < 60; ++k) {
       const double t = double(k) * dt;
       const T tt = T(t);
       V q_meas = x.q + faults.sensor.position_offset(tt);
-      const V qd_meas = x.qd + faults.sensor.velocity_offset(tt);
+      const V qd_meas = x.dq + faults.sensor.velocity_offset(tt);
       for (int i = 0; i < N; ++i) q_meas(i) += T(faults.noise_std(i) * normal.next());
       const auto& m = block.measure(t);
-      if (!same_bits(m.q, q_meas) || !same_bits(m.qd, qd_meas)) ++mismatches;
+      if (!same_bits(m.q, q_meas) || !same_bits(m.dq, qd_meas)) ++mismatches;
 
       const V tau = V::Constant(T(0.3) * std::sin(T(k)));
       const V tau_plant = tau + faults.actuator.value(tt) + faults.disturbance.value(tt);
       gpiftc::integrate_step(integrator, t >= double(faults.parameter.onset) ? faulty : plant, x, tau_plant, T(dt));
       if (!same_bits(block.advance(t, tau), tau_plant)) ++mismatches;
-      if (!same_bits(block.state().q, x.q) || !same_bits(block.state().qd, x.qd)) ++mismatches;
+      if (!same_bits(block.state().q, x.q) || !same_bits(block.state().dq, x.dq)) ++mismatches;
     }
   }
   CHECK(mismatches == 0);
@@ -93,7 +93,7 @@ void test_faulty_plant_without_faults() {
   gpiftc::MechanicalState<double, 1> x;
   x.q(0) = 0.5;
   for (int k = 0; k < 10; ++k) {
-    CHECK(block.measure(k * 1e-3).q(0) == x.q(0) && block.measure(k * 1e-3).qd(0) == x.qd(0));
+    CHECK(block.measure(k * 1e-3).q(0) == x.q(0) && block.measure(k * 1e-3).dq(0) == x.dq(0));
     gpiftc::rk4_step(plant, x, Vec<double, 1>::Constant(0.1), 1e-3);
     CHECK(block.advance(k * 1e-3, Vec<double, 1>::Constant(0.1))(0) == 0.1);
     CHECK(block.state().q(0) == x.q(0));

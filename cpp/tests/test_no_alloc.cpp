@@ -183,10 +183,10 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
   const long long steps = 10000;
   const auto r0 = scenarios::reference_row<T, N>(ref, 0);
-  ctl.reset(r0.q, r0.qd);
+  ctl.reset(r0.q, r0.dq);
   gpiftc::MechanicalState<T, N> x;
   x.q = r0.q;
-  x.qd = r0.qd;
+  x.dq = r0.dq;
   gpiftc::ActuatorFault<T, N> fault;
   fault.shape = gpiftc::FaultShape::step;
   fault.magnitude = V::Constant(T(0.3));
@@ -194,7 +194,7 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
   // Warm-up outside the counted region (nothing lazily allocated should exist, but be fair).
   {
     auto c2 = ctl;
-    c2.step(r0.q, r0.qd, r0);
+    c2.step(r0.q, r0.dq, r0);
   }
   LoopResult res;
   Region region;
@@ -202,7 +202,7 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
   for (long long k = 0; k < steps; ++k) {
     try {
       const auto r = scenarios::reference_row<T, N>(ref, k);
-      V qm = x.q, qdm = x.qd;
+      V qm = x.q, qdm = x.dq;
       if (k % 1000 == 999) qm(0) = nan;
       if (k % 1000 == 499) qdm(N - 1) = inf;
       if (k % 1000 == 249) qm(N - 1) = T(1e6);
@@ -242,7 +242,7 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   gpiftc::Scenario<typename Model::Scalar, N> sc;
   sc.steps = 10000;
   sc.q0 = scenarios::reference_row<typename Model::Scalar, N>(ref, 0).q;
-  sc.qd0 = scenarios::reference_row<typename Model::Scalar, N>(ref, 0).qd;
+  sc.dq0 = scenarios::reference_row<typename Model::Scalar, N>(ref, 0).dq;
   gpiftc::run_nominal(model, inner, sat, sc, ref.table(), qn, taun);
   for (bool table : {false, true}) {
     const LoopResult r = run_loop(ctl, model, ref, table, qn, taun);
@@ -292,7 +292,7 @@ void check_loop_blocks_no_alloc(int parameter_index, const char* name) {
     try {
       const double t = double(k) * 1e-4;
       const auto& m = plant.measure(t);
-      u.tau_commanded = V(-T(2) * m.q - T(0.5) * m.qd);
+      u.tau_commanded = V(-T(2) * m.q - T(0.5) * m.dq);
       u.tau_applied = u.tau_commanded;
       monitor.observe(t, plant.state().q, V::Zero(), u);
       if (!gpiftc::all_finite(plant.advance(t, u.tau_applied))) ++non_finite;

@@ -20,12 +20,12 @@ using gpiftc::PlanarArm;
 using gpiftc::Vec;
 
 template <class Model>
-MechanicalState<typename Model::Scalar, Model::dof> state(double q0, double qd0) {
+MechanicalState<typename Model::Scalar, Model::dof> state(double q0, double dq0) {
   using T = typename Model::Scalar;
   MechanicalState<T, Model::dof> x;
   for (int i = 0; i < Model::dof; ++i) {
     x.q(i) = T(q0 * (1.0 - 0.6 * i));
-    x.qd(i) = T(qd0 * (1.0 + 0.5 * i));
+    x.dq(i) = T(dq0 * (1.0 + 0.5 * i));
   }
   return x;
 }
@@ -42,7 +42,7 @@ MechanicalState<typename Model::Scalar, Model::dof> run(const Model& model, Inte
 
 template <class T, int N>
 double dist(const MechanicalState<T, N>& a, const MechanicalState<T, N>& b) {
-  return std::max(double((a.q - b.q).cwiseAbs().maxCoeff()), double((a.qd - b.qd).cwiseAbs().maxCoeff()));
+  return std::max(double((a.q - b.q).cwiseAbs().maxCoeff()), double((a.dq - b.dq).cwiseAbs().maxCoeff()));
 }
 
 // ------------------------------------------------------------------ formulas of the docs
@@ -67,9 +67,9 @@ void test_pendulum_formulas() {
   CHECK(model.friction(Vec<T, 1>(T(0)))(0) == T(0));  // sign(0) = 0
   CHECK(gpiftc::sign(T(0)) == T(0) && gpiftc::sign(T(-3)) == T(-1) && gpiftc::sign(T(0.1)) == T(1));
   // q̈ = H⁻¹ (τ − g − friction)
-  const Vec<T, 1> q(T(0.4)), qd(T(-0.8)), tau(T(0.7));
-  const double qdd = (0.7 - gg * std::sin(double(T(0.4))) - (0.05 * -0.8 - 0.02)) / h;
-  CHECK_NEAR(gpiftc::acceleration(model, q, qd, tau)(0), qdd, 10 * tol * std::fabs(qdd));
+  const Vec<T, 1> q(T(0.4)), dq(T(-0.8)), tau(T(0.7));
+  const double ddq = (0.7 - gg * std::sin(double(T(0.4))) - (0.05 * -0.8 - 0.02)) / h;
+  CHECK_NEAR(gpiftc::acceleration(model, q, dq, tau)(0), ddq, 10 * tol * std::fabs(ddq));
   // The paper's numbers (§4.1) are the defaults.
   const Pendulum<T> paper;
   CHECK(paper.parameters().L == T(0.24) && paper.parameters().N == T(26) && paper.parameters().J == T(0.0079));
@@ -87,8 +87,8 @@ void test_arm_formulas() {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   for (int trial = 0; trial < 50; ++trial) {
-    const Vec<T, 2> q(T(u(rng)), T(u(rng))), qd(T(u(rng)), T(u(rng))), v(T(u(rng)), T(u(rng)));
-    const double q1 = double(q(0)), q2 = double(q(1)), w1 = double(qd(0)), w2 = double(qd(1));
+    const Vec<T, 2> q(T(u(rng)), T(u(rng))), dq(T(u(rng)), T(u(rng))), v(T(u(rng)), T(u(rng)));
+    const double q1 = double(q(0)), q2 = double(q(1)), w1 = double(dq(0)), w2 = double(dq(1));
     const double c2 = std::cos(q2), hh = m2 * l1 * lc2 * std::sin(q2);
     const double H11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2) + I1 + I2;
     const double H12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + I2, H22 = m2 * lc2 * lc2 + I2;
@@ -98,7 +98,7 @@ void test_arm_formulas() {
     CHECK_NEAR(H(1, 0), H12, tol * H11);
     CHECK_NEAR(H(1, 1), H22, tol * H11);
     // C(q, q̇) = [[-h q̇2, -h (q̇1 + q̇2)], [h q̇1, 0]] applied to v
-    const auto cv = arm.coriolis(q, qd, v);
+    const auto cv = arm.coriolis(q, dq, v);
     const double cv1 = -hh * w2 * double(v(0)) - hh * (w1 + w2) * double(v(1)), cv2 = hh * w1 * double(v(0));
     CHECK_NEAR(cv(0), cv1, tol * 10);
     CHECK_NEAR(cv(1), cv2, tol * 10);
@@ -117,13 +117,13 @@ void test_arm_formulas() {
   const auto f0 = fr.friction(Vec<T, 2>(T(0), T(0)));
   CHECK(f0(0) == T(0) && f0(1) == T(0));
   // acceleration = H⁻¹ (τ − C q̇ − g − f), solved by hand (Cramer)
-  const Vec<T, 2> q(T(0.3), T(-0.9)), qd(T(1.1), T(-0.4)), tau(T(2.0), T(-0.5));
-  const Vec<T, 2> rhs = tau - fr.coriolis(q, qd, qd) - fr.gravity(q) - fr.friction(qd);
+  const Vec<T, 2> q(T(0.3), T(-0.9)), dq(T(1.1), T(-0.4)), tau(T(2.0), T(-0.5));
+  const Vec<T, 2> rhs = tau - fr.coriolis(q, dq, dq) - fr.gravity(q) - fr.friction(dq);
   const auto H = fr.inertia(q);
   const double det = double(H(0, 0)) * double(H(1, 1)) - double(H(0, 1)) * double(H(1, 0));
   const double a1 = (double(H(1, 1)) * double(rhs(0)) - double(H(0, 1)) * double(rhs(1))) / det;
   const double a2 = (double(H(0, 0)) * double(rhs(1)) - double(H(1, 0)) * double(rhs(0))) / det;
-  const auto acc = gpiftc::acceleration(fr, q, qd, tau);
+  const auto acc = gpiftc::acceleration(fr, q, dq, tau);
   CHECK_NEAR(acc(0), a1, (is_float<T>() ? 1e-4 : 1e-11) * std::max(1.0, std::fabs(a1)));
   CHECK_NEAR(acc(1), a2, (is_float<T>() ? 1e-4 : 1e-11) * std::max(1.0, std::fabs(a2)));
 }
@@ -161,10 +161,10 @@ void test_arm_inertia_spd() {
 
 /// C(q, q̇) as a matrix from the model's C(q, q̇) v.
 template <class Model>
-Eigen::Matrix2d coriolis_matrix(const Model& m, const Eigen::Vector2d& q, const Eigen::Vector2d& qd) {
+Eigen::Matrix2d coriolis_matrix(const Model& m, const Eigen::Vector2d& q, const Eigen::Vector2d& dq) {
   Eigen::Matrix2d c;
-  c.col(0) = m.coriolis(q, qd, Eigen::Vector2d(1, 0));
-  c.col(1) = m.coriolis(q, qd, Eigen::Vector2d(0, 1));
+  c.col(0) = m.coriolis(q, dq, Eigen::Vector2d(1, 0));
+  c.col(1) = m.coriolis(q, dq, Eigen::Vector2d(0, 1));
   return c;
 }
 
@@ -175,7 +175,7 @@ void test_arm_christoffel_and_skew() {
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   double worst_c = 0.0;
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::Vector2d q(u(rng), u(rng)), qd(u(rng), u(rng));
+    const Eigen::Vector2d q(u(rng), u(rng)), dq(u(rng), u(rng));
     const double h = 1e-6;
     Eigen::Matrix2d dH[2];
     for (int i = 0; i < 2; ++i) {
@@ -186,15 +186,15 @@ void test_arm_christoffel_and_skew() {
     Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
     for (int k = 0; k < 2; ++k)
       for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) c(k, j) += 0.5 * (dH[i](k, j) + dH[j](k, i) - dH[k](i, j)) * qd(i);
-    worst_c = std::max(worst_c, (c - coriolis_matrix(arm, q, qd)).cwiseAbs().maxCoeff());
+        for (int i = 0; i < 2; ++i) c(k, j) += 0.5 * (dH[i](k, j) + dH[j](k, i) - dH[k](i, j)) * dq(i);
+    worst_c = std::max(worst_c, (c - coriolis_matrix(arm, q, dq)).cwiseAbs().maxCoeff());
   }
   CHECK(worst_c < 1e-8);
 
   // (b) Ḣ − 2C is skew-symmetric along a trajectory; Ḣ by central differences of H(q(t)).
   MechanicalState<double, 2> x;
   x.q << 0.5, -1.0;
-  x.qd << 2.0, -3.0;
+  x.dq << 2.0, -3.0;
   const double dt = 1e-4;
   const Eigen::Vector2d tau(1.0, -0.3);
   MechanicalState<double, 2> prev = x;
@@ -206,12 +206,12 @@ void test_arm_christoffel_and_skew() {
     gpiftc::rk4_step(arm, next, tau, dt);
     if (k % 500 == 0) {
       const Eigen::Matrix2d hdot = (arm.inertia(next.q) - arm.inertia(prev.q)) / (2 * dt);
-      const Eigen::Matrix2d n = hdot - 2.0 * coriolis_matrix(arm, x.q, x.qd);
+      const Eigen::Matrix2d n = hdot - 2.0 * coriolis_matrix(arm, x.q, x.dq);
       const double scale = std::max(1.0, n.cwiseAbs().maxCoeff());
       worst_sym = std::max(worst_sym, (n + n.transpose()).cwiseAbs().maxCoeff() / scale);
       const Eigen::Vector2d v(u(r2), u(r2));
       worst_quad = std::max(worst_quad, std::fabs(v.dot(n * v)) / (scale * v.squaredNorm()));
-      if (std::fabs(x.qd(0)) + std::fabs(x.qd(1)) > 0.1 && std::fabs(std::sin(x.q(1))) > 0.1)
+      if (std::fabs(x.dq(0)) + std::fabs(x.dq(1)) > 0.1 && std::fabs(std::sin(x.q(1))) > 0.1)
         smallest_n = std::min(smallest_n, n.cwiseAbs().maxCoeff());
     }
     prev = x;
@@ -238,7 +238,7 @@ double potential(const PlanarArm<double>& m, const Vec<double, 2>& q) {
 }
 template <class Model>
 double energy(const Model& m, const MechanicalState<double, Model::dof>& x) {
-  return 0.5 * x.qd.dot(m.inertia(x.q) * x.qd) + potential(m, x.q);
+  return 0.5 * x.dq.dot(m.inertia(x.q) * x.dq) + potential(m, x.q);
 }
 
 template <class Model>
@@ -318,19 +318,19 @@ void test_step_formulas(const Model& model) {
   Vec<T, N> tau = Vec<T, N>::Constant(T(0.2));
   const T dt = T(1e-3);
   // Semi-implicit Euler, literally: q̇⁺ = q̇ + dt q̈(q, q̇), q⁺ = q + dt q̇⁺.
-  const Vec<T, N> qd_next = x.qd + dt * gpiftc::acceleration(model, x.q, x.qd, tau);
+  const Vec<T, N> qd_next = x.dq + dt * gpiftc::acceleration(model, x.q, x.dq, tau);
   const Vec<T, N> q_next = x.q + dt * qd_next;
   auto y = x;
   gpiftc::semi_implicit_euler_step(model, y, tau, dt);
-  CHECK(y.q == q_next && y.qd == qd_next);
+  CHECK(y.q == q_next && y.dq == qd_next);
   auto z = x;
   gpiftc::integrate_step(Integrator::semi_implicit_euler, model, z, tau, dt);
-  CHECK(z.q == y.q && z.qd == y.qd);
+  CHECK(z.q == y.q && z.dq == y.dq);
   // integrate_step(rk4) is rk4_step.
   auto a = x, b = x;
   gpiftc::rk4_step(model, a, tau, dt);
   gpiftc::integrate_step(Integrator::rk4, model, b, tau, dt);
-  CHECK(a.q == b.q && a.qd == b.qd);
+  CHECK(a.q == b.q && a.dq == b.dq);
 }
 
 /// The float kernel integrates like the double one (same dt).
@@ -342,7 +342,7 @@ void test_float_matches_double(double dt, long long steps, const char* name) {
   const auto xd = run(md, Integrator::rk4, state<M<double>>(1.0, 0.5), Vec<double, N>::Constant(0.1), dt, steps);
   const auto xf = run(mf, Integrator::rk4, state<M<float>>(1.0, 0.5), Vec<float, N>::Constant(0.1f), dt, steps);
   const double d = std::max((xd.q - xf.q.template cast<double>()).cwiseAbs().maxCoeff(),
-                            (xd.qd - xf.qd.template cast<double>()).cwiseAbs().maxCoeff());
+                            (xd.dq - xf.dq.template cast<double>()).cwiseAbs().maxCoeff());
   std::printf("  %s: float vs double rk4 after %lld steps: %.3g\n", name, steps, d);
   CHECK(d < 1e-4);
 }

@@ -26,16 +26,16 @@ void same_trajectory(const Model& model, gpiftc::FtcGains<typename Model::Scalar
   C b(model, pd, g, a.discretization(), sat, 1e-4);
   CHECK(a.is_valid() && b.is_valid());
   gpiftc::Reference<T, N> r;
-  Vec<T, N> q = Vec<T, N>::Constant(T(0.2)), qd = Vec<T, N>::Zero();
+  Vec<T, N> q = Vec<T, N>::Constant(T(0.2)), dq = Vec<T, N>::Zero();
   int identical = 0;
   const int ticks = 20000;
   for (int k = 0; k < ticks; ++k) {
     r.q.setConstant(T(0.5) * T(std::sin(1e-4 * k)));
-    const auto ta = a.step(q, qd, r).tau_applied;
-    const auto tb = b.step(q, qd, r).tau_applied;
+    const auto ta = a.step(q, dq, r).tau_applied;
+    const auto tb = b.step(q, dq, r).tau_applied;
     identical += std::memcmp(ta.data(), tb.data(), sizeof(T) * N) == 0;
-    qd += T(1e-4) * (ta - T(0.3) * q);
-    q += T(1e-4) * qd;
+    dq += T(1e-4) * (ta - T(0.3) * q);
+    q += T(1e-4) * dq;
   }
   std::printf("  %s: %d/%d ticks bit-identical\n", name, identical, ticks);
   CHECK(identical == ticks);
@@ -137,15 +137,15 @@ void test_shared_discretization(const char* name) {
   CHECK(same_matrices == 1);
 
   const long long steps = 8000;
-  std::vector<double> q(size_t(steps * N)), qd(q.size()), qdd(q.size());
+  std::vector<double> q(size_t(steps * N)), dq(q.size()), ddq(q.size());
   for (long long k = 0; k < steps; ++k)
     for (int i = 0; i < N; ++i) {
       const double w = 2 * 3.14159265358979 * (0.5 + 0.2 * i), t = double(k) * dt;
       q[size_t(k * N + i)] = 0.4 * std::sin(w * t);
-      qd[size_t(k * N + i)] = 0.4 * w * std::cos(w * t);
-      qdd[size_t(k * N + i)] = -0.4 * w * w * std::sin(w * t);
+      dq[size_t(k * N + i)] = 0.4 * w * std::cos(w * t);
+      ddq[size_t(k * N + i)] = -0.4 * w * w * std::sin(w * t);
     }
-  const gpiftc::ReferenceTable ref{q.data(), qd.data(), qdd.data(), steps};
+  const gpiftc::ReferenceTable ref{q.data(), dq.data(), ddq.data(), steps};
   gpiftc::Scenario<T, N> sc;
   sc.dt = dt;
   sc.steps = steps;

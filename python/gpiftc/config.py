@@ -124,12 +124,20 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
-def _default(config_class, name: str):
+# The Python spellings of the kernel's one ObserverInput enum, per block (GpiController: the
+# commanded torque or the applied one; Ftc: eq. (13)'s H⁻¹τ_FTC or the applied torque − τ_n).
+_OBSERVER_INPUTS = {
+    "nominal": {"commanded": "law_output", "applied": "applied"},
+    "ftc": {"ftc_output": "law_output", "applied_torque": "applied"},
+}
+
+
+def _default(config_class, name: str, spellings: Optional[Mapping[str, str]] = None):
     """The default of a field, from the kernel's configuration schema (gpiftc/run_config.hpp): a
-    per-joint default as its one value, an enumerator as its name."""
+    per-joint default as its one value, an enumerator as its name (or its Python spelling)."""
     value = getattr(config_class(), name)
     if hasattr(type(value), "__members__"):
-        return value.name
+        return value.name if spellings is None else {v: k for k, v in spellings.items()}[value.name]
     return value[0] if isinstance(value, list) and len(value) == 1 else value
 
 
@@ -466,7 +474,7 @@ class GpiController:
     omega_n: VectorLike = _default(_core.GpiConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
     discretization: str = _default(_core.GpiConfig, "discretization")
-    observer_input: str = _default(_core.GpiConfig, "observer_input")
+    observer_input: str = _default(_core.GpiConfig, "observer_input", _OBSERVER_INPUTS["nominal"])
     kind = "gpi"
 
     def __post_init__(self):
@@ -494,7 +502,7 @@ class Ftc:
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
     discretization: str = _default(_core.FtcConfig, "discretization")
     injection: str = _default(_core.FtcConfig, "injection")
-    observer_input: str = _default(_core.FtcConfig, "observer_input")
+    observer_input: str = _default(_core.FtcConfig, "observer_input", _OBSERVER_INPUTS["ftc"])
     threshold: VectorLike = _default(_core.FtcConfig, "threshold")
     prefilter_order: int = _default(_core.FtcConfig, "prefilter_order")  # low-pass on e: 0 (none), 1 or 2
     prefilter_cutoff: float = _default(_core.FtcConfig, "prefilter_cutoff")  # ω_c [rad/s]
@@ -1014,14 +1022,17 @@ def _nominal_controller_config(nominal) -> "_core.NominalControllerConfig":
     if isinstance(nominal, PdPlus):
         _fill(c.pd_plus, nominal)
     else:
-        _fill(c.gpi, nominal, lambdas=nominal.observer.lambdas)
+        _fill(c.gpi, nominal, lambdas=nominal.observer.lambdas,
+              observer_input=_OBSERVER_INPUTS["nominal"][nominal.observer_input])
     return c
 
 
 def _ftc_config(ftc: Optional[Ftc]) -> "_core.FtcConfig":
+    source = ftc if ftc is not None else Ftc()
     return _fill(
         _core.FtcConfig(),
-        ftc if ftc is not None else Ftc(),
+        source,
         enabled=ftc is not None,
-        lambdas=(ftc if ftc is not None else Ftc()).observer.lambdas,
+        lambdas=source.observer.lambdas,
+        observer_input=_OBSERVER_INPUTS["ftc"][source.observer_input],
     )

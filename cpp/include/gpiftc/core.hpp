@@ -139,8 +139,8 @@ T infinity() {
 template <class T, int N>
 struct Reference {
   Vec<T, N> q = Vec<T, N>::Zero();
-  Vec<T, N> qd = Vec<T, N>::Zero();
-  Vec<T, N> qdd = Vec<T, N>::Zero();
+  Vec<T, N> dq = Vec<T, N>::Zero();
+  Vec<T, N> ddq = Vec<T, N>::Zero();
 };
 
 /// Status of one real-time tick. Bit flags; 0 means all well.
@@ -153,7 +153,7 @@ enum StepStatus : unsigned {
   step_non_finite_state = 1u << 4,   // an internal state (q_n, tau_n, an observer, the prefilter) is
                                      // NaN/inf: last torque held until reset()
   step_implausible_measurement = 1u << 5  // finite but beyond the plausibility bounds
-                                          // (|q - q_n|, |qd|): held like a NaN sample
+                                          // (|q - q_n|, |dq|): held like a NaN sample
 };
 
 }  // namespace gpiftc

@@ -177,13 +177,13 @@ inline void integrate_open_loop(const PlantConfig& plant, Integrator method, dou
     const Model model = make_model<Model>(plant.parameters, "plant_parameters");
     MechanicalState<double, N> x;
     x.q = per_joint<N>(q0, "q0");
-    x.qd = per_joint<N>(dq0, "dq0");
+    x.dq = per_joint<N>(dq0, "dq0");
     q.assign(size_t((steps + 1) * N), 0.0);
     dq.assign(size_t((steps + 1) * N), 0.0);
     for (long long k = 0;; ++k) {
       for (int i = 0; i < N; ++i) {
         q[size_t(k * N + i)] = x.q(i);
-        dq[size_t(k * N + i)] = x.qd(i);
+        dq[size_t(k * N + i)] = x.dq(i);
       }
       if (k == steps) break;
       integrate_step(method, model, x, detail::row<double, N>(tau, k), dt);

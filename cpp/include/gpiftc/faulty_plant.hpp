@@ -59,9 +59,9 @@ class FaultyPlant {
         normal_(faults.seed) {}
 
   /// Back to (q0, q̇0) and the noise to the start of its seeded sequence.
-  void reset(const VecN& q0, const VecN& qd0) {
+  void reset(const VecN& q0, const VecN& dq0) {
     x_.q = q0;
-    x_.qd = qd0;
+    x_.dq = dq0;
     normal_ = NormalSource(faults_.seed);
   }
 
@@ -70,7 +70,7 @@ class FaultyPlant {
   const State& measure(double t) {
     const T tt = T(t);
     measured_.q = x_.q + faults_.sensor.position_offset(tt);
-    measured_.qd = x_.qd + faults_.sensor.velocity_offset(tt);
+    measured_.dq = x_.dq + faults_.sensor.velocity_offset(tt);
     if (noisy_)
       for (int i = 0; i < N; ++i) measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
     return measured_;

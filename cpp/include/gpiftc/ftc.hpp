@@ -79,7 +79,7 @@ struct ControlOutput {
   Vec<T, N> tau_ftc = Vec<T, N>::Zero();        // τ_FTC of eq. (13)
   Vec<T, N> tau_nominal = Vec<T, N>::Zero();    // τ_n of the nominal model
   Vec<T, N> q_nominal = Vec<T, N>::Zero();      // q_n
-  Vec<T, N> error = Vec<T, N>::Zero();          // e = q − q_n (eq. 11)
+  Vec<T, N> nominal_error = Vec<T, N>::Zero();  // e = q − q_n (eq. 11), the FTC loop's error
   Vec<T, N> zhat1 = Vec<T, N>::Zero();          // lumped-perturbation estimate
   bool alarm = false;
   unsigned status = step_ok;  // StepStatus bits
@@ -176,16 +176,16 @@ class FtcController {
   /// Back to time 0 with the nominal model at (q0, q̇0) and all observers at zero. A non-finite
   /// q0 or q̇0 is refused: reset() returns false, reset_status() names the value, and step() holds
   /// zero torque with step_invalid_controller until a reset with finite values.
-  bool reset(const VecN& q0, const VecN& qd0) {
+  bool reset(const VecN& q0, const VecN& dq0) {
     reset_status_ = ConfigStatus();
     for (int i = 0; i < N; ++i) {
       if (!is_finite(q0(i))) reset_status_.fail("reset: q0[%d] must be finite, got %g", i, double(q0(i)));
-      if (!is_finite(qd0(i))) reset_status_.fail("reset: qd0[%d] must be finite, got %g", i, double(qd0(i)));
+      if (!is_finite(dq0(i))) reset_status_.fail("reset: dq0[%d] must be finite, got %g", i, double(dq0(i)));
     }
     valid_ = blocks_valid_ && reset_status_.ok;
     inner_.reset();
     law_.reset();
-    nominal_.reset(reset_status_.ok ? q0 : VecN::Zero(), reset_status_.ok ? qd0 : VecN::Zero());
+    nominal_.reset(reset_status_.ok ? q0 : VecN::Zero(), reset_status_.ok ? dq0 : VecN::Zero());
     detector_.reset();
     prefilter_.reset();
     out_ = Output();
@@ -197,16 +197,16 @@ class FtcController {
   }
 
   /// One tick with the internal nominal model.
-  const Output& step(const VecN& q, const VecN& qd, const Ref& ref) {
+  const Output& step(const VecN& q, const VecN& dq, const Ref& ref) {
     // The nominal model is time-driven: it advances every tick, on the last finite reference if
     // this one is not (so one bad sample cannot poison q_n for good).
-    if (all_finite(ref.q) && all_finite(ref.qd) && all_finite(ref.qdd)) last_ref_ = ref;
+    if (all_finite(ref.q) && all_finite(ref.dq) && all_finite(ref.ddq)) last_ref_ = ref;
     const NominalOutput<T, N>& n = nominal_.step(last_ref_);
-    return step_with_nominal(q, qd, ref, n.q, n.tau);
+    return step_with_nominal(q, dq, ref, n.q, n.tau);
   }
 
   /// One tick with q_n and τ_n supplied from outside (e.g. precomputed once for many runs).
-  const Output& step_with_nominal(const VecN& q, const VecN& qd, const Ref& ref, const VecN& q_n,
+  const Output& step_with_nominal(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n,
                                   const VecN& tau_n) {
     const long long k = tick_;
     ++tick_;
@@ -217,23 +217,23 @@ class FtcController {
       hold(step_invalid_controller);
       return out_;
     }
-    if (const unsigned rejected = screen(q, qd, ref, q_n, tau_n)) {
+    if (const unsigned rejected = screen(q, dq, ref, q_n, tau_n)) {
       hold(rejected);
       return out_;
     }
     out_.status = step_ok;
-    out_.error = prefilter_.apply(VecN(q - q_n));  // eq. (11) (prefiltered only if asked for)
+    out_.nominal_error = prefilter_.apply(VecN(q - q_n));  // eq. (11) (prefiltered only if asked for)
     if (engaged_) blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
     else blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
-    out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.error)) : VecN::Zero();  // eq. (13)
+    out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.nominal_error)) : VecN::Zero();  // eq. (13)
 
     VecN tau;
     if (ftc_enabled_ && injection_ == Injection::reference) {
       Ref shifted = ref;
       shifted.q += out_.tau_ftc;  // eq. (12): the correction is added to the nominal reference
-      tau = inner_.output(q, qd, shifted);
+      tau = inner_.output(q, dq, shifted);
     } else {
-      tau = inner_.output(q, qd, ref);
+      tau = inner_.output(q, dq, ref);
       if (ftc_enabled_) tau += out_.tau_ftc;
     }
     if (!all_finite(tau)) {
@@ -245,7 +245,7 @@ class FtcController {
     if (saturation_.saturates(tau)) out_.status |= step_saturated;
     inner_.update(out_.tau_applied);
     if (ftc_enabled_) {
-      law_.update(q, out_.error, VecN(out_.tau_applied - tau_n), blend_);
+      law_.update(q, out_.nominal_error, VecN(out_.tau_applied - tau_n), blend_);
       out_.alarm = detector_.check(out_.zhat1, k, dt_);
     }
     last_applied_ = out_.tau_applied;
@@ -255,15 +255,15 @@ class FtcController {
  private:
   /// The checks made before any block sees this tick's sample: the status bits of a sample to
   /// hold (0: use it). q_n and τ_n are the nominal model's state, supplied or internal.
-  unsigned screen(const VecN& q, const VecN& qd, const Ref& ref, const VecN& q_n, const VecN& tau_n) const {
+  unsigned screen(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n, const VecN& tau_n) const {
     unsigned bits = step_ok;
-    if (!all_finite(q) || !all_finite(qd) || !all_finite(ref.q) || !all_finite(ref.qd) || !all_finite(ref.qdd))
+    if (!all_finite(q) || !all_finite(dq) || !all_finite(ref.q) || !all_finite(ref.dq) || !all_finite(ref.ddq))
       bits |= step_non_finite_input;
     if (!all_finite(q_n) || !all_finite(tau_n) || !gpiftc::state_finite(inner_) || !law_.state_finite() ||
         !prefilter_.state_finite())
       bits |= step_non_finite_state;
     if (bits == step_ok && (((q - q_n).cwiseAbs().array() > plausibility_.max_error.array()).any() ||
-                            (qd.cwiseAbs().array() > plausibility_.max_velocity.array()).any()))
+                            (dq.cwiseAbs().array() > plausibility_.max_velocity.array()).any()))
       bits |= step_implausible_measurement;
     return bits;
   }

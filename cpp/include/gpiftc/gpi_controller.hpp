@@ -135,7 +135,7 @@ class GpiController {
   bool state_finite() const { return law_.state_finite(); }
 
   /// Torque at this tick (eq. 3), from the prior estimates and the current error.
-  VecN output(const VecN& q, const VecN& /*qd*/, const Reference<T, N>& ref) {
+  VecN output(const VecN& q, const VecN& /*dq*/, const Reference<T, N>& ref) {
     q_ = q;
     e_ = q - ref.q;
     return law_.output(q_, e_);

@@ -11,7 +11,7 @@ enum class Integrator { rk4, semi_implicit_euler };
 template <class T, int N>
 struct MechanicalState {
   Vec<T, N> q = Vec<T, N>::Zero();
-  Vec<T, N> qd = Vec<T, N>::Zero();
+  Vec<T, N> dq = Vec<T, N>::Zero();
 };
 
 /// Classic four-stage Runge–Kutta on (q, q̇), τ held.
@@ -21,24 +21,24 @@ void rk4_step(const Model& model, MechanicalState<typename Model::Scalar, Model:
   using T = typename Model::Scalar;
   using V = Vec<T, Model::dof>;
   const T h2 = dt / T(2);
-  const V k1q = x.qd;
-  const V k1v = acceleration(model, x.q, x.qd, tau);
-  const V k2q = x.qd + h2 * k1v;
+  const V k1q = x.dq;
+  const V k1v = acceleration(model, x.q, x.dq, tau);
+  const V k2q = x.dq + h2 * k1v;
   const V k2v = acceleration(model, V(x.q + h2 * k1q), k2q, tau);
-  const V k3q = x.qd + h2 * k2v;
+  const V k3q = x.dq + h2 * k2v;
   const V k3v = acceleration(model, V(x.q + h2 * k2q), k3q, tau);
-  const V k4q = x.qd + dt * k3v;
+  const V k4q = x.dq + dt * k3v;
   const V k4v = acceleration(model, V(x.q + dt * k3q), k4q, tau);
   x.q += dt / T(6) * (k1q + T(2) * k2q + T(2) * k3q + k4q);
-  x.qd += dt / T(6) * (k1v + T(2) * k2v + T(2) * k3v + k4v);
+  x.dq += dt / T(6) * (k1v + T(2) * k2v + T(2) * k3v + k4v);
 }
 
 /// Semi-implicit (symplectic) Euler: q̇⁺ = q̇ + dt q̈(q, q̇), q⁺ = q + dt q̇⁺.
 template <class Model>
 void semi_implicit_euler_step(const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
                               const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
-  x.qd += dt * acceleration(model, x.q, x.qd, tau);
-  x.q += dt * x.qd;
+  x.dq += dt * acceleration(model, x.q, x.dq, tau);
+  x.q += dt * x.dq;
 }
 
 template <class Model>

@@ -85,8 +85,8 @@ class Definition1Monitor {
   /// the state diverged, or at a broken limit with stop_on_violation.
   bool proceed(long long k, double t_next, const MechanicalState<T, N>& x) {
     s_.steps_run = k + 1;
-    const bool diverged = !all_finite(x.q) || !all_finite(x.qd) || x.q.cwiseAbs().maxCoeff() > divergence_bound_ ||
-                          x.qd.cwiseAbs().maxCoeff() > divergence_bound_;
+    const bool diverged = !all_finite(x.q) || !all_finite(x.dq) || x.q.cwiseAbs().maxCoeff() > divergence_bound_ ||
+                          x.dq.cwiseAbs().maxCoeff() > divergence_bound_;
     if (diverged) {
       diverge(t_next);
       violate(StopReason::divergence, t_next);

@@ -11,7 +11,7 @@ namespace gpiftc {
 template <class T, int N>
 struct NominalOutput {
   Vec<T, N> q = Vec<T, N>::Zero();    // q_n,k
-  Vec<T, N> qd = Vec<T, N>::Zero();   // q̇_n,k
+  Vec<T, N> dq = Vec<T, N>::Zero();   // q̇_n,k
   Vec<T, N> tau = Vec<T, N>::Zero();  // τ_n,k (after saturation)
 };
 
@@ -32,17 +32,17 @@ class NominalModel {
 
   const ConfigStatus& status() const { return status_; }
 
-  void reset(const VecN& q0, const VecN& qd0) {
+  void reset(const VecN& q0, const VecN& dq0) {
     state_.q = q0;
-    state_.qd = qd0;
+    state_.dq = dq0;
     controller_.reset();
   }
 
   /// Output at this tick (state before integrating), then one integration step with τ_n held.
   const Output& step(const Reference<T, N>& ref) {
     out_.q = state_.q;
-    out_.qd = state_.qd;
-    out_.tau = saturation_.apply(controller_.output(state_.q, state_.qd, ref));
+    out_.dq = state_.dq;
+    out_.tau = saturation_.apply(controller_.output(state_.q, state_.dq, ref));
     controller_.update(out_.tau);
     integrate_step(integrator_, model_, state_, out_.tau, dt_);
     return out_;

@@ -37,9 +37,9 @@ class PdPlus {
   const Model& model() const { return model_; }
 
   /// Torque at this tick.
-  VecN output(const VecN& q, const VecN& qd, const Reference<T, N>& ref) {
-    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.qd - qd) +
-           model_.inertia(q) * ref.qdd + model_.coriolis(q, qd, ref.qd) + model_.gravity(q);
+  VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref) {
+    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) +
+           model_.inertia(q) * ref.ddq + model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
   }
   /// PD+ is static: nothing to advance.
   void update(const VecN& /*tau_applied*/) {}

@@ -129,7 +129,7 @@ struct FtcConfig {
   Polynomials lambdas = defaults::observer(FtcGains<double, 1>().observer);
   Discretization discretization = FtcGains<double, 1>().discretization;
   Injection injection = FtcGains<double, 1>().injection;
-  FtcObserverInput observer_input = FtcGains<double, 1>().observer_input;
+  ObserverInput observer_input = FtcGains<double, 1>().observer_input;
   Values threshold = defaults::per_joint(FtcGains<double, 1>().threshold);
   int prefilter_order = PrefilterDesign().order;
   double prefilter_cutoff = PrefilterDesign().cutoff;
@@ -462,7 +462,7 @@ Scenario<double, Model::dof> to_scenario(const RunConfig& c) {
   sc.steps = c.nominal.steps;
   sc.integrator = c.nominal.integrator;
   sc.q0 = per_joint<N>(c.nominal.q0, "q0");
-  sc.qd0 = per_joint<N>(c.nominal.dq0, "dq0");
+  sc.dq0 = per_joint<N>(c.nominal.dq0, "dq0");
   const FaultyPlantConfig& p = c.plant;
   sc.actuator_fault.shape = p.actuator_fault.shape;
   sc.actuator_fault.magnitude = per_joint<N>(p.actuator_fault.magnitude, "actuator_fault.magnitude");

@@ -15,8 +15,8 @@ namespace gpiftc {
 /// Sampled reference, row-major K×n arrays of q_d, q̇_d, q̈_d (t_k = k dt).
 struct ReferenceTable {
   const double* q = nullptr;
-  const double* qd = nullptr;
-  const double* qdd = nullptr;
+  const double* dq = nullptr;
+  const double* ddq = nullptr;
   long long rows = 0;
 };
 
@@ -32,7 +32,7 @@ struct Scenario {
   double dt = 1e-4;
   long long steps = 200000;  // 20 s at 10 kHz
   Integrator integrator = Integrator::rk4;
-  Vec<T, N> q0 = Vec<T, N>::Zero(), qd0 = Vec<T, N>::Zero();
+  Vec<T, N> q0 = Vec<T, N>::Zero(), dq0 = Vec<T, N>::Zero();
   ActuatorFault<T, N> actuator_fault;
   SensorFault<T, N> sensor_fault;
   ParameterFault<T> parameter_fault;
@@ -51,7 +51,7 @@ struct Scenario {
 struct Trace {
   static constexpr int joint_signals = 9;  // q … zhat1, n values per row each
   int n = 0;
-  std::vector<double> t, q, qd, q_d, q_n, error, tau_cmd, tau_applied, tau_ftc, zhat1;
+  std::vector<double> t, q, dq, q_d, q_n, tracking_error, tau_cmd, tau_applied, tau_ftc, zhat1;
   std::vector<double> tau_plant;  // sat(τ) + f_a + Δd: the torque the plant receives
   std::vector<unsigned char> alarm;
 
@@ -66,7 +66,7 @@ struct Trace {
   }
   void reserve(long long rows, int dof) {
     n = dof;
-    for (auto* v : {&q, &qd, &q_d, &q_n, &error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant}) v->reserve(size_t(rows * dof));
+    for (auto* v : {&q, &dq, &q_d, &q_n, &tracking_error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant}) v->reserve(size_t(rows * dof));
     t.reserve(size_t(rows));
     alarm.reserve(size_t(rows));
   }
@@ -98,11 +98,11 @@ void run_nominal(const Model& model, const Inner& inner, const Saturation<typena
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   NominalModel<Model, Inner> nominal(model, inner, sat, T(sc.dt), sc.integrator);
-  nominal.reset(sc.q0, sc.qd0);
+  nominal.reset(sc.q0, sc.dq0);
   q_n.assign(size_t(sc.steps * N), 0.0);
   tau_n.assign(size_t(sc.steps * N), 0.0);
   for (long long k = 0; k < sc.steps; ++k) {
-    Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
+    Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.dq, k), detail::row<T, N>(ref.ddq, k)};
     const auto& out = nominal.step(r);
     for (int i = 0; i < N; ++i) {
       q_n[size_t(k * N + i)] = double(out.q(i));
@@ -123,28 +123,28 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
   Definition1Monitor<T, N> monitor(sc.error_limit_deg, sc.torque_limit, sc.divergence_bound, sc.stop_on_violation,
                                    sc.steps, true_plant.faults().onset());
-  controller.reset(sc.q0, sc.qd0);
-  true_plant.reset(sc.q0, sc.qd0);
+  controller.reset(sc.q0, sc.dq0);
+  true_plant.reset(sc.q0, sc.dq0);
   const MechanicalState<T, N>& x = true_plant.state();
   if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
 
   for (long long k = 0; k < sc.steps; ++k) {
     const double t = double(k) * sc.dt;
-    const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.qd, k), detail::row<T, N>(ref.qdd, k)};
+    const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.dq, k), detail::row<T, N>(ref.ddq, k)};
     const MechanicalState<T, N>& measured = true_plant.measure(t);
     const ControlOutput<T, N>& u =
-        nominal ? controller.step_with_nominal(measured.q, measured.qd, r, detail::row<T, N>(nominal->q, k),
+        nominal ? controller.step_with_nominal(measured.q, measured.dq, r, detail::row<T, N>(nominal->q, k),
                                                detail::row<T, N>(nominal->tau, k))
-                : controller.step(measured.q, measured.qd, r);
+                : controller.step(measured.q, measured.dq, r);
     monitor.observe(t, x.q, r.q, u);  // Definition 1 on the true state of this tick
     const bool record = trace && sc.decimation > 0 && k % sc.decimation == 0;
     if (record) {
       trace->t.push_back(t);
       detail::push(trace->q, x.q);
-      detail::push(trace->qd, x.qd);
+      detail::push(trace->dq, x.dq);
       detail::push(trace->q_d, r.q);
       detail::push(trace->q_n, u.q_nominal);
-      detail::push(trace->error, V(x.q - r.q));
+      detail::push(trace->tracking_error, V(x.q - r.q));
       detail::push(trace->tau_cmd, u.tau_commanded);
       detail::push(trace->tau_applied, u.tau_applied);
       detail::push(trace->tau_ftc, u.tau_ftc);

@@ -95,12 +95,12 @@ class Chain : public ModelBase<Chain<T, N>, T> {
     }
     return x;
   }
-  VecN coriolis(const VecN& q, const VecN& qd, const VecN& v) const {
+  VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
     VecN out = VecN::Zero();
     for (int i = 0; i + 1 < N; ++i) {
       const T h = p_.c(i) * std::sin(q(i) - q(i + 1));
-      out(i) += h * qd(i + 1) * v(i + 1);
-      out(i + 1) -= h * qd(i) * v(i);
+      out(i) += h * dq(i + 1) * v(i + 1);
+      out(i + 1) -= h * dq(i) * v(i);
     }
     return out;
   }
@@ -109,9 +109,9 @@ class Chain : public ModelBase<Chain<T, N>, T> {
     for (int i = 0; i < N; ++i) out(i) = p_.G(i) * std::sin(q(i));
     return out;
   }
-  VecN friction(const VecN& qd) const {
+  VecN friction(const VecN& dq) const {
     VecN out;
-    for (int i = 0; i < N; ++i) out(i) = p_.B(i) * qd(i) + p_.Fc(i) * sign(qd(i));
+    for (int i = 0; i < N; ++i) out(i) = p_.B(i) * dq(i) + p_.Fc(i) * sign(dq(i));
     return out;
   }
 

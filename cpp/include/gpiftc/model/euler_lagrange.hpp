@@ -4,9 +4,9 @@
 // A model type M provides
 //   using Scalar; static constexpr int dof;
 //   Mat inertia(q)                    H(q)
-//   Vec coriolis(q, qd, v)            C(q, q̇) v
+//   Vec coriolis(q, dq, v)            C(q, q̇) v
 //   Vec gravity(q)                    g(q)
-//   Vec friction(qd)                  viscous + Coulomb friction
+//   Vec friction(dq)                  viscous + Coulomb friction
 //   static constexpr int num_parameters; static const char* parameter_name(int);
 //   using Parameters; const Parameters& parameters() const; explicit M(const Parameters&);
 //   static Scalar* parameter_field(Parameters&, int);        pointer to parameter i of a struct
@@ -41,10 +41,10 @@ Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
 template <class Model>
 Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
                                                      const Vec<typename Model::Scalar, Model::dof>& q,
-                                                     const Vec<typename Model::Scalar, Model::dof>& qd,
+                                                     const Vec<typename Model::Scalar, Model::dof>& dq,
                                                      const Vec<typename Model::Scalar, Model::dof>& tau) {
   const Vec<typename Model::Scalar, Model::dof> rhs =
-      tau - model.coriolis(q, qd, qd) - model.gravity(q) - model.friction(qd);
+      tau - model.coriolis(q, dq, dq) - model.gravity(q) - model.friction(dq);
   return solve_inertia(model, q, rhs);
 }
 

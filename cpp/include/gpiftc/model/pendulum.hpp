@@ -48,7 +48,7 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
   VecN solve_inertia(const VecN&, const VecN& rhs) const { return rhs * inverse_inertia_; }
   VecN coriolis(const VecN&, const VecN&, const VecN&) const { return VecN::Zero(); }
   VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * std::sin(q(0))); }
-  VecN friction(const VecN& qd) const { return VecN::Constant(p_.B * qd(0) + p_.Fc * sign(qd(0))); }
+  VecN friction(const VecN& dq) const { return VecN::Constant(p_.B * dq(0) + p_.Fc * sign(dq(0))); }
 
   static const char* parameter_name(int i) {
     static const char* const names[num_parameters] = {"L", "M", "m", "N", "J", "g", "B", "Fc"};

@@ -54,17 +54,17 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
     return H;
   }
   /// C(q, q̇) v with the Christoffel-symbol C of the textbook.
-  VecN coriolis(const VecN& q, const VecN& qd, const VecN& v) const {
+  VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
     const T h = p_.m2 * p_.l1 * p_.lc2 * std::sin(q(1));
-    return VecN(-h * qd(1) * v(0) - h * (qd(0) + qd(1)) * v(1), h * qd(0) * v(0));
+    return VecN(-h * dq(1) * v(0) - h * (dq(0) + dq(1)) * v(1), h * dq(0) * v(0));
   }
   VecN gravity(const VecN& q) const {
     const T s12 = std::sin(q(0) + q(1));
     return VecN((p_.m1 * p_.lc1 + p_.m2 * p_.l1) * p_.g * std::sin(q(0)) + p_.m2 * p_.lc2 * p_.g * s12,
                 p_.m2 * p_.lc2 * p_.g * s12);
   }
-  VecN friction(const VecN& qd) const {
-    return VecN(p_.B1 * qd(0) + p_.Fc1 * sign(qd(0)), p_.B2 * qd(1) + p_.Fc2 * sign(qd(1)));
+  VecN friction(const VecN& dq) const {
+    return VecN(p_.B1 * dq(0) + p_.Fc1 * sign(dq(0)), p_.B2 * dq(1) + p_.Fc2 * sign(dq(1)));
   }
 
   static const char* parameter_name(int i) {
