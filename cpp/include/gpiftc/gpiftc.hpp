@@ -21,3 +21,11 @@
 #include "random.hpp"
 #include "saturation.hpp"
 #include "simulate.hpp"
+// The host-side layer (threads, std::vector/std::string configurations, exceptions): the typed run
+// configuration, the plant x nominal-controller dispatch and the batch. Not in -fno-exceptions builds.
+#if GPIFTC_HAS_EXCEPTIONS
+#include "batch.hpp"
+#include "dispatch.hpp"
+#include "run_batch.hpp"
+#include "run_config.hpp"
+#endif
