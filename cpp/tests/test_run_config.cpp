@@ -1,0 +1,117 @@
+// The typed run configuration (run_config.hpp), the plant x nominal-controller dispatch
+// (dispatch.hpp) and the batch (run_batch.hpp): the key walks every NominalConfig field, the
+// conversions refuse wrong sizes naming the field, and a batch equals its runs one by one,
+// bit for bit, whatever the thread count and the nominal sharing.
+#include "check.hpp"
+
+#include <gpiftc/gpiftc.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+using namespace gpiftc;
+
+/// q_d = 0.3 sin(2π 0.5 t) on `n` joints, `steps` rows.
+struct Reference {
+  std::vector<double> q, dq, ddq;
+  Reference(long long steps, int n, double dt) {
+    for (long long k = 0; k < steps; ++k)
+      for (int i = 0; i < n; ++i) {
+        const double w = 2 * 3.14159265358979323846 * 0.5, t = double(k) * dt;
+        q.push_back(0.3 * std::sin(w * t));
+        dq.push_back(0.3 * w * std::cos(w * t));
+        ddq.push_back(-0.3 * w * w * std::sin(w * t));
+      }
+  }
+  ReferenceTable table(long long steps) const { return ReferenceTable{q.data(), dq.data(), ddq.data(), steps}; }
+};
+
+RunConfig short_run(PlantKind plant, NominalKind nominal) {
+  RunConfig c;
+  c.nominal.model.kind = plant;
+  c.nominal.controller.kind = nominal;
+  c.nominal.steps = 3000;
+  c.plant.actuator_fault.shape = FaultShape::step;
+  c.plant.actuator_fault.magnitude = {0.5};
+  c.plant.actuator_fault.onset = 0.1;
+  c.monitor.torque_limit = {1e3};
+  c.record.decimation = 0;
+  return c;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }  // NaN (no alarm) too
+
+bool same(const Summary& a, const Summary& b) {
+  return same_bits(a.max_error_deg, b.max_error_deg) && same_bits(a.max_tau_commanded, b.max_tau_commanded) &&
+         same_bits(a.first_alarm_time, b.first_alarm_time) && a.tolerant == b.tolerant && a.steps_run == b.steps_run;
+}
+
+TEST_CASE("the nominal key is equal for equal configs and differs for a changed field") {
+  const RunConfig a = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  RunConfig b = a;
+  CHECK(ConfigKey::of(a.nominal) == ConfigKey::of(b.nominal) && !(a.nominal < b.nominal) && !(b.nominal < a.nominal));
+  b.nominal.controller.gpi.lambdas[0][0] += 1.0;  // a field of the unused GPI configuration counts too
+  CHECK(!(a.nominal == b.nominal) && ((a.nominal < b.nominal) != (b.nominal < a.nominal)));
+  b = a;
+  b.ftc.zeta = {5.0};  // outside the nominal loop
+  b.plant.actuator_fault.magnitude = {2.0};
+  CHECK(a.nominal == b.nominal);
+}
+
+TEST_CASE("the conversions name the field and the value") {
+  RunConfig c = short_run(PlantKind::planar_arm, NominalKind::pd_plus);
+  c.nominal.controller.pd_plus.kp = {1.0, 2.0, 3.0};
+  const Reference ref(c.nominal.steps, 2, c.nominal.dt);
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "nominal.kp must have 1 or 2 entries, got 3");
+  c = short_run(PlantKind::pendulum, NominalKind::gpi);
+  c.nominal.controller.gpi.lambdas = {{1.0, 2.0}};
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "nominal.lambdas: observer order p");
+  c = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  c.plant.parameter_fault.name = "mass";
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "no parameter 'mass'");
+  c.plant.parameter_fault.name.clear();
+  c.nominal.dt = -1.0;
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "dt must be positive and finite, got -1");
+}
+
+TEST_CASE("dispatch builds every plant with every nominal controller") {
+  for (PlantKind plant : {PlantKind::pendulum, PlantKind::planar_arm})
+    for (NominalKind nominal : {NominalKind::pd_plus, NominalKind::gpi}) {
+      const RunConfig c = short_run(plant, nominal);
+      const Reference ref(c.nominal.steps, dof_of(plant), c.nominal.dt);
+      const Summary s = run_simulation(c, ref.table(c.nominal.steps));
+      CHECK(s.bounded && s.steps_run == c.nominal.steps && s.max_error_deg < 2.0);
+    }
+  CHECK(dof_of(PlantKind::pendulum) == 1 && dof_of(PlantKind::planar_arm) == 2);
+  CHECK(parameter_names(PlantKind::pendulum).size() == parameter_defaults(PlantKind::pendulum).size());
+}
+
+TEST_CASE("a batch equals its runs one by one, for any thread count and with or without sharing") {
+  std::vector<RunConfig> runs;
+  for (double m : {0.0, 0.5, 1.0, 2.0}) {
+    RunConfig c = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+    c.plant.actuator_fault.magnitude = {m};
+    runs.push_back(c);
+  }
+  runs.push_back(short_run(PlantKind::pendulum, NominalKind::gpi));
+  const Reference ref(runs[0].nominal.steps, 1, runs[0].nominal.dt);
+  const std::vector<ReferenceTable> refs{ref.table(runs[0].nominal.steps)};
+  std::vector<Summary> singles;
+  for (const auto& c : runs) singles.push_back(run_simulation(c, refs[0]));
+  for (int threads : {1, 2})
+    for (bool share : {true, false}) {
+      BatchOptions o;
+      o.threads = threads;
+      o.share_nominal = share;
+      const BatchResult r = run_batch(runs, refs, {}, o);
+      CHECK(r.shared_nominals == (share ? 1 : 0));  // the four PD+ runs share one nominal trajectory
+      for (size_t i = 0; i < runs.size(); ++i) CHECK(same(r.summaries[i], singles[i]));
+    }
+  std::vector<long long> bad_index{0, 0, 0, 0, 3};
+  CHECK_THROWS(run_batch(runs, refs, bad_index, BatchOptions()), ConfigError, "run 4: ref_index 3 is not in 0..0");
+}
+
+}  // namespace
