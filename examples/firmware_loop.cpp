@@ -93,8 +93,8 @@ RunResult run(Controller& ctrl, const Model& plant, double duration, bool realti
   const double w = 2 * kPi * 0.2;  // reference π/2 sin(2π 0.2 t)
   gpiftc::MechanicalState<double, 1> x;
   x.q(0) = 0.0;
-  x.qd(0) = kPi / 2 * w;
-  ctrl.reset(x.q, x.qd);
+  x.dq(0) = kPi / 2 * w;
+  ctrl.reset(x.q, x.dq);
   const long long ticks = (long long)std::llround(duration * kRate);
 
 #if FIRMWARE_LOOP_HAS_CLOCK
@@ -116,9 +116,9 @@ RunResult run(Controller& ctrl, const Model& plant, double duration, bool realti
     // --- the control task: read sensors, one controller tick, write the actuator -------------
     gpiftc::Reference<double, 1> ref;
     ref.q(0) = kPi / 2 * std::sin(w * t);
-    ref.qd(0) = kPi / 2 * w * std::cos(w * t);
-    ref.qdd(0) = -kPi / 2 * w * w * std::sin(w * t);
-    const gpiftc::ControlOutput<double, 1>& u = ctrl.step(x.q, x.qd, ref);
+    ref.dq(0) = kPi / 2 * w * std::cos(w * t);
+    ref.ddq(0) = -kPi / 2 * w * w * std::sin(w * t);
+    const gpiftc::ControlOutput<double, 1>& u = ctrl.step(x.q, x.dq, ref);
     r.status_bits |= u.status & ~unsigned(gpiftc::step_saturated);
     if (u.alarm && r.first_alarm < 0) r.first_alarm = t;
     // ------------------------------------------------------------------------------------------

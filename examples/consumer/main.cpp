@@ -13,15 +13,15 @@ int main() {
   const long long steps = 200000;  // 20 s at 10 kHz
 
   // Reference π/2 sin(2π 0.2 t), sampled.
-  std::vector<double> q(steps), qd(steps), qdd(steps);
+  std::vector<double> q(steps), dq(steps), ddq(steps);
   const double w = 2 * pi * 0.2;
   for (long long k = 0; k < steps; ++k) {
     const double t = double(k) * dt;
     q[k] = pi / 2 * std::sin(w * t);
-    qd[k] = pi / 2 * w * std::cos(w * t);
-    qdd[k] = -pi / 2 * w * w * std::sin(w * t);
+    dq[k] = pi / 2 * w * std::cos(w * t);
+    ddq[k] = -pi / 2 * w * w * std::sin(w * t);
   }
-  const gpiftc::ReferenceTable ref{q.data(), qd.data(), qdd.data(), steps};
+  const gpiftc::ReferenceTable ref{q.data(), dq.data(), ddq.data(), steps};
 
   const Model plant;
   const Model nominal = plant.with_parameter(gpiftc::parameter_index<Model>("B"), 0.0)
@@ -34,7 +34,7 @@ int main() {
   sc.dt = dt;
   sc.steps = steps;
   sc.q0(0) = q[0];
-  sc.qd0(0) = qd[0];
+  sc.dq0(0) = dq[0];
   sc.actuator_fault.shape = gpiftc::FaultShape::step;
   sc.actuator_fault.magnitude(0) = 3.4;
   sc.actuator_fault.onset = 10.0;

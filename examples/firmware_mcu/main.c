@@ -26,20 +26,20 @@ static const float kPi = 3.14159265358979f;
 static const float kL = 0.24f, kM = 0.0883f, km = 0.05f, kN = 26.0f, kJ = 0.0079f, kg = 9.8f;
 static const float kB = 0.01f, kFc = 0.01f;
 
-static float plant_acceleration(float q, float qd, float tau, float inertia, float gravity) {
-  const float sign = (qd > 0.0f) - (qd < 0.0f);
-  return (tau - gravity * sinf(q) - kB * qd - kFc * sign) / inertia;
+static float plant_acceleration(float q, float dq, float tau, float inertia, float gravity) {
+  const float sign = (dq > 0.0f) - (dq < 0.0f);
+  return (tau - gravity * sinf(q) - kB * dq - kFc * sign) / inertia;
 }
 
 /* One RK4 step of the plant over dt with tau held (as gpiftc::rk4_step). */
-static void plant_step(float* q, float* qd, float tau, float dt, float inertia, float gravity) {
+static void plant_step(float* q, float* dq, float tau, float dt, float inertia, float gravity) {
   const float h2 = dt / 2.0f;
-  const float k1q = *qd, k1v = plant_acceleration(*q, *qd, tau, inertia, gravity);
-  const float k2q = *qd + h2 * k1v, k2v = plant_acceleration(*q + h2 * k1q, k2q, tau, inertia, gravity);
-  const float k3q = *qd + h2 * k2v, k3v = plant_acceleration(*q + h2 * k2q, k3q, tau, inertia, gravity);
-  const float k4q = *qd + dt * k3v, k4v = plant_acceleration(*q + dt * k3q, k4q, tau, inertia, gravity);
+  const float k1q = *dq, k1v = plant_acceleration(*q, *dq, tau, inertia, gravity);
+  const float k2q = *dq + h2 * k1v, k2v = plant_acceleration(*q + h2 * k1q, k2q, tau, inertia, gravity);
+  const float k3q = *dq + h2 * k2v, k3v = plant_acceleration(*q + h2 * k2q, k3q, tau, inertia, gravity);
+  const float k4q = *dq + dt * k3v, k4v = plant_acceleration(*q + dt * k3q, k4q, tau, inertia, gravity);
   *q += dt / 6.0f * (k1q + 2.0f * k2q + 2.0f * k3q + k4q);
-  *qd += dt / 6.0f * (k1v + 2.0f * k2v + 2.0f * k3v + k4v);
+  *dq += dt / 6.0f * (k1v + 2.0f * k2v + 2.0f * k3v + k4v);
 }
 
 static uint32_t histogram[HISTOGRAM_BINS]; /* board counter units per tick */
@@ -68,8 +68,8 @@ int main(void) {
   const float gravity = (kM / 2.0f + km) * kg * kL / kN;
   const float amplitude = kPi / 2.0f, w = 2.0f * kPi * 0.2f, wd = 2.0f * kPi;
 
-  float q = 0.0f, qd = amplitude * w; /* the plant starts on the reference */
-  gpiftc_pendulum_f32_reset(&controller, &q, &qd);
+  float q = 0.0f, dq = amplitude * w; /* the plant starts on the reference */
+  gpiftc_pendulum_f32_reset(&controller, &q, &dq);
   float max_before = 0.0f, max_after = 0.0f;
   long first_alarm = -1;
   unsigned status_bits = 0;
@@ -82,7 +82,7 @@ int main(void) {
     const float ddq_ref = -amplitude * w * w * sinf(w * t_ref);
     float tau;
     const uint32_t c0 = board_counter();
-    const unsigned status = gpiftc_pendulum_f32_step(&controller, &q, &qd, &q_ref, &dq_ref, &ddq_ref, &tau);
+    const unsigned status = gpiftc_pendulum_f32_step(&controller, &q, &dq, &q_ref, &dq_ref, &ddq_ref, &tau);
     const uint32_t elapsed = board_counter_elapsed(c0, board_counter());
     total += elapsed;
     worst = elapsed > worst ? elapsed : worst;
@@ -96,7 +96,7 @@ int main(void) {
     else max_after = e > max_after ? e : max_after;
     const float t_dist = (float)(k % DISTURBANCE_PERIOD) * dt;
     const float tau_plant = tau + (k >= FAULT_TICK ? 3.4f : 0.0f) + 0.02f * sinf(wd * t_dist);
-    plant_step(&q, &qd, tau_plant, dt, inertia, gravity);
+    plant_step(&q, &dq, tau_plant, dt, inertia, gravity);
   }
 
   board_print_float("max_error_deg_before", max_before);
