@@ -38,12 +38,29 @@ import functools
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
-from .config import Ftc, GpiController, ObserverDesign, PdPlus, Pendulum, PlanarArm
+from .config import (
+    Discretization,
+    Ftc,
+    FtcObserverInput,
+    GpiController,
+    Injection,
+    Integrator,
+    ObserverDesign,
+    ParameterFault,
+    PdPlus,
+    Pendulum,
+    PlanarArm,
+    Scenario,
+    VectorLike,
+)
+
+Nominal = Union[PdPlus, GpiController]
+Plant = Union[Pendulum, PlanarArm]
 
 
 class LoopInstabilityWarning(RuntimeWarning):
@@ -56,7 +73,9 @@ class SampledInstabilityWarning(LoopInstabilityWarning):
     Attributes: dt, radius, stable_dt (the largest dt ≤ dt found stable, None if none).
     """
 
-    def __init__(self, message: str, dt: float = math.nan, radius: float = math.nan, stable_dt: Optional[float] = None):
+    def __init__(
+        self, message: str, dt: float = math.nan, radius: float = math.nan, stable_dt: Optional[float] = None
+    ) -> None:
         super().__init__(message)
         self.dt, self.radius, self.stable_dt = dt, radius, stable_dt
 
@@ -72,7 +91,7 @@ def _paper_lambdas() -> List[float]:
 
 
 @functools.lru_cache(maxsize=256)
-def _kernel_observer(lambdas: tuple, dt: float, discretization: str) -> dict:
+def _kernel_observer(lambdas: tuple, dt: float, discretization: Discretization) -> dict:
     """The kernel's observer of one channel (_core.observer_matrices): phi, gamma_u, gamma_y,
     error_matrix, spectral_radius. ValueError for gains the kernel refuses (not Hurwitz, p ∉ 1..6)."""
     return _core.observer_matrices(list(lambdas), dt, discretization)
@@ -92,8 +111,8 @@ def continuous_cascade_matrix(
     zeta: float = 10.0,
     omega_n: float = 60.0,
     lambdas: Optional[Sequence[float]] = None,
-    injection: str = "reference",
-    observer_input: str = "ftc_output",
+    injection: Injection = "reference",
+    observer_input: FtcObserverInput = "ftc_output",
 ) -> np.ndarray:
     """The continuous-time error loop (module docstring): the matrix of the state
     (e, ė, ê₁, ê₂, ẑ₁ … ẑ_p) of the FTC around a continuous PD+ on H q̈ = τ."""
@@ -137,8 +156,8 @@ def continuous_cascade_poles(
     zeta: float = 10.0,
     omega_n: float = 60.0,
     lambdas: Optional[Sequence[float]] = None,
-    injection: str = "reference",
-    observer_input: str = "ftc_output",
+    injection: Injection = "reference",
+    observer_input: FtcObserverInput = "ftc_output",
 ) -> np.ndarray:
     """Poles [rad/s] of the continuous-time error loop (:func:`continuous_cascade_matrix`)."""
     return np.linalg.eigvals(
@@ -147,7 +166,7 @@ def continuous_cascade_poles(
 
 
 def continuous_stable_kp_range(
-    kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid=None, **loop
+    kv_over_kp: float = 0.5, inertia: float = 0.0079068, kp_grid: Optional[Sequence[float]] = None, **loop: Any
 ) -> Dict[str, Optional[float]]:
     """Scan K_p (with K_v = kv_over_kp·K_p) over the continuous-time error loop and report the
     stable interval containing the smallest stable K_p of the grid. ``loop``: the keyword
@@ -189,14 +208,14 @@ class RestLinearization:
         return self.inertia.shape[0]
 
     @classmethod
-    def double_integrator(cls, inertia) -> "RestLinearization":
+    def double_integrator(cls, inertia: Union[float, np.ndarray]) -> "RestLinearization":
         """H q̈ = τ: no gravity left (PD+ cancels it), no friction."""
         H = np.atleast_2d(np.asarray(inertia, dtype=float))
         z = np.zeros_like(H)
         return cls(H, z, z, np.zeros(len(H)), tuple(z for _ in range(len(H))))
 
 
-def linearize_at_rest(model, q) -> RestLinearization:
+def linearize_at_rest(model: Plant, q: VectorLike) -> RestLinearization:
     """The pendulum (eq. 19) or the planar arm (docs/discrete-equations.md) at rest at q."""
     q = np.atleast_1d(np.asarray(q, dtype=float))
     if isinstance(model, Pendulum):
@@ -230,7 +249,7 @@ def linearize_at_rest(model, q) -> RestLinearization:
 # M = I + dt·D, and its eigenvalues z = 1 + dt μ are read from those μ of D, which stay accurate
 # for any dt (forming I + dt·D would round away a slow mode for a small dt).
 def held_input_increment(
-    A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4"
+    A: np.ndarray, B: np.ndarray, dt: float, integrator: Integrator = "rk4"
 ) -> Tuple[np.ndarray, np.ndarray]:
     """One integrator step of ẋ = A x + B u with u held, exactly as the kernel's integrator
     computes it on a linear plant, as x⁺ = x + dt (Δ x + Γ̄ u); returns (Δ, Γ̄).
@@ -258,7 +277,9 @@ def held_input_increment(
     raise ValueError(f"integrator must be 'rk4' or 'semi_implicit_euler', got {integrator!r}")
 
 
-def held_input_step(A: np.ndarray, B: np.ndarray, dt: float, integrator: str = "rk4") -> Tuple[np.ndarray, np.ndarray]:
+def held_input_step(
+    A: np.ndarray, B: np.ndarray, dt: float, integrator: Integrator = "rk4"
+) -> Tuple[np.ndarray, np.ndarray]:
     """x⁺ = Φ x + Γ u of :func:`held_input_increment`: (Φ, Γ) = (I + dt Δ, dt Γ̄)."""
     D, G = held_input_increment(A, B, dt, integrator)
     return np.eye(A.shape[0]) + dt * D, dt * G
@@ -286,7 +307,9 @@ def _phi1(X: np.ndarray) -> np.ndarray:
     return _expm(Z)[:m, m:]
 
 
-def zoh_increment(A: np.ndarray, B: np.ndarray, dt: float, scale: Optional[np.ndarray] = None):
+def zoh_increment(
+    A: np.ndarray, B: np.ndarray, dt: float, scale: Optional[np.ndarray] = None
+) -> Tuple[np.ndarray, np.ndarray]:
     """Exact zero-order hold of ẋ = A x + B u in increment form: Δ = φ₁(A dt) A, Γ̄ = φ₁(A dt) B.
     scale: a diagonal similarity d (x = d ∘ x̃) in which A is well balanced (the observer chain)."""
     d = np.ones(len(A)) if scale is None else np.asarray(scale, dtype=float)
@@ -296,7 +319,7 @@ def zoh_increment(A: np.ndarray, B: np.ndarray, dt: float, scale: Optional[np.nd
 
 
 # ============================================================================ the whole loop
-def _per_channel(values, n: int) -> np.ndarray:
+def _per_channel(values: VectorLike, n: int) -> np.ndarray:
     v = np.asarray(values, dtype=float).ravel()
     return np.broadcast_to(v, (n,)).copy()
 
@@ -304,7 +327,7 @@ def _per_channel(values, n: int) -> np.ndarray:
 class _Loop:
     """The stacked state of the cascade and the linear maps of one tick (or of d/dt)."""
 
-    def __init__(self, n: int):
+    def __init__(self, n: int) -> None:
         self.n, self.blocks, self.size = n, {}, 0
 
     def add(self, name: str, size: int) -> None:
@@ -325,7 +348,9 @@ class _Loop:
         return self.pick(name, [i * m + j for i in range(self.n)])
 
 
-def observer_increment(lambdas: Sequence[float], dt: Optional[float], discretization: str = "zoh"):
+def observer_increment(
+    lambdas: Sequence[float], dt: Optional[float], discretization: Discretization = "zoh"
+) -> Tuple[np.ndarray, np.ndarray]:
     """One observer channel: continuous (A_L, [b L]) (dt None), or its ZOH / forward-Euler
     discretization in increment form (Δ, [Γ̄_u Γ̄_y]): x̂⁺ = x̂ + dt (Δ x̂ + Γ̄_u u + Γ̄_y y)
     (docs/discrete-equations.md; the kernel's _core.observer_matrices give Φ = I + dt Δ, Γ = dt Γ̄)."""
@@ -343,11 +368,11 @@ def observer_increment(lambdas: Sequence[float], dt: Optional[float], discretiza
 
 
 @functools.lru_cache(maxsize=256)
-def _observer_increment_cached(lambdas: tuple, dt: Optional[float], discretization: str):
+def _observer_increment_cached(lambdas: tuple, dt: Optional[float], discretization: Discretization):
     return observer_increment(lambdas, dt, discretization)  # the same for every rest configuration
 
 
-def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: str):
+def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: Discretization):
     """Block-diagonal (Δ, Γ̄_u, Γ̄_y) over the channels (continuous A_L, b, L when dt is None)."""
     lam = design.lambdas
     m = len(lam[0])
@@ -374,7 +399,7 @@ def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
     return np.kron(k, A), np.kron(k, B), np.kron(k, C)
 
 
-def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: str):
+def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: Integrator):
     """The plant at rest, x = (δq, δq̇), input δτ: continuous (A, B) or one held-input step (Δ, Γ̄)."""
     n = lin.dof
     Hinv = np.linalg.inv(lin.inertia)
@@ -386,10 +411,10 @@ def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: str):
 def _build_loop(
     plant: RestLinearization,
     model: RestLinearization,
-    nominal,
+    nominal: Nominal,
     ftc: Optional[Ftc],
     dt: Optional[float],
-    integrator: str = "rk4",
+    integrator: Integrator = "rk4",
 ) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows gives inf: unstable
         return _loop_matrix(plant, model, nominal, ftc, dt, integrator)
@@ -398,10 +423,10 @@ def _build_loop(
 def _loop_matrix(
     plant: RestLinearization,
     model: RestLinearization,
-    nominal,
+    nominal: Nominal,
     ftc: Optional[Ftc],
     dt: Optional[float],
-    integrator: str,
+    integrator: Integrator,
 ) -> np.ndarray:
     """D with X_{k+1} = X_k + dt D X_k (dt given) or Ẋ = D X (dt None) for the stacked state
     (q, q̇ | inner GPI observer | q_n, q̇_n | nominal GPI observer | FTC observer | prefilter),
@@ -425,7 +450,7 @@ def _loop_matrix(
             loop.add("prefilter", n * ftc.prefilter_order)
     M = np.zeros((loop.size, loop.size))
 
-    def rows(name):
+    def rows(name: str) -> slice:
         start, size = loop.blocks[name]
         return slice(start, start + size)
 
@@ -523,10 +548,10 @@ def _split_neutral(X: np.ndarray) -> Tuple[np.ndarray, int]:
 def sampled_loop_increment(
     dt: float,
     plant: RestLinearization,
-    nominal,
+    nominal: Nominal,
     ftc: Optional[Ftc] = None,
     model: Optional[RestLinearization] = None,
-    integrator: str = "rk4",
+    integrator: Integrator = "rk4",
 ) -> np.ndarray:
     """D of one tick of the sampled loop as the kernel runs it (module docstring):
     X_{k+1} = X_k + dt D X_k.
@@ -541,10 +566,10 @@ def sampled_loop_increment(
 def sampled_loop_matrix(
     dt: float,
     plant: RestLinearization,
-    nominal,
+    nominal: Nominal,
     ftc: Optional[Ftc] = None,
     model: Optional[RestLinearization] = None,
-    integrator: str = "rk4",
+    integrator: Integrator = "rk4",
 ) -> np.ndarray:
     """M = I + dt D of :func:`sampled_loop_increment`: one tick, X_{k+1} = M X_k."""
     D = sampled_loop_increment(dt, plant, nominal, ftc, model, integrator)
@@ -554,10 +579,10 @@ def sampled_loop_matrix(
 def sampled_loop_radius(
     dt: float,
     plant: RestLinearization,
-    nominal,
+    nominal: Nominal,
     ftc: Optional[Ftc] = None,
     model: Optional[RestLinearization] = None,
-    integrator: str = "rk4",
+    integrator: Integrator = "rk4",
 ) -> float:
     """Spectral radius of :func:`sampled_loop_matrix` (computed as exp(dt·sampled_growth_rate))."""
     dt = _positive_dt(dt)
@@ -565,13 +590,13 @@ def sampled_loop_radius(
 
 
 def continuous_loop_matrix(
-    plant: RestLinearization, nominal, ftc: Optional[Ftc] = None, model: Optional[RestLinearization] = None
+    plant: RestLinearization, nominal: Nominal, ftc: Optional[Ftc] = None, model: Optional[RestLinearization] = None
 ) -> np.ndarray:
     """The same loop as :func:`sampled_loop_matrix` with every block in continuous time, Ẋ = A X."""
     return _build_loop(plant, model if model is not None else plant, nominal, ftc, None)
 
 
-def _positive_dt(dt) -> float:
+def _positive_dt(dt: Any) -> float:
     try:
         v = float(dt)
     except (TypeError, ValueError):
@@ -582,7 +607,14 @@ def _positive_dt(dt) -> float:
 
 
 # ============================================================================ 1-DOF, paper-style entry points
-def _ftc_of(zeta, omega_n, lambdas, injection, observer_input, discretization) -> Ftc:
+def _ftc_of(
+    zeta: VectorLike,
+    omega_n: VectorLike,
+    lambdas: Optional[Sequence[float]],
+    injection: Injection,
+    observer_input: FtcObserverInput,
+    discretization: Discretization,
+) -> Ftc:
     observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
     return Ftc(
         zeta=zeta,
@@ -602,10 +634,10 @@ def sampled_cascade_matrix(
     zeta: float = 10.0,
     omega_n: float = 60.0,
     lambdas: Optional[Sequence[float]] = None,
-    injection: str = "reference",
-    observer_input: str = "ftc_output",
-    discretization: str = "zoh",
-    integrator: str = "rk4",
+    injection: Injection = "reference",
+    observer_input: FtcObserverInput = "ftc_output",
+    discretization: Discretization = "zoh",
+    integrator: Integrator = "rk4",
 ) -> np.ndarray:
     """One tick of FTC(PD+) on H q̈ = τ as the kernel samples it: the plant and the nominal model
     each integrated over dt with the PD+ torque of t_k held, the FTC observer with the kernel's
@@ -623,10 +655,10 @@ def sampled_spectral_radius(
     zeta: float = 10.0,
     omega_n: float = 60.0,
     lambdas: Optional[Sequence[float]] = None,
-    injection: str = "reference",
-    observer_input: str = "ftc_output",
-    discretization: str = "zoh",
-    integrator: str = "rk4",
+    injection: Injection = "reference",
+    observer_input: FtcObserverInput = "ftc_output",
+    discretization: Discretization = "zoh",
+    integrator: Integrator = "rk4",
 ) -> float:
     """Spectral radius of :func:`sampled_cascade_matrix` (FTC(PD+) on H q̈ = τ as the kernel samples it)."""
     lin = RestLinearization.double_integrator(inertia)
@@ -634,7 +666,7 @@ def sampled_spectral_radius(
     return sampled_loop_radius(dt, lin, PdPlus(kp, kv), ftc, integrator=integrator)
 
 
-def sampled_pd_plus_radius(dt: float, kp: float, kv: float, inertia: float, integrator: str = "rk4") -> float:
+def sampled_pd_plus_radius(dt: float, kp: float, kv: float, inertia: float, integrator: Integrator = "rk4") -> float:
     """Spectral radius of the PD+ loop alone on H q̈ = τ, torque of t_k held over the step."""
     lin = RestLinearization.double_integrator(inertia)
     return sampled_loop_radius(dt, lin, PdPlus(kp, kv), None, integrator=integrator)
@@ -646,8 +678,8 @@ def sampled_gpi_radius(
     zeta: float = 10.0,
     omega_n: float = 60.0,
     lambdas: Optional[Sequence[float]] = None,
-    discretization: str = "zoh",
-    integrator: str = "rk4",
+    discretization: Discretization = "zoh",
+    integrator: Integrator = "rk4",
 ) -> float:
     """Spectral radius of the GPI loop alone (eq. 3) on H q̈ = τ as the kernel samples it."""
     lin = RestLinearization.double_integrator(inertia)
@@ -705,7 +737,7 @@ class LoopStability:
         return self.abscissa < 0.0
 
 
-def _rest_configurations(trajectory, duration: float, dof: int) -> List[np.ndarray]:
+def _rest_configurations(trajectory: Any, duration: float, dof: int) -> List[np.ndarray]:
     t = np.linspace(0.0, duration, REST_POINTS)
     q, _, _ = trajectory.sample(t, dof)
     unique: Dict[tuple, np.ndarray] = {}
@@ -714,14 +746,14 @@ def _rest_configurations(trajectory, duration: float, dof: int) -> List[np.ndarr
     return list(unique.values())
 
 
-def _plants(plant, parameter_fault, duration):
+def _plants(plant: Plant, parameter_fault: Optional[ParameterFault], duration: float) -> Iterator[Plant]:
     yield plant
     if parameter_fault is not None and parameter_fault.onset < duration:
         name = parameter_fault.name
         yield dataclasses.replace(plant, **{name: getattr(plant, name) + parameter_fault.delta})
 
 
-def _finite_linearization(model, q) -> RestLinearization:
+def _finite_linearization(model: Plant, q: np.ndarray) -> RestLinearization:
     lin = linearize_at_rest(model, q)
     parts = (lin.inertia, lin.stiffness, lin.damping, lin.gravity, *lin.inertia_gradient)
     if not all(np.all(np.isfinite(a)) for a in parts) or not np.linalg.cond(lin.inertia) < 1e15:
@@ -730,7 +762,17 @@ def _finite_linearization(model, q) -> RestLinearization:
 
 
 @functools.lru_cache(maxsize=512)
-def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration, parameter_fault) -> LoopStability:
+def _stability(
+    plant: Plant,
+    model: Plant,
+    nominal: Nominal,
+    ftc: Optional[Ftc],
+    dt: float,
+    integrator: Integrator,
+    trajectory: Any,
+    duration: float,
+    parameter_fault: Optional[ParameterFault],
+) -> LoopStability:
     configs = _rest_configurations(trajectory, duration, plant.dof)
     pairs = [
         (_finite_linearization(p, q), _finite_linearization(model, q))
@@ -766,7 +808,7 @@ def _stability(plant, model, nominal, ftc, dt, integrator, trajectory, duration,
     return LoopStability(dt, radius, g, abscissa, neutral, stable_dt, tuple(radii))
 
 
-def sampled_stability(scenario) -> LoopStability:
+def sampled_stability(scenario: Scenario) -> LoopStability:
     """The linear analysis of a Scenario's loop at its dt: the sampled loop (as the kernel runs
     it) and the continuous-time loop, linearized at rest at REST_POINTS configurations of the
     reference, for the plant and (with a parameter fault before the end) the faulty plant; the
@@ -778,7 +820,7 @@ def sampled_stability(scenario) -> LoopStability:
     )
 
 
-def _analysable(scenario) -> Optional[LoopStability]:
+def _analysable(scenario: Scenario) -> Optional[LoopStability]:
     """sampled_stability, or None for a model the analysis cannot linearize (non-finite; such a
     model is refused where it is built, and a warning hook must not raise)."""
     try:
@@ -801,7 +843,7 @@ def _stable_dt_text(st: LoopStability) -> str:
     return f"no dt down to {st.dt * STABLE_DT_SEARCH:.3g} s is stable{why}"
 
 
-def check_sampled_stability(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
+def check_sampled_stability(scenario: Scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     """Warn (SampledInstabilityWarning) when the loop of this scenario, sampled at its dt, is
     unstable by the linear analysis (:func:`sampled_stability`). The one check that Controller,
     simulate and sweep make; cached per configuration."""
@@ -819,7 +861,7 @@ def check_sampled_stability(scenario, stacklevel: int = 2) -> Optional[LoopStabi
     return st
 
 
-def check_ftc_reading(scenario, stacklevel: int = 2) -> Optional[LoopStability]:
+def check_ftc_reading(scenario: Scenario, stacklevel: int = 2) -> Optional[LoopStability]:
     """Warn (UnstableReadingWarning) when a non-default reading of eqs. (12)–(13) —
     ftc.injection='torque' or ftc.observer_input='applied_torque' — gives a loop the linear
     analysis predicts unstable, in continuous time or sampled at the scenario's dt."""
@@ -879,7 +921,7 @@ def readings_table(dt: float = 1e-4, kp: float = 100.0, kv: float = 50.0, inerti
             nominal, ftc = PdPlus(kp, kv), Ftc(injection=reading[0], observer_input=reading[1])
             error_loop = continuous_cascade_poles(kp, kv, inertia, injection=reading[0], observer_input=reading[1])
 
-        def stable(step, nominal=nominal, ftc=ftc):
+        def stable(step: float, nominal: Nominal = nominal, ftc: Optional[Ftc] = ftc) -> bool:
             return sampled_growth_rate(sampled_loop_increment(step, lin, nominal, ftc), step) < 0.0
 
         poles = np.linalg.eigvals(continuous_loop_matrix(lin, nominal, ftc))
@@ -900,7 +942,7 @@ def readings_table(dt: float = 1e-4, kp: float = 100.0, kv: float = 50.0, inerti
 def print_readings_table(dt: float = 1e-4) -> None:
     """:func:`readings_table` as the markdown table of docs/reproduction.md."""
 
-    def pole(p):
+    def pole(p: Optional[complex]) -> str:
         return "" if p is None else f"{p.real:+.3g} ± {abs(p.imag):.3g}j" if abs(p.imag) > 1e-9 else f"{p.real:+.3g}"
 
     print(

@@ -13,6 +13,11 @@ import os
 import signal
 import sys
 import threading
+from types import FrameType
+from typing import TYPE_CHECKING, Any, Optional, Sequence
+
+if TYPE_CHECKING:
+    from .config import Scenario
 
 
 def _version() -> str:
@@ -26,7 +31,7 @@ def _version() -> str:
         return __version__
 
 
-def _toml():
+def _toml() -> Any:
     """tomllib (Python >= 3.11) or its backport tomli (a dependency on older Pythons)."""
     try:
         import tomllib
@@ -49,7 +54,7 @@ def _load_toml(path: str) -> dict:
         raise ValueError(f"{path}: invalid TOML: {e}") from None
 
 
-def _load_scenario(path: str):
+def _load_scenario(path: str) -> Scenario:
     from .config import Scenario
 
     return Scenario.from_dict(_load_toml(path))
@@ -125,7 +130,7 @@ class _Interrupts:
     """SIGINT: the first raises KeyboardInterrupt (handled as exit 130 with one line); a second,
     while the first unwinds, ends the process at once with that line; later ones are ignored."""
 
-    def __init__(self, command: str):
+    def __init__(self, command: str) -> None:
         self.line = f"gpiftc {command}: {_INTERRUPTED.get(command, 'interrupted')}"
         self.count = 0
         self.told = False
@@ -136,7 +141,7 @@ class _Interrupts:
             self.told = True
             print(self.line, file=sys.stderr, flush=True)
 
-    def __call__(self, signum, frame):
+    def __call__(self, signum: int, frame: Optional[FrameType]) -> None:
         self.count += 1
         if self.count == 1:
             raise KeyboardInterrupt
@@ -168,7 +173,7 @@ def _stdout_gone() -> int:
     return 141
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     interrupts = _Interrupts(args.command)
     interrupts.install()
@@ -195,7 +200,7 @@ def _check_tol(value: float) -> None:
         raise ValueError(f"--tol must be positive, got {value}")
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     import dataclasses
 
     from . import outputs
@@ -289,7 +294,7 @@ def _run(args) -> int:
     return 2
 
 
-def _export_firmware(args) -> int:
+def _export_firmware(args: argparse.Namespace) -> int:
     from .firmware import controller_type, write_header
 
     sc = _load_scenario(args.config)

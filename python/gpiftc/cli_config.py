@@ -8,7 +8,7 @@ from __future__ import annotations
 import inspect
 import math
 import os
-from typing import Any, Callable, Dict, Mapping, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Callable, Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from .sweep.definition import MAX_RUNS, _axis
 from .sweep.paths import check_path
 from .sweep.runner import _SUMMARY_FIELDS, sweep
 from .sweep.store import _directory
+
+if TYPE_CHECKING:
+    import concurrent.futures
 
 _SWEEP_KEYS = ("grid", "random", "samples", "seed", "chunk_size", "out", "stop_on_violation", "threads", "plot")
 _PLOT_KEYS = {"map": ("x", "y", "value", "limit", "file"), "histogram": ("magnitude", "bins", "file")}
@@ -76,7 +79,7 @@ def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[st
 _PLOT_FILES = {"map": "tolerance_map.png", "histogram": "tolerated_histogram.png"}  # default file names
 
 
-def _plot_default(function, name: str):
+def _plot_default(function: Callable[..., Any], name: str) -> Any:
     return inspect.signature(function).parameters[name].default
 
 
@@ -183,7 +186,7 @@ def run_config(
     where: str = "config",
     out: Optional[str] = None,
     threads: Optional[int] = None,
-    executor=None,
+    executor: Optional[Union["concurrent.futures.Executor", Any]] = None,
     progress: bool = True,
     chunk_size: Optional[int] = None,
     overwrite: bool = False,

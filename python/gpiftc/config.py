@@ -13,7 +13,7 @@ import functools
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -21,6 +21,15 @@ from . import _core
 
 Number = Union[float, int]
 VectorLike = Union[Number, Sequence[Number]]
+#: The string choices of the configuration fields (each checked on construction).
+Integrator = Literal["rk4", "semi_implicit_euler"]
+Discretization = Literal["zoh", "euler"]
+NominalObserverInput = Literal["commanded", "applied"]
+Injection = Literal["reference", "torque"]
+FtcObserverInput = Literal["ftc_output", "applied_torque"]
+FaultShape = Literal["step", "ramp", "sinusoid"]
+#: (q_d, q̇_d, q̈_d), each (steps, n).
+Reference = Tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -89,7 +98,7 @@ def _string(name: str, value: Any) -> str:
     return value
 
 
-def _vector(name: str, value: VectorLike, check=_finite) -> Tuple[float, ...]:
+def _vector(name: str, value: VectorLike, check: Callable[[str, Any], float] = _finite) -> Tuple[float, ...]:
     """A scalar (same on every joint) or a flat list/tuple/1-D array, each entry checked."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value.item()
@@ -109,7 +118,7 @@ def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
     return value
 
 
-def _instance(name: str, value: Any, classes: tuple, optional: bool = False):
+def _instance(name: str, value: Any, classes: tuple, optional: bool = False) -> Any:
     """value is one of the config classes (or None when optional)."""
     if value is None and optional:
         return None
@@ -124,7 +133,7 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
-def _default(config_class, name: str):
+def _default(config_class: type, name: str) -> Any:
     """The default of a field, from the kernel's configuration schema (gpiftc/run_config.hpp): a
     per-joint default as its one value, an enumerator as its name."""
     value = getattr(config_class(), name)
@@ -133,7 +142,7 @@ def _default(config_class, name: str):
     return value[0] if isinstance(value, list) and len(value) == 1 else value
 
 
-def _fill(config, source, **given):
+def _fill(config: Any, source: Any, **given: Any) -> Any:
     """Copy the fields of the kernel's `config` (a bound run_config.hpp struct) from the attributes
     of the same names of `source`, or from `given`; enumerators from their names."""
     for name, enum in _fields_of(type(config)):
@@ -143,7 +152,7 @@ def _fill(config, source, **given):
 
 
 @functools.lru_cache(maxsize=None)
-def _fields_of(config_class) -> tuple:
+def _fields_of(config_class: type) -> tuple:
     """(name, enum type or None) of each field of a bound configuration struct."""
     default = config_class()
     out = []
@@ -157,7 +166,7 @@ def _keys(data: Mapping) -> str:
     return ", ".join(sorted(map(str, data)))
 
 
-def _from_dict(cls, data: Any, where: str):
+def _from_dict(cls: type, data: Any, where: str) -> Any:
     """Build a dataclass from a dict, naming any unknown key."""
     if isinstance(data, cls):
         return data
@@ -171,7 +180,7 @@ def _from_dict(cls, data: Any, where: str):
 
 
 # ----------------------------------------------------------------------------- plants
-def parameter_names(kind: str) -> list:
+def parameter_names(kind: str) -> List[str]:
     """The parameter names of a plant kind ('pendulum', 'planar_arm'), in the kernel's order."""
     return _core.parameter_names(_enum(_core.PlantKind, kind))
 
@@ -185,7 +194,7 @@ class PlantDefaults:
     tau_max: Tuple[float, ...]  # actuator saturation per joint [N m]
     torque_limit: Tuple[float, ...]  # Definition 1: max |τ| per joint [N m]
     error_deg: float  # Definition 1: max |q − q_d| [°]
-    trajectory: Any  # q_d(t): a Sinusoid, RestToRest or Constant
+    trajectory: Union["Sinusoid", "RestToRest", "Constant"]  # q_d(t)
 
 
 @dataclass(frozen=True)
@@ -204,7 +213,7 @@ class Pendulum:
     kind = "pendulum"
     dof = 1
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("L", "N", "J"):
             object.__setattr__(self, name, _positive(f"pendulum.{name}", getattr(self, name)))
         for name in ("M", "m", "B", "Fc"):
@@ -229,7 +238,7 @@ class Pendulum:
         """G_n of eq. (19) [N m]."""
         return (self.M / 2 + self.m) * self.g * self.L / self.N
 
-    def values(self) -> list:
+    def values(self) -> List[float]:
         return [getattr(self, n) for n in parameter_names(self.kind)]
 
     def without_friction(self) -> "Pendulum":
@@ -271,7 +280,7 @@ class PlanarArm:
             trajectory=Sinusoid(amplitude=(math.pi / 4, math.pi / 4), frequency=0.2),
         )
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("m1", "m2", "l1"):
             object.__setattr__(self, name, _positive(f"planar_arm.{name}", getattr(self, name)))
         for name in ("lc1", "lc2", "I1", "I2", "B1", "B2", "Fc1", "Fc2"):
@@ -279,7 +288,7 @@ class PlanarArm:
         object.__setattr__(self, "g", _finite("planar_arm.g", self.g))
         _core.check_plant(_plant_config(self))  # H(q) finite and positive definite, as in the kernel
 
-    def values(self) -> list:
+    def values(self) -> List[float]:
         return [getattr(self, n) for n in parameter_names(self.kind)]
 
     def without_friction(self) -> "PlanarArm":
@@ -302,7 +311,7 @@ class ObserverDesign:
 
     lambdas: Optional[Tuple[Tuple[float, ...], ...]] = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         lam = self.lambdas
         if lam is None:
             lam = (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
@@ -373,7 +382,7 @@ class ObserverDesign:
         return cls._coefficients("observer.bandwidth", _core.polynomial_from_roots([-omega_o] * (order + 2)))
 
     @classmethod
-    def _coefficients(cls, where: str, coefficients) -> "ObserverDesign":
+    def _coefficients(cls, where: str, coefficients: Sequence[float]) -> "ObserverDesign":
         """The design's λ's, refused by the name of the input when they overflow."""
         if not all(math.isfinite(c) for c in coefficients):
             raise ValueError(f"{where}: the coefficients overflow ({list(coefficients)})")
@@ -387,7 +396,7 @@ _OBSERVER_DESIGNS = ("lambdas", "roots", "paper", "bandwidth")
 _PAPER_KEYS = ("zeta_o", "omega_o", "p_o")
 
 
-def _observer(value, where: str) -> ObserverDesign:
+def _observer(value: Any, where: str) -> ObserverDesign:
     """An ObserverDesign, a coefficient list, or a table with one of lambdas, roots, paper (a
     table of zeta_o, omega_o, p_o) or bandwidth, plus an optional order. ``order`` sets p for
     ``bandwidth``; with the other designs (or alone, meaning the paper's p = 3) it must agree
@@ -429,7 +438,7 @@ def _observer(value, where: str) -> ObserverDesign:
     return design
 
 
-def _named(where: str, build):
+def _named(where: str, build: Callable[[], ObserverDesign]) -> ObserverDesign:
     """build(), its ValueError said from where (ftc.observer, nominal.observer)."""
     try:
         return build()
@@ -447,7 +456,7 @@ class PdPlus:
     kv: VectorLike = _default(_core.PdPlusConfig, "kv")
     kind = "pd_plus"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "kp", _vector("nominal.kp", self.kp, _positive))
         object.__setattr__(self, "kv", _vector("nominal.kv", self.kv, _positive))
 
@@ -459,11 +468,11 @@ class GpiController:
     zeta: VectorLike = _default(_core.GpiConfig, "zeta")
     omega_n: VectorLike = _default(_core.GpiConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
-    discretization: str = _default(_core.GpiConfig, "discretization")
-    observer_input: str = _default(_core.GpiConfig, "observer_input")
+    discretization: Discretization = _default(_core.GpiConfig, "discretization")
+    observer_input: NominalObserverInput = _default(_core.GpiConfig, "observer_input")
     kind = "gpi"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "zeta", _vector("nominal.zeta", self.zeta, _positive))
         object.__setattr__(self, "omega_n", _vector("nominal.omega_n", self.omega_n, _positive))
         object.__setattr__(self, "observer", _observer(self.observer, "nominal.observer"))
@@ -486,15 +495,15 @@ class Ftc:
     zeta: VectorLike = _default(_core.FtcConfig, "zeta")
     omega_n: VectorLike = _default(_core.FtcConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
-    discretization: str = _default(_core.FtcConfig, "discretization")
-    injection: str = _default(_core.FtcConfig, "injection")
-    observer_input: str = _default(_core.FtcConfig, "observer_input")
+    discretization: Discretization = _default(_core.FtcConfig, "discretization")
+    injection: Injection = _default(_core.FtcConfig, "injection")
+    observer_input: FtcObserverInput = _default(_core.FtcConfig, "observer_input")
     threshold: VectorLike = _default(_core.FtcConfig, "threshold")
     prefilter_order: int = _default(_core.FtcConfig, "prefilter_order")  # low-pass on e: 0 (none), 1 or 2
     prefilter_cutoff: float = _default(_core.FtcConfig, "prefilter_cutoff")  # ω_c [rad/s]
     prefilter_damping: float = _default(_core.FtcConfig, "prefilter_damping")  # ζ of the 2nd-order prefilter
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "prefilter_order", _integer("ftc.prefilter_order", self.prefilter_order, 0, 2))
         object.__setattr__(self, "prefilter_cutoff", _positive("ftc.prefilter_cutoff", self.prefilter_cutoff))
         object.__setattr__(self, "prefilter_damping", _positive("ftc.prefilter_damping", self.prefilter_damping))
@@ -514,10 +523,10 @@ class ActuatorFault:
 
     magnitude: VectorLike = 3.4
     onset: float = 10.0
-    shape: str = "step"
+    shape: FaultShape = "step"
     frequency: float = 1.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "magnitude", _vector("actuator_fault.magnitude", self.magnitude))
         object.__setattr__(self, "onset", _nonnegative("actuator_fault.onset", self.onset))
         object.__setattr__(self, "frequency", _positive("actuator_fault.frequency", self.frequency))
@@ -532,7 +541,7 @@ class SensorFault:
     drift: VectorLike = 0.0
     onset: float = 10.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "bias", _vector("sensor_fault.bias", self.bias))
         object.__setattr__(self, "drift", _vector("sensor_fault.drift", self.drift))
         object.__setattr__(self, "onset", _nonnegative("sensor_fault.onset", self.onset))
@@ -546,7 +555,7 @@ class ParameterFault:
     delta: float = 26.0
     onset: float = 10.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _string("parameter_fault.name", self.name)
         object.__setattr__(self, "delta", _finite("parameter_fault.delta", self.delta))
         object.__setattr__(self, "onset", _nonnegative("parameter_fault.onset", self.onset))
@@ -561,7 +570,7 @@ class Disturbance:
     frequency: float = 1.0
     phase: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "offset", _vector("disturbance.offset", self.offset))
         object.__setattr__(self, "amplitude", _vector("disturbance.amplitude", self.amplitude))
         object.__setattr__(self, "frequency", _positive("disturbance.frequency", self.frequency))
@@ -578,7 +587,7 @@ class Sinusoid:
     offset: VectorLike = 0.0
     phase: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude))
         object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset))
         object.__setattr__(self, "frequency", _positive("trajectory.frequency", self.frequency))
@@ -586,7 +595,7 @@ class Sinusoid:
         w = 2 * math.pi * self.frequency
         _check_peak("trajectory.amplitude", self.amplitude, w * w)
 
-    def sample(self, t: np.ndarray, n: int):
+    def sample(self, t: np.ndarray, n: int) -> Reference:
         a = np.broadcast_to(np.asarray(self.amplitude), (n,))
         c = np.broadcast_to(np.asarray(self.offset), (n,))
         w = 2 * math.pi * self.frequency
@@ -604,7 +613,7 @@ class RestToRest:
     duration: float = 5.0
     t0: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "start", _vector("trajectory.start", self.start))
         object.__setattr__(self, "goal", _vector("trajectory.goal", self.goal))
         object.__setattr__(self, "duration", _positive("trajectory.duration", self.duration))
@@ -614,7 +623,7 @@ class RestToRest:
         distance = max(map(abs, self.goal)) + max(map(abs, self.start))  # bounds |goal − start|
         _check_peak("trajectory.goal - trajectory.start", (distance,), 5.78 / self.duration / self.duration)  # peak q̈_d
 
-    def sample(self, t: np.ndarray, n: int):
+    def sample(self, t: np.ndarray, n: int) -> Reference:
         q0 = np.broadcast_to(np.asarray(self.start), (n,))
         q1 = np.broadcast_to(np.asarray(self.goal), (n,))
         T = self.duration
@@ -633,10 +642,10 @@ class Constant:
 
     value: VectorLike = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "value", _vector("trajectory.value", self.value))
 
-    def sample(self, t: np.ndarray, n: int):
+    def sample(self, t: np.ndarray, n: int) -> Reference:
         q = np.broadcast_to(np.asarray(self.value, dtype=float), (len(t), n)).copy()
         z = np.zeros_like(q)
         return q, z, z.copy()
@@ -662,7 +671,7 @@ class Limits:
     error_deg: Optional[float] = None
     torque: Optional[VectorLike] = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.error_deg is not None:
             object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
         if self.torque is not None:
@@ -686,7 +695,7 @@ class Plausibility:
     max_error: VectorLike = _default(_core.PlausibilityConfig, "max_error")
     max_velocity: VectorLike = _default(_core.PlausibilityConfig, "max_velocity")
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("max_error", "max_velocity"):
             object.__setattr__(
                 self, name, _vector(f"plausibility.{name}", getattr(self, name), lambda n, v: _positive(n, v, True))
@@ -722,7 +731,7 @@ class Scenario:
     limits: Optional[Limits] = None  # None (or a None field): the plant's default
     dt: float = 1e-4
     duration: float = 20.0
-    integrator: str = "rk4"
+    integrator: Integrator = "rk4"
     q0: Optional[VectorLike] = None  # None: q_d(0)
     dq0: Optional[VectorLike] = None  # None: q̇_d(0)
     noise_std: VectorLike = 0.0
@@ -731,7 +740,7 @@ class Scenario:
     divergence_bound: float = 1e4
     plausibility: Plausibility = field(default_factory=Plausibility)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _instance("plant", self.plant, _PLANT_CLASSES)
         if self.model is not None and type(self.model) is not type(self.plant):
             raise ValueError(f"model must be a {type(self.plant).__name__} like plant, got {self.model!r}")
@@ -819,7 +828,7 @@ class Scenario:
             )
         object.__setattr__(self, "_plant_defaulted", given)
 
-    def _vectors(self):
+    def _vectors(self) -> Iterator[Tuple[str, Any]]:
         yield "tau_max", self.tau_max
         yield "noise_std", self.noise_std
         yield "limits.torque", self.limits.torque
@@ -847,14 +856,14 @@ class Scenario:
                 yield f"{label}.lambdas (channels)", tuple(range(len(obs.lambdas)))
 
     @property
-    def design_model(self):
+    def design_model(self) -> Union[Pendulum, PlanarArm]:
         """The model the controllers and the nominal closed loop use (α₀). By default the plant
         without its friction terms: eq. (21) compensates none, and friction is part of the
         uncertainty Δd the FTC must absorb."""
         return self.model if self.model is not None else self.plant.without_friction()
 
     @property
-    def nominal_model(self):
+    def nominal_model(self) -> Union[Pendulum, PlanarArm]:
         """Deprecated name of :attr:`design_model` ("nominal" is the nominal controller)."""
         warnings.warn(
             "Scenario.nominal_model is deprecated: use Scenario.design_model (Scenario.nominal is the "
@@ -868,7 +877,7 @@ class Scenario:
     def steps(self) -> int:
         return int(round(self.duration / self.dt))
 
-    def replace(self, **changes) -> "Scenario":
+    def replace(self, **changes: Any) -> "Scenario":
         """A copy with `changes`; the fields that were None (the plant's defaults) stay None, so
         they follow a new plant."""
         changes = _renamed(changes, "Scenario.replace")
@@ -877,7 +886,7 @@ class Scenario:
     def time(self) -> np.ndarray:
         return np.arange(self.steps) * self.dt
 
-    def reference(self):
+    def reference(self) -> Reference:
         """(q_d, q̇_d, q̈_d), each (steps, n)."""
         q, qd, qdd = self.trajectory.sample(self.time(), self.plant.dof)
         return (
@@ -914,7 +923,7 @@ class Scenario:
             raise ValueError(f"scenario: unknown key {unknown[0]!r} (known: {_keys(names)})")
         kw = dict(data)
 
-        def kinded(key, registry, default):
+        def kinded(key: str, registry: Mapping[str, type], default: str) -> Any:
             if kw[key] is None or isinstance(kw[key], tuple(registry.values())):  # None: the default
                 return kw[key]
             if not isinstance(kw[key], Mapping):
@@ -990,19 +999,19 @@ def _renamed(data: Mapping, where: str) -> dict:
     return out
 
 
-def _enum(kind, name: str):
+def _enum(kind: Any, name: str) -> Any:
     """The bound C++ enumerator called `name` (the config classes check the names first)."""
     return kind.__members__[name]
 
 
-def _plant_config(plant) -> "_core.PlantConfig":
+def _plant_config(plant: Union[Pendulum, PlanarArm]) -> "_core.PlantConfig":
     c = _core.PlantConfig()
     c.kind = _enum(_core.PlantKind, plant.kind)
     c.parameters = plant.values()
     return c
 
 
-def _nominal_controller_config(nominal) -> "_core.NominalControllerConfig":
+def _nominal_controller_config(nominal: Union[PdPlus, GpiController]) -> "_core.NominalControllerConfig":
     c = _core.NominalControllerConfig()
     c.kind = _enum(_core.NominalKind, nominal.kind)
     if isinstance(nominal, PdPlus):

@@ -4,13 +4,13 @@ simulator uses): give it the measurement and the reference, get the torque."""
 from __future__ import annotations
 
 import math
-from typing import Tuple
+from typing import Any, Dict, Tuple
 
 import numpy as np
 
 from . import _core
 from .analysis import check_sampled_stability
-from .config import Scenario
+from .config import Scenario, VectorLike
 
 
 class Controller:
@@ -27,7 +27,7 @@ class Controller:
     #: until reset), implausible_measurement (|q − q_n| or |q̇| beyond Scenario.plausibility).
     STATUS = {0: "ok", **{bit: name for name, bit in sorted(_core.STEP_STATUS.items(), key=lambda kv: kv[1])}}
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario) -> None:
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
         check_sampled_stability(scenario, stacklevel=2)
@@ -36,7 +36,9 @@ class Controller:
         self.dof = self._c.dof
         self.dt = scenario.dt
 
-    def step(self, q, dq, q_d, dq_d, ddq_d) -> dict:
+    def step(
+        self, q: VectorLike, dq: VectorLike, q_d: VectorLike, dq_d: VectorLike, ddq_d: VectorLike
+    ) -> Dict[str, Any]:
         """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm,
         status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
         out = self._c.step(
@@ -50,7 +52,7 @@ class Controller:
         """The names of the bits set in a step status (() when 0, all well)."""
         return tuple(name for bit, name in cls.STATUS.items() if bit and status & bit)
 
-    def torque(self, q, dq, q_d, dq_d, ddq_d) -> np.ndarray:
+    def torque(self, q: VectorLike, dq: VectorLike, q_d: VectorLike, dq_d: VectorLike, ddq_d: VectorLike) -> np.ndarray:
         """One tick, the applied torque only."""
         return self._c.step_torque(
             np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d), np.atleast_1d(ddq_d)
@@ -73,12 +75,12 @@ class Controller:
         """Share of τ_FTC currently injected, 0 … 1."""
         return self._c.blend
 
-    def reset(self, q0, dq0) -> None:
+    def reset(self, q0: VectorLike, dq0: VectorLike) -> None:
         """Back to time 0 with the nominal model at (q0, q̇0). Non-finite values are refused with a
         ValueError naming them, and the controller is left as it was."""
         self._c.reset(self._state("q0", q0), self._state("dq0", dq0))
 
-    def _state(self, name: str, value) -> np.ndarray:
+    def _state(self, name: str, value: VectorLike) -> np.ndarray:
         try:
             v = np.atleast_1d(np.asarray(value, dtype=float))
         except (TypeError, ValueError):

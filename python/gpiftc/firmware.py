@@ -15,12 +15,18 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Literal, Optional, Sequence, Union
 
 import numpy as np
 
 from . import _core
 from .config import Ftc, PdPlus, Scenario, parameter_names
+
+if TYPE_CHECKING:
+    import os
+
+#: The C scalar type of an exported controller.
+Scalar = Literal["float", "double"]
 
 MAX_ORDER = 3  # GPIFTC_C_MAX_ORDER of gpiftc/c_api.h
 STATES = MAX_ORDER + 2
@@ -39,7 +45,7 @@ _OPTIONS = {
 }
 
 
-def controller_type(scenario: Scenario, scalar: str = "float") -> str:
+def controller_type(scenario: Scenario, scalar: Scalar = "float") -> str:
     """The C API type that runs this scenario's controller, e.g. ``gpiftc_pendulum_f32``."""
     if scalar not in _SCALARS:
         raise ValueError(f"scalar must be 'float' or 'double', got {scalar!r}")
@@ -52,14 +58,14 @@ def _c_number(x: float) -> str:
     return repr(float(x))  # shortest round trip: the C compiler reads back exactly this double
 
 
-def _array(values) -> str:
+def _array(values: Union[Sequence[float], np.ndarray]) -> str:
     a = np.asarray(values, dtype=float)
     if a.ndim == 1:
         return "{" + ", ".join(_c_number(v) for v in a) + "}"
     return "{" + ", ".join(_array(row) for row in a) + "}"
 
 
-def _per_joint(vec, n: int) -> list:
+def _per_joint(vec: Sequence[float], n: int) -> list:
     v = list(vec)
     return v * n if len(v) == 1 else v
 
@@ -121,7 +127,7 @@ def config_values(scenario: Scenario) -> dict:
 
 
 def export_header(
-    scenario: Scenario, scalar: str = "float", name: str = "gpiftc_config", source: Optional[str] = None
+    scenario: Scenario, scalar: Scalar = "float", name: str = "gpiftc_config", source: Optional[str] = None
 ) -> str:
     """The C header text: ``static const <type>_config <name> = {...};`` for ``scenario``."""
     ctype = controller_type(scenario, scalar)
@@ -167,7 +173,11 @@ def export_header(
 
 
 def write_header(
-    scenario: Scenario, path, scalar: str = "float", name: str = "gpiftc_config", source: Optional[str] = None
+    scenario: Scenario,
+    path: Union[str, "os.PathLike[str]"],
+    scalar: Scalar = "float",
+    name: str = "gpiftc_config",
+    source: Optional[str] = None,
 ) -> Path:
     """Write :func:`export_header` to ``path`` (replaced atomically); returns the path."""
     text = export_header(scenario, scalar=scalar, name=name, source=source)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from typing import Any
 
 
 def _probe(directory: str) -> None:
@@ -15,7 +16,7 @@ def _probe(directory: str) -> None:
     os.remove(name)
 
 
-def writable_dir(option: str, path) -> str:
+def writable_dir(option: str, path: Any) -> str:
     """`path` as a directory that exists (created here when missing) and can be written."""
     if not isinstance(path, str) or not path:
         raise ValueError(f"{option} must be a directory path, got {path!r}")
@@ -29,7 +30,7 @@ def writable_dir(option: str, path) -> str:
     return path
 
 
-def writable_file(option: str, path) -> str:
+def writable_file(option: str, path: Any) -> str:
     """`path` as a file that can be written: its directory exists and is writable, and the path
     is not a directory (nor an existing file that cannot be overwritten)."""
     if not isinstance(path, str) or not path:
@@ -50,7 +51,7 @@ def writable_file(option: str, path) -> str:
     return path
 
 
-def figure_file(option: str, path) -> str:
+def figure_file(option: str, path: Any) -> str:
     """writable_file, plus a file extension matplotlib can write (none: PNG)."""
     writable_file(option, path)
     ext = os.path.splitext(path)[1][1:].lower()

@@ -8,9 +8,17 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from .config import Scenario
+    from .simulate import Result
+    from .sweep.store import Results
 
 # ẑ₁ is the observer's estimate of z₁ in the error dynamics it models, ë = u + z₁ (eq. 13): with
 # e in rad and u = H⁻¹τ in rad/s², ẑ₁ (and the detection threshold) are in rad/s².
@@ -22,7 +30,7 @@ _FAULT_LINE = dict(color="gray", ls=":", lw=1.2)
 _ALARM_LINE = dict(color="tab:red", ls=":", lw=1.2)
 
 
-def _pyplot():
+def _pyplot() -> Any:
     import matplotlib
 
     if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg") and not _has_display():
@@ -38,7 +46,7 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or os.name == "nt")
 
 
-def _save(fig, path: Optional[str]):
+def _save(fig: "Figure", path: Optional[str]) -> None:
     if path:
         import matplotlib.pyplot as plt
 
@@ -46,17 +54,17 @@ def _save(fig, path: Optional[str]):
         plt.close(fig)
 
 
-def _legend_outside(ax, fontsize=8):
+def _legend_outside(ax: "Axes", fontsize: float = 8) -> None:
     """The legend to the right of the axes, where it covers no curve."""
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=fontsize, frameon=False)
 
 
-def _joint(vec, i: int) -> float:
+def _joint(vec: Sequence[float], i: int) -> float:
     """Entry i of a per-joint setting given as one value (every joint) or one value per joint."""
     return float(vec[i] if len(vec) > 1 else vec[0])
 
 
-def _time_marks(ax, onset: Optional[float], alarm: Optional[float], label: bool = True):
+def _time_marks(ax: "Axes", onset: Optional[float], alarm: Optional[float], label: bool = True):
     if onset is not None:
         ax.axvline(onset, **_FAULT_LINE, label=f"fault at t_f = {onset:g} s" if label else None)
     if alarm is not None:
@@ -68,26 +76,26 @@ def _time_marks(ax, onset: Optional[float], alarm: Optional[float], label: bool 
         ax.axvline(alarm, **_ALARM_LINE, label=text if label else None)
 
 
-def _pm_lines(ax, value: float, label: str, **style):
+def _pm_lines(ax: "Axes", value: float, label: str, **style: Any) -> None:
     if math.isfinite(value):
         ax.axhline(value, **style, label=label)
         ax.axhline(-value, **style)
 
 
-def control_name(scenario) -> str:
+def control_name(scenario: "Scenario") -> str:
     """'pendulum, FTC around PD+' / '2-link planar arm, GPI controller alone'."""
     plant = _PLANT_NAMES.get(scenario.plant.kind, scenario.plant.kind)
     nominal = _NOMINAL_NAMES.get(scenario.nominal.kind, scenario.nominal.kind)
     return f"{plant}, FTC around {nominal}" if scenario.ftc is not None else f"{plant}, {nominal} alone"
 
 
-def zhat_legend(scenario) -> str:
+def zhat_legend(scenario: "Scenario") -> str:
     """The legend entry of ẑ₁: what it estimates, from the observer input in use."""
     model = _OBSERVER_MODEL.get(scenario.ftc.observer_input, "the error dynamics")
     return f"ẑ₁, the estimate of z₁ in {model}"
 
 
-def plot_result(result, path: Optional[str] = None, title: Optional[str] = None):
+def plot_result(result: "Result", path: Optional[str] = None, title: Optional[str] = None) -> "Figure":
     """Stacked panels: the tracking error of every joint [°] with the error limit; per joint, the
     commanded torque and the torque the plant receives (sat(τ) + f_a + Δd) with that joint's limit
     [N·m]; with FTC, per joint, ẑ₁ [rad/s²] with that joint's threshold. The fault onset and the
@@ -134,7 +142,7 @@ def plot_result(result, path: Optional[str] = None, title: Optional[str] = None)
     return fig
 
 
-def _error_axis(ax, runs: Sequence, limit_deg: Optional[float], onset: Optional[float]):
+def _error_axis(ax: "Axes", runs: Sequence, limit_deg: Optional[float], onset: Optional[float]):
     """runs: (label, result, colour or None). Each legend entry gives the run's max |e|; the axis
     spans the largest of them and, with a limit, at least ±1.6 × the limit."""
     peak = 0.0
@@ -160,7 +168,7 @@ def plot_errors(
     limit_deg: Optional[float] = 2.0,
     onset: Optional[float] = None,
     colors: Optional[Sequence[str]] = None,
-):
+) -> "Figure":
     """Tracking errors of several runs on one axis (the paper's Fig. 9)."""
     return plot_error_panels(
         [("", list(zip(labels, results, colors or [None] * len(results))))], path, title, limit_deg, onset
@@ -169,7 +177,7 @@ def plot_errors(
 
 def plot_error_panels(
     panels: Sequence, path: str, title: str, limit_deg: Optional[float] = 2.0, onset: Optional[float] = None
-):
+) -> "Figure":
     """Tracking errors, one axis per panel (the paper's Figs. 10, 12 with the GPI rows below).
     panels: (panel title, [(label, result, colour or None), ...])."""
     plt = _pyplot()
@@ -186,7 +194,7 @@ def plot_error_panels(
     return fig
 
 
-def plot_zhat(result, path: Optional[str], title: str):
+def plot_zhat(result: "Result", path: Optional[str], title: str) -> "Figure":
     """ẑ₁ of the FTC observer with the ±threshold, t_f and the alarm (Figs. 11, 13): the whole run,
     and beside it a zoom on the fault onset where the alarm latency shows."""
     plt = _pyplot()
@@ -217,7 +225,9 @@ def plot_zhat(result, path: Optional[str], title: str):
     return fig
 
 
-def plot_trajectory(result, path: str, title: str = "Nominal trajectory", label: str = "measured q"):
+def plot_trajectory(
+    result: "Result", path: str, title: str = "Nominal trajectory", label: str = "measured q"
+) -> "Figure":
     """q_d, q_n and the real q (Fig. 8); each legend entry gives its largest distance from q_d."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)
@@ -336,7 +346,9 @@ def quantity_label(column: str) -> str:
 
 
 # ----------------------------------------------------------------------------- sweep results (gpiftc.sweep)
-def _sweep_axes(ax, path: Optional[str], figsize: Tuple[float, float]):
+def _sweep_axes(
+    ax: Optional["Axes"], path: Optional[str], figsize: Tuple[float, float]
+) -> Tuple["Figure", "Axes", bool]:
     """(fig, ax, own): the given axes' figure, or a new figure (own), headless when it is only saved."""
     import matplotlib
 
@@ -350,7 +362,7 @@ def _sweep_axes(ax, path: Optional[str], figsize: Tuple[float, float]):
     return fig, ax, True
 
 
-def _save_sweep_figure(fig, path: Optional[str], own: bool) -> None:
+def _save_sweep_figure(fig: "Figure", path: Optional[str], own: bool) -> None:
     """Write the figure to `path` (if given); a figure of our own is then closed."""
     if path is not None:
         import matplotlib.pyplot as plt
@@ -361,15 +373,15 @@ def _save_sweep_figure(fig, path: Optional[str], own: bool) -> None:
 
 
 def plot_tolerance_map(
-    results,
+    results: "Results",
     x: str = "actuator_fault.onset",
     y: str = "actuator_fault.magnitude",
     value: str = "max_error_deg",
     limit: Optional[float] = None,
     path: Optional[str] = None,
-    ax=None,
+    ax: Optional["Axes"] = None,
     title: Optional[str] = None,
-):
+) -> "Figure":
     """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
     Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
     from .sweep.tolerance import _cols
@@ -417,14 +429,14 @@ def plot_tolerance_map(
 
 
 def plot_tolerated_histogram(
-    results,
+    results: "Results",
     magnitude: str = "actuator_fault.magnitude",
     by: Optional[Sequence[str]] = None,
     bins: int = 20,
     path: Optional[str] = None,
-    ax=None,
+    ax: Optional["Axes"] = None,
     title: Optional[str] = None,
-):
+) -> "Figure":
     """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limit_per_point
     table (its 'tolerated' column, bisection precision) or from sweep results
     (tolerated_magnitudes: grid resolution)."""

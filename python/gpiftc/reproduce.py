@@ -15,11 +15,11 @@ import math
 import os
 import sys
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from .config import ActuatorFault, Ftc, GpiController, ParameterFault, PdPlus, Scenario
 from .search import NotToleratedError, tolerance_limit
-from .simulate import simulate
+from .simulate import Summary, simulate
 
 CONTROLS = ("Cn GPI", "Cn PD+", "FTC(Cn PD+)", "FTC(Cn GPI)")
 
@@ -91,7 +91,7 @@ def assumptions(base: Scenario) -> dict:
     }
 
 
-def _row(table: int, control: str, summary, magnitude, limited_by) -> dict:
+def _row(table: int, control: str, summary: Summary, magnitude: Optional[float], limited_by: Optional[str]) -> dict:
     paper = PAPER[table].get(control)
     return {
         "table": table,
@@ -135,7 +135,7 @@ def compute_tables(
     return rows
 
 
-def _fmt(x, digits=3):
+def _fmt(x: Optional[float], digits: int = 3) -> str:
     return "—" if x is None else f"{x:.{digits}f}"
 
 
@@ -242,7 +242,7 @@ def make_figures(
     runs = {c: control_scenario(base, c) for c in ("Cn PD+", "FTC(Cn PD+)", "Cn GPI", "FTC(Cn GPI)")}
     files = []
 
-    def path(name):
+    def path(name: str) -> str:
         files.append(f"{name}.{fmt}")
         return os.path.join(out_dir, files[-1])
 
@@ -312,7 +312,7 @@ def reproduce(
     data["elapsed_s"] = time.perf_counter() - t0
     data["figures"] = files
 
-    def clean(x):
+    def clean(x: Any) -> Any:
         if isinstance(x, float) and not math.isfinite(x):
             return None
         if isinstance(x, dict):

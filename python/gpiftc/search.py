@@ -11,7 +11,7 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Sequence, Union
 
 from .config import ActuatorFault, ParameterFault, Scenario, SensorFault, parameter_names
 from .simulate import Summary, nominal_trajectory, simulate
@@ -28,7 +28,7 @@ SLOT = {
 class NotToleratedError(ValueError):
     """The fault-free loop already breaks a Definition 1 limit."""
 
-    def __init__(self, message: str, summary: Summary):
+    def __init__(self, message: str, summary: Summary) -> None:
         super().__init__(message)
         self.summary = summary
 
@@ -125,7 +125,7 @@ class FaultFamily:
         return self.make(magnitude)
 
 
-def _field_default(cls, name: str):
+def _field_default(cls: type, name: str) -> Any:
     return next(f.default for f in dataclasses.fields(cls) if f.name == name)
 
 

@@ -11,7 +11,7 @@ import math
 import os
 import sys
 import time
-from typing import Callable, Dict, List
+from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -69,7 +69,9 @@ def _tables_for(name: str, sc: Scenario, tol: float) -> List[dict]:
     return compute_tables(sc, tol=tol, control_scenario=_control_builder(name))
 
 
-def gpi_step_disturbance_peak(zeta=10.0, omega_n=60.0, lambdas=None) -> Dict[str, float]:
+def gpi_step_disturbance_peak(
+    zeta: float = 10.0, omega_n: float = 60.0, lambdas: Optional[Sequence[float]] = None
+) -> Dict[str, float]:
     """Linear GPI loop (eq. 3 on ë = u + d, continuous time): the peak of e(t) for a unit step
     of the acceleration disturbance d, and the poles. With H the inertia, an actuator step f
     gives d = f/H, so the peak error is f/H times this gain."""
@@ -135,7 +137,7 @@ def format_markdown(data: dict) -> str:
         (3, "FTC(Cn PD+)"),
     ]
 
-    def cell(rows, t, c):
+    def cell(rows: List[dict], t: int, c: str) -> str:
         r = next(r for r in rows if r["table"] == t and r["control"] == c)
         if t == 1:
             return f"{r['max_error_deg']:.3f}°"

@@ -6,13 +6,17 @@ import csv
 import math
 import warnings
 from dataclasses import dataclass, fields
-from typing import Dict, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Iterable, Optional, Tuple
 
 import numpy as np
 
 from . import _core
 from .analysis import check_sampled_stability
-from .config import Scenario
+from .config import Reference, Scenario
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ class Summary:
 
     @classmethod
     def from_core(cls, d: dict) -> "Summary":
-        def opt(x):
+        def opt(x: Any) -> Any:
             return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
 
         return cls(**{f.name: opt(d[f.name]) if f.type.startswith("Optional") else d[f.name] for f in fields(cls)})
@@ -85,14 +89,14 @@ class Result:
     sat(τ) + f_a + Δd), tau_ftc [N·m], zhat1 [rad/s²]; alarm (k,) bool.
     """
 
-    def __init__(self, scenario: Scenario, raw: dict):
+    def __init__(self, scenario: Scenario, raw: dict) -> None:
         self.scenario = scenario
         self.summary = Summary.from_core(raw["summary"])
         trace = raw.get("trace", {})
         for name in _TRACE:
             setattr(self, name, trace.get(name, np.empty((0,))))
 
-    def __getattr__(self, name: str):
+    def __getattr__(self, name: str) -> Any:
         if name in _RENAMED:  # only reached for names that are not attributes
             warnings.warn(f"Result.{name} is deprecated, use Result.{_RENAMED[name]}", DeprecationWarning, stacklevel=2)
             return getattr(self, _RENAMED[name])
@@ -116,7 +120,7 @@ class Result:
         out["alarm"] = self.alarm
         return out
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> "pd.DataFrame":
         """The trace as a pandas DataFrame, one row per recorded tick (columns as :meth:`columns`).
         pandas is optional: without it this raises ImportError."""
         try:
@@ -137,7 +141,7 @@ class Result:
             for row in zip(*(c.tolist() for c in cols.values())):
                 w.writerow([repr(v) if isinstance(v, float) else v for v in row])
 
-    def plot(self, path: Optional[str] = None, title: Optional[str] = None):
+    def plot(self, path: Optional[str] = None, title: Optional[str] = None) -> "Figure":
         """Per joint: tracking error, commanded torque and the torque the plant receives, and ẑ₁
         with the detection threshold, the fault onset and the alarm (gpiftc.plots.plot_result)."""
         from .plots import plot_result
@@ -164,13 +168,13 @@ class ImplausibleMeasurementWarning(RuntimeWarning):
 MAX_TRACE_BYTES = _core.RunConfig().record.max_trace_bytes
 
 
-def _bounds(v) -> str:
+def _bounds(v: Iterable[float]) -> str:
     return ", ".join(f"{x:g}" for x in v)
 
 
 def run_spec(
     scenario: Scenario, stop_on_violation: bool = False, record: bool = True, max_trace_bytes: Optional[float] = None
-):
+) -> "_core.RunConfig":
     """The kernel's run specification of `scenario`: the one place a spec is built, for single runs
     (:func:`simulate`) and batched ones (:func:`simulate_batch`)."""
     spec = scenario.to_spec()
@@ -189,7 +193,7 @@ def run_spec(
 
 
 def simulate_batch(
-    scenarios, threads: int = 0, stop_on_violation: bool = False, share_nominal: bool = True
+    scenarios: Iterable[Scenario], threads: int = 0, stop_on_violation: bool = False, share_nominal: bool = True
 ) -> Dict[str, np.ndarray]:
     """Run many scenarios in one C++ call on a thread pool (GIL released), summaries only.
 
@@ -210,7 +214,7 @@ def simulate_batch(
     ]
 
 
-def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, np.ndarray]:
+def nominal_trajectory(scenario: Scenario, reference: Optional[Reference] = None) -> Tuple[np.ndarray, np.ndarray]:
     """The nominal closed loop alone: (q_n, τ_n), each (steps, n). It does not depend on any fault,
     so a tolerance search computes it once and passes it to every run."""
     q_d, qd_d, qdd_d = reference if reference is not None else scenario.reference()
@@ -219,8 +223,8 @@ def nominal_trajectory(scenario: Scenario, reference=None) -> Tuple[np.ndarray, 
 
 def simulate(
     scenario: Scenario,
-    nominal=None,
-    reference=None,
+    nominal: Optional[Tuple[np.ndarray, np.ndarray]] = None,
+    reference: Optional[Reference] = None,
     stop_on_violation: bool = False,
     record: bool = True,
     max_trace_bytes: Optional[float] = None,

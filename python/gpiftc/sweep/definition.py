@@ -18,7 +18,7 @@ from .store import FORMAT
 MAX_RUNS = 10**7  # the most runs one sweep may define (grid points × samples)
 
 
-def _axis(path: str, values) -> np.ndarray:
+def _axis(path: str, values: Any) -> np.ndarray:
     where = f"grid {path!r}"
     if isinstance(values, Mapping):
         unknown = sorted(map(str, set(values) - {"start", "stop", "num", "step", "values"}))

@@ -19,7 +19,7 @@ class _Interval:
     low: float
     high: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check_interval(type(self).__name__, self.low, self.high)
 
 
@@ -35,7 +35,7 @@ class Uniform(_Interval):
 class LogUniform(_Interval):
     """log-uniform on [low, high], 0 < low < high."""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         super().__post_init__()
         if not self.low > 0:
             raise ValueError(f"LogUniform: low must be positive, got {self.low!r}")
@@ -53,7 +53,7 @@ class Normal:
     low: float = -math.inf
     high: float = math.inf
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _finite("Normal: mean", self.mean)
         _positive("Normal: std", self.std)
         for name in ("low", "high"):
@@ -76,7 +76,7 @@ class Normal:
 DISTRIBUTIONS = {"uniform": Uniform, "normal": Normal, "loguniform": LogUniform}
 
 
-def _check_interval(name, low, high):
+def _check_interval(name: str, low: float, high: float) -> None:
     for label, v in (("low", low), ("high", high)):
         _finite(f"{name}: {label}", v)
     if not low < high:
@@ -85,7 +85,7 @@ def _check_interval(name, low, high):
         raise ValueError(f"{name}: the range [{low!r}, {high!r}] is wider than the largest float")
 
 
-def _distribution(path: str, d) -> Any:
+def _distribution(path: str, d: Any) -> Any:
     if isinstance(d, (Uniform, Normal, LogUniform)):
         return d
     if isinstance(d, Mapping):

@@ -33,7 +33,7 @@ _DEFAULTS = {
 _OBSERVER_KEYS = ("order", "bandwidth")
 
 
-def _section(base: Scenario, name: str):
+def _section(base: Scenario, name: str) -> Any:
     obj = getattr(base, name)
     if obj is None and name in _DEFAULTS:
         return _DEFAULTS[name]()
@@ -90,20 +90,20 @@ def check_path(base: Scenario, path: str) -> None:
             raise ValueError(f"sweep parameter {path!r}: the {base.plant.kind} has joints 0..{base.plant.dof - 1}")
 
 
-def _current(base: Scenario, head: str):
+def _current(base: Scenario, head: str) -> Any:
     parts = head.split(".")
     if len(parts) == 1:
         return getattr(base, head)
     return getattr(_section(base, parts[0]), parts[1], None)
 
 
-def _vector_with(current, n: int, i: int, value):
+def _vector_with(current: Any, n: int, i: int, value: Any) -> list:
     v = list(np.broadcast_to(np.asarray(current, dtype=object), (n,)))
     v[i] = value
     return v
 
 
-def _observer_from(obs: ObserverDesign, order=None, bandwidth=None) -> ObserverDesign:
+def _observer_from(obs: ObserverDesign, order: Any = None, bandwidth: Any = None) -> ObserverDesign:
     p = obs.order if order is None else order
     if bandwidth is None:
         lam0 = abs(obs.lambdas[0][-1])
@@ -149,7 +149,7 @@ def apply_point(base: Scenario, values: Mapping[str, Any], check: bool = True) -
     return base.replace(**kw)
 
 
-def _current_vector(base: Scenario, name: str):
+def _current_vector(base: Scenario, name: str) -> Any:
     """A top-level vector field as the run uses it: q0 / dq0 left at None are q_d(0) / q̇_d(0)."""
     if name in ("q0", "dq0") and getattr(base, name) is None:
         return base.initial_state()[0 if name == "q0" else 1]
@@ -164,5 +164,5 @@ def _validated(base: Scenario, point: Mapping[str, Any], where: str = "", check:
         raise ValueError(f"sweep{where}: {desc}: {e}") from None
 
 
-def _plain(v):
+def _plain(v: Any) -> Any:
     return v.item() if isinstance(v, np.generic) else v

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -16,6 +16,9 @@ from ..simulate import simulate_batch
 from .definition import SweepDefinition
 from .paths import _validated
 from .store import _directory, _finish, _load_chunk, _prepare_dir, save_csv, save_npz
+
+if TYPE_CHECKING:
+    from .store import Results
 
 _SUMMARY_FIELDS = [
     ("max_error_deg", "f8"),
@@ -100,7 +103,7 @@ def _default_chunk(runs: int) -> int:
     return max(1, min(256, -(-runs // 8)))
 
 
-def _executor_of(executor):
+def _executor_of(executor: Any) -> Optional[concurrent.futures.Executor]:
     if executor is None:
         return None
     if hasattr(executor, "get_executor") and not isinstance(executor, concurrent.futures.Executor):
@@ -119,7 +122,7 @@ def sweep(
     *,
     out: Optional[str] = None,
     chunk_size: Optional[int] = None,
-    executor=None,
+    executor: Optional[Union[concurrent.futures.Executor, Any]] = None,
     threads: Optional[int] = None,
     progress: bool = True,
     as_frame: Optional[bool] = None,
@@ -127,7 +130,7 @@ def sweep(
     share_nominal: bool = True,
     on_chunk: Optional[Callable[[int, np.ndarray], None]] = None,
     overwrite: bool = False,
-):
+) -> "Results":
     """Run every point of a grid × Monte Carlo sweep; one row per run (see the module docstring).
 
     grid: path → values (a sequence, or {start, stop, num} / {start, stop, step} / {values}).
@@ -172,7 +175,7 @@ def sweep(
 
     bar = _progress_bar(progress, n, sum(len(a) for a in done.values()))
 
-    def finished(i: int, arr: np.ndarray):
+    def finished(i: int, arr: np.ndarray) -> None:
         if chunk_dir is not None:
             save_npz(os.path.join(chunk_dir, f"{digest[:16]}-{i:06d}.npz"), arr)
         done[i] = arr
@@ -184,7 +187,7 @@ def sweep(
     todo = [i for i in range(len(bounds)) if i not in done]
     dtype, params = _dtype(defn), defn.parameters
 
-    def args(i):
+    def args(i: int) -> tuple:
         start, stop = bounds[i]
         return (defn.base, start, defn.columns(start, stop), params, dtype, threads, stop_on_violation, share_nominal)
 
@@ -210,7 +213,7 @@ def sweep(
     return _finish(results, as_frame)
 
 
-def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep", unit: str = "run", **kw):
+def _progress_bar(progress: bool, total: int, initial: int, desc: str = "sweep", unit: str = "run", **kw: Any) -> Any:
     if not progress:
         return None
     try:

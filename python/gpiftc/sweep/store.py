@@ -9,14 +9,19 @@ import json
 import os
 import warnings
 import zipfile
-from typing import TYPE_CHECKING, Any, Callable, List, Mapping, Optional
+from typing import TYPE_CHECKING, Any, Callable, List, Mapping, Optional, Union
 
 import numpy as np
 
 from ..config import _string
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from .definition import SweepDefinition
+
+#: Sweep results, one row per run: a pandas DataFrame, or a numpy structured array.
+Results = Union[np.ndarray, "pd.DataFrame"]
 
 FORMAT = "gpiftc-sweep/1"
 _TMP = ".tmp-"  # a file being written is PATH.tmp-PID until os.replace moves it to PATH
@@ -58,11 +63,11 @@ def _remove_stale_tmp(directory: str) -> List[str]:
     return removed
 
 
-def save_npz(path: str, results) -> None:
+def save_npz(path: str, results: Results) -> None:
     """Atomic, byte-reproducible .npz (fixed zip timestamps) holding the array 'results'."""
     arr = _as_array(results)
 
-    def write(f):
+    def write(f: Any) -> None:
         with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_STORED) as z:
             info = zipfile.ZipInfo("results.npy", date_time=(1980, 1, 1, 0, 0, 0))
             with z.open(info, "w", force_zip64=True) as g:
@@ -71,7 +76,7 @@ def save_npz(path: str, results) -> None:
     _write_atomic(path, write)
 
 
-def _fmt(v) -> str:
+def _fmt(v: Any) -> str:
     if isinstance(v, (bool, np.bool_)):
         return "True" if v else "False"
     if isinstance(v, (float, np.floating)):
@@ -81,11 +86,11 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def save_csv(path: str, results) -> None:
+def save_csv(path: str, results: Results) -> None:
     """Atomic CSV, one row per run, floats written with round-trip precision."""
     arr = _as_array(results)
 
-    def write(f):
+    def write(f: Any) -> None:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(arr.dtype.names)
         for row in arr.tolist():
@@ -99,7 +104,7 @@ def _load_npz(path: str) -> np.ndarray:
         return z["results"]
 
 
-def load(path: str, as_frame: Optional[bool] = None):
+def load(path: str, as_frame: Optional[bool] = None) -> Results:
     """Read results back: a sweep directory, its results.npz, or a results CSV."""
     if os.path.isdir(path):
         path = os.path.join(path, "results.npz")
@@ -113,7 +118,7 @@ def load(path: str, as_frame: Optional[bool] = None):
     return _finish(_load_npz(path), as_frame)
 
 
-def _as_array(results) -> np.ndarray:
+def _as_array(results: Results) -> np.ndarray:
     if isinstance(results, np.ndarray):
         return results
     if hasattr(results, "to_records"):  # a DataFrame
@@ -121,7 +126,7 @@ def _as_array(results) -> np.ndarray:
     raise ValueError(f"results must be a structured array or a DataFrame, got {type(results).__name__}")
 
 
-def _from_frame(df) -> np.ndarray:
+def _from_frame(df: "pd.DataFrame") -> np.ndarray:
     cols = []
     for name in df.columns:
         v = df[name].to_numpy()
@@ -134,7 +139,7 @@ def _from_frame(df) -> np.ndarray:
     return out
 
 
-def _finish(arr: np.ndarray, as_frame: Optional[bool]):
+def _finish(arr: np.ndarray, as_frame: Optional[bool]) -> Results:
     if as_frame is False:
         return arr
     try:
@@ -146,7 +151,7 @@ def _finish(arr: np.ndarray, as_frame: Optional[bool]):
     return pd.DataFrame({n: arr[n] for n in arr.dtype.names})
 
 
-def _directory(name: str, value) -> str:
+def _directory(name: str, value: Any) -> str:
     """An output directory: a non-empty path (str or os.PathLike)."""
     if isinstance(value, os.PathLike):
         value = os.fspath(value)

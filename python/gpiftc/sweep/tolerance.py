@@ -5,7 +5,7 @@ Carlo point by lockstep bisection (tolerance_limit_per_point), or read off a swe
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -16,6 +16,9 @@ from .definition import SweepDefinition
 from .paths import _validated, check_path
 from .runner import _SUMMARY_FIELDS, _VIOLATIONS, _progress_bar, _validate_with_progress
 from .store import _as_array, _finish
+
+if TYPE_CHECKING:
+    from .store import Results
 
 
 def _batch(scenarios: Sequence[Scenario], threads: int, stop_on_violation: bool) -> Dict[str, np.ndarray]:
@@ -38,7 +41,7 @@ def tolerance_limit_per_point(
     threads: int = 0,
     as_frame: Optional[bool] = None,
     progress: bool = False,
-):
+) -> "Results":
     """The largest tolerated `magnitude` (Definition 1) for every point of a grid × Monte Carlo
     definition, by bisection on [low, high] to `tol`, all points in lockstep: each bisection step
     is one simulate_batch call per 4096 points (runs stop at their first broken limit).
@@ -138,12 +141,14 @@ def tolerance_limit_per_point(
 
 
 # ----------------------------------------------------------------------------- analysis and plots
-def _cols(results) -> Dict[str, np.ndarray]:
+def _cols(results: "Results") -> Dict[str, np.ndarray]:
     arr = _as_array(results)
     return {n: arr[n] for n in arr.dtype.names}
 
 
-def tolerated_magnitudes(results, magnitude: str = "actuator_fault.magnitude", by: Optional[Sequence[str]] = None):
+def tolerated_magnitudes(
+    results: "Results", magnitude: str = "actuator_fault.magnitude", by: Optional[Sequence[str]] = None
+) -> Tuple[np.ndarray, np.ndarray]:
     """For every group of runs equal in the `by` columns (default: every parameter column but
     `magnitude`, i.e. each Monte Carlo sample / other grid point), the largest grid magnitude m
     such that every run with magnitude ≤ m is tolerant (NaN when the smallest already is not).
@@ -175,7 +180,7 @@ def tolerated_magnitudes(results, magnitude: str = "actuator_fault.magnitude", b
     return garr, tol
 
 
-def tolerance_limits(*args, **kwargs):
+def tolerance_limits(*args: Any, **kwargs: Any) -> "Results":
     """Deprecated name of :func:`tolerance_limit_per_point`."""
     import warnings
 
