@@ -1,0 +1,127 @@
+"""The package's typing: the committed stub of the compiled module matches the built module, the
+``py.typed`` marker is installed, and the public signatures are annotated.
+
+The stub python/gpiftc/_core.pyi is generated from the built module; after a change to bindings/,
+reinstall the package and regenerate it from the repository root with
+
+    pybind11-stubgen gpiftc._core -o python
+
+(pybind11-stubgen is a development tool, installed on its own: ``pip install pybind11-stubgen``).
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import pathlib
+
+import pytest
+
+import gpiftc
+from gpiftc import _core
+
+STUB = pathlib.Path(__file__).resolve().parents[1] / "python" / "gpiftc" / "_core.pyi"
+
+
+def _public(names):
+    return {n for n in names if not n.startswith("_")}
+
+
+def _defined(body):
+    """The names a module or class body of the stub defines (imports aside)."""
+    out = set()
+    for node in body:
+        if isinstance(node, (ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            out.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            out.add(node.target.id)
+        elif isinstance(node, ast.Assign):
+            out.update(t.id for t in node.targets if isinstance(t, ast.Name))
+    return _public(out)
+
+
+def _stub():
+    return ast.parse(STUB.read_text(encoding="utf-8"), filename=str(STUB))
+
+
+def _stub_classes():
+    return {node.name: node for node in _stub().body if isinstance(node, ast.ClassDef)}
+
+
+def _runtime_members(cls):
+    """The public names a bound class defines itself (inherited ones are its bases' business)."""
+    return _public(vars(cls))
+
+
+def test_stub_names_equal_the_built_module():
+    stub, built = _defined(_stub().body), _public(vars(_core))
+    assert stub - built == set(), "names in _core.pyi the built module lacks: regenerate the stub"
+    assert built - stub == set(), "names of the built module missing from _core.pyi: regenerate the stub"
+
+
+@pytest.mark.parametrize("name", sorted(n for n, v in vars(_core).items() if isinstance(v, type) and n[0] != "_"))
+def test_stub_class_members_equal_the_built_class(name):
+    classes = _stub_classes()
+    assert name in classes, f"class {name} is missing from _core.pyi: regenerate the stub"
+    stub, built = _defined(classes[name].body), _runtime_members(getattr(_core, name))
+    assert stub - built == set(), f"{name}: members in _core.pyi the built class lacks: regenerate the stub"
+    assert built - stub == set(), f"{name}: members of the built class missing from _core.pyi: regenerate the stub"
+
+
+def test_the_stub_and_the_marker_are_installed_in_the_package():
+    package = pathlib.Path(gpiftc.__file__).parent
+    assert (package / "py.typed").is_file()
+    assert (package / "_core.pyi").read_bytes() == STUB.read_bytes()
+
+
+@pytest.mark.parametrize(
+    "function",
+    [
+        gpiftc.simulate,
+        gpiftc.nominal_trajectory,
+        gpiftc.tolerance_limit,
+        gpiftc.search.fault_family,
+        gpiftc.sweep.sweep,
+        gpiftc.sweep.tolerance_limit_per_point,
+        gpiftc.sweep.tolerated_magnitudes,
+        gpiftc.sweep.load,
+        gpiftc.Scenario.from_dict,
+        gpiftc.Scenario.reference,
+        gpiftc.Controller.__init__,
+        gpiftc.Controller.step,
+        gpiftc.Controller.reset,
+        gpiftc.Result.plot,
+    ],
+    ids=lambda f: f.__qualname__,
+)
+def test_public_signatures_are_annotated(function):
+    sig = inspect.signature(function)
+    missing = [p.name for p in sig.parameters.values() if p.name not in ("self", "cls") and p.annotation is p.empty]
+    assert missing == []
+    assert sig.return_annotation is not sig.empty
+
+
+@pytest.mark.parametrize(
+    "cls, field, choices",
+    [
+        (gpiftc.Scenario, "integrator", ("rk4", "semi_implicit_euler")),
+        (gpiftc.Ftc, "injection", ("reference", "torque")),
+        (gpiftc.Ftc, "observer_input", ("ftc_output", "applied_torque")),
+        (gpiftc.Ftc, "discretization", ("zoh", "euler")),
+        (gpiftc.GpiController, "observer_input", ("commanded", "applied")),
+        (gpiftc.ActuatorFault, "shape", ("step", "ramp", "sinusoid")),
+    ],
+)
+def test_the_string_choices_are_typed_as_the_values_the_field_accepts(cls, field, choices):
+    """The Literal of a field lists exactly the strings its check accepts (and no other)."""
+    import typing
+
+    import gpiftc.config
+
+    hint = typing.get_type_hints(cls, vars(gpiftc.config))[field]
+    assert typing.get_origin(hint) is typing.Literal
+    assert set(typing.get_args(hint)) == set(choices)
+    for choice in choices:
+        cls(**{field: choice})
+    with pytest.raises(ValueError, match=field):
+        cls(**{field: "not-a-choice"})
