@@ -328,7 +328,8 @@ class _Loop:
     """The stacked state of the cascade and the linear maps of one tick (or of d/dt)."""
 
     def __init__(self, n: int) -> None:
-        self.n, self.blocks, self.size = n, {}, 0
+        self.blocks: Dict[str, Tuple[int, int]] = {}
+        self.n, self.size = n, 0
 
     def add(self, name: str, size: int) -> None:
         self.blocks[name] = (self.size, size)
@@ -898,7 +899,7 @@ def check_ftc_reading(scenario: Scenario, stacklevel: int = 2) -> Optional[LoopS
 
 
 # ============================================================================ the readings table
-READINGS = (
+READINGS: Tuple[Tuple[str, Optional[Tuple[Injection, FtcObserverInput]]], ...] = (
     ("PD+ alone", None),
     ("GPI alone", None),
     ("FTC(PD+), literal: τ_FTC into the reference, observer fed H⁻¹τ_FTC (default)", ("reference", "ftc_output")),

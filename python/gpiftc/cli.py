@@ -134,7 +134,7 @@ class _Interrupts:
         self.line = f"gpiftc {command}: {_INTERRUPTED.get(command, 'interrupted')}"
         self.count = 0
         self.told = False
-        self.previous = None
+        self.previous: Any = None  # the SIGINT handler installed before this one
 
     def tell(self) -> None:
         if not self.told:

@@ -13,7 +13,7 @@ import functools
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -162,7 +162,7 @@ def _fields_of(config_class: type) -> tuple:
     return tuple(out)
 
 
-def _keys(data: Mapping) -> str:
+def _keys(data: Iterable[Any]) -> str:
     return ", ".join(sorted(map(str, data)))
 
 
@@ -808,7 +808,7 @@ class Scenario:
     def _fill_plant_defaults(self) -> None:
         """Replace the None fields by the plant's defaults; remember which were None (for replace)."""
         d = self.plant.defaults()
-        given = {}
+        given: dict = {}
         if self.trajectory is None:
             given["trajectory"] = None
             object.__setattr__(self, "trajectory", d.trajectory)

@@ -167,7 +167,7 @@ def plot_errors(
     title: str,
     limit_deg: Optional[float] = 2.0,
     onset: Optional[float] = None,
-    colors: Optional[Sequence[str]] = None,
+    colors: Optional[Sequence[Optional[str]]] = None,
 ) -> "Figure":
     """Tracking errors of several runs on one axis (the paper's Fig. 9)."""
     return plot_error_panels(

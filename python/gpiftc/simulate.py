@@ -6,7 +6,7 @@ import csv
 import math
 import warnings
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any, Dict, Iterable, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
 
@@ -201,7 +201,10 @@ def simulate_batch(
     3 divergence). Runs with the same trajectory, dt, steps and dof share one reference table, and
     runs whose nominal closed loop is the same share one nominal trajectory (share_nominal). The
     results are the same for any thread count."""
-    specs, refs, ref_index, keys = [], [], [], {}
+    specs: list = []
+    refs: list = []
+    ref_index: List[int] = []
+    keys: dict = {}
     for sc in scenarios:
         key = (sc.trajectory, sc.dt, sc.steps, sc.plant.dof)
         if key not in keys:
