@@ -106,8 +106,10 @@ int main(int argc, char** argv) {
   int reps = 7;
   const char* trajectory = NULL;
   for (int i = 1; i < argc; ++i) {
-    if (!strcmp(argv[i], "--reps") && i + 1 < argc) reps = atoi(argv[++i]);
-    else if (!strcmp(argv[i], "--trajectory") && i + 1 < argc) trajectory = argv[++i];
+    if (!strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--trajectory") && i + 1 < argc)
+      trajectory = argv[++i];
     else {
       fprintf(stderr, "usage: %s [--reps R] [--trajectory FILE]\n", argv[0]);
       return 2;
@@ -140,8 +142,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  printf("{\"ns_per_step\": %.2f, \"ns_per_step_min\": %.2f, \"reps\": %d, \"steps\": %ld, \"max_error_deg\": %.9f, "
-         "\"first_alarm_tick\": %ld}\n",
-         walls[reps / 2] * 1e9 / STEPS, walls[0] * 1e9 / STEPS, reps, STEPS, r.max_error_deg, r.first_alarm);
+  printf(
+      "{\"ns_per_step\": %.2f, \"ns_per_step_min\": %.2f, \"reps\": %d, \"steps\": %ld, \"max_error_deg\": %.9f, "
+      "\"first_alarm_tick\": %ld}\n",
+      walls[reps / 2] * 1e9 / STEPS, walls[0] * 1e9 / STEPS, reps, STEPS, r.max_error_deg, r.first_alarm);
   return 0;
 }

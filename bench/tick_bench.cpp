@@ -66,7 +66,8 @@ inline unsigned long long stamp_end() {
 }
 #else
 inline unsigned long long stamp_begin() {
-  return (unsigned long long)std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+  return (unsigned long long)std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
 }
 inline unsigned long long stamp_end() { return stamp_begin(); }
 #endif
@@ -175,8 +176,8 @@ struct Setup {
 };
 
 template <class Model>
-Setup<Model> make_setup(const Model& plant, const Model& nominal, const RefTable<typename Model::Scalar, Model::dof>& ref,
-                        double tau_max, double fault) {
+Setup<Model> make_setup(const Model& plant, const Model& nominal,
+                        const RefTable<typename Model::Scalar, Model::dof>& ref, double tau_max, double fault) {
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   Setup<Model> s{plant, nominal, gpiftc::Saturation<T, N>(gpiftc::Vec<T, N>::Constant(T(tau_max))), {}, ref};
@@ -276,9 +277,9 @@ TickResult bench_tick(const Setup<Model>& s, int reps, double per_ns) {
 }
 
 struct SimResult {
-  double ns_per_step = 0;       // median over reps, simulate() without a trace
-  double wall_s = 0;            // median wall time of the whole scenario without a trace
-  double wall_traced_s = 0;     // the same with a trace recorded every 10th tick (as Python does)
+  double ns_per_step = 0;    // median over reps, simulate() without a trace
+  double wall_s = 0;         // median wall time of the whole scenario without a trace
+  double wall_traced_s = 0;  // the same with a trace recorded every 10th tick (as Python does)
   double max_error_deg = 0;
   bool tolerant = false;
 };
@@ -333,10 +334,11 @@ std::string out_tick(const char* name, const TickResult& r) {
 }
 std::string out_sim(const char* name, const SimResult& r) {
   char b[300];
-  std::snprintf(b, sizeof b,
-                "    \"%s\": {\"ns_per_step\": %.1f, \"wall_s\": %.5f, \"wall_traced_s\": %.5f, \"max_error_deg\": %.5f, "
-                "\"tolerant\": %s}",
-                name, r.ns_per_step, r.wall_s, r.wall_traced_s, r.max_error_deg, r.tolerant ? "true" : "false");
+  std::snprintf(
+      b, sizeof b,
+      "    \"%s\": {\"ns_per_step\": %.1f, \"wall_s\": %.5f, \"wall_traced_s\": %.5f, \"max_error_deg\": %.5f, "
+      "\"tolerant\": %s}",
+      name, r.ns_per_step, r.wall_s, r.wall_traced_s, r.max_error_deg, r.tolerant ? "true" : "false");
   return b;
 }
 
@@ -347,9 +349,12 @@ int main(int argc, char** argv) {
   int reps = 0;
   long long steps = 0;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoll(argv[++i]);
+    if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
+      steps = std::atoll(argv[++i]);
   }
   if (reps <= 0) reps = quick ? 2 : 10;
   int cpu = -1;
@@ -428,8 +433,9 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < v.size(); ++i) s += v[i] + (i + 1 < v.size() ? ",\n" : "\n");
     return s;
   };
-  std::printf("{\n  \"case\": %d, \"timer\": \"%s\", \"stamps_per_ns\": %.6f, \"cpu\": %d, \"reps\": %d, \"steps\": %lld,\n",
-              BENCH_CASE, BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, K);
+  std::printf(
+      "{\n  \"case\": %d, \"timer\": \"%s\", \"stamps_per_ns\": %.6f, \"cpu\": %d, \"reps\": %d, \"steps\": %lld,\n",
+      BENCH_CASE, BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, K);
   std::printf("  \"timer_overhead_ns\": %s},\n", json_stats(timer).c_str());
   std::printf("  \"tick_ns\": {\n%s  },\n", join(ticks).c_str());
   std::printf("  \"sim\": {\n%s  }\n}\n", join(sims).c_str());

@@ -11,8 +11,9 @@ using namespace gpiftc;
 namespace {
 using namespace gpiftc_py;
 
-py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& references, std::vector<long long> ref_index,
-                        int threads, bool traces, bool share_nominal, double nominal_memory_mb) {
+py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& references,
+                        std::vector<long long> ref_index, int threads, bool traces, bool share_nominal,
+                        double nominal_memory_mb) {
   const long long n = (long long)runs.size();
   if (ref_index.empty()) ref_index.assign(size_t(n), 0);
   // References: a list of (q_d, q̇_d, q̈_d) tuples, shared read-only by the runs that index them.
@@ -51,8 +52,10 @@ py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& refe
   if (traces) {
     py::list tl;
     for (long long i = 0; i < n; ++i) {
-      if (runs[size_t(i)].record.decimation > 0) tl.append(trace_dict(result.traces[size_t(i)]));
-      else tl.append(py::none());
+      if (runs[size_t(i)].record.decimation > 0)
+        tl.append(trace_dict(result.traces[size_t(i)]));
+      else
+        tl.append(py::none());
     }
     out["traces"] = tl;
   }
@@ -69,6 +72,7 @@ void bind_batch(py::module_& m) {
         "(q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': "
         "column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', "
         "'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.");
-  m.def("batch_threads", [](int requested) { return batch_threads(requested, 1LL << 40); }, py::arg("requested") = 0,
-        "The worker count simulate_batch uses for `threads` (0: all hardware threads).");
+  m.def(
+      "batch_threads", [](int requested) { return batch_threads(requested, 1LL << 40); }, py::arg("requested") = 0,
+      "The worker count simulate_batch uses for `threads` (0: all hardware threads).");
 }

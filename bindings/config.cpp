@@ -28,7 +28,8 @@ X strict_cast(const py::handle& value, const char* where, const char* field) {
   } else if constexpr (std::is_floating_point_v<X>) {
     if (is_bool) wrong_type(where, field, "a number", value);
   } else if constexpr (std::is_same_v<X, Values> || std::is_same_v<X, Polynomials>) {
-    if (py::isinstance<py::str>(value) || !py::isinstance<py::sequence>(value)) wrong_type(where, field, "a list", value);
+    if (py::isinstance<py::str>(value) || !py::isinstance<py::sequence>(value))
+      wrong_type(where, field, "a list", value);
     for (const auto& item : py::reinterpret_borrow<py::sequence>(value)) {
       if constexpr (std::is_same_v<X, Values>) {
         if (py::isinstance<py::bool_>(item)) wrong_type(where, field, "a list of numbers", value);

@@ -62,7 +62,8 @@ inline py::dict summary_dict(const Summary& s) {
     using X = std::decay_t<decltype(s.*member)>;
     if constexpr (std::is_same_v<X, StopReason>)
       d[name] = s.*member == StopReason::none ? py::object(py::none()) : py::object(py::str(reasons[int(s.*member)]));
-    else d[name] = s.*member;
+    else
+      d[name] = s.*member;
   });
   return d;
 }

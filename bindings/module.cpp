@@ -137,7 +137,8 @@ class StepControllerImpl final : public StepController {
 
  private:
   static V in(const Array& a, const char* name) {
-    if (a.size() != N) fail(std::string(name) + " must have " + std::to_string(N) + " entries, got " + std::to_string(a.size()));
+    if (a.size() != N)
+      fail(std::string(name) + " must have " + std::to_string(N) + " entries, got " + std::to_string(a.size()));
     V v;
     for (int i = 0; i < N; ++i) v(i) = a.data()[i];
     return v;
@@ -185,33 +186,36 @@ PYBIND11_MODULE(_core, m) {
   m.def("simulate", &simulate_run, py::arg("config"), py::arg("q_d"), py::arg("dq_d"), py::arg("ddq_d"),
         py::arg("nominal_q") = py::none(), py::arg("nominal_tau") = py::none(),
         "Run one closed-loop scenario; returns {'summary', 'trace'}.");
-  m.def("check_trace_budget", [](const RunConfig& c) { check_trace_budget(c); }, py::arg("config"),
-        "ValueError if the run's recorded trace would exceed config.record.max_trace_bytes.");
-  m.def("nominal_trajectory", &nominal_trajectory, py::arg("config"), py::arg("q_d"), py::arg("dq_d"),
-        py::arg("ddq_d"), "Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).");
+  m.def(
+      "check_trace_budget", [](const RunConfig& c) { check_trace_budget(c); }, py::arg("config"),
+      "ValueError if the run's recorded trace would exceed config.record.max_trace_bytes.");
+  m.def("nominal_trajectory", &nominal_trajectory, py::arg("config"), py::arg("q_d"), py::arg("dq_d"), py::arg("ddq_d"),
+        "Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).");
   m.def("integrate_plant", &integrate_plant, py::arg("plant"), py::arg("integrator"), py::arg("dt"), py::arg("q0"),
         py::arg("dq0"), py::arg("tau"),
         "Integrate the bare plant with torque tau[k] held over step k; returns (q, dq), steps+1 rows.");
-  m.def("prefilter_response",
-        [](int order, double cutoff, double damping, double dt, const std::vector<double>& u) {
-          PrefilterDesign d;
-          d.order = order;
-          d.cutoff = cutoff;
-          d.damping = damping;
-          Prefilter<double, 1> f(d, dt);  // ConfigError → ValueError naming the field
-          std::vector<double> y(u.size());
-          for (size_t k = 0; k < u.size(); ++k) y[k] = f.apply(Vec<double, 1>::Constant(u[k]))(0);
-          return y;
-        },
-        py::arg("order"), py::arg("cutoff"), py::arg("damping"), py::arg("dt"), py::arg("u"),
-        "Output of the FTC prefilter for the input sequence u (starting at rest at 0).");
+  m.def(
+      "prefilter_response",
+      [](int order, double cutoff, double damping, double dt, const std::vector<double>& u) {
+        PrefilterDesign d;
+        d.order = order;
+        d.cutoff = cutoff;
+        d.damping = damping;
+        Prefilter<double, 1> f(d, dt);  // ConfigError → ValueError naming the field
+        std::vector<double> y(u.size());
+        for (size_t k = 0; k < u.size(); ++k) y[k] = f.apply(Vec<double, 1>::Constant(u[k]))(0);
+        return y;
+      },
+      py::arg("order"), py::arg("cutoff"), py::arg("damping"), py::arg("dt"), py::arg("u"),
+      "Output of the FTC prefilter for the input sequence u (starting at rest at 0).");
   m.def("parameter_names", &parameter_names, py::arg("kind"), "The model's parameter names, in order.");
   m.def("parameter_defaults", &parameter_defaults, py::arg("kind"), "The model's default parameters, in order.");
   m.def("check_plant", &check_plant, py::arg("plant"),
         "Build the C++ model (field checks and the derived H(q), gravity gains); ValueError if refused.");
   m.def("dof", &dof_of, py::arg("kind"), "The model's number of joints.");
-  m.def("is_hurwitz", [](const std::vector<double>& c) { return is_hurwitz(c.data(), int(c.size())); },
-        "Routh test of s^m + c[0] s^(m-1) + ... + c[m-1].");
+  m.def(
+      "is_hurwitz", [](const std::vector<double>& c) { return is_hurwitz(c.data(), int(c.size())); },
+      "Routh test of s^m + c[0] s^(m-1) + ... + c[m-1].");
   m.def("paper_observer_coefficients", [](double zeta_o, double omega_o, double p_o) {
     std::vector<double> c(5);
     paper_observer_coefficients(zeta_o, omega_o, p_o, c.data());
@@ -224,63 +228,68 @@ PYBIND11_MODULE(_core, m) {
       fail("roots: complex roots must come in conjugate pairs");
     return c;
   });
-  m.def("observer_matrices",
-        [](const std::vector<double>& coeffs, double dt, const std::string& method) {
-          ObserverGains<1> g;
-          const int mm = int(coeffs.size());
-          g.order = mm - 2;
-          if (g.order < 1 || g.order > 6) fail("lambdas: observer order p must be in 1..6, got " + std::to_string(g.order));
-          for (int j = 0; j < mm; ++j) g.coeffs(j, 0) = coeffs[size_t(j)];
-          GpiObserver<double, 1> obs(g, dt, discretization_of(method));
-          Eigen::MatrixXd phi = obs.phi(0).topLeftCorner(mm, mm);
-          Eigen::MatrixXd a = obs.error_matrix(0).topLeftCorner(mm, mm);
-          py::dict d;
-          d["phi"] = py::array_t<double>({mm, mm}, Eigen::MatrixXd(phi.transpose()).data());
-          d["error_matrix"] = py::array_t<double>({mm, mm}, Eigen::MatrixXd(a.transpose()).data());
-          d["gamma_u"] = py::array_t<double>(mm, obs.gamma_u(0).data());
-          d["gamma_y"] = py::array_t<double>(mm, obs.gamma_y(0).data());
-          d["spectral_radius"] = obs.spectral_radius();
-          return d;
-        },
-        py::arg("lambdas"), py::arg("dt"), py::arg("discretization") = "zoh",
-        "Discrete observer matrices of one channel: phi, gamma_u, gamma_y, error_matrix, spectral_radius.");
+  m.def(
+      "observer_matrices",
+      [](const std::vector<double>& coeffs, double dt, const std::string& method) {
+        ObserverGains<1> g;
+        const int mm = int(coeffs.size());
+        g.order = mm - 2;
+        if (g.order < 1 || g.order > 6)
+          fail("lambdas: observer order p must be in 1..6, got " + std::to_string(g.order));
+        for (int j = 0; j < mm; ++j) g.coeffs(j, 0) = coeffs[size_t(j)];
+        GpiObserver<double, 1> obs(g, dt, discretization_of(method));
+        Eigen::MatrixXd phi = obs.phi(0).topLeftCorner(mm, mm);
+        Eigen::MatrixXd a = obs.error_matrix(0).topLeftCorner(mm, mm);
+        py::dict d;
+        d["phi"] = py::array_t<double>({mm, mm}, Eigen::MatrixXd(phi.transpose()).data());
+        d["error_matrix"] = py::array_t<double>({mm, mm}, Eigen::MatrixXd(a.transpose()).data());
+        d["gamma_u"] = py::array_t<double>(mm, obs.gamma_u(0).data());
+        d["gamma_y"] = py::array_t<double>(mm, obs.gamma_y(0).data());
+        d["spectral_radius"] = obs.spectral_radius();
+        return d;
+      },
+      py::arg("lambdas"), py::arg("dt"), py::arg("discretization") = "zoh",
+      "Discrete observer matrices of one channel: phi, gamma_u, gamma_y, error_matrix, spectral_radius.");
 
-  m.def("firmware_matrices",
-        [](const std::vector<double>& coeffs, double dt, const std::string& method, int prefilter_order,
-           double prefilter_cutoff, double prefilter_damping) {
-          // The discretization of the C API's controller (observer padded to GPIFTC_C_MAX_ORDER),
-          // computed here exactly as it would be on the target: one observer channel, the prefilter.
-          constexpr int kOrder = GPIFTC_C_MAX_ORDER, kStates = kOrder + 2;
-          ObserverGains<1, kOrder> g;
-          g.order = int(coeffs.size()) - 2;
-          if (g.order < 1 || g.order > kOrder)
-            fail("lambdas: the firmware observer order p must be in 1.." + std::to_string(kOrder) + ", got " +
-                 std::to_string(g.order));
-          for (int j = 0; j < g.order + 2; ++j) g.coeffs(j, 0) = coeffs[size_t(j)];
-          const GpiObserver<double, 1, kOrder> obs(g, dt, discretization_of(method));
-          PrefilterDesign pd;
-          pd.order = prefilter_order;
-          pd.cutoff = prefilter_cutoff;
-          pd.damping = prefilter_damping;
-          const Prefilter<double, 1> pf(pd, dt);
-          const auto d = obs.discrete();
-          const auto f = pf.discrete();
-          py::dict out;
-          out["phi"] = py::array_t<double>({kStates, kStates}, Eigen::Matrix<double, kStates, kStates, Eigen::RowMajor>(d.phi[0]).data());
-          out["gamma_u"] = py::array_t<double>(kStates, d.gamma_u.data());
-          out["gamma_y"] = py::array_t<double>(kStates, d.gamma_y.data());
-          out["spectral_radius"] = obs.spectral_radius();
-          out["prefilter_phi"] = py::array_t<double>({2, 2}, Eigen::Matrix<double, 2, 2, Eigen::RowMajor>(f.phi).data());
-          out["prefilter_gamma"] = py::array_t<double>(2, f.gamma.data());
-          return out;
-        },
-        py::arg("lambdas"), py::arg("dt"), py::arg("discretization"), py::arg("prefilter_order"),
-        py::arg("prefilter_cutoff"), py::arg("prefilter_damping"),
-        "Discrete matrices of one channel of the C API's controller (gpiftc/c_api.h), for export-firmware.");
+  m.def(
+      "firmware_matrices",
+      [](const std::vector<double>& coeffs, double dt, const std::string& method, int prefilter_order,
+         double prefilter_cutoff, double prefilter_damping) {
+        // The discretization of the C API's controller (observer padded to GPIFTC_C_MAX_ORDER),
+        // computed here exactly as it would be on the target: one observer channel, the prefilter.
+        constexpr int kOrder = GPIFTC_C_MAX_ORDER, kStates = kOrder + 2;
+        ObserverGains<1, kOrder> g;
+        g.order = int(coeffs.size()) - 2;
+        if (g.order < 1 || g.order > kOrder)
+          fail("lambdas: the firmware observer order p must be in 1.." + std::to_string(kOrder) + ", got " +
+               std::to_string(g.order));
+        for (int j = 0; j < g.order + 2; ++j) g.coeffs(j, 0) = coeffs[size_t(j)];
+        const GpiObserver<double, 1, kOrder> obs(g, dt, discretization_of(method));
+        PrefilterDesign pd;
+        pd.order = prefilter_order;
+        pd.cutoff = prefilter_cutoff;
+        pd.damping = prefilter_damping;
+        const Prefilter<double, 1> pf(pd, dt);
+        const auto d = obs.discrete();
+        const auto f = pf.discrete();
+        py::dict out;
+        out["phi"] = py::array_t<double>({kStates, kStates},
+                                         Eigen::Matrix<double, kStates, kStates, Eigen::RowMajor>(d.phi[0]).data());
+        out["gamma_u"] = py::array_t<double>(kStates, d.gamma_u.data());
+        out["gamma_y"] = py::array_t<double>(kStates, d.gamma_y.data());
+        out["spectral_radius"] = obs.spectral_radius();
+        out["prefilter_phi"] = py::array_t<double>({2, 2}, Eigen::Matrix<double, 2, 2, Eigen::RowMajor>(f.phi).data());
+        out["prefilter_gamma"] = py::array_t<double>(2, f.gamma.data());
+        return out;
+      },
+      py::arg("lambdas"), py::arg("dt"), py::arg("discretization"), py::arg("prefilter_order"),
+      py::arg("prefilter_cutoff"), py::arg("prefilter_damping"),
+      "Discrete matrices of one channel of the C API's controller (gpiftc/c_api.h), for export-firmware.");
 
   py::class_<StepController>(m, "StepController")
       .def(py::init(&make_step_controller), py::arg("config"))
-      .def("step", &StepController::step, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"), py::arg("ddq_d"))
+      .def("step", &StepController::step, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),
+           py::arg("ddq_d"))
       .def("step_torque", &StepController::step_torque, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),
            py::arg("ddq_d"))
       .def("step_scalar", &StepController::step_scalar, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),

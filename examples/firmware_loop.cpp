@@ -130,9 +130,12 @@ RunResult run(Controller& ctrl, const Model& plant, double duration, bool realti
     }
 #endif
     const double e = (x.q(0) - ref.q(0)) * 180.0 / kPi;  // tracking error [°]
-    if (t < kFaultTime) r.before.add(e);
-    else if (t < kFaultTime + 1.0) r.transient.add(e);
-    else r.after.add(e);
+    if (t < kFaultTime)
+      r.before.add(e);
+    else if (t < kFaultTime + 1.0)
+      r.transient.add(e);
+    else
+      r.after.add(e);
     // The plant over [t_k, t_k + dt] with the applied torque held (ZOH), fault and disturbance.
     const V tau = u.tau_applied + fault.value(t) + disturbance.value(t);
     gpiftc::rk4_step(plant, x, tau, kDt);
@@ -154,8 +157,10 @@ int main(int argc, char** argv) {
   bool realtime = false;
   double duration = 20.0;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--realtime")) realtime = true;
-    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) duration = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--realtime"))
+      realtime = true;
+    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
+      duration = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: %s [--realtime] [--duration SECONDS]\n", argv[0]);
       return 2;
@@ -179,8 +184,7 @@ int main(int argc, char** argv) {
   const gpiftc::Saturation<double, 1> saturation(V::Constant(4.48));  // τ_max = 4.48 N m
   static Controller ftc(nominal, pd, gains, saturation, kDt);
   static Controller inner_only(nominal, pd, gains, saturation, kDt, gpiftc::Integrator::rk4, false);
-  if (!plant.is_valid() || !nominal.is_valid() || !pd.is_valid() || !saturation.is_valid() ||
-      !ftc.law().is_valid()) {
+  if (!plant.is_valid() || !nominal.is_valid() || !pd.is_valid() || !saturation.is_valid() || !ftc.law().is_valid()) {
     std::printf("invalid configuration: %s%s\n", pd.status().message, ftc.law().status().message);
     return 1;
   }

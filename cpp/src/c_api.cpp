@@ -7,14 +7,14 @@
 
 using namespace gpiftc_c;
 
-#define GPIFTC_C_DEFINE(C, MODEL, T, CFG)                                                                    \
-  int C##_init_discrete(C* c, const CFG* config) { return init<MODEL, true>(c, config); }                   \
-  const char* C##_message(const C* c) { return message<MODEL>(c); }                                         \
+#define GPIFTC_C_DEFINE(C, MODEL, T, CFG)                                                                       \
+  int C##_init_discrete(C* c, const CFG* config) { return init<MODEL, true>(c, config); }                       \
+  const char* C##_message(const C* c) { return message<MODEL>(c); }                                             \
   unsigned C##_step(C* c, const T* q, const T* dq, const T* q_ref, const T* dq_ref, const T* ddq_ref, T* tau) { \
-    return step<MODEL>(c, q, dq, q_ref, dq_ref, ddq_ref, tau);                                              \
-  }                                                                                                         \
-  void C##_reset(C* c, const T* q0, const T* dq0) { reset<MODEL>(c, q0, dq0); }                             \
-  void C##_engage(C* c, int on, double ramp_time) { engage<MODEL>(c, on, ramp_time); }                      \
+    return step<MODEL>(c, q, dq, q_ref, dq_ref, ddq_ref, tau);                                                  \
+  }                                                                                                             \
+  void C##_reset(C* c, const T* q0, const T* dq0) { reset<MODEL>(c, q0, dq0); }                                 \
+  void C##_engage(C* c, int on, double ramp_time) { engage<MODEL>(c, on, ramp_time); }                          \
   void C##_zhat1(const C* c, T* out) { zhat1<MODEL>(c, out); }
 
 extern "C" {

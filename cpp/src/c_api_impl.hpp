@@ -18,7 +18,6 @@ namespace gpiftc_c {
 
 using namespace gpiftc;
 
-
 using namespace gpiftc;
 
 template <class Model>
@@ -36,7 +35,8 @@ struct Slot {
   }
 };
 
-inline const char* const kErrorNames[] = {"ok", "argument", "model", "pd_plus", "saturation", "ftc", "detector", "prefilter"};
+inline const char* const kErrorNames[] = {"ok",         "argument", "model",    "pd_plus",
+                                          "saturation", "ftc",      "detector", "prefilter"};
 
 /// Records a refused init. `lasting`: the message outlives this call (a block's message in flash).
 inline int refuse(ConfigStatus& status, int code, const char* message, bool lasting) {
@@ -75,7 +75,8 @@ int build(Slot<Model>& s, const Config& cfg) {
   if (cfg.integrator != GPIFTC_RK4 && cfg.integrator != GPIFTC_SEMI_IMPLICIT_EULER)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "integrator must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER", true);
   if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "injection must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE", true);
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "injection must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE",
+                  true);
   if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
                   "observer_input must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE", true);
@@ -140,7 +141,7 @@ int build(Slot<Model>& s, const Config& cfg) {
       c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     }
     // Without exceptions every block was built; report the first that refused, in build order.
-    const ConfigStatus* refused = !c->law().is_valid()        ? &c->law().status()
+    const ConfigStatus* refused = !c->law().is_valid()         ? &c->law().status()
                                   : !c->detector().status().ok ? &c->detector().status()
                                   : !c->prefilter().is_valid() ? &c->prefilter().status()
                                                                : nullptr;
@@ -218,6 +219,5 @@ const char* message(const C* c) {
   const Slot<Model>* s = slot<Model>(c);
   return s ? s->status.message : "controller must not be NULL";
 }
-
 
 }  // namespace gpiftc_c

@@ -43,8 +43,8 @@ inline std::string near_message(double a, double b, double tol, const char* ea, 
 inline bool contains(const char* str, const char* sub) { return str && sub && std::strstr(str, sub); }
 inline void check_contains(const char* str, const char* sub, const char* file, int line) {
   if (contains(str, sub)) return;
-  const std::string message = std::string("message \"") + (str ? str : "(null)") + "\" does not contain \"" +
-                              (sub ? sub : "(null)") + "\"";
+  const std::string message =
+      std::string("message \"") + (str ? str : "(null)") + "\" does not contain \"" + (sub ? sub : "(null)") + "\"";
   DOCTEST_ADD_FAIL_CHECK_AT(file, line, message);
 }
 
@@ -53,32 +53,32 @@ inline void check_contains(const char* str, const char* sub, const char* file, i
 // Variadic so that a condition with template commas needs no extra parentheses.
 #define CHECK(...) DOCTEST_CHECK_MESSAGE(static_cast<bool>(__VA_ARGS__), #__VA_ARGS__)
 
-#define CHECK_NEAR(a, b, tol)                                                                               \
-  do {                                                                                                      \
-    const double check_a_ = static_cast<double>(a), check_b_ = static_cast<double>(b),                    \
-                 check_tol_ = static_cast<double>(tol);                                                     \
-    /* NaN compares false: fails */                                                                         \
-    DOCTEST_CHECK_MESSAGE(std::fabs(check_a_ - check_b_) <= check_tol_,                                     \
-                          ::check::near_message(check_a_, check_b_, check_tol_, #a, #b));                   \
+#define CHECK_NEAR(a, b, tol)                                                             \
+  do {                                                                                    \
+    const double check_a_ = static_cast<double>(a), check_b_ = static_cast<double>(b),    \
+                 check_tol_ = static_cast<double>(tol);                                   \
+    /* NaN compares false: fails */                                                       \
+    DOCTEST_CHECK_MESSAGE(std::fabs(check_a_ - check_b_) <= check_tol_,                   \
+                          ::check::near_message(check_a_, check_b_, check_tol_, #a, #b)); \
   } while (0)
 
 // A function, so that a temporary's message (`f().status().message`) lives through the check.
 #define CHECK_CONTAINS(str, sub) ::check::check_contains((str), (sub), __FILE__, __LINE__)
 
-#define CHECK_THROWS(expr, Type, substr)                                                                  \
-  do {                                                                                                    \
-    bool check_thrown_ = false;                                                                           \
-    try {                                                                                                 \
-      (void)(expr);                                                                                       \
-    } catch (const Type& check_e_) {                                                                      \
-      check_thrown_ = true;                                                                               \
-      CHECK_CONTAINS(check_e_.what(), (substr));                                                          \
-    } catch (const std::exception& check_e_) {                                                            \
-      check_thrown_ = true;                                                                               \
+#define CHECK_THROWS(expr, Type, substr)                                                                        \
+  do {                                                                                                          \
+    bool check_thrown_ = false;                                                                                 \
+    try {                                                                                                       \
+      (void)(expr);                                                                                             \
+    } catch (const Type& check_e_) {                                                                            \
+      check_thrown_ = true;                                                                                     \
+      CHECK_CONTAINS(check_e_.what(), (substr));                                                                \
+    } catch (const std::exception& check_e_) {                                                                  \
+      check_thrown_ = true;                                                                                     \
       DOCTEST_FAIL_CHECK("CHECK_THROWS(" #expr "): threw another exception type, what(): " << check_e_.what()); \
-    } catch (...) {                                                                                       \
-      check_thrown_ = true;                                                                               \
-      DOCTEST_FAIL_CHECK("CHECK_THROWS(" #expr "): threw a non-std exception");                           \
-    }                                                                                                     \
-    if (!check_thrown_) DOCTEST_FAIL_CHECK("CHECK_THROWS(" #expr "): nothing thrown");                   \
+    } catch (...) {                                                                                             \
+      check_thrown_ = true;                                                                                     \
+      DOCTEST_FAIL_CHECK("CHECK_THROWS(" #expr "): threw a non-std exception");                                 \
+    }                                                                                                           \
+    if (!check_thrown_) DOCTEST_FAIL_CHECK("CHECK_THROWS(" #expr "): nothing thrown");                          \
   } while (0)

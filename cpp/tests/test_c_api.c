@@ -16,14 +16,14 @@
 #include "gains.h"
 
 static int passed = 0, failed = 0;
-#define CHECK(cond)                                                        \
-  do {                                                                     \
-    if (cond) {                                                            \
-      ++passed;                                                            \
-    } else {                                                               \
-      ++failed;                                                            \
-      printf("%s:%d: FAILED: %s\n", __FILE__, __LINE__, #cond);            \
-    }                                                                      \
+#define CHECK(cond)                                             \
+  do {                                                          \
+    if (cond) {                                                 \
+      ++passed;                                                 \
+    } else {                                                    \
+      ++failed;                                                 \
+      printf("%s:%d: FAILED: %s\n", __FILE__, __LINE__, #cond); \
+    }                                                           \
   } while (0)
 
 static const double kPi = 3.14159265358979323846;
@@ -109,7 +109,7 @@ static void test_discrete_matches_design(void) {
     CHECK(sa == sb);
     max_diff = fabsf(ta - tb) > max_diff ? fabsf(ta - tb) : max_diff;
     max_tau = fabsf(ta) > max_tau ? fabsf(ta) : max_tau;
-    q += 1e-4f * dq;  /* a synthetic measurement that drifts away from the nominal model */
+    q += 1e-4f * dq; /* a synthetic measurement that drifts away from the nominal model */
     dq += 1e-4f * (ta - 0.2f * q);
   }
   printf("  init vs init_discrete, float, 30000 ticks: max |tau_a - tau_b| = %g (max |tau| %g)\n", max_diff, max_tau);
@@ -212,7 +212,8 @@ static void test_tick_guards_reset_engage(void) {
     diff = fabs(ta - tb) > diff ? fabs(ta - tb) : diff;
   }
   gpiftc_pendulum_f64_zhat1(&c, zhat);
-  printf("  disengaged vs ftc_enabled = 0: max |tau diff| = %g, zhat1 = %g (the observer keeps running)\n", diff, zhat[0]);
+  printf("  disengaged vs ftc_enabled = 0: max |tau diff| = %g, zhat1 = %g (the observer keeps running)\n", diff,
+         zhat[0]);
   CHECK(diff < 1e-12);
   CHECK(zhat[0] != 0.0);
 }

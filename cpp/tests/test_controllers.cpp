@@ -85,8 +85,9 @@ struct DoubleOf<PlanarArm<T>> {
 /// an ulp of q ~ 0.5 and the float state stalls ~1 % short of its limit), which says something
 /// about float simulation, not about the float controller tested here.
 template <class Plant, class Controller, class T, int N>
-MechanicalState<double, N> closed_loop(const Plant& plant, Controller& ctl, const gpiftc::Reference<T, N>& ref, const Vec<T, N>& fault,
-                                       double dt, long long steps, double* max_late_error = nullptr) {
+MechanicalState<double, N> closed_loop(const Plant& plant, Controller& ctl, const gpiftc::Reference<T, N>& ref,
+                                       const Vec<T, N>& fault, double dt, long long steps,
+                                       double* max_late_error = nullptr) {
   MechanicalState<double, N> x;
   x.q = ref.q.template cast<double>();
   double late = 0.0;
@@ -94,8 +95,7 @@ MechanicalState<double, N> closed_loop(const Plant& plant, Controller& ctl, cons
     const Vec<T, N> tau = ctl.output(x.q.template cast<T>(), x.dq.template cast<T>(), ref);
     ctl.update(tau);
     gpiftc::integrate_step(Integrator::rk4, plant, x, Vec<double, N>((tau + fault).template cast<double>()), dt);
-    if (k >= steps - steps / 10)
-      late = std::max(late, (x.q - ref.q.template cast<double>()).cwiseAbs().maxCoeff());
+    if (k >= steps - steps / 10) late = std::max(late, (x.q - ref.q.template cast<double>()).cwiseAbs().maxCoeff());
   }
   if (max_late_error) *max_late_error = late;
   return x;
@@ -118,8 +118,8 @@ void test_pd_plus_law() {
     q(i) = T(0.1 - i), dq(i) = T(0.4 * i - 0.2);
   }
   // τ = Kp (r − q) + Kv (ṙ − q̇) + H(q) r̈ + C(q, q̇) ṙ + g(q); no friction compensation.
-  const Vec<T, N> expected = gains.kp.cwiseProduct(r.q - q) + gains.kv.cwiseProduct(r.dq - dq) + model.inertia(q) * r.ddq +
-                             model.coriolis(q, dq, r.dq) + model.gravity(q);
+  const Vec<T, N> expected = gains.kp.cwiseProduct(r.q - q) + gains.kv.cwiseProduct(r.dq - dq) +
+                             model.inertia(q) * r.ddq + model.coriolis(q, dq, r.dq) + model.gravity(q);
   const Vec<T, N> tau = pd.output(q, dq, r);
   CHECK((tau - expected).cwiseAbs().maxCoeff() <= (is_float<T>() ? 1e-5 : 1e-13) * expected.cwiseAbs().maxCoeff());
   pd.update(tau);  // static: no state
@@ -234,12 +234,14 @@ void test_gpi_law_and_tick_order() {
                         g.omega_n.cwiseProduct(g.omega_n).cwiseProduct(e) - obs.z(1);
     const Vec<T, N> expected = model.inertia(q) * v;
     const Vec<T, N> tau = ctl.output(q, dq, r);
-    worst = std::max(worst, double((tau - expected).cwiseAbs().maxCoeff()) / (1.0 + double(expected.cwiseAbs().maxCoeff())));
+    worst = std::max(worst,
+                     double((tau - expected).cwiseAbs().maxCoeff()) / (1.0 + double(expected.cwiseAbs().maxCoeff())));
     ctl.update(tau);
     obs.update(e, v);  // "commanded": u = v
   }
   CHECK(worst <= tol);
-  CHECK((ctl.observer().state() - obs.state()).cwiseAbs().maxCoeff() <= tol * (1.0 + obs.state().cwiseAbs().maxCoeff()));
+  CHECK((ctl.observer().state() - obs.state()).cwiseAbs().maxCoeff() <=
+        tol * (1.0 + obs.state().cwiseAbs().maxCoeff()));
   ctl.reset();
   CHECK(ctl.observer().state().cwiseAbs().maxCoeff() == T(0));
 
@@ -253,7 +255,8 @@ void test_gpi_law_and_tick_order() {
   const Vec<T, N> clipped = tau * T(0.25);  // pretend saturation cut it
   app.update(clipped);
   obs2.update(Vec<T, N>(q - r.q), gpiftc::solve_inertia(model, q, clipped));
-  CHECK((app.observer().state() - obs2.state()).cwiseAbs().maxCoeff() <= tol * (1.0 + obs2.state().cwiseAbs().maxCoeff()));
+  CHECK((app.observer().state() - obs2.state()).cwiseAbs().maxCoeff() <=
+        tol * (1.0 + obs2.state().cwiseAbs().maxCoeff()));
 }
 
 /// The GPI controller cancels a constant actuator fault: ẑ₁ absorbs it, e → 0.
@@ -275,8 +278,8 @@ void test_gpi_rejects_constant_fault() {
       double late = 0.0;
       const auto plant = smooth_model<typename DoubleOf<Model>::type>();
       const auto x = closed_loop(plant, ctl, ref, f, dt, 100000, &late);  // 10 s, fault from t = 0
-      const double tol = is_float<T>() ? 2e-5 : 1e-6;  // PD+ would leave 1e-2
-      const double pd_error = double(f.cwiseAbs().maxCoeff()) / 80.0;  // what PD+ would leave
+      const double tol = is_float<T>() ? 2e-5 : 1e-6;                     // PD+ would leave 1e-2
+      const double pd_error = double(f.cwiseAbs().maxCoeff()) / 80.0;     // what PD+ would leave
       std::printf("  GPI dof %d (%s, %s, %s): |e| over the last second <= %.3g (PD+ would leave %.3g)\n", N,
                   is_float<T>() ? "float" : "double", input == gpiftc::ObserverInput::applied ? "applied" : "commanded",
                   disc == gpiftc::Discretization::zoh ? "zoh" : "euler", late, pd_error);
@@ -284,8 +287,10 @@ void test_gpi_rejects_constant_fault() {
       CHECK(gpiftc::all_finite(x.q));
       // ẑ₁ estimates the lumped perturbation ë − v = H⁻¹ (f − g(q) − B q̇) (constant at rest).
       const Vec<double, N> fd = f.template cast<double>();
-      const Vec<double, N> zexp = gpiftc::solve_inertia(plant, x.q, Vec<double, N>(fd - plant.gravity(x.q) - plant.friction(x.dq)));
-      CHECK((ctl.observer().z(1).template cast<double>() - zexp).cwiseAbs().maxCoeff() <= 1e-3 * zexp.cwiseAbs().maxCoeff());
+      const Vec<double, N> zexp =
+          gpiftc::solve_inertia(plant, x.q, Vec<double, N>(fd - plant.gravity(x.q) - plant.friction(x.dq)));
+      CHECK((ctl.observer().z(1).template cast<double>() - zexp).cwiseAbs().maxCoeff() <=
+            1e-3 * zexp.cwiseAbs().maxCoeff());
     }
   }
 }
@@ -420,29 +425,19 @@ void test_blocks() {
 
 }  // namespace
 
-TEST_CASE("test_pd_plus_law<Pendulum<double>>()") {
-  test_pd_plus_law<Pendulum<double>>();
-}
+TEST_CASE("test_pd_plus_law<Pendulum<double>>()") { test_pd_plus_law<Pendulum<double>>(); }
 
-TEST_CASE("test_pd_plus_law<Pendulum<float>>()") {
-  test_pd_plus_law<Pendulum<float>>();
-}
+TEST_CASE("test_pd_plus_law<Pendulum<float>>()") { test_pd_plus_law<Pendulum<float>>(); }
 
-TEST_CASE("test_pd_plus_law<PlanarArm<double>>()") {
-  test_pd_plus_law<PlanarArm<double>>();
-}
+TEST_CASE("test_pd_plus_law<PlanarArm<double>>()") { test_pd_plus_law<PlanarArm<double>>(); }
 
-TEST_CASE("test_pd_plus_law<PlanarArm<float>>()") {
-  test_pd_plus_law<PlanarArm<float>>();
-}
+TEST_CASE("test_pd_plus_law<PlanarArm<float>>()") { test_pd_plus_law<PlanarArm<float>>(); }
 
 TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<double>>()") {
   test_pd_plus_fault_steady_state<Pendulum<double>>();
 }
 
-TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<float>>()") {
-  test_pd_plus_fault_steady_state<Pendulum<float>>();
-}
+TEST_CASE("test_pd_plus_fault_steady_state<Pendulum<float>>()") { test_pd_plus_fault_steady_state<Pendulum<float>>(); }
 
 TEST_CASE("test_pd_plus_fault_steady_state<PlanarArm<double>>()") {
   test_pd_plus_fault_steady_state<PlanarArm<double>>();
@@ -460,29 +455,19 @@ TEST_CASE("test_pd_plus_fault_via_simulate<PlanarArm<double>>()") {
   test_pd_plus_fault_via_simulate<PlanarArm<double>>();
 }
 
-TEST_CASE("test_gpi_law_and_tick_order<Pendulum<double>>()") {
-  test_gpi_law_and_tick_order<Pendulum<double>>();
-}
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<double>>()") { test_gpi_law_and_tick_order<Pendulum<double>>(); }
 
-TEST_CASE("test_gpi_law_and_tick_order<Pendulum<float>>()") {
-  test_gpi_law_and_tick_order<Pendulum<float>>();
-}
+TEST_CASE("test_gpi_law_and_tick_order<Pendulum<float>>()") { test_gpi_law_and_tick_order<Pendulum<float>>(); }
 
-TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<double>>()") {
-  test_gpi_law_and_tick_order<PlanarArm<double>>();
-}
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<double>>()") { test_gpi_law_and_tick_order<PlanarArm<double>>(); }
 
-TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<float>>()") {
-  test_gpi_law_and_tick_order<PlanarArm<float>>();
-}
+TEST_CASE("test_gpi_law_and_tick_order<PlanarArm<float>>()") { test_gpi_law_and_tick_order<PlanarArm<float>>(); }
 
 TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<double>>()") {
   test_gpi_rejects_constant_fault<Pendulum<double>>();
 }
 
-TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<float>>()") {
-  test_gpi_rejects_constant_fault<Pendulum<float>>();
-}
+TEST_CASE("test_gpi_rejects_constant_fault<Pendulum<float>>()") { test_gpi_rejects_constant_fault<Pendulum<float>>(); }
 
 TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<double>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<double>>();
@@ -492,18 +477,10 @@ TEST_CASE("test_gpi_rejects_constant_fault<PlanarArm<float>>()") {
   test_gpi_rejects_constant_fault<PlanarArm<float>>();
 }
 
-TEST_CASE("test_validation<double>()") {
-  test_validation<double>();
-}
+TEST_CASE("test_validation<double>()") { test_validation<double>(); }
 
-TEST_CASE("test_validation<float>()") {
-  test_validation<float>();
-}
+TEST_CASE("test_validation<float>()") { test_validation<float>(); }
 
-TEST_CASE("test_blocks<double>()") {
-  test_blocks<double>();
-}
+TEST_CASE("test_blocks<double>()") { test_blocks<double>(); }
 
-TEST_CASE("test_blocks<float>()") {
-  test_blocks<float>();
-}
+TEST_CASE("test_blocks<float>()") { test_blocks<float>(); }

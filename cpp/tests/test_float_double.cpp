@@ -45,11 +45,14 @@ gpiftc::Summary run_pendulum(const scenarios::ReferenceArrays& ref, double fault
   using In = Inner<Model>;
   const Model plant;
   In inner = [&] {
-    if constexpr (std::is_same<In, gpiftc::PdPlus<Model>>::value) return In(plant, gpiftc::PdPlusGains<T, 1>());
-    else return In(plant, gpiftc::GpiControllerGains<T, 1>(), 1e-4);
+    if constexpr (std::is_same<In, gpiftc::PdPlus<Model>>::value)
+      return In(plant, gpiftc::PdPlusGains<T, 1>());
+    else
+      return In(plant, gpiftc::GpiControllerGains<T, 1>(), 1e-4);
   }();
   gpiftc::FtcController<Model, In> ctl(plant, inner, gpiftc::FtcGains<T, 1>(),
-                                       gpiftc::Saturation<T, 1>(Vec<T, 1>::Constant(T(4.48))), 1e-4, Integrator::rk4, ftc);
+                                       gpiftc::Saturation<T, 1>(Vec<T, 1>::Constant(T(4.48))), 1e-4, Integrator::rk4,
+                                       ftc);
   auto sc = scenarios::paper_scenario<T, 1>(ref, fault);
   sc.seed = seed;
   sc.noise_std = Vec<T, 1>::Constant(T(noise));
@@ -63,8 +66,10 @@ void test_float_tracks_double(const char* name, bool ftc) {
   const auto sd = run_pendulum<double, Inner>(ref, 3.4, ftc, &td);
   const auto sf = run_pendulum<float, Inner>(ref, 3.4, ftc, &tf);
   const double dq = max_abs_diff(td.q, tf.q), dtau = max_abs_diff(td.tau_applied, tf.tau_applied);
-  std::printf("  %s: float vs double max |dq| = %.3g rad, max |dtau| = %.3g N m; max error %.4f vs %.4f deg; alarm %.4f vs %.4f s\n",
-              name, dq, dtau, sf.max_error_deg, sd.max_error_deg, sf.first_alarm_time, sd.first_alarm_time);
+  std::printf(
+      "  %s: float vs double max |dq| = %.3g rad, max |dtau| = %.3g N m; max error %.4f vs %.4f deg; alarm %.4f vs "
+      "%.4f s\n",
+      name, dq, dtau, sf.max_error_deg, sd.max_error_deg, sf.first_alarm_time, sd.first_alarm_time);
   CHECK(sd.bounded && sf.bounded);
   CHECK(sd.steps_run == 200000 && sf.steps_run == 200000);
   CHECK(td.q.size() == tf.q.size());
@@ -104,7 +109,8 @@ void test_determinism() {
     using Model = Pendulum<double>;
     using In = gpiftc::PdPlus<Model>;
     const Model plant;
-    gpiftc::FtcController<Model, In> ctl(plant, In(plant, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(),
+    gpiftc::FtcController<Model, In> ctl(plant, In(plant, gpiftc::PdPlusGains<double, 1>()),
+                                         gpiftc::FtcGains<double, 1>(),
                                          gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), 1e-4);
     const auto sc = scenarios::paper_scenario<double, 1>(ref, 3.4);
     gpiftc::Trace a, b, fresh;
@@ -174,10 +180,6 @@ TEST_CASE("test_float_tracks_double<gpiftc::GpiController>(\"pendulum FTC, GPI i
   test_float_tracks_double<gpiftc::GpiController>("pendulum FTC, GPI inner", true);
 }
 
-TEST_CASE("test_determinism()") {
-  test_determinism();
-}
+TEST_CASE("test_determinism()") { test_determinism(); }
 
-TEST_CASE("test_arm_float_vs_double()") {
-  test_arm_float_vs_double();
-}
+TEST_CASE("test_arm_float_vs_double()") { test_arm_float_vs_double(); }

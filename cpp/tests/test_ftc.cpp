@@ -33,7 +33,8 @@ bool same_bits(const Vec<T, N>& a, const Vec<T, N>& b) {
 /// NominalModel, a copy of the inner controller, a GpiObserver, a FaultDetector), on synthetic
 /// measurements around the nominal trajectory so that e, τ_FTC and saturation are all exercised.
 template <class Model, class Inner>
-void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
+void test_tick_contract(const Model& model, const Inner& inner,
+                        const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
                         const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, bool ftc_enabled,
                         const char* name) {
   using T = typename Model::Scalar;
@@ -90,13 +91,16 @@ void test_tick_contract(const Model& model, const Inner& inner, const gpiftc::Ft
     in.update(applied);
     bool alarm = false;
     if (ftc_enabled) {
-      if (gains.observer_input == gpiftc::FtcObserverInput::ftc_output) obs.update(e, w);
-      else obs.update(e, gpiftc::solve_inertia(model, q, V(applied - n.tau)));
+      if (gains.observer_input == gpiftc::FtcObserverInput::ftc_output)
+        obs.update(e, w);
+      else
+        obs.update(e, gpiftc::solve_inertia(model, q, V(applied - n.tau)));
       alarm = det.check(zhat1, k, dt);
     }
 
-    worst = std::max({worst, rel_diff(out.q_nominal, n.q), rel_diff(out.tau_nominal, n.tau), rel_diff(out.nominal_error, e),
-                      rel_diff(out.tau_ftc, tau_ftc), rel_diff(out.tau_commanded, tau), rel_diff(out.tau_applied, applied)});
+    worst = std::max({worst, rel_diff(out.q_nominal, n.q), rel_diff(out.tau_nominal, n.tau),
+                      rel_diff(out.nominal_error, e), rel_diff(out.tau_ftc, tau_ftc), rel_diff(out.tau_commanded, tau),
+                      rel_diff(out.tau_applied, applied)});
     if (ftc_enabled) worst = std::max(worst, rel_diff(out.zhat1, zhat1));
     const bool sat_flag = (out.status & gpiftc::step_saturated) != 0;
     if (sat_flag != sat.saturates(tau) || out.alarm != alarm ||
@@ -205,16 +209,16 @@ bool traces_identical_before(const gpiftc::Trace& a, const gpiftc::Trace& b, dou
 }
 
 bool traces_identical(const gpiftc::Trace& a, const gpiftc::Trace& b) {
-  return a.t == b.t && a.q == b.q && a.dq == b.dq && a.q_d == b.q_d && a.q_n == b.q_n && a.tracking_error == b.tracking_error &&
-         a.tau_cmd == b.tau_cmd && a.tau_applied == b.tau_applied && a.tau_ftc == b.tau_ftc && a.zhat1 == b.zhat1 &&
-         a.alarm == b.alarm;
+  return a.t == b.t && a.q == b.q && a.dq == b.dq && a.q_d == b.q_d && a.q_n == b.q_n &&
+         a.tracking_error == b.tracking_error && a.tau_cmd == b.tau_cmd && a.tau_applied == b.tau_applied &&
+         a.tau_ftc == b.tau_ftc && a.zhat1 == b.zhat1 && a.alarm == b.alarm;
 }
 
 void test_paper_scenario() {
   using Model = Pendulum<double>;
   using Inner = gpiftc::PdPlus<Model>;
   using Ctl = gpiftc::FtcController<Model, Inner>;
-  const Model plant;  // §4.1 parameters; the nominal model is the same (α₀)
+  const Model plant;                                        // §4.1 parameters; the nominal model is the same (α₀)
   const Inner pd(plant, gpiftc::PdPlusGains<double, 1>());  // K_p = 100, K_v = 50 (§4.4)
   const gpiftc::FtcGains<double, 1> gains;                  // ζ = 10, ωₙ = 60, paper observer (§4.3)
   const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
@@ -234,12 +238,15 @@ void test_paper_scenario() {
   const bool healthy_alarm = ftc.detector().has_alarmed();
   const gpiftc::Summary s_pd_ok = gpiftc::simulate(pd_only, plant, healthy, table, &tr_pd_healthy);
 
-  std::printf("  pendulum, 3.4 N m step at 10 s: max |q - q_d| FTC %.4f deg (after t_f %.4f), PD+ %.4f deg (after t_f %.4f)\n",
-              s_ftc.max_error_deg, max_abs_after(tr_ftc, 10.0) * 180 / scenarios::kPi, s_pd.max_error_deg,
-              max_abs_after(tr_pd, 10.0) * 180 / scenarios::kPi);
-  std::printf("  fault-free: FTC %.4f deg, PD+ %.4f deg; first alarm %.4f s (latency %.4f s); max |tau_cmd| FTC %.3f, PD+ %.3f\n",
-              s_ok.max_error_deg, s_pd_ok.max_error_deg, s_ftc.first_alarm_time, s_ftc.alarm_latency,
-              s_ftc.max_tau_commanded, s_pd.max_tau_commanded);
+  std::printf(
+      "  pendulum, 3.4 N m step at 10 s: max |q - q_d| FTC %.4f deg (after t_f %.4f), PD+ %.4f deg (after t_f %.4f)\n",
+      s_ftc.max_error_deg, max_abs_after(tr_ftc, 10.0) * 180 / scenarios::kPi, s_pd.max_error_deg,
+      max_abs_after(tr_pd, 10.0) * 180 / scenarios::kPi);
+  std::printf(
+      "  fault-free: FTC %.4f deg, PD+ %.4f deg; first alarm %.4f s (latency %.4f s); max |tau_cmd| FTC %.3f, PD+ "
+      "%.3f\n",
+      s_ok.max_error_deg, s_pd_ok.max_error_deg, s_ftc.first_alarm_time, s_ftc.alarm_latency, s_ftc.max_tau_commanded,
+      s_pd.max_tau_commanded);
   CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded && s_pd_ok.bounded);
   CHECK(s_ftc.steps_run == 200000 && !s_ftc.stopped_early);
   CHECK(s_ftc.non_finite_ticks == 0 && s_pd.non_finite_ticks == 0);
@@ -324,13 +331,15 @@ void test_paper_scenario_frictionless_nominal() {
   gpiftc::Trace tr_ftc, tr_pd, tr_ok;
   const auto s_ftc = gpiftc::simulate(ftc, plant, scenarios::paper_scenario<double, 1>(ref, 3.4), ref.table(), &tr_ftc);
   const double alarm = ftc.detector().first_alarm_time();
-  const auto s_pd = gpiftc::simulate(pd_only, plant, scenarios::paper_scenario<double, 1>(ref, 3.4), ref.table(), &tr_pd);
+  const auto s_pd =
+      gpiftc::simulate(pd_only, plant, scenarios::paper_scenario<double, 1>(ref, 3.4), ref.table(), &tr_pd);
   const auto s_ok = gpiftc::simulate(ftc, plant, scenarios::paper_scenario<double, 1>(ref, 0.0), ref.table(), &tr_ok);
   const bool healthy_alarm = ftc.detector().has_alarmed();
   double z_ok = 0.0;
   for (double z : tr_ok.zhat1) z_ok = std::max(z_ok, std::fabs(z));
-  std::printf("  frictionless nominal: max error FTC %.4f deg, PD+ %.4f deg; alarm %.4f s; fault-free max |zhat1| %.3g\n",
-              s_ftc.max_error_deg, s_pd.max_error_deg, alarm, z_ok);
+  std::printf(
+      "  frictionless nominal: max error FTC %.4f deg, PD+ %.4f deg; alarm %.4f s; fault-free max |zhat1| %.3g\n",
+      s_ftc.max_error_deg, s_pd.max_error_deg, alarm, z_ok);
   CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded);
   CHECK(s_ftc.max_error_deg < s_pd.max_error_deg);
   CHECK(max_abs_after(tr_ftc, 10.0) < max_abs_after(tr_pd, 10.0));
@@ -354,7 +363,8 @@ void test_parameter_fault() {
   sc.parameter_fault.index = gpiftc::parameter_index<Model>("m");
   sc.parameter_fault.delta = 2.0;
   sc.parameter_fault.onset = 10.0;
-  gpiftc::FtcController<Model, Inner> ftc(plant, Inner(plant, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(),
+  gpiftc::FtcController<Model, Inner> ftc(plant, Inner(plant, gpiftc::PdPlusGains<double, 1>()),
+                                          gpiftc::FtcGains<double, 1>(),
                                           gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), dt);
   gpiftc::Trace tr, tr0;
   const auto s = gpiftc::simulate(ftc, plant, sc, ref.table(), &tr);
@@ -366,8 +376,10 @@ void test_parameter_fault() {
     double& z = tr.t[k] < 10.0 ? z_before : z_after;
     z = std::max(z, std::fabs(tr.zhat1[k]));
   }
-  std::printf("  parameter fault m += 2 kg at 10 s: max error %.4f deg (without it %.4f), max |zhat1| before/after t_f %.3g / %.3g\n",
-              s.max_error_deg, s0.max_error_deg, z_before, z_after);
+  std::printf(
+      "  parameter fault m += 2 kg at 10 s: max error %.4f deg (without it %.4f), max |zhat1| before/after t_f %.3g / "
+      "%.3g\n",
+      s.max_error_deg, s0.max_error_deg, z_before, z_after);
   CHECK(s.bounded && s0.bounded);
   CHECK(z_before == 0.0 && z_after > 0.0);
   CHECK(!s.false_alarm);
@@ -380,8 +392,8 @@ void test_parameter_fault() {
 // ------------------------------------------------------------------ non-finite inputs
 
 template <class Model, class Inner>
-void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat,
-                     const char* name) {
+void test_non_finite(const Model& model, const Inner& inner,
+                     const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, const char* name) {
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   using V = Vec<T, N>;
@@ -405,12 +417,24 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
     auto rm = r;
     const int kind = (k >= 1000 && k % 97 == 0) ? int((k / 97) % 5) + 1 : 0;
     switch (kind) {
-      case 1: qm(0) = nan; break;
-      case 2: qdm(N - 1) = inf; break;
-      case 3: qm(N - 1) = -inf; break;
-      case 4: qdm(0) = nan; qm(0) = nan; break;
-      case 5: qm(0) = -nan; break;
-      default: break;
+      case 1:
+        qm(0) = nan;
+        break;
+      case 2:
+        qdm(N - 1) = inf;
+        break;
+      case 3:
+        qm(N - 1) = -inf;
+        break;
+      case 4:
+        qdm(0) = nan;
+        qm(0) = nan;
+        break;
+      case 5:
+        qm(0) = -nan;
+        break;
+      default:
+        break;
     }
     const auto outer_before = a.law().observer().state();
     const gpiftc::ControlOutput<T, N> oa = a.step(qm, qdm, rm);
@@ -429,8 +453,9 @@ void test_non_finite(const Model& model, const Inner& inner, const gpiftc::Satur
     last_applied = oa.tau_applied;
     gpiftc::integrate_step(Integrator::rk4, model, x, V(oa.tau_applied + (k > 500 ? fault : V::Zero())), T(dt));
   }
-  std::printf("  non-finite inputs, %s: %d bad ticks, torque held on %d, observer untouched on %d, nominal advanced on %d\n",
-              name, bad_ticks, held, untouched, nominal_same);
+  std::printf(
+      "  non-finite inputs, %s: %d bad ticks, torque held on %d, observer untouched on %d, nominal advanced on %d\n",
+      name, bad_ticks, held, untouched, nominal_same);
   CHECK(bad_ticks > 10);
   CHECK(held == bad_ticks);
   CHECK(untouched == bad_ticks);
@@ -486,7 +511,8 @@ void test_non_finite_reference() {
   const Model model;
   const double dt = 1e-4;
   const auto ref = scenarios::paper_reference(2000, dt);
-  gpiftc::FtcController<Model, Inner> c(model, Inner(model, gpiftc::PdPlusGains<double, 1>()), gpiftc::FtcGains<double, 1>(),
+  gpiftc::FtcController<Model, Inner> c(model, Inner(model, gpiftc::PdPlusGains<double, 1>()),
+                                        gpiftc::FtcGains<double, 1>(),
                                         gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), dt);
   const auto r0 = scenarios::reference_row<double, 1>(ref, 0);
   c.reset(r0.q, r0.dq);
@@ -524,7 +550,8 @@ void test_diverged() {
   gpiftc::Reference<double, 1> r;
   r.q(0) = 0.2;
   Vec<double, 1> last = Vec<double, 1>::Zero();
-  for (int k = 0; k < 300; ++k) last = c.step(Vec<double, 1>::Constant(0.001 * k), Vec<double, 1>::Zero(), r).tau_applied;
+  for (int k = 0; k < 300; ++k)
+    last = c.step(Vec<double, 1>::Constant(0.001 * k), Vec<double, 1>::Zero(), r).tau_applied;
   const auto inner_before = c.inner().observer().state();
   const auto outer_before = c.law().observer().state();
   const bool alarmed_before = c.detector().has_alarmed();
@@ -567,8 +594,10 @@ void test_arm(int fault_joint, double magnitude) {
   const bool healthy_alarm = ftc.detector().has_alarmed();
   const double e_ftc = max_abs_after(tf, 10.0), e_pd = max_abs_after(tp, 10.0);
   const double e_ftc_late = max_abs_after(tf, 12.0, fault_joint), e_pd_late = max_abs_after(tp, 12.0, fault_joint);
-  std::printf("  arm, %.2f N m on joint %d at 10 s: max error after t_f FTC %.5f rad, PD+ %.5f rad (from 12 s on joint %d: %.5f vs %.5f); alarm %.4f s\n",
-              magnitude, fault_joint + 1, e_ftc, e_pd, fault_joint + 1, e_ftc_late, e_pd_late, alarm);
+  std::printf(
+      "  arm, %.2f N m on joint %d at 10 s: max error after t_f FTC %.5f rad, PD+ %.5f rad (from 12 s on joint %d: "
+      "%.5f vs %.5f); alarm %.4f s\n",
+      magnitude, fault_joint + 1, e_ftc, e_pd, fault_joint + 1, e_ftc_late, e_pd_late, alarm);
   CHECK(s_ftc.bounded && s_pd.bounded && s_ok.bounded);
   CHECK(e_ftc < e_pd);
   CHECK(e_ftc_late < e_pd_late);
@@ -594,25 +623,15 @@ void test_arm(int fault_joint, double magnitude) {
 
 }  // namespace
 
-TEST_CASE("tick_contract_cases<double>()") {
-  tick_contract_cases<double>();
-}
+TEST_CASE("tick_contract_cases<double>()") { tick_contract_cases<double>(); }
 
-TEST_CASE("tick_contract_cases<float>()") {
-  tick_contract_cases<float>();
-}
+TEST_CASE("tick_contract_cases<float>()") { tick_contract_cases<float>(); }
 
-TEST_CASE("test_paper_scenario()") {
-  test_paper_scenario();
-}
+TEST_CASE("test_paper_scenario()") { test_paper_scenario(); }
 
-TEST_CASE("test_paper_scenario_frictionless_nominal()") {
-  test_paper_scenario_frictionless_nominal();
-}
+TEST_CASE("test_paper_scenario_frictionless_nominal()") { test_paper_scenario_frictionless_nominal(); }
 
-TEST_CASE("test_parameter_fault()") {
-  test_parameter_fault();
-}
+TEST_CASE("test_parameter_fault()") { test_parameter_fault(); }
 
 TEST_CASE("test_non_finite: pendulum PD+, pendulum GPI, arm PD+, pendulum PD+ float") {
   const Pendulum<double> pend;
@@ -628,22 +647,12 @@ TEST_CASE("test_non_finite: pendulum PD+, pendulum GPI, arm PD+, pendulum PD+ fl
                   gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum PD+ float");
 }
 
-TEST_CASE("test_non_finite_inner_state()") {
-  test_non_finite_inner_state();
-}
+TEST_CASE("test_non_finite_inner_state()") { test_non_finite_inner_state(); }
 
-TEST_CASE("test_non_finite_reference()") {
-  test_non_finite_reference();
-}
+TEST_CASE("test_non_finite_reference()") { test_non_finite_reference(); }
 
-TEST_CASE("test_diverged()") {
-  test_diverged();
-}
+TEST_CASE("test_diverged()") { test_diverged(); }
 
-TEST_CASE("test_arm(1, 0.5)") {
-  test_arm(1, 0.5);
-}
+TEST_CASE("test_arm(1, 0.5)") { test_arm(1, 0.5); }
 
-TEST_CASE("test_arm(0, 1.0)") {
-  test_arm(0, 1.0);
-}
+TEST_CASE("test_arm(0, 1.0)") { test_arm(0, 1.0); }

@@ -34,7 +34,8 @@ Poly poly_from_factors(const std::vector<double>& real_roots, const std::vector<
 double rel_err(double a, double b) { return std::fabs(a - b) / std::max(1.0, std::fabs(b)); }
 
 void test_paper_coefficients() {
-  const double designs[][3] = {{2.0, 10.0, 10.0}, {0.7, 3.0, 5.0}, {1.0, 1.0, 1.0}, {0.5, 25.0, 40.0}, {3.0, 0.2, 0.01}};
+  const double designs[][3] = {
+      {2.0, 10.0, 10.0}, {0.7, 3.0, 5.0}, {1.0, 1.0, 1.0}, {0.5, 25.0, 40.0}, {3.0, 0.2, 0.01}};
   for (const auto& d : designs) {
     const double z = d[0], w = d[1], p = d[2];
     const Poly quad{1.0, 2.0 * z * w, w * w};
@@ -60,10 +61,10 @@ void test_paper_coefficients() {
   // The paper's default numbers, by hand: (s² + 40 s + 100)² (s + 10).
   double c[5];
   gpiftc::paper_observer_coefficients(2.0, 10.0, 10.0, c);
-  CHECK_NEAR(c[0], 90.0, 1e-12);      // 10 + 80
-  CHECK_NEAR(c[1], 2600.0, 1e-9);     // 1800 + 800
-  CHECK_NEAR(c[2], 26000.0, 1e-8);    // 8000 + 18000
-  CHECK_NEAR(c[3], 90000.0, 1e-8);    // 10000 + 80000
+  CHECK_NEAR(c[0], 90.0, 1e-12);    // 10 + 80
+  CHECK_NEAR(c[1], 2600.0, 1e-9);   // 1800 + 800
+  CHECK_NEAR(c[2], 26000.0, 1e-8);  // 8000 + 18000
+  CHECK_NEAR(c[3], 90000.0, 1e-8);  // 10000 + 80000
   CHECK_NEAR(c[4], 100000.0, 1e-8);
 }
 
@@ -195,8 +196,10 @@ void test_is_hurwitz() {
     for (int i = 0; i < pairs; ++i) pp.emplace_back(-mag(rng), im(rng));
     const bool unstable = (trial % 2) == 1;
     if (unstable) {  // flip one pair (or one real root) to the right half-plane, kept small
-      if (!pp.empty()) pp[0] = cplx(0.05 + 0.2 * mag(rng) / 3.0, 2.0 + im(rng));
-      else rr[0] = 0.1;
+      if (!pp.empty())
+        pp[0] = cplx(0.05 + 0.2 * mag(rng) / 3.0, 2.0 + im(rng));
+      else
+        rr[0] = 0.1;
     }
     const Poly p = poly_from_factors(rr, pp);
     const int m = int(p.size()) - 1;
@@ -214,14 +217,8 @@ void test_is_hurwitz() {
 
 }  // namespace
 
-TEST_CASE("test_paper_coefficients()") {
-  test_paper_coefficients();
-}
+TEST_CASE("test_paper_coefficients()") { test_paper_coefficients(); }
 
-TEST_CASE("test_polynomial_from_roots()") {
-  test_polynomial_from_roots();
-}
+TEST_CASE("test_polynomial_from_roots()") { test_polynomial_from_roots(); }
 
-TEST_CASE("test_is_hurwitz()") {
-  test_is_hurwitz();
-}
+TEST_CASE("test_is_hurwitz()") { test_is_hurwitz(); }

@@ -81,8 +81,7 @@ void test_overflowing_parameters_are_refused() {
   // The closed form of min det H(q) used by the check, against det H at q2 = 0 and π.
   const PlanarArm<double> arm;
   const auto& p = arm.parameters();
-  const double det_min =
-      (p.m1 * p.lc1 * p.lc1 + p.I1) * (p.m2 * p.lc2 * p.lc2 + p.I2) + p.m2 * p.l1 * p.l1 * p.I2;
+  const double det_min = (p.m1 * p.lc1 * p.lc1 + p.I1) * (p.m2 * p.lc2 * p.lc2 + p.I2) + p.m2 * p.l1 * p.l1 * p.I2;
   CHECK_NEAR(arm.inertia(Vec<double, 2>(0.3, 0.0)).determinant(), det_min, 1e-12);
   CHECK_NEAR(arm.inertia(Vec<double, 2>(0.3, scenarios::kPi)).determinant(), det_min, 1e-12);
   CHECK(arm.inertia(Vec<double, 2>(0.3, 1.0)).determinant() > det_min);
@@ -155,8 +154,9 @@ void test_simulate_counts_a_dead_controller_as_divergence() {
   CHECK(s.first_violation != gpiftc::StopReason::none);  // the error limit breaks first here
   CHECK(std::isfinite(s.diverged_time) && s.diverged_time > 0.0);
   CHECK(s.non_finite_ticks > 0);
-  std::printf("dead controller: first violation %d at %g s, diverged at %g s, %lld non-finite ticks, %lld implausible\n",
-              int(s.first_violation), s.first_violation_time, s.diverged_time, s.non_finite_ticks, s.implausible_ticks);
+  std::printf(
+      "dead controller: first violation %d at %g s, diverged at %g s, %lld non-finite ticks, %lld implausible\n",
+      int(s.first_violation), s.first_violation_time, s.diverged_time, s.non_finite_ticks, s.implausible_ticks);
 }
 
 // ------------------------------------------------------------------ plausibility guard
@@ -224,10 +224,10 @@ void test_a_glitch_is_held_like_a_nan_and_the_loop_recovers() {
       zmax_clean = std::max(zmax_clean, std::fabs(clean.zhat1[k]));
     }
   }
-  CHECK(flagged == 1);           // only the glitch; no tick of the faulty run trips the guard
-  CHECK(differs_from_nan == 0);  // exactly the NaN path: nothing of the glitch reached the loop
-  CHECK(worst_after < 0.5);      // the tracking error stays at its normal size...
-  CHECK_NEAR(worst_after, worst_clean, 0.05);  // ...that of the run without the glitch
+  CHECK(flagged == 1);                              // only the glitch; no tick of the faulty run trips the guard
+  CHECK(differs_from_nan == 0);                     // exactly the NaN path: nothing of the glitch reached the loop
+  CHECK(worst_after < 0.5);                         // the tracking error stays at its normal size...
+  CHECK_NEAR(worst_after, worst_clean, 0.05);       // ...that of the run without the glitch
   CHECK_NEAR(zmax, zmax_clean, 0.05 * zmax_clean);  // ẑ₁ stays at the fault's size (no 4e7)
   CHECK(std::count_if(clean.status.begin(), clean.status.end(),
                       [](unsigned s) { return (s & gpiftc::step_implausible_measurement) != 0; }) == 0);
@@ -313,8 +313,11 @@ void test_parallel_for_runs_on_the_threads_that_started() {
   // A job's exception still comes back (lowest index), also without worker threads.
   FailingStart none{0, false};
   CHECK_THROWS(gpiftc::parallel_for(
-                   10, 4, [](long long i) { if (i >= 3) throw std::runtime_error("job " + std::to_string(i)); }, 1,
-                   none),
+                   10, 4,
+                   [](long long i) {
+                     if (i >= 3) throw std::runtime_error("job " + std::to_string(i));
+                   },
+                   1, none),
                std::runtime_error, "job 3");
   CHECK(gpiftc::parallel_for(0, 4, [](long long) {}) == 0);
 }
@@ -330,8 +333,8 @@ void test_trace_bytes_is_what_a_trace_takes() {
     gpiftc::Trace trace;
     (void)gpiftc::simulate(c, M(), sc, ref.table(), &trace);
     double bytes = double(trace.t.size() + trace.q.size() + trace.dq.size() + trace.q_d.size() + trace.q_n.size() +
-                          trace.tracking_error.size() + trace.tau_cmd.size() + trace.tau_applied.size() + trace.tau_ftc.size() +
-                          trace.zhat1.size()) *
+                          trace.tracking_error.size() + trace.tau_cmd.size() + trace.tau_applied.size() +
+                          trace.tau_ftc.size() + trace.zhat1.size()) *
                        sizeof(double) +
                    double(trace.alarm.size());
     CHECK(long(trace.t.size()) == gpiftc::Trace::rows_for(sc.steps, decimation));
@@ -344,13 +347,9 @@ void test_trace_bytes_is_what_a_trace_takes() {
 
 }  // namespace
 
-TEST_CASE("test_overflowing_parameters_are_refused()") {
-  test_overflowing_parameters_are_refused();
-}
+TEST_CASE("test_overflowing_parameters_are_refused()") { test_overflowing_parameters_are_refused(); }
 
-TEST_CASE("test_non_finite_nominal_state_is_not_a_bad_input()") {
-  test_non_finite_nominal_state_is_not_a_bad_input();
-}
+TEST_CASE("test_non_finite_nominal_state_is_not_a_bad_input()") { test_non_finite_nominal_state_is_not_a_bad_input(); }
 
 TEST_CASE("test_internal_nominal_model_overflow_is_a_state_fault()") {
   test_internal_nominal_model_overflow_is_a_state_fault();
@@ -368,14 +367,10 @@ TEST_CASE("test_plausibility_bounds_are_validated_and_can_be_disabled()") {
   test_plausibility_bounds_are_validated_and_can_be_disabled();
 }
 
-TEST_CASE("test_a_non_finite_reset_is_refused()") {
-  test_a_non_finite_reset_is_refused();
-}
+TEST_CASE("test_a_non_finite_reset_is_refused()") { test_a_non_finite_reset_is_refused(); }
 
 TEST_CASE("test_parallel_for_runs_on_the_threads_that_started()") {
   test_parallel_for_runs_on_the_threads_that_started();
 }
 
-TEST_CASE("test_trace_bytes_is_what_a_trace_takes()") {
-  test_trace_bytes_is_what_a_trace_takes();
-}
+TEST_CASE("test_trace_bytes_is_what_a_trace_takes()") { test_trace_bytes_is_what_a_trace_takes(); }

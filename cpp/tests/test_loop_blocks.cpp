@@ -156,7 +156,7 @@ void test_monitor_first_violation() {
   m.observe(0.0, V2::Zero(), V2::Zero(), output(0.0, 1.5));  // joint 1 over its 1.0 limit
   CHECK(m.proceed(0, 0.1, at(0.0)));
   m.observe(0.1, V2(3.0 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));  // error over 2°
-  CHECK(m.proceed(1, 0.2, at(0.0)));  // without stop_on_violation the run goes on
+  CHECK(m.proceed(1, 0.2, at(0.0)));                                  // without stop_on_violation the run goes on
   gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
   CHECK(s.first_violation == gpiftc::StopReason::torque && s.first_violation_time == 0.0);
   CHECK(!s.error_ok && !s.torque_ok && !s.tolerant && s.bounded && !s.stopped_early);
@@ -231,7 +231,9 @@ TEST_CASE("test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, \"pe
   test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, "pendulum double, rk4");
 }
 
-TEST_CASE("test_faulty_plant_composes<Pendulum<float>>(2, Integrator::semi_implicit_euler, \"pendulum float, semi-implicit\")") {
+TEST_CASE(
+    "test_faulty_plant_composes<Pendulum<float>>(2, Integrator::semi_implicit_euler, \"pendulum float, "
+    "semi-implicit\")") {
   test_faulty_plant_composes<Pendulum<float>>(2, Integrator::semi_implicit_euler, "pendulum float, semi-implicit");
 }
 
@@ -239,30 +241,16 @@ TEST_CASE("test_faulty_plant_composes<PlanarArm<double>>(1, Integrator::rk4, \"p
   test_faulty_plant_composes<PlanarArm<double>>(1, Integrator::rk4, "planar arm double, rk4");
 }
 
-TEST_CASE("test_faulty_plant_without_faults()") {
-  test_faulty_plant_without_faults();
-}
+TEST_CASE("test_faulty_plant_without_faults()") { test_faulty_plant_without_faults(); }
 
-TEST_CASE("test_faulty_plant_refuses_invalid_fault()") {
-  test_faulty_plant_refuses_invalid_fault();
-}
+TEST_CASE("test_faulty_plant_refuses_invalid_fault()") { test_faulty_plant_refuses_invalid_fault(); }
 
-TEST_CASE("test_monitor_within_limits()") {
-  test_monitor_within_limits();
-}
+TEST_CASE("test_monitor_within_limits()") { test_monitor_within_limits(); }
 
-TEST_CASE("test_monitor_first_violation()") {
-  test_monitor_first_violation();
-}
+TEST_CASE("test_monitor_first_violation()") { test_monitor_first_violation(); }
 
-TEST_CASE("test_monitor_divergence()") {
-  test_monitor_divergence();
-}
+TEST_CASE("test_monitor_divergence()") { test_monitor_divergence(); }
 
-TEST_CASE("test_monitor_stop_on_violation()") {
-  test_monitor_stop_on_violation();
-}
+TEST_CASE("test_monitor_stop_on_violation()") { test_monitor_stop_on_violation(); }
 
-TEST_CASE("test_monitor_alarm_verdict()") {
-  test_monitor_alarm_verdict();
-}
+TEST_CASE("test_monitor_alarm_verdict()") { test_monitor_alarm_verdict(); }

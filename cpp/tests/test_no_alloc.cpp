@@ -29,8 +29,8 @@ inline void eigen_assert_failed(const char* expr, const char* file, int line) {
 }  // namespace trap
 
 // Must precede every Eigen include: active with or without NDEBUG, counts instead of aborting.
-#define eigen_assert(x)                                                   \
-  do {                                                                    \
+#define eigen_assert(x)                                                             \
+  do {                                                                              \
     if (!static_cast<bool>(x)) ::trap::eigen_assert_failed(#x, __FILE__, __LINE__); \
   } while (false)
 
@@ -233,7 +233,8 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
 }
 
 template <class Model, class Inner>
-void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
+void check_no_alloc(const Model& model, const Inner& inner,
+                    const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
                     const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, const char* name) {
   constexpr int N = Model::dof;
   const auto ref = N == 1 ? scenarios::paper_reference(10000, 1e-4) : scenarios::arm_reference(10000, 1e-4);
@@ -246,10 +247,11 @@ void check_no_alloc(const Model& model, const Inner& inner, const gpiftc::FtcGai
   gpiftc::run_nominal(model, inner, sat, sc, ref.table(), qn, taun);
   for (bool table : {false, true}) {
     const LoopResult r = run_loop(ctl, model, ref, table, qn, taun);
-    std::printf("  %-40s %s: %lld steps, operator new x%lld, Eigen heap x%lld, throws %lld, NaN/inf ticks %lld, "
-                "implausible ticks %lld\n",
-                name, table ? "step_with_nominal" : "step             ", r.steps, r.news, r.eigen, r.throws, r.flagged,
-                r.implausible);
+    std::printf(
+        "  %-40s %s: %lld steps, operator new x%lld, Eigen heap x%lld, throws %lld, NaN/inf ticks %lld, "
+        "implausible ticks %lld\n",
+        name, table ? "step_with_nominal" : "step             ", r.steps, r.news, r.eigen, r.throws, r.flagged,
+        r.implausible);
     CHECK(r.steps == 10000);
     CHECK(r.news == 0);
     CHECK(r.eigen == 0);
@@ -344,9 +346,7 @@ void check_simulate_no_alloc() {
 
 }  // namespace
 
-TEST_CASE("test_traps_work()") {
-  test_traps_work();
-}
+TEST_CASE("test_traps_work()") { test_traps_work(); }
 
 TEST_CASE("check_no_alloc: pendulum double (PD+, GPI, GPI applied + torque + prefilter)") {
   using M = Pendulum<double>;
@@ -397,6 +397,4 @@ TEST_CASE("check_loop_blocks_no_alloc<Pendulum<float>>(2, \"plant + monitor: pen
   check_loop_blocks_no_alloc<Pendulum<float>>(2, "plant + monitor: pendulum float");
 }
 
-TEST_CASE("check_simulate_no_alloc()") {
-  check_simulate_no_alloc();
-}
+TEST_CASE("check_simulate_no_alloc()") { check_simulate_no_alloc(); }

@@ -97,7 +97,8 @@ void test_invalid_controller_does_not_run() {
                                          gpiftc::Integrator::rk4, true, plaus);
   CHECK(!c3.is_valid());
   CHECK_CONTAINS(c3.status().message, "plausibility.max_velocity[0]");
-  CHECK((c3.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r).status & gpiftc::step_invalid_controller) != 0);
+  CHECK((c3.step(Vec<double, 1>::Constant(0.4), Vec<double, 1>::Zero(), r).status & gpiftc::step_invalid_controller) !=
+        0);
 }
 
 /// Parameters that overflow the model's derived quantities are reported like invalid fields.
@@ -151,22 +152,12 @@ void test_invalid_discretization_is_refused() {
 
 }  // namespace
 
-TEST_CASE("test_blocks_report()") {
-  test_blocks_report();
-}
+TEST_CASE("test_blocks_report()") { test_blocks_report(); }
 
-TEST_CASE("test_invalid_controller_does_not_run()") {
-  test_invalid_controller_does_not_run();
-}
+TEST_CASE("test_invalid_controller_does_not_run()") { test_invalid_controller_does_not_run(); }
 
-TEST_CASE("test_overflowing_model_reports()") {
-  test_overflowing_model_reports();
-}
+TEST_CASE("test_overflowing_model_reports()") { test_overflowing_model_reports(); }
 
-TEST_CASE("test_parameter_index_reports()") {
-  test_parameter_index_reports();
-}
+TEST_CASE("test_parameter_index_reports()") { test_parameter_index_reports(); }
 
-TEST_CASE("test_invalid_discretization_is_refused()") {
-  test_invalid_discretization_is_refused();
-}
+TEST_CASE("test_invalid_discretization_is_refused()") { test_invalid_discretization_is_refused(); }

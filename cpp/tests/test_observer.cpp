@@ -432,54 +432,28 @@ void test_validation() {
 
 }  // namespace
 
-TEST_CASE("test_all_designs<double, 1>()") {
-  test_all_designs<double, 1>();
-}
+TEST_CASE("test_all_designs<double, 1>()") { test_all_designs<double, 1>(); }
 
-TEST_CASE("test_all_designs<double, 2>()") {
-  test_all_designs<double, 2>();
-}
+TEST_CASE("test_all_designs<double, 2>()") { test_all_designs<double, 2>(); }
 
-TEST_CASE("test_all_designs<float, 1>()") {
-  test_all_designs<float, 1>();
-}
+TEST_CASE("test_all_designs<float, 1>()") { test_all_designs<float, 1>(); }
 
-TEST_CASE("test_all_designs<float, 2>()") {
-  test_all_designs<float, 2>();
-}
+TEST_CASE("test_all_designs<float, 2>()") { test_all_designs<float, 2>(); }
 
-TEST_CASE("test_zoh_stable_where_euler_is_not<double>()") {
-  test_zoh_stable_where_euler_is_not<double>();
-}
+TEST_CASE("test_zoh_stable_where_euler_is_not<double>()") { test_zoh_stable_where_euler_is_not<double>(); }
 
-TEST_CASE("test_zoh_stable_where_euler_is_not<float>()") {
-  test_zoh_stable_where_euler_is_not<float>();
-}
+TEST_CASE("test_zoh_stable_where_euler_is_not<float>()") { test_zoh_stable_where_euler_is_not<float>(); }
 
-TEST_CASE("test_update_equation<double, 1>()") {
-  test_update_equation<double, 1>();
-}
+TEST_CASE("test_update_equation<double, 1>()") { test_update_equation<double, 1>(); }
 
-TEST_CASE("test_update_equation<double, 2>()") {
-  test_update_equation<double, 2>();
-}
+TEST_CASE("test_update_equation<double, 2>()") { test_update_equation<double, 2>(); }
 
-TEST_CASE("test_update_equation<float, 2>()") {
-  test_update_equation<float, 2>();
-}
+TEST_CASE("test_update_equation<float, 2>()") { test_update_equation<float, 2>(); }
 
-TEST_CASE("test_estimates_constant_perturbation<double>()") {
-  test_estimates_constant_perturbation<double>();
-}
+TEST_CASE("test_estimates_constant_perturbation<double>()") { test_estimates_constant_perturbation<double>(); }
 
-TEST_CASE("test_estimates_constant_perturbation<float>()") {
-  test_estimates_constant_perturbation<float>();
-}
+TEST_CASE("test_estimates_constant_perturbation<float>()") { test_estimates_constant_perturbation<float>(); }
 
-TEST_CASE("test_validation<double>()") {
-  test_validation<double>();
-}
+TEST_CASE("test_validation<double>()") { test_validation<double>(); }
 
-TEST_CASE("test_validation<float>()") {
-  test_validation<float>();
-}
+TEST_CASE("test_validation<float>()") { test_validation<float>(); }

@@ -54,8 +54,8 @@ void test_pendulum_formulas() {
   const Pendulum<T> model(p);
   CHECK(model.is_valid());
   const double tol = is_float<T>() ? 1e-6 : 1e-14;
-  const double h = 0.01 + 0.25 / 4.0 * (0.1 + 0.2);           // J + L²/N² (M/3 + m)
-  const double gg = (0.15 + 0.2) * 9.81 * 0.5 / 2.0;           // (1/N)(M/2 + m) g L
+  const double h = 0.01 + 0.25 / 4.0 * (0.1 + 0.2);   // J + L²/N² (M/3 + m)
+  const double gg = (0.15 + 0.2) * 9.81 * 0.5 / 2.0;  // (1/N)(M/2 + m) g L
   for (double q : {-2.0, -0.3, 0.0, 0.7, 3.0}) {
     const Vec<T, 1> vq = Vec<T, 1>::Constant(T(q)), vqd = Vec<T, 1>::Constant(T(1.3));
     CHECK_NEAR(model.inertia(vq)(0, 0), h, tol * h);
@@ -253,7 +253,8 @@ void test_gravity_and_energy(const Model& frictionless, const Model& with_fricti
     for (int i = 0; i < N; ++i) {
       Vec<double, N> e = Vec<double, N>::Zero();
       e(i) = 1e-6;
-      const double du = (potential(frictionless, Vec<double, N>(q + e)) - potential(frictionless, Vec<double, N>(q - e))) / 2e-6;
+      const double du =
+          (potential(frictionless, Vec<double, N>(q + e)) - potential(frictionless, Vec<double, N>(q - e))) / 2e-6;
       worst = std::max(worst, std::fabs(du - frictionless.gravity(q)(i)));
     }
   }
@@ -354,15 +355,16 @@ void test_pendulum_validation() {
   using P = gpiftc::PendulumParameters<T>;
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
   struct Case {
-    T P::*field;
+    T P::* field;
     T value;
     const char* name;
   };
-  const Case cases[] = {{&P::L, T(-0.1), "pendulum.L"}, {&P::L, T(0), "pendulum.L"},   {&P::L, nan, "pendulum.L"},
-                        {&P::M, T(-1), "pendulum.M"},   {&P::m, T(-0.01), "pendulum.m"}, {&P::N, T(0), "pendulum.N"},
-                        {&P::N, T(-26), "pendulum.N"},  {&P::J, T(0), "pendulum.J"},   {&P::J, nan, "pendulum.J"},
-                        {&P::g, nan, "pendulum.g"},     {&P::g, inf, "pendulum.g"},    {&P::B, T(-0.01), "pendulum.B"},
-                        {&P::Fc, inf, "pendulum.Fc"},   {&P::M, nan, "pendulum.M"}};
+  const Case cases[] = {
+      {&P::L, T(-0.1), "pendulum.L"}, {&P::L, T(0), "pendulum.L"},     {&P::L, nan, "pendulum.L"},
+      {&P::M, T(-1), "pendulum.M"},   {&P::m, T(-0.01), "pendulum.m"}, {&P::N, T(0), "pendulum.N"},
+      {&P::N, T(-26), "pendulum.N"},  {&P::J, T(0), "pendulum.J"},     {&P::J, nan, "pendulum.J"},
+      {&P::g, nan, "pendulum.g"},     {&P::g, inf, "pendulum.g"},      {&P::B, T(-0.01), "pendulum.B"},
+      {&P::Fc, inf, "pendulum.Fc"},   {&P::M, nan, "pendulum.M"}};
   for (const Case& c : cases) {
     P p;
     p.*(c.field) = c.value;
@@ -399,10 +401,10 @@ void test_arm_validation() {
     T value;
     const char* name;
   };
-  const Case cases[] = {{0, T(-1), "planar_arm.m1"}, {0, T(0), "planar_arm.m1"},    {1, T(0), "planar_arm.m2"},
-                        {2, nan, "planar_arm.l1"},   {3, T(-0.1), "planar_arm.lc1"}, {4, inf, "planar_arm.lc2"},
-                        {5, T(-1), "planar_arm.I1"}, {6, nan, "planar_arm.I2"},      {7, nan, "planar_arm.g"},
-                        {7, inf, "planar_arm.g"},    {8, T(-0.2), "planar_arm.B1"},  {9, nan, "planar_arm.B2"},
+  const Case cases[] = {{0, T(-1), "planar_arm.m1"},   {0, T(0), "planar_arm.m1"},     {1, T(0), "planar_arm.m2"},
+                        {2, nan, "planar_arm.l1"},     {3, T(-0.1), "planar_arm.lc1"}, {4, inf, "planar_arm.lc2"},
+                        {5, T(-1), "planar_arm.I1"},   {6, nan, "planar_arm.I2"},      {7, nan, "planar_arm.g"},
+                        {7, inf, "planar_arm.g"},      {8, T(-0.2), "planar_arm.B1"},  {9, nan, "planar_arm.B2"},
                         {10, T(-1), "planar_arm.Fc1"}, {11, inf, "planar_arm.Fc2"}};
   for (const Case& c : cases) {
     gpiftc::PlanarArmParameters<T> p;
@@ -416,7 +418,6 @@ void test_arm_validation() {
   const A other = base.with_parameter(1, T(3));
   CHECK(other.parameters().m2 == T(3) && base.parameters().m2 == T(2.0458));
 }
-
 
 /// parameter(i) and with_parameter(i, v) (ModelBase, one implementation for every model) read and
 /// write exactly the field parameter_field() names, leave the original untouched, and refuse an
@@ -435,39 +436,26 @@ void test_parameter_access(const char* name) {
     for (int j = 0; j < Model::num_parameters; ++j)
       if (j != i) CHECK(changed.parameter(j) == base.parameter(j));
   }
-  for (int bad : {-1, Model::num_parameters}) CHECK_THROWS(base.with_parameter(bad, T(1)), gpiftc::ConfigError, "parameter index");
+  for (int bad : {-1, Model::num_parameters})
+    CHECK_THROWS(base.with_parameter(bad, T(1)), gpiftc::ConfigError, "parameter index");
   std::printf("  parameter access: %s, %d parameters\n", name, Model::num_parameters);
 }
 
 }  // namespace
 
-TEST_CASE("test_pendulum_formulas<double>()") {
-  test_pendulum_formulas<double>();
-}
+TEST_CASE("test_pendulum_formulas<double>()") { test_pendulum_formulas<double>(); }
 
-TEST_CASE("test_pendulum_formulas<float>()") {
-  test_pendulum_formulas<float>();
-}
+TEST_CASE("test_pendulum_formulas<float>()") { test_pendulum_formulas<float>(); }
 
-TEST_CASE("test_arm_formulas<double>()") {
-  test_arm_formulas<double>();
-}
+TEST_CASE("test_arm_formulas<double>()") { test_arm_formulas<double>(); }
 
-TEST_CASE("test_arm_formulas<float>()") {
-  test_arm_formulas<float>();
-}
+TEST_CASE("test_arm_formulas<float>()") { test_arm_formulas<float>(); }
 
-TEST_CASE("test_arm_inertia_spd<double>()") {
-  test_arm_inertia_spd<double>();
-}
+TEST_CASE("test_arm_inertia_spd<double>()") { test_arm_inertia_spd<double>(); }
 
-TEST_CASE("test_arm_inertia_spd<float>()") {
-  test_arm_inertia_spd<float>();
-}
+TEST_CASE("test_arm_inertia_spd<float>()") { test_arm_inertia_spd<float>(); }
 
-TEST_CASE("test_arm_christoffel_and_skew()") {
-  test_arm_christoffel_and_skew();
-}
+TEST_CASE("test_arm_christoffel_and_skew()") { test_arm_christoffel_and_skew(); }
 
 TEST_CASE("test_gravity_and_energy: pendulum, planar arm") {
   gpiftc::PendulumParameters<double> p;
@@ -491,21 +479,13 @@ TEST_CASE("test_convergence: pendulum (paper), pendulum (fast), planar arm") {
   test_convergence(PlanarArm<double>(), 0.01, 100, "planar arm");
 }
 
-TEST_CASE("test_step_formulas(Pendulum<double>())") {
-  test_step_formulas(Pendulum<double>());
-}
+TEST_CASE("test_step_formulas(Pendulum<double>())") { test_step_formulas(Pendulum<double>()); }
 
-TEST_CASE("test_step_formulas(Pendulum<float>())") {
-  test_step_formulas(Pendulum<float>());
-}
+TEST_CASE("test_step_formulas(Pendulum<float>())") { test_step_formulas(Pendulum<float>()); }
 
-TEST_CASE("test_step_formulas(PlanarArm<double>())") {
-  test_step_formulas(PlanarArm<double>());
-}
+TEST_CASE("test_step_formulas(PlanarArm<double>())") { test_step_formulas(PlanarArm<double>()); }
 
-TEST_CASE("test_step_formulas(PlanarArm<float>())") {
-  test_step_formulas(PlanarArm<float>());
-}
+TEST_CASE("test_step_formulas(PlanarArm<float>())") { test_step_formulas(PlanarArm<float>()); }
 
 TEST_CASE("test_float_matches_double<Pendulum>(1e-3, 2000, \"pendulum\")") {
   test_float_matches_double<Pendulum>(1e-3, 2000, "pendulum");
@@ -515,21 +495,13 @@ TEST_CASE("test_float_matches_double<PlanarArm>(1e-3, 2000, \"planar arm\")") {
   test_float_matches_double<PlanarArm>(1e-3, 2000, "planar arm");
 }
 
-TEST_CASE("test_pendulum_validation<double>()") {
-  test_pendulum_validation<double>();
-}
+TEST_CASE("test_pendulum_validation<double>()") { test_pendulum_validation<double>(); }
 
-TEST_CASE("test_pendulum_validation<float>()") {
-  test_pendulum_validation<float>();
-}
+TEST_CASE("test_pendulum_validation<float>()") { test_pendulum_validation<float>(); }
 
-TEST_CASE("test_arm_validation<double>()") {
-  test_arm_validation<double>();
-}
+TEST_CASE("test_arm_validation<double>()") { test_arm_validation<double>(); }
 
-TEST_CASE("test_arm_validation<float>()") {
-  test_arm_validation<float>();
-}
+TEST_CASE("test_arm_validation<float>()") { test_arm_validation<float>(); }
 
 TEST_CASE("test_parameter_access<Pendulum<double>>(\"pendulum double\")") {
   test_parameter_access<Pendulum<double>>("pendulum double");

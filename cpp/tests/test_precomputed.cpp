@@ -130,9 +130,11 @@ void test_shared_discretization(const char* name) {
   const auto mine = own.discretization();
   int same_matrices = 1;
   for (int i = 0; i < N; ++i)
-    same_matrices &= (mine.observer.phi[i] == shared.observer.phi[i]) && (own.inner().observer().phi(i) == shared_inner.phi[i]);
-  same_matrices &= mine.observer.gamma_u == shared.observer.gamma_u && mine.observer.gamma_y == shared.observer.gamma_y &&
-                   mine.prefilter.phi == shared.prefilter.phi && mine.prefilter.gamma == shared.prefilter.gamma &&
+    same_matrices &=
+        (mine.observer.phi[i] == shared.observer.phi[i]) && (own.inner().observer().phi(i) == shared_inner.phi[i]);
+  same_matrices &= mine.observer.gamma_u == shared.observer.gamma_u &&
+                   mine.observer.gamma_y == shared.observer.gamma_y && mine.prefilter.phi == shared.prefilter.phi &&
+                   mine.prefilter.gamma == shared.prefilter.gamma &&
                    own.inner().observer().discrete().gamma_y == shared_inner.gamma_y;
   CHECK(same_matrices == 1);
 
@@ -184,13 +186,9 @@ void test_shared_discretization(const char* name) {
 
 }  // namespace
 
-TEST_CASE("test_round_trips()") {
-  test_round_trips();
-}
+TEST_CASE("test_round_trips()") { test_round_trips(); }
 
-TEST_CASE("test_refusals()") {
-  test_refusals();
-}
+TEST_CASE("test_refusals()") { test_refusals(); }
 
 TEST_CASE("test_shared_discretization<gpiftc::Pendulum<double>>(\"pendulum double\")") {
   test_shared_discretization<gpiftc::Pendulum<double>>("pendulum double");

@@ -65,7 +65,8 @@ TEST_CASE("the conversions name the field and the value") {
   RunConfig c = short_run(PlantKind::planar_arm, NominalKind::pd_plus);
   c.nominal.controller.pd_plus.kp = {1.0, 2.0, 3.0};
   const Reference ref(c.nominal.steps, 2, c.nominal.dt);
-  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "nominal.kp must have 1 or 2 entries, got 3");
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError,
+               "nominal.kp must have 1 or 2 entries, got 3");
   c = short_run(PlantKind::pendulum, NominalKind::gpi);
   c.nominal.controller.gpi.lambdas = {{1.0, 2.0}};
   CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "nominal.lambdas: observer order p");

@@ -81,6 +81,10 @@ static void Fault_Handler(void) {
 }
 
 /* Initial stack pointer, reset, NMI, HardFault, MemManage, BusFault, UsageFault. */
-__attribute__((section(".vectors"), used)) static void (*const vectors[])(void) = {
-    (void (*)(void))__stack_top__, Reset_Handler, Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
-    Fault_Handler};
+__attribute__((section(".vectors"), used)) static void (*const vectors[])(void) = {(void (*)(void))__stack_top__,
+                                                                                   Reset_Handler,
+                                                                                   Fault_Handler,
+                                                                                   Fault_Handler,
+                                                                                   Fault_Handler,
+                                                                                   Fault_Handler,
+                                                                                   Fault_Handler};

@@ -15,9 +15,9 @@
 #include "gains.h"
 
 #define TICKS 200000L
-#define FAULT_TICK 100000L                     /* t_f = 10 s */
-#define REFERENCE_PERIOD 50000L                /* 5 s: q_d = pi/2 sin(2 pi 0.2 t) */
-#define DISTURBANCE_PERIOD 10000L              /* 1 s: 0.02 sin(2 pi t) */
+#define FAULT_TICK 100000L        /* t_f = 10 s */
+#define REFERENCE_PERIOD 50000L   /* 5 s: q_d = pi/2 sin(2 pi 0.2 t) */
+#define DISTURBANCE_PERIOD 10000L /* 1 s: 0.02 sin(2 pi t) */
 #define HISTOGRAM_BINS 4096
 
 static const float kPi = 3.14159265358979f;
@@ -86,14 +86,18 @@ int main(void) {
     const uint32_t elapsed = board_counter_elapsed(c0, board_counter());
     total += elapsed;
     worst = elapsed > worst ? elapsed : worst;
-    if (elapsed < HISTOGRAM_BINS) ++histogram[elapsed];
-    else ++overflow;
+    if (elapsed < HISTOGRAM_BINS)
+      ++histogram[elapsed];
+    else
+      ++overflow;
     status_bits |= status & ~(GPIFTC_STEP_SATURATED | GPIFTC_STEP_ALARM);
     if ((status & GPIFTC_STEP_ALARM) && first_alarm < 0) first_alarm = k;
 
     const float e = fabsf(q - q_ref) * (180.0f / kPi);
-    if (k < FAULT_TICK) max_before = e > max_before ? e : max_before;
-    else max_after = e > max_after ? e : max_after;
+    if (k < FAULT_TICK)
+      max_before = e > max_before ? e : max_before;
+    else
+      max_after = e > max_after ? e : max_after;
     const float t_dist = (float)(k % DISTURBANCE_PERIOD) * dt;
     const float tau_plant = tau + (k >= FAULT_TICK ? 3.4f : 0.0f) + 0.02f * sinf(wd * t_dist);
     plant_step(&q, &dq, tau_plant, dt, inertia, gravity);

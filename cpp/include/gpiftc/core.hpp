@@ -120,8 +120,10 @@ struct has_state_finite<Block, std::void_t<decltype(std::declval<const Block&>()
 /// stateful block of the kernel does), true for a block without it (a stateless user controller).
 template <class Block>
 bool state_finite(const Block& block) {
-  if constexpr (detail::has_state_finite<Block>::value) return block.state_finite();
-  else return true;
+  if constexpr (detail::has_state_finite<Block>::value)
+    return block.state_finite();
+  else
+    return true;
 }
 
 /// sign(0) = 0, as the Coulomb friction term of eq. (19) is usually read.
@@ -146,12 +148,12 @@ struct Reference {
 /// Status of one real-time tick. Bit flags; 0 means all well.
 enum StepStatus : unsigned {
   step_ok = 0,
-  step_non_finite_input = 1u << 0,   // NaN/inf measurement or reference: last torque held
-  step_diverged = 1u << 1,           // the computed torque was not finite: last torque held
-  step_saturated = 1u << 2,          // |tau_cmd| exceeded tau_max on some joint (informative)
-  step_invalid_controller = 1u << 3, // invalid parameters (no-exceptions build) or a refused reset
-  step_non_finite_state = 1u << 4,   // an internal state (q_n, tau_n, an observer, the prefilter) is
-                                     // NaN/inf: last torque held until reset()
+  step_non_finite_input = 1u << 0,        // NaN/inf measurement or reference: last torque held
+  step_diverged = 1u << 1,                // the computed torque was not finite: last torque held
+  step_saturated = 1u << 2,               // |tau_cmd| exceeded tau_max on some joint (informative)
+  step_invalid_controller = 1u << 3,      // invalid parameters (no-exceptions build) or a refused reset
+  step_non_finite_state = 1u << 4,        // an internal state (q_n, tau_n, an observer, the prefilter) is
+                                          // NaN/inf: last torque held until reset()
   step_implausible_measurement = 1u << 5  // finite but beyond the plausibility bounds
                                           // (|q - q_n|, |dq|): held like a NaN sample
 };

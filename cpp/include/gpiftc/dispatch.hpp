@@ -17,8 +17,10 @@ namespace gpiftc {
 
 inline const char* plant_kind_name(PlantKind k) {
   switch (k) {
-    case PlantKind::pendulum: return "pendulum";
-    case PlantKind::planar_arm: return "planar_arm";
+    case PlantKind::pendulum:
+      return "pendulum";
+    case PlantKind::planar_arm:
+      return "planar_arm";
   }
   return "?";
 }
@@ -27,8 +29,10 @@ inline const char* plant_kind_name(PlantKind k) {
 template <class F>
 decltype(auto) dispatch_plant(PlantKind kind, F&& f) {
   switch (kind) {
-    case PlantKind::pendulum: return f(Pendulum<double>());
-    case PlantKind::planar_arm: return f(PlanarArm<double>());
+    case PlantKind::pendulum:
+      return f(Pendulum<double>());
+    case PlantKind::planar_arm:
+      return f(PlanarArm<double>());
   }
   config_error("plant kind " + std::to_string(int(kind)) + " is not a plant");
 }
@@ -37,8 +41,10 @@ decltype(auto) dispatch_plant(PlantKind kind, F&& f) {
 template <class Model, class F>
 decltype(auto) dispatch_nominal(const NominalControllerConfig& c, const Model& model, double dt, F&& f) {
   switch (c.kind) {
-    case NominalKind::pd_plus: return f(make_inner(c.pd_plus, model, dt));
-    case NominalKind::gpi: return f(make_inner(c.gpi, model, dt));
+    case NominalKind::pd_plus:
+      return f(make_inner(c.pd_plus, model, dt));
+    case NominalKind::gpi:
+      return f(make_inner(c.gpi, model, dt));
   }
   config_error("nominal controller kind " + std::to_string(int(c.kind)) + " is not a controller");
 }
@@ -96,7 +102,8 @@ struct RunBlocks {
         ftc_gains(to_ftc_gains<N>(c.ftc)),
         plausibility(to_plausibility<N>(c.plausibility)) {
     const auto& pf = scenario.parameter_fault;
-    if (pf.enabled()) (void)true_plant.with_parameter(pf.index, true_plant.parameter(pf.index) + pf.delta);  // α₀ + Δα valid
+    if (pf.enabled())
+      (void)true_plant.with_parameter(pf.index, true_plant.parameter(pf.index) + pf.delta);  // α₀ + Δα valid
   }
 };
 
@@ -121,9 +128,12 @@ FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<
 
 inline std::string format_bytes(double b) {
   char buf[32];
-  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
-  else if (b >= 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
-  else std::snprintf(buf, sizeof buf, "%.0f bytes", b);
+  if (b >= 1024.0 * 1024 * 1024)
+    std::snprintf(buf, sizeof buf, "%.3g GiB", b / (1024.0 * 1024 * 1024));
+  else if (b >= 1024.0 * 1024)
+    std::snprintf(buf, sizeof buf, "%.3g MiB", b / (1024.0 * 1024));
+  else
+    std::snprintf(buf, sizeof buf, "%.0f bytes", b);
   return buf;
 }
 

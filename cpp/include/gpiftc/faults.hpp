@@ -15,17 +15,21 @@ template <class T, int N>
 struct ActuatorFault {
   FaultShape shape = FaultShape::none;
   Vec<T, N> magnitude = Vec<T, N>::Zero();  // a [N m] (ramp: [N m/s])
-  T onset = T(10);                         // t_f [s]
-  T frequency = T(1);                      // [Hz], sinusoid only
+  T onset = T(10);                          // t_f [s]
+  T frequency = T(1);                       // [Hz], sinusoid only
 
   Vec<T, N> value(T t) const {
     if (shape == FaultShape::none || t < onset) return Vec<T, N>::Zero();
     const T s = t - onset;
     switch (shape) {
-      case FaultShape::step: return magnitude;
-      case FaultShape::ramp: return magnitude * s;
-      case FaultShape::sinusoid: return magnitude * std::sin(T(2 * 3.14159265358979323846) * frequency * s);
-      default: return Vec<T, N>::Zero();
+      case FaultShape::step:
+        return magnitude;
+      case FaultShape::ramp:
+        return magnitude * s;
+      case FaultShape::sinusoid:
+        return magnitude * std::sin(T(2 * 3.14159265358979323846) * frequency * s);
+      default:
+        return Vec<T, N>::Zero();
     }
   }
 };

@@ -23,7 +23,7 @@ struct PlantFaults {
   ParameterFault<T> parameter;
   Disturbance<T, N> disturbance;
   Vec<T, N> noise_std = Vec<T, N>::Zero();  // white measurement noise on q [rad]
-  unsigned long long seed = 0;               // of the noise (NormalSource)
+  unsigned long long seed = 0;              // of the noise (NormalSource)
 
   /// The earliest onset of a fault that changes anything (infinity: none). The disturbance is not
   /// a fault: it is present from t = 0.
@@ -50,7 +50,8 @@ class FaultyPlant {
   FaultyPlant(const Model& plant, const Faults& faults, double dt, Integrator integrator = Integrator::rk4)
       : plant_(plant),
         faulty_(faults.parameter.enabled()
-                    ? plant.with_parameter(faults.parameter.index, plant.parameter(faults.parameter.index) + faults.parameter.delta)
+                    ? plant.with_parameter(faults.parameter.index,
+                                           plant.parameter(faults.parameter.index) + faults.parameter.delta)
                     : plant),
         faults_(faults),
         dt_(dt),

@@ -32,7 +32,7 @@ template <class T, int N, int MaxOrder = 6>
 struct FtcGains : GpiLawGains<T, N, MaxOrder> {
   Injection injection = Injection::reference;
   Vec<T, N> threshold = Vec<T, N>::Ones();  // detector threshold on |ẑ₁| (§4.4)
-  PrefilterDesign prefilter;                 // low-pass on e before the outer loop (default: none)
+  PrefilterDesign prefilter;                // low-pass on e before the outer loop (default: none)
 };
 
 /// Everything of an FTC controller that is discretized once for its dt (with expm): the outer
@@ -153,12 +153,15 @@ class FtcController {
   const Prefilter<T, N>& prefilter() const { return prefilter_; }
   bool ftc_enabled() const { return ftc_enabled_; }
   /// The observer's and the prefilter's discrete matrices, for building this controller without expm.
-  FtcDiscretization<T, N, MaxOrder> discretization() const { return {law_.observer().discrete(), prefilter_.discrete()}; }
+  FtcDiscretization<T, N, MaxOrder> discretization() const {
+    return {law_.observer().discrete(), prefilter_.discrete()};
+  }
   /// The same, for the gains at dt, without building a controller: computed once (expm), it builds
   /// any number of controllers through the FtcDiscretization constructor. ConfigError on an invalid
   /// observer or prefilter design (with -fno-exceptions: matrices every controller refuses).
   static FtcDiscretization<T, N, MaxOrder> discretize(const Gains& gains, double dt) {
-    return {discretize_observer<T>(gains.observer, dt, gains.discretization), Prefilter<T, N>(gains.prefilter, dt).discrete()};
+    return {discretize_observer<T>(gains.observer, dt, gains.discretization),
+            Prefilter<T, N>(gains.prefilter, dt).discrete()};
   }
   /// Share of τ_FTC currently injected (0 … 1).
   T blend() const { return blend_; }
@@ -206,8 +209,7 @@ class FtcController {
   }
 
   /// One tick with q_n and τ_n supplied from outside (e.g. precomputed once for many runs).
-  const Output& step_with_nominal(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n,
-                                  const VecN& tau_n) {
+  const Output& step_with_nominal(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n, const VecN& tau_n) {
     const long long k = tick_;
     ++tick_;
     out_.q_nominal = q_n;
@@ -223,8 +225,10 @@ class FtcController {
     }
     out_.status = step_ok;
     out_.nominal_error = prefilter_.apply(VecN(q - q_n));  // eq. (11) (prefiltered only if asked for)
-    if (engaged_) blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
-    else blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
+    if (engaged_)
+      blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
+    else
+      blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
     out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.nominal_error)) : VecN::Zero();  // eq. (13)
 
     VecN tau;

@@ -60,11 +60,11 @@ inline bool polynomial_from_roots(const std::complex<double>* roots, int m, doub
 /// The paper's p = 3 pattern, §4.3: p_o(s) = (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), in closed form.
 constexpr void paper_observer_coefficients(double zeta_o, double omega_o, double p_o, double coeffs[5]) {
   const double w = omega_o, z = zeta_o;
-  coeffs[0] = p_o + 4 * z * w;                                           // λ4
-  coeffs[1] = 2 * w * w + 4 * z * z * w * w + 4 * z * w * p_o;           // λ3
+  coeffs[0] = p_o + 4 * z * w;                                                // λ4
+  coeffs[1] = 2 * w * w + 4 * z * z * w * w + 4 * z * w * p_o;                // λ3
   coeffs[2] = 4 * z * w * w * w + 2 * w * w * p_o + 4 * z * z * w * w * p_o;  // λ2
-  coeffs[3] = 4 * z * w * w * w * p_o + w * w * w * w;                   // λ1
-  coeffs[4] = w * w * w * w * p_o;                                       // λ0
+  coeffs[3] = 4 * z * w * w * w * p_o + w * w * w * w;                        // λ1
+  coeffs[4] = w * w * w * w * p_o;                                            // λ0
 }
 
 namespace detail {

@@ -5,8 +5,8 @@
 // e = q − q_n.) Only the inertia matrix of the model is used.
 #pragma once
 
-#include "observer.hpp"
 #include "model/euler_lagrange.hpp"
+#include "observer.hpp"
 
 namespace gpiftc {
 
@@ -80,8 +80,10 @@ class GpiLaw {
   /// Observer update with y = e and u chosen by observer_input: share·v (law_output; share ∈ [0, 1]
   /// is the part of this tick's output that was used) or H⁻¹(q) torque (applied).
   void update(const VecN& q, const VecN& e, const VecN& torque, T share = T(1)) {
-    if (gains_.observer_input == ObserverInput::law_output) observer_.update(e, VecN(share * v_));
-    else observer_.update(e, solve_inertia(model_, q, torque));
+    if (gains_.observer_input == ObserverInput::law_output)
+      observer_.update(e, VecN(share * v_));
+    else
+      observer_.update(e, solve_inertia(model_, q, torque));
   }
   void reset() {
     observer_.reset();
@@ -92,7 +94,8 @@ class GpiLaw {
   void validate(const char* block) {
     for (int i = 0; i < N; ++i) {
       if (!(gains_.zeta(i) > T(0)) || !is_finite(gains_.zeta(i)))
-        status_.fail("%s.zeta[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i, double(gains_.zeta(i)));
+        status_.fail("%s.zeta[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
+                     double(gains_.zeta(i)));
       if (!(gains_.omega_n(i) > T(0)) || !is_finite(gains_.omega_n(i)))
         status_.fail("%s.omega_n[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
                      double(gains_.omega_n(i)));

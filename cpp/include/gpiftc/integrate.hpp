@@ -42,11 +42,12 @@ void semi_implicit_euler_step(const Model& model, MechanicalState<typename Model
 }
 
 template <class Model>
-void integrate_step(Integrator method, const Model& model,
-                    MechanicalState<typename Model::Scalar, Model::dof>& x,
+void integrate_step(Integrator method, const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
                     const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
-  if (method == Integrator::rk4) rk4_step(model, x, tau, dt);
-  else semi_implicit_euler_step(model, x, tau, dt);
+  if (method == Integrator::rk4)
+    rk4_step(model, x, tau, dt);
+  else
+    semi_implicit_euler_step(model, x, tau, dt);
 }
 
 }  // namespace gpiftc

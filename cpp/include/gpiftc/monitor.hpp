@@ -26,14 +26,14 @@ struct Summary {
   double max_tau_commanded = 0.0, max_tau_applied = 0.0;
   double max_error_deg = 0.0;          // max |q − q_d| [°]
   double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
-  bool bounded = true;  // the state stayed finite and within divergence_bound, and so did the
-                        // controller's torque and internal state (only that: not "performed well")
+  bool bounded = true;                 // the state stayed finite and within divergence_bound, and so did the
+                                       // controller's torque and internal state (only that: not "performed well")
   double diverged_time = std::numeric_limits<double>::quiet_NaN();
   bool error_ok = true, torque_ok = true, tolerant = true;
   double first_alarm_time = std::numeric_limits<double>::quiet_NaN();
   double fault_onset = std::numeric_limits<double>::quiet_NaN();
   double alarm_latency = std::numeric_limits<double>::quiet_NaN();
-  bool false_alarm = false;  // an alarm before the fault onset (or with no fault at all)
+  bool false_alarm = false;         // an alarm before the fault onset (or with no fault at all)
   long long non_finite_ticks = 0;   // ticks held: NaN/inf measurement, torque or controller state
   long long implausible_ticks = 0;  // ticks held: measurement beyond the plausibility bounds
 };
@@ -66,7 +66,8 @@ class Definition1Monitor {
     if (u.status & step_implausible_measurement) ++s_.implausible_ticks;
     const double err = double((q - q_d).cwiseAbs().maxCoeff()) * rad2deg;
     s_.max_error_deg = std::max(s_.max_error_deg, err);
-    s_.max_nominal_error_deg = std::max(s_.max_nominal_error_deg, double((q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
+    s_.max_nominal_error_deg =
+        std::max(s_.max_nominal_error_deg, double((q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
     s_.max_tau_commanded = std::max(s_.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
     s_.max_tau_applied = std::max(s_.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
     const bool torque_over = (u.tau_commanded.cwiseAbs().array() > torque_limit_.array()).any();
@@ -75,9 +76,10 @@ class Definition1Monitor {
     if (u.status & (step_diverged | step_non_finite_state)) {
       broke = StopReason::divergence;
       diverge(t);  // at the first non-finite torque or state
-    }
-    else if (err > error_limit_deg_) broke = StopReason::error;
-    else if (torque_over) broke = StopReason::torque;
+    } else if (err > error_limit_deg_)
+      broke = StopReason::error;
+    else if (torque_over)
+      broke = StopReason::torque;
     if (broke != StopReason::none) violate(broke, t);
   }
 

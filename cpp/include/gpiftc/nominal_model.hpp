@@ -26,7 +26,8 @@ class NominalModel {
   NominalModel(const Model& model, const Controller& controller, const Saturation<T, N>& saturation, T dt,
                Integrator integrator = Integrator::rk4)
       : model_(model), controller_(controller), saturation_(saturation), dt_(dt), integrator_(integrator) {
-    if (!(dt > T(0)) || !is_finite(dt)) status_.fail("nominal_model.dt must be positive and finite, got %g", double(dt));
+    if (!(dt > T(0)) || !is_finite(dt))
+      status_.fail("nominal_model.dt must be positive and finite, got %g", double(dt));
     detail::raise_if_failed(status_);
   }
 

@@ -87,8 +87,7 @@ class GpiObserver {
 
   /// With raise_on_error = false an invalid design leaves is_valid() false instead of throwing
   /// (for blocks that own an observer and report its message under their own name).
-  GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh,
-              bool raise_on_error = true) {
+  GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh, bool raise_on_error = true) {
     stamp(gains, dt, method);
     m_.spectral_radius = 0.0;
     validate();
@@ -111,8 +110,10 @@ class GpiObserver {
     if (status_.ok && !(detail::same_bits(d.dt, dt) && d.method == method && detail::same_design(d.gains, gains)))
       status_.fail("observer: the precomputed matrices are not those of this design and dt");
     if (raise_on_error) detail::raise_if_failed(status_);
-    if (status_.ok) m_.dt = dt;
-    else clear_matrices();
+    if (status_.ok)
+      m_.dt = dt;
+    else
+      clear_matrices();
     reset();
   }
   /// The fixed part (design, dt, Φ, Γ_u, Γ_y), to build the same observer, or many, without expm.
@@ -217,9 +218,10 @@ class GpiObserver {
         for (int c = 0; c < max_states; ++c)
           ok = ok && is_finite(m_.phi[i](r, c)) && ((in_block && c < p + 2) || m_.phi[i](r, c) == T(0));
         if (!ok) {
-          status_.fail("observer matrices of channel %d, row %d: entries must be finite, and zero outside the "
-                       "(p+2)x(p+2) block",
-                       i, r);
+          status_.fail(
+              "observer matrices of channel %d, row %d: entries must be finite, and zero outside the "
+              "(p+2)x(p+2) block",
+              i, r);
           return;
         }
       }

@@ -38,8 +38,8 @@ class PdPlus {
 
   /// Torque at this tick.
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref) {
-    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) +
-           model_.inertia(q) * ref.ddq + model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
+    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + model_.inertia(q) * ref.ddq +
+           model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
   }
   /// PD+ is static: nothing to advance.
   void update(const VecN& /*tau_applied*/) {}

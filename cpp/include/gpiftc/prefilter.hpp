@@ -4,14 +4,14 @@
 // hold) once at construction. Output at tick k uses the input of tick k: y_k = C (Φ x_k + Γ u_k).
 #pragma once
 
-#include "expm.hpp"
 #include "core.hpp"
+#include "expm.hpp"
 
 namespace gpiftc {
 
 struct PrefilterDesign {
-  int order = 0;          // 0: pass-through
-  double cutoff = 100.0;  // ω_c [rad/s]
+  int order = 0;                        // 0: pass-through
+  double cutoff = 100.0;                // ω_c [rad/s]
   double damping = 0.7071067811865476;  // ζ (order 2)
 };
 
@@ -45,9 +45,11 @@ class Prefilter {
   /// design and dt, on a host): no expm. Matrices made for another design or dt, or non-finite
   /// ones, are refused (an order-1 filter has only its first state: phi(0,1) = phi(1,0) = 0).
   Prefilter(const PrefilterDesign& d, double dt, const Discrete& m, bool raise_on_error = true) : design_(d), dt_(dt) {
-    if (d.order < 0 || d.order > 2) status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
+    if (d.order < 0 || d.order > 2)
+      status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
     else if (!(detail::same_bits(m.dt, dt) && m.design.order == d.order &&
-               (d.order == 0 || (detail::same_bits(m.design.cutoff, d.cutoff) && detail::same_bits(m.design.damping, d.damping)))))
+               (d.order == 0 ||
+                (detail::same_bits(m.design.cutoff, d.cutoff) && detail::same_bits(m.design.damping, d.damping)))))
       status_.fail("prefilter: the precomputed matrices are not those of this design and dt");
     else if (d.order > 0 && !(all_finite(m.phi) && all_finite(m.gamma) &&
                               (d.order == 2 || (m.phi(0, 1) == T(0) && m.phi(1, 0) == T(0)))))

@@ -21,9 +21,9 @@
 namespace gpiftc {
 
 struct BatchOptions {
-  int threads = 0;                  // 0: all hardware threads
-  bool traces = false;              // record each run's trace (decimation > 0)
-  bool share_nominal = true;        // share nominal trajectories between equal NominalConfigs
+  int threads = 0;                   // 0: all hardware threads
+  bool traces = false;               // record each run's trace (decimation > 0)
+  bool share_nominal = true;         // share nominal trajectories between equal NominalConfigs
   double nominal_memory_mb = 512.0;  // budget of the shared nominal trajectories
 };
 

@@ -332,8 +332,10 @@ class ConfigKey {
   }
   template <class X>
   void add(const X& x) {
-    if constexpr (std::is_enum_v<X>) raw((long long)x);
-    else if constexpr (std::is_arithmetic_v<X>) raw(x);
+    if constexpr (std::is_enum_v<X>)
+      raw((long long)x);
+    else if constexpr (std::is_arithmetic_v<X>)
+      raw(x);
     else if constexpr (std::is_same_v<X, std::string>) {
       raw((long long)x.size());
       bytes_ += x;
@@ -364,7 +366,8 @@ template <int N>
 Vec<double, N> per_joint(const Values& v, const char* field) {
   if (v.size() == 1) return Vec<double, N>::Constant(v[0]);
   if (int(v.size()) != N)
-    config_error(std::string(field) + (N == 1 ? std::string(" must have 1 entry") : " must have 1 or " + std::to_string(N) + " entries") +
+    config_error(std::string(field) +
+                 (N == 1 ? std::string(" must have 1 entry") : " must have 1 or " + std::to_string(N) + " entries") +
                  ", got " + std::to_string(v.size()));
   Vec<double, N> out;
   for (int i = 0; i < N; ++i) out(i) = v[size_t(i)];

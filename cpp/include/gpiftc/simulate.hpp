@@ -66,7 +66,8 @@ struct Trace {
   }
   void reserve(long long rows, int dof) {
     n = dof;
-    for (auto* v : {&q, &dq, &q_d, &q_n, &tracking_error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant}) v->reserve(size_t(rows * dof));
+    for (auto* v : {&q, &dq, &q_d, &q_n, &tracking_error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant})
+      v->reserve(size_t(rows * dof));
     t.reserve(size_t(rows));
     alarm.reserve(size_t(rows));
   }

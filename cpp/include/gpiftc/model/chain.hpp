@@ -54,8 +54,10 @@ class Chain : public ModelBase<Chain<T, N>, T> {
     for (int i = 0; i < num_parameters; ++i) {
       const char* name = parameter_name(i);
       const T v = parameter(i);
-      if (name[0] == 'I') detail::require_positive(status_, "chain", name, v);
-      else detail::require_nonnegative(status_, "chain", name, v);
+      if (name[0] == 'I')
+        detail::require_positive(status_, "chain", name, v);
+      else
+        detail::require_nonnegative(status_, "chain", name, v);
     }
     for (int i = 0; i < N && status_.ok; ++i) {
       const T left = i > 0 ? p_.c(i - 1) : T(0), right = i + 1 < N ? p_.c(i) : T(0);

@@ -10,14 +10,14 @@ namespace gpiftc {
 /// are this project's documented choice (docs/reproduction.md).
 template <class T>
 struct PendulumParameters {
-  T L = T(0.24);     // bar length [m]
-  T M = T(0.0883);   // bar mass [kg]
-  T m = T(0.05);     // extra (tip) mass [kg]
-  T N = T(26);       // gear ratio [-]
-  T J = T(0.0079);   // motor-side moment of inertia [kg m²]
-  T g = T(9.8);      // gravity [m/s²]
-  T B = T(0.01);     // viscous friction [N m s/rad]   (not in the paper)
-  T Fc = T(0.01);    // Coulomb friction [N m]          (not in the paper)
+  T L = T(0.24);    // bar length [m]
+  T M = T(0.0883);  // bar mass [kg]
+  T m = T(0.05);    // extra (tip) mass [kg]
+  T N = T(26);      // gear ratio [-]
+  T J = T(0.0079);  // motor-side moment of inertia [kg m²]
+  T g = T(9.8);     // gravity [m/s²]
+  T B = T(0.01);    // viscous friction [N m s/rad]   (not in the paper)
+  T Fc = T(0.01);   // Coulomb friction [N m]          (not in the paper)
 };
 
 template <class T>
@@ -78,13 +78,15 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
     inverse_inertia_ = T(1) / inertia_;
     gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;
     if (!(inertia_ > T(0)) || !is_finite(inertia_) || !is_finite(inverse_inertia_))
-      status_.fail("pendulum: the parameters overflow the inertia H = J + L^2/N^2 (M/3 + m) = %g "
-                   "(L=%g, N=%g, M=%g, m=%g, J=%g)",
-                   double(inertia_), double(p_.L), double(p_.N), double(p_.M), double(p_.m), double(p_.J));
+      status_.fail(
+          "pendulum: the parameters overflow the inertia H = J + L^2/N^2 (M/3 + m) = %g "
+          "(L=%g, N=%g, M=%g, m=%g, J=%g)",
+          double(inertia_), double(p_.L), double(p_.N), double(p_.M), double(p_.m), double(p_.J));
     if (!is_finite(gravity_gain_))
-      status_.fail("pendulum: the parameters overflow the gravity gain (M/2 + m) g L / N = %g "
-                   "(M=%g, m=%g, g=%g, L=%g, N=%g)",
-                   double(gravity_gain_), double(p_.M), double(p_.m), double(p_.g), double(p_.L), double(p_.N));
+      status_.fail(
+          "pendulum: the parameters overflow the gravity gain (M/2 + m) g L / N = %g "
+          "(M=%g, m=%g, g=%g, L=%g, N=%g)",
+          double(gravity_gain_), double(p_.M), double(p_.m), double(p_.g), double(p_.L), double(p_.N));
   }
 
   Parameters p_;

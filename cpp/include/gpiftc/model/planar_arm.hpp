@@ -13,8 +13,8 @@ struct PlanarArmParameters {
   T lc1 = T(0.0983), lc2 = T(0.0229);  // centres of mass [m]
   T I1 = T(0.1213), I2 = T(0.0116);    // link inertias about their centres of mass [kg m²]
   T g = T(9.81);
-  T B1 = T(0.2), B2 = T(0.1);          // viscous friction [N m s/rad]
-  T Fc1 = T(0.0), Fc2 = T(0.0);        // Coulomb friction [N m]
+  T B1 = T(0.2), B2 = T(0.1);    // viscous friction [N m s/rad]
+  T Fc1 = T(0.0), Fc2 = T(0.0);  // Coulomb friction [N m]
 };
 
 template <class T>
@@ -35,8 +35,10 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
     static const char* const positive[] = {"m1", "m2", "l1"};
     for (int i = 0; i < 3; ++i) detail::require_positive(status_, "planar_arm", positive[i], parameter(i));
     for (int i = 3; i < num_parameters; ++i)
-      if (i == 7) detail::require_finite(status_, "planar_arm", parameter_name(i), parameter(i));
-      else detail::require_nonnegative(status_, "planar_arm", parameter_name(i), parameter(i));
+      if (i == 7)
+        detail::require_finite(status_, "planar_arm", parameter_name(i), parameter(i));
+      else
+        detail::require_nonnegative(status_, "planar_arm", parameter_name(i), parameter(i));
     if (status_.ok) validate_derived();
     detail::raise_if_failed(status_);
   }
@@ -46,8 +48,8 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
   MatN inertia(const VecN& q) const {
     const T c2 = std::cos(q(1));
     MatN H;
-    H(0, 0) = p_.m1 * p_.lc1 * p_.lc1 + p_.m2 * (p_.l1 * p_.l1 + p_.lc2 * p_.lc2 + T(2) * p_.l1 * p_.lc2 * c2) +
-              p_.I1 + p_.I2;
+    H(0, 0) = p_.m1 * p_.lc1 * p_.lc1 + p_.m2 * (p_.l1 * p_.l1 + p_.lc2 * p_.lc2 + T(2) * p_.l1 * p_.lc2 * c2) + p_.I1 +
+              p_.I2;
     H(0, 1) = p_.m2 * (p_.lc2 * p_.lc2 + p_.l1 * p_.lc2 * c2) + p_.I2;
     H(1, 0) = H(0, 1);
     H(1, 1) = p_.m2 * p_.lc2 * p_.lc2 + p_.I2;
@@ -89,17 +91,18 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
     const T det_min = (p_.m1 * p_.lc1 * p_.lc1 + p_.I1) * h22 + p_.m2 * p_.l1 * p_.l1 * p_.I2;
     const T coriolis = p_.m2 * p_.l1 * p_.lc2;
     const T gravity1 = (p_.m1 * p_.lc1 + p_.m2 * p_.l1) * p_.g, gravity2 = p_.m2 * p_.lc2 * p_.g;
-    if (!is_finite(h11_max) || !is_finite(h22) || !is_finite(det_min) || !is_finite(coriolis) ||
-        !is_finite(gravity1) || !is_finite(gravity2))
-      status_.fail("planar_arm: the parameters overflow the model (max H11 = %g, H22 = %g, min det H = %g, "
-                   "gravity gains %g, %g; m1=%g, m2=%g, l1=%g, lc1=%g, lc2=%g, I1=%g, I2=%g, g=%g)",
-                   double(h11_max), double(h22), double(det_min), double(gravity1), double(gravity2), double(p_.m1),
-                   double(p_.m2), double(p_.l1), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2),
-                   double(p_.g));
+    if (!is_finite(h11_max) || !is_finite(h22) || !is_finite(det_min) || !is_finite(coriolis) || !is_finite(gravity1) ||
+        !is_finite(gravity2))
+      status_.fail(
+          "planar_arm: the parameters overflow the model (max H11 = %g, H22 = %g, min det H = %g, "
+          "gravity gains %g, %g; m1=%g, m2=%g, l1=%g, lc1=%g, lc2=%g, I1=%g, I2=%g, g=%g)",
+          double(h11_max), double(h22), double(det_min), double(gravity1), double(gravity2), double(p_.m1),
+          double(p_.m2), double(p_.l1), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2), double(p_.g));
     else if (!(h22 > T(0)) || !(det_min > T(0)))
-      status_.fail("planar_arm: H(q) is singular for some q (H22 = m2 lc2^2 + I2 = %g, min det H = "
-                   "(m1 lc1^2 + I1) H22 + m2 l1^2 I2 = %g; lc1=%g, lc2=%g, I1=%g, I2=%g)",
-                   double(h22), double(det_min), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2));
+      status_.fail(
+          "planar_arm: H(q) is singular for some q (H22 = m2 lc2^2 + I2 = %g, min det H = "
+          "(m1 lc1^2 + I1) H22 + m2 l1^2 I2 = %g; lc1=%g, lc2=%g, I1=%g, I2=%g)",
+          double(h22), double(det_min), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2));
   }
 
   Parameters p_;
