@@ -48,6 +48,7 @@ py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& refe
   py::dict out;
   out["summary"] = summary_columns(result.summaries);
   out["shared_nominals"] = result.shared_nominals;
+  out["shared_discretizations"] = result.shared_discretizations;
   out["threads"] = result.threads;
   if (traces) {
     py::list tl;
@@ -71,6 +72,7 @@ void bind_batch(py::module_& m) {
         "Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of "
         "(q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': "
         "column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', "
+        "'shared_discretizations', "
         "'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.");
   m.def(
       "batch_threads", [](int requested) { return batch_threads(requested, 1LL << 40); }, py::arg("requested") = 0,

@@ -169,3 +169,14 @@ def test_plant_defaults_are_the_kernel_models(plant):
 def test_the_default_observer_is_the_kernels_paper_design():
     assert gpiftc.ObserverDesign().lambdas == gpiftc.ObserverDesign.paper().lambdas
     assert gpiftc.ObserverDesign().lambdas == (tuple(_core.paper_observer_coefficients(2.0, 10.0, 10.0)),)
+
+
+def test_the_batch_shares_one_ftc_discretization_and_stays_bit_identical():
+    ref = BASE.reference()
+    specs = [BASE.to_spec() for _ in range(3)]
+    specs[2].ftc.lambdas = [[40.0, 600.0, 4000.0, 1e4]]  # another design: its own discretization
+    shared = _core.simulate_batch(specs, [ref], threads=2)
+    assert shared["shared_discretizations"] == 1
+    single = [_core.simulate(s, *ref)["summary"] for s in specs]
+    for k in ("max_error_deg", "max_tau_commanded", "max_nominal_error_deg"):
+        assert list(shared["summary"][k]) == [s[k] for s in single], k

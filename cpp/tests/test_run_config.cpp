@@ -107,10 +107,14 @@ TEST_CASE("a batch equals its runs one by one, for any thread count and with or 
       BatchOptions o;
       o.threads = threads;
       o.share_nominal = share;
+      o.share_discretization = share;
       const BatchResult r = run_batch(runs, refs, {}, o);
-      CHECK(r.shared_nominals == (share ? 1 : 0));  // the four PD+ runs share one nominal trajectory
+      CHECK(r.shared_nominals == (share ? 1 : 0));         // the four PD+ runs share one nominal trajectory
+      CHECK(r.shared_discretizations == (share ? 1 : 0));  // all five runs share one FTC discretization
       for (size_t i = 0; i < runs.size(); ++i) CHECK(same(r.summaries[i], singles[i]));
     }
+  runs[2].ftc.lambdas = runs[3].ftc.lambdas = {{1.0, 2.0}};  // an invalid design shared by runs 2 and 3:
+  CHECK_THROWS(run_batch(runs, refs, {}, BatchOptions()), ConfigError, "run 2: ftc.lambdas: observer order p");
   std::vector<long long> bad_index{0, 0, 0, 0, 3};
   CHECK_THROWS(run_batch(runs, refs, bad_index, BatchOptions()), ConfigError, "run 4: ref_index 3 is not in 0..0");
 }

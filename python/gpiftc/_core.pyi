@@ -856,7 +856,7 @@ def simulate(config: RunConfig, q_d: typing.Annotated[numpy.typing.ArrayLike, nu
     """
 def simulate_batch(configs: collections.abc.Sequence[RunConfig], references: list, ref_index: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], threads: typing.SupportsInt | typing.SupportsIndex = 0, traces: bool = False, share_nominal: bool = True, nominal_memory_mb: typing.SupportsFloat | typing.SupportsIndex = 512.0) -> dict:
     """
-    Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of (q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', 'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.
+    Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of (q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', 'shared_discretizations', 'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.
     """
 STEP_STATUS: dict = {'non_finite_input': 1, 'diverged': 2, 'saturated': 4, 'invalid_controller': 8, 'non_finite_state': 16, 'implausible_measurement': 32}
 SUMMARY_FIELDS: tuple = ('steps_run', 'stopped_early', 'first_violation', 'first_violation_time', 'max_tau_commanded', 'max_tau_applied', 'max_error_deg', 'max_nominal_error_deg', 'bounded', 'diverged_time', 'error_ok', 'torque_ok', 'tolerant', 'first_alarm_time', 'fault_onset', 'alarm_latency', 'false_alarm', 'non_finite_ticks', 'implausible_ticks')

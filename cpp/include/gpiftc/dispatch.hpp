@@ -10,6 +10,7 @@
 #include "run_config.hpp"
 #include "simulate.hpp"
 
+#include <any>
 #include <string>
 #include <vector>
 
@@ -121,9 +122,25 @@ decltype(auto) dispatch(const RunConfig& c, F&& f) {
 
 /// The FTC controller of a run (its FtcGains, saturation, plausibility; FTC on or off).
 template <class Model, class Inner>
-FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<Model>& b, const Inner& inner) {
+FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<Model>& b, const Inner& inner,
+                                            const std::any* discretization = nullptr) {
+  using Discrete = FtcDiscretization<double, Model::dof>;
+  if (const Discrete* d = discretization ? std::any_cast<Discrete>(discretization) : nullptr)
+    return FtcController<Model, Inner>(b.nominal_model, inner, b.ftc_gains, *d, b.saturation, c.nominal.dt,
+                                       b.scenario.integrator, c.ftc.enabled, b.plausibility);
   return FtcController<Model, Inner>(b.nominal_model, inner, b.ftc_gains, b.saturation, c.nominal.dt,
                                      b.scenario.integrator, c.ftc.enabled, b.plausibility);
+}
+
+/// The FTC loop's discretization (the outer observer's and the prefilter's matrices, with expm) of
+/// a run, held type-erased so that a batch computes it once for all runs that share it
+/// (FtcDiscretizationConfig) and passes it to run_simulation.
+inline std::any discretize_ftc(const RunConfig& c) {
+  check_timing(c.nominal);
+  return dispatch_plant(c.nominal.model.kind, [&](auto tag) {
+    using Model = decltype(tag);
+    return std::any(FtcController<Model, PdPlus<Model>>::discretize(to_ftc_gains<Model::dof>(c.ftc), c.nominal.dt));
+  });
 }
 
 inline std::string format_bytes(double b) {
@@ -157,10 +174,11 @@ inline void check_trace_budget(const RunConfig& c, double bytes = -1.0,
 
 /// One closed-loop run (the trace when `trace` is given and decimation > 0; the shared nominal
 /// trajectory when `nominal` is given).
+/// `discretization`: from discretize_ftc of a run with the same FtcDiscretizationConfig (or null).
 inline Summary run_simulation(const RunConfig& c, const ReferenceTable& ref, Trace* trace = nullptr,
-                              const NominalTable* nominal = nullptr) {
+                              const NominalTable* nominal = nullptr, const std::any* discretization = nullptr) {
   return dispatch(c, [&](const auto& blocks, const auto& inner) {
-    auto controller = make_controller(c, blocks, inner);
+    auto controller = make_controller(c, blocks, inner, discretization);
     return simulate(controller, blocks.true_plant, blocks.scenario, ref, c.record.decimation > 0 ? trace : nullptr,
                     nominal);
   });

@@ -13,6 +13,7 @@
 #include "dispatch.hpp"
 
 #include <algorithm>
+#include <any>
 #include <new>
 #include <string>
 #include <utility>
@@ -25,13 +26,15 @@ struct BatchOptions {
   bool traces = false;               // record each run's trace (decimation > 0)
   bool share_nominal = true;         // share nominal trajectories between equal NominalConfigs
   double nominal_memory_mb = 512.0;  // budget of the shared nominal trajectories
+  bool share_discretization = true;  // one FTC discretization (expm) per FtcDiscretizationConfig
 };
 
 struct BatchResult {
   std::vector<Summary> summaries;
   std::vector<Trace> traces;  // one per run when options.traces (empty for decimation 0)
   long long shared_nominals = 0;
-  int threads = 0;  // threads that really ran the runs
+  long long shared_discretizations = 0;  // FTC discretizations computed once for >= 2 runs
+  int threads = 0;                       // threads that really ran the runs
 };
 
 namespace detail {
@@ -129,14 +132,39 @@ inline BatchResult run_batch(const std::vector<RunConfig>& runs, const std::vect
     });
     nominal[size_t(g)] = NominalTable{nominal_q[size_t(g)].data(), nominal_tau[size_t(g)].data(), c.nominal.steps};
   });
+  // Shared FTC discretizations: one per group of >= 2 runs with equal FtcDiscretizationConfigs. A
+  // design that cannot be discretized is left to its runs, which then report it in index order.
+  std::vector<long long> dgroup(size_t(n), -1), dreps;
+  if (options.share_discretization && n > 1) {
+    std::vector<std::string> keys(static_cast<size_t>(n));
+    for (long long i = 0; i < n; ++i) keys[size_t(i)] = ConfigKey::of(FtcDiscretizationConfig(runs[size_t(i)]));
+    const std::vector<long long> rep = group_by_key(keys);
+    std::vector<long long> count(size_t(n), 0), slot(size_t(n), -1);
+    for (long long i = 0; i < n; ++i) ++count[size_t(rep[size_t(i)])];
+    for (long long i = 0; i < n; ++i)
+      if (rep[size_t(i)] == i && count[size_t(i)] > 1) {
+        slot[size_t(i)] = (long long)dreps.size();
+        dreps.push_back(i);
+      }
+    for (long long i = 0; i < n; ++i) dgroup[size_t(i)] = slot[size_t(rep[size_t(i)])];
+  }
+  std::vector<std::any> discretization(dreps.size());
+  parallel_for((long long)dreps.size(), workers, [&](long long g) {
+    try {
+      discretization[size_t(g)] = discretize_ftc(runs[size_t(dreps[size_t(g)])]);
+    } catch (const ConfigError&) {  // left empty: each run builds (and refuses) its own
+    }
+  });
   out.threads = parallel_for(n, workers, [&](long long i) {
-    const long long g = group[size_t(i)];
+    const long long g = group[size_t(i)], d = dgroup[size_t(i)];
+    const std::any* shared = d >= 0 && discretization[size_t(d)].has_value() ? &discretization[size_t(d)] : nullptr;
     Trace* trace = options.traces ? &out.traces[size_t(i)] : nullptr;
     detail::for_run(i, [&] {
       out.summaries[size_t(i)] = run_simulation(runs[size_t(i)], refs[size_t(ref_index[size_t(i)])], trace,
-                                                g >= 0 ? &nominal[size_t(g)] : nullptr);
+                                                g >= 0 ? &nominal[size_t(g)] : nullptr, shared);
     });
   });
+  for (const auto& d : discretization) out.shared_discretizations += d.has_value() ? 1 : 0;
   out.shared_nominals = (long long)reps.size();
   return out;
 }

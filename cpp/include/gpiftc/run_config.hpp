@@ -349,6 +349,36 @@ class ConfigKey {
   std::string bytes_;
 };
 
+/// What the FTC loop's discretization (expm of the outer observer and the prefilter) depends on:
+/// runs with equal ones share one discretization in a batch.
+struct FtcDiscretizationConfig {
+  PlantKind kind = PlantKind::pendulum;
+  double dt = 0.0;
+  Polynomials lambdas;
+  Discretization discretization = Discretization::zoh;
+  int prefilter_order = 0;
+  double prefilter_cutoff = 0.0, prefilter_damping = 0.0;
+  FtcDiscretizationConfig() = default;
+  explicit FtcDiscretizationConfig(const RunConfig& c)
+      : kind(c.nominal.model.kind),
+        dt(c.nominal.dt),
+        lambdas(c.ftc.lambdas),
+        discretization(c.ftc.discretization),
+        prefilter_order(c.ftc.prefilter_order),
+        prefilter_cutoff(c.ftc.prefilter_cutoff),
+        prefilter_damping(c.ftc.prefilter_damping) {}
+  template <class V>
+  static void fields(V&& v) {
+    v("kind", &FtcDiscretizationConfig::kind);
+    v("dt", &FtcDiscretizationConfig::dt);
+    v("lambdas", &FtcDiscretizationConfig::lambdas);
+    v("discretization", &FtcDiscretizationConfig::discretization);
+    v("prefilter_order", &FtcDiscretizationConfig::prefilter_order);
+    v("prefilter_cutoff", &FtcDiscretizationConfig::prefilter_cutoff);
+    v("prefilter_damping", &FtcDiscretizationConfig::prefilter_damping);
+  }
+};
+
 inline bool operator<(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) < ConfigKey::of(b); }
 inline bool operator==(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) == ConfigKey::of(b); }
 
