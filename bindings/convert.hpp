@@ -39,7 +39,7 @@ struct ReferenceArrays {
   }
   /// ValueError unless each array has at least the run's steps rows and one column per joint.
   void check(const RunConfig& c) const {
-    const int n = dof_of(c.nominal.model.kind);
+    const int n = dof_of(c.nominal.model);
     check_table(q, c.nominal.steps, n, "q_d");
     check_table(dq, c.nominal.steps, n, "dq_d");
     check_table(ddq, c.nominal.steps, n, "ddq_d");

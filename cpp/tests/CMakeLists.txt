@@ -15,6 +15,7 @@ set(GPIFTC_TEST_NAMES
     precomputed   # the controller built from another's discretization (host-to-firmware hand-off)
     loop_blocks   # the blocks simulate() is made of: the faulty plant, the Definition 1 monitor
     run_config    # the typed run configuration, the dispatch and the batch
+    dynamic_size  # a runtime joint count (DynamicChain) against the fixed-size kernel, bit for bit
 )
 
 # The C++ tests are doctest programs (cpp/tests/check.hpp): found as a CMake package, else as the

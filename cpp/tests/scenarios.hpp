@@ -53,16 +53,28 @@ inline ReferenceArrays arm_reference(long long rows, double dt) {
   return sinusoid(2, rows, dt, a, 0.2, ph);
 }
 
-/// Reference row k as a Reference<T, N>.
+/// Reference row k as a Reference<T, N> (N may be Eigen::Dynamic: r.n entries).
 template <class T, int N>
 gpiftc::Reference<T, N> reference_row(const ReferenceArrays& r, long long k) {
-  gpiftc::Reference<T, N> out;
-  for (int i = 0; i < N; ++i) {
-    out.q(i) = T(r.q[size_t(k * N + i)]);
-    out.dq(i) = T(r.dq[size_t(k * N + i)]);
-    out.ddq(i) = T(r.ddq[size_t(k * N + i)]);
+  using V = gpiftc::Vec<T, N>;
+  const int n = r.n;
+  gpiftc::Reference<T, N> out{gpiftc::zeros<V>(n), gpiftc::zeros<V>(n), gpiftc::zeros<V>(n)};
+  for (int i = 0; i < n; ++i) {
+    out.q(i) = T(r.q[size_t(k * n + i)]);
+    out.dq(i) = T(r.dq[size_t(k * n + i)]);
+    out.ddq(i) = T(r.ddq[size_t(k * n + i)]);
   }
   return out;
+}
+
+/// An n-joint reference (joint i: amplitude 0.6 − 0.05 i, phase 0.5 i, 0.2 Hz).
+inline ReferenceArrays chain_reference(int n, long long rows, double dt) {
+  std::vector<double> a(static_cast<size_t>(n)), ph(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    a[size_t(i)] = 0.6 - 0.05 * i;
+    ph[size_t(i)] = 0.5 * i;
+  }
+  return sinusoid(n, rows, dt, a.data(), 0.2, ph.data());
 }
 
 /// §4.4: 10 kHz, 20 s, τ_max = 4.48 N m, initial state on the reference, optional actuator step
@@ -70,10 +82,15 @@ gpiftc::Reference<T, N> reference_row(const ReferenceArrays& r, long long k) {
 template <class T, int N>
 gpiftc::Scenario<T, N> paper_scenario(const ReferenceArrays& r, double fault, int fault_joint = 0,
                                       double tau_max = 4.48) {
+  using V = gpiftc::Vec<T, N>;
+  const int n = r.n;
   gpiftc::Scenario<T, N> sc;
   sc.dt = 1e-4;
   sc.steps = r.rows;
-  for (int i = 0; i < N; ++i) {
+  sc.q0 = sc.dq0 = gpiftc::zeros<V>(n);
+  sc.actuator_fault.magnitude = sc.sensor_fault.bias = sc.sensor_fault.drift = gpiftc::zeros<V>(n);
+  sc.disturbance.offset = sc.disturbance.amplitude = sc.noise_std = gpiftc::zeros<V>(n);
+  for (int i = 0; i < n; ++i) {
     sc.q0(i) = T(r.q[size_t(i)]);
     sc.dq0(i) = T(r.dq[size_t(i)]);
   }
@@ -82,7 +99,7 @@ gpiftc::Scenario<T, N> paper_scenario(const ReferenceArrays& r, double fault, in
     sc.actuator_fault.magnitude(fault_joint) = T(fault);
     sc.actuator_fault.onset = T(10);
   }
-  sc.torque_limit = gpiftc::Vec<T, N>::Constant(T(tau_max));
+  sc.torque_limit = V::Constant(n, T(tau_max));
   sc.decimation = 1;
   return sc;
 }

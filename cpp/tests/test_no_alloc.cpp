@@ -180,6 +180,7 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   using V = Vec<T, N>;
+  const int n = plant.size();
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
   const long long steps = 10000;
   const auto r0 = scenarios::reference_row<T, N>(ref, 0);
@@ -189,7 +190,7 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
   x.dq = r0.dq;
   gpiftc::ActuatorFault<T, N> fault;
   fault.shape = gpiftc::FaultShape::step;
-  fault.magnitude = V::Constant(T(0.3));
+  fault.magnitude = V::Constant(n, T(0.3));
   fault.onset = T(0.5);
   // Warm-up outside the counted region (nothing lazily allocated should exist, but be fair).
   {
@@ -204,15 +205,15 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
       const auto r = scenarios::reference_row<T, N>(ref, k);
       V qm = x.q, qdm = x.dq;
       if (k % 1000 == 999) qm(0) = nan;
-      if (k % 1000 == 499) qdm(N - 1) = inf;
-      if (k % 1000 == 249) qm(N - 1) = T(1e6);
+      if (k % 1000 == 499) qdm(n - 1) = inf;
+      if (k % 1000 == 249) qm(n - 1) = T(1e6);
       if (k % 1000 == 749) qdm(0) = T(1e5);
       const gpiftc::ControlOutput<T, N>* out;
       if (with_nominal_table) {
-        V q_n, tau_n;
-        for (int i = 0; i < N; ++i) {
-          q_n(i) = T(qn[size_t(k * N + i)]);
-          tau_n(i) = T(taun[size_t(k * N + i)]);
+        V q_n = x.q, tau_n = x.q;
+        for (int i = 0; i < n; ++i) {
+          q_n(i) = T(qn[size_t(k * n + i)]);
+          tau_n(i) = T(taun[size_t(k * n + i)]);
         }
         out = &ctl.step_with_nominal(qm, qdm, r, q_n, tau_n);
       } else {
@@ -237,7 +238,10 @@ void check_no_alloc(const Model& model, const Inner& inner,
                     const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
                     const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, const char* name) {
   constexpr int N = Model::dof;
-  const auto ref = N == 1 ? scenarios::paper_reference(10000, 1e-4) : scenarios::arm_reference(10000, 1e-4);
+  const int n = model.size();
+  const auto ref = n == 1   ? scenarios::paper_reference(10000, 1e-4)
+                   : n == 2 ? scenarios::arm_reference(10000, 1e-4)
+                            : scenarios::chain_reference(n, 10000, 1e-4);
   gpiftc::FtcController<Model, Inner> ctl(model, inner, gains, sat, 1e-4);
   std::vector<double> qn, taun;
   gpiftc::Scenario<typename Model::Scalar, N> sc;
@@ -376,6 +380,24 @@ TEST_CASE("check_no_alloc: arm double (PD+, GPI)") {
                  gpiftc::Saturation<double, 2>(), "arm double, PD+ inner");
   check_no_alloc(a, gpiftc::GpiController<M>(a, gg, 1e-4), gpiftc::FtcGains<double, 2>(),
                  gpiftc::Saturation<double, 2>(Vec<double, 2>(50, 15)), "arm double, GPI inner");
+}
+
+TEST_CASE("check_no_alloc: a runtime-sized model (DynamicChain, 7 links: PD+, GPI)") {
+  using M = gpiftc::DynamicChain<double>;
+  using V = Vec<double, Eigen::Dynamic>;
+  const int n = 7;
+  const M chain(n);
+  gpiftc::PdPlusGains<double, Eigen::Dynamic> pd;
+  pd.kp = V::Constant(n, 100.0), pd.kv = V::Constant(n, 50.0);
+  gpiftc::GpiControllerGains<double, Eigen::Dynamic> gg;
+  gg.zeta = V::Constant(n, 2.0), gg.omega_n = V::Constant(n, 20.0);
+  gg.observer = gpiftc::ObserverGains<Eigen::Dynamic>::paper(n);
+  gpiftc::FtcGains<double, Eigen::Dynamic> ftc;
+  ftc.zeta = V::Constant(n, 10.0), ftc.omega_n = V::Constant(n, 60.0), ftc.threshold = V::Constant(n, 1.0);
+  ftc.observer = gpiftc::ObserverGains<Eigen::Dynamic>::paper(n);
+  const gpiftc::Saturation<double, Eigen::Dynamic> sat(n);
+  check_no_alloc(chain, gpiftc::PdPlus<M>(chain, pd), ftc, sat, "dynamic chain (7), PD+ inner");
+  check_no_alloc(chain, gpiftc::GpiController<M>(chain, gg, 1e-4), ftc, sat, "dynamic chain (7), GPI inner");
 }
 
 TEST_CASE("check_no_alloc: pendulum float (PD+)") {

@@ -22,10 +22,45 @@
 
 namespace gpiftc {
 
+/// The most joints a runtime-sized model may have (N = Eigen::Dynamic): vectors and matrices then
+/// keep their storage inline, up to this size, so that a robot loaded at run time allocates nothing
+/// per tick either (docs/design.md, "Joint count").
+#ifndef GPIFTC_MAX_DOF
+#define GPIFTC_MAX_DOF 12
+#endif
+constexpr int kMaxDof = GPIFTC_MAX_DOF;
+/// A fixed N is its own capacity; a runtime size (Eigen::Dynamic) has capacity kMaxDof.
+template <int N>
+constexpr int capacity = N == Eigen::Dynamic ? kMaxDof : N;
+/// The size a default-constructed block starts with: N, or 0 for a runtime size.
+template <int N>
+constexpr int initial_size = N == Eigen::Dynamic ? 0 : N;
+
 template <class T, int N>
-using Vec = Eigen::Matrix<T, N, 1>;
+using Vec = Eigen::Matrix<T, N, 1, 0, capacity<N>, 1>;
 template <class T, int N>
-using Mat = Eigen::Matrix<T, N, N>;
+using Mat = Eigen::Matrix<T, N, N, 0, capacity<N>, capacity<N>>;
+/// R rows per channel, one column per joint (observer and prefilter states).
+template <class T, int R, int N>
+using PerChannel = Eigen::Matrix<T, R, N, 0, R, capacity<N>>;
+
+/// A per-joint default: `value` on every joint of a fixed-size vector; empty for a runtime-sized
+/// one, which the block that uses it sizes (sized() below) or refuses.
+template <class V>
+V filled(typename V::Scalar value) {
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic)
+    return V();
+  else
+    return V::Constant(value);
+}
+/// Zero with n entries (n is ignored by a fixed-size vector, whose size is N).
+template <class V>
+V zeros(int n) {
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic)
+    return V::Zero(n);
+  else
+    return V::Zero();
+}
 
 /// A configuration problem found while building a block. The message names the field and value.
 /// Blocks are built (and may fail) before the real-time loop; step() never produces one.
@@ -99,6 +134,12 @@ inline bool positive_finite_bits(double x) {
   return is_finite(x) && !(bits >> 63) && bits != 0;
 }
 inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+/// A per-joint vector of a block must have one entry per joint of its model (always true of a
+/// fixed size; checked for a runtime size).
+template <class V>
+void require_size(ConfigStatus& s, const char* field, const V& v, int n) {
+  if (int(v.size()) != n) s.fail("%s has %d entries, the model has %d joints", field, int(v.size()), n);
+}
 }  // namespace detail
 
 template <class Derived>
@@ -140,9 +181,9 @@ T infinity() {
 /// Reference of a tracking controller at one tick: position, velocity, acceleration.
 template <class T, int N>
 struct Reference {
-  Vec<T, N> q = Vec<T, N>::Zero();
-  Vec<T, N> dq = Vec<T, N>::Zero();
-  Vec<T, N> ddq = Vec<T, N>::Zero();
+  Vec<T, N> q = filled<Vec<T, N>>(T(0));
+  Vec<T, N> dq = filled<Vec<T, N>>(T(0));
+  Vec<T, N> ddq = filled<Vec<T, N>>(T(0));
 };
 
 /// Status of one real-time tick. Bit flags; 0 means all well.

@@ -10,8 +10,8 @@ template <class T, int N>
 class FaultDetector {
  public:
   using VecN = Vec<T, N>;
-  explicit FaultDetector(const VecN& threshold = VecN::Ones()) : threshold_(threshold) {
-    for (int i = 0; i < N; ++i)
+  explicit FaultDetector(const VecN& threshold = filled<Vec<T, N>>(T(1))) : threshold_(threshold) {
+    for (int i = 0; i < int(threshold_.size()); ++i)
       if (!(threshold_(i) > T(0)))
         status_.fail("detector.threshold[%d] must be positive, got %g", i, double(threshold_(i)));
     detail::raise_if_failed(status_);

@@ -10,6 +10,10 @@
 #include "run_config.hpp"
 #include "simulate.hpp"
 
+#if defined(GPIFTC_WITH_PINOCCHIO)
+#include "robots/urdf_plant.hpp"
+#endif
+
 #include <any>
 #include <string>
 #include <vector>
@@ -22,20 +26,45 @@ inline const char* plant_kind_name(PlantKind k) {
       return "pendulum";
     case PlantKind::planar_arm:
       return "planar_arm";
+    case PlantKind::urdf:
+      return "urdf";
   }
   return "?";
 }
 
-/// f(Model{}) with the double-precision model type of `kind` (a tag: its default parameters).
+/// f(prototype) with the double-precision model of the plant `c` describes, with its default
+/// parameters (a fixed-size model is a tag of its type; a runtime-sized one carries its joints).
+/// gpiftc._robots is built with GPIFTC_WITH_PINOCCHIO and GPIFTC_DISPATCH_URDF_ONLY: it runs the
+/// URDF plants, gpiftc._core (without Pinocchio) the others.
 template <class F>
-decltype(auto) dispatch_plant(PlantKind kind, F&& f) {
-  switch (kind) {
+decltype(auto) dispatch_plant(const PlantConfig& c, F&& f) {
+  switch (c.kind) {
+#if !defined(GPIFTC_DISPATCH_URDF_ONLY)
     case PlantKind::pendulum:
       return f(Pendulum<double>());
     case PlantKind::planar_arm:
       return f(PlanarArm<double>());
+#else
+    case PlantKind::pendulum:
+    case PlantKind::planar_arm:
+      config_error(std::string("plant kind ") + plant_kind_name(c.kind) + " runs in gpiftc._core, not here");
+#endif
+    case PlantKind::urdf:
+#if defined(GPIFTC_WITH_PINOCCHIO)
+      return f(UrdfModel(load_urdf_robot(c.urdf)));
+#else
+      config_error(
+          "plant kind urdf: a URDF robot runs in gpiftc._robots (Pinocchio), which needs the robots extra: "
+          "pip install 'gpiftc[robots]'");
+#endif
   }
-  config_error("plant kind " + std::to_string(int(kind)) + " is not a plant");
+  config_error("plant kind " + std::to_string(int(c.kind)) + " is not a plant");
+}
+template <class F>
+decltype(auto) dispatch_plant(PlantKind kind, F&& f) {
+  PlantConfig c;
+  c.kind = kind;
+  return dispatch_plant(c, std::forward<F>(f));
 }
 
 /// f(inner) with the inner controller of `c` built on `model` at sample time dt.
@@ -50,35 +79,45 @@ decltype(auto) dispatch_nominal(const NominalControllerConfig& c, const Model& m
   config_error("nominal controller kind " + std::to_string(int(c.kind)) + " is not a controller");
 }
 
+inline int dof_of(const PlantConfig& c) {
+  return dispatch_plant(c, [](const auto& model) { return model.size(); });
+}
 inline int dof_of(PlantKind kind) {
-  return dispatch_plant(kind, [](auto tag) { return int(decltype(tag)::dof); });
+  return dispatch_plant(kind, [](const auto& model) { return model.size(); });
 }
 
 /// The names of a model's parameters, in the order of PlantConfig::parameters.
-inline std::vector<std::string> parameter_names(PlantKind kind) {
-  return dispatch_plant(kind, [](auto tag) {
-    using Model = decltype(tag);
+inline std::vector<std::string> parameter_names(const PlantConfig& c) {
+  return dispatch_plant(c, [](const auto& model) {
     std::vector<std::string> out;
-    for (int i = 0; i < Model::num_parameters; ++i) out.push_back(Model::parameter_name(i));
+    for (int i = 0; i < model.parameter_count(); ++i) out.push_back(model.parameter_name(i));
     return out;
   });
 }
+inline std::vector<std::string> parameter_names(PlantKind kind) {
+  PlantConfig c;
+  c.kind = kind;
+  return parameter_names(c);
+}
 
 /// The model's default parameters (its Parameters struct), in the same order.
-inline Values parameter_defaults(PlantKind kind) {
-  return dispatch_plant(kind, [](auto tag) {
-    using Model = decltype(tag);
-    typename Model::Parameters p;
+inline Values parameter_defaults(const PlantConfig& c) {
+  return dispatch_plant(c, [](const auto& model) {
     Values out;
-    for (int i = 0; i < Model::num_parameters; ++i) out.push_back(double(*Model::parameter_field(p, i)));
+    for (int i = 0; i < model.parameter_count(); ++i) out.push_back(double(model.parameter(i)));
     return out;
   });
+}
+inline Values parameter_defaults(PlantKind kind) {
+  PlantConfig c;
+  c.kind = kind;
+  return parameter_defaults(c);
 }
 
 /// Builds the model (field checks, H(q) and the gravity gains finite); throws ConfigError if refused.
 inline void check_plant(const PlantConfig& c) {
-  dispatch_plant(c.kind, [&](auto tag) {
-    (void)make_model<decltype(tag)>(c.parameters, "plant_parameters");
+  dispatch_plant(c, [&](const auto& prototype) {
+    (void)make_model(prototype, c.parameters, "plant_parameters");
     return 0;
   });
 }
@@ -89,19 +128,22 @@ struct RunBlocks {
   using model_type = Model;
   static constexpr int N = Model::dof;
   Model nominal_model, true_plant;
+  int n;  // joints
   Scenario<double, N> scenario;
   Saturation<double, N> saturation;
   FtcGains<double, N> ftc_gains;
   Plausibility<double, N> plausibility;
 
-  explicit RunBlocks(const RunConfig& c)
-      : nominal_model(make_model<Model>(c.nominal.model.parameters, "plant_parameters")),
-        true_plant(make_model<Model>(c.plant.parameters.empty() ? c.nominal.model.parameters : c.plant.parameters,
-                                     "true_plant_parameters")),
-        scenario(to_scenario<Model>(c)),
-        saturation(per_joint<N>(c.nominal.tau_max, "tau_max")),
-        ftc_gains(to_ftc_gains<N>(c.ftc)),
-        plausibility(to_plausibility<N>(c.plausibility)) {
+  /// prototype: the dispatched model with its default parameters (dispatch_plant).
+  RunBlocks(const RunConfig& c, const Model& prototype)
+      : nominal_model(make_model(prototype, c.nominal.model.parameters, "plant_parameters")),
+        true_plant(make_model(prototype, c.plant.parameters.empty() ? c.nominal.model.parameters : c.plant.parameters,
+                              "true_plant_parameters")),
+        n(nominal_model.size()),
+        scenario(to_scenario(c, nominal_model)),
+        saturation(per_joint<N>(c.nominal.tau_max, "tau_max", n)),
+        ftc_gains(to_ftc_gains<N>(c.ftc, n)),
+        plausibility(to_plausibility<N>(c.plausibility, n)) {
     const auto& pf = scenario.parameter_fault;
     if (pf.enabled())
       (void)true_plant.with_parameter(pf.index, true_plant.parameter(pf.index) + pf.delta);  // α₀ + Δα valid
@@ -112,9 +154,9 @@ struct RunBlocks {
 /// nominal controller that every entry point uses.
 template <class F>
 decltype(auto) dispatch(const RunConfig& c, F&& f) {
-  return dispatch_plant(c.nominal.model.kind, [&](auto tag) -> decltype(auto) {
-    using Model = decltype(tag);
-    const RunBlocks<Model> blocks(c);
+  return dispatch_plant(c.nominal.model, [&](const auto& prototype) -> decltype(auto) {
+    using Model = std::decay_t<decltype(prototype)>;
+    const RunBlocks<Model> blocks(c, prototype);
     return dispatch_nominal(c.nominal.controller, blocks.nominal_model, c.nominal.dt,
                             [&](const auto& inner) -> decltype(auto) { return f(blocks, inner); });
   });
@@ -137,9 +179,10 @@ FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<
 /// (FtcDiscretizationConfig) and passes it to run_simulation.
 inline std::any discretize_ftc(const RunConfig& c) {
   check_timing(c.nominal);
-  return dispatch_plant(c.nominal.model.kind, [&](auto tag) {
-    using Model = decltype(tag);
-    return std::any(FtcController<Model, PdPlus<Model>>::discretize(to_ftc_gains<Model::dof>(c.ftc), c.nominal.dt));
+  return dispatch_plant(c.nominal.model, [&](const auto& prototype) {
+    using Model = std::decay_t<decltype(prototype)>;
+    return std::any(FtcController<Model, PdPlus<Model>>::discretize(
+        to_ftc_gains<Model::dof>(c.ftc, prototype.size()), c.nominal.dt));
   });
 }
 
@@ -160,7 +203,7 @@ inline void check_trace_budget(const RunConfig& c, double bytes = -1.0,
                                const std::string& subject = "the recorded trace") {
   const RecordConfig& r = c.record;
   const NominalConfig& n = c.nominal;
-  const int dof = dof_of(n.model.kind);
+  const int dof = dof_of(n.model);
   if (bytes < 0) bytes = r.decimation > 0 ? Trace::bytes_for(n.steps, r.decimation, dof) : 0.0;
   if (!(r.max_trace_bytes >= 0)) config_error("max_trace_bytes must be >= 0, got " + show(r.max_trace_bytes));
   if (bytes <= r.max_trace_bytes) return;
@@ -199,22 +242,23 @@ inline void integrate_open_loop(const PlantConfig& plant, Integrator method, dou
                                 const Values& dq0, const double* tau, long long steps, std::vector<double>& q,
                                 std::vector<double>& dq) {
   if (!(dt > 0) || !is_finite(dt)) config_error("dt must be positive and finite, got " + show(dt));
-  dispatch_plant(plant.kind, [&](auto tag) {
-    using Model = decltype(tag);
+  dispatch_plant(plant, [&](const auto& prototype) {
+    using Model = std::decay_t<decltype(prototype)>;
     constexpr int N = Model::dof;
-    const Model model = make_model<Model>(plant.parameters, "plant_parameters");
+    const Model model = make_model(prototype, plant.parameters, "plant_parameters");
+    const int n = model.size();
     MechanicalState<double, N> x;
-    x.q = per_joint<N>(q0, "q0");
-    x.dq = per_joint<N>(dq0, "dq0");
-    q.assign(size_t((steps + 1) * N), 0.0);
-    dq.assign(size_t((steps + 1) * N), 0.0);
+    x.q = per_joint<N>(q0, "q0", n);
+    x.dq = per_joint<N>(dq0, "dq0", n);
+    q.assign(size_t((steps + 1) * n), 0.0);
+    dq.assign(size_t((steps + 1) * n), 0.0);
     for (long long k = 0;; ++k) {
-      for (int i = 0; i < N; ++i) {
-        q[size_t(k * N + i)] = x.q(i);
-        dq[size_t(k * N + i)] = x.dq(i);
+      for (int i = 0; i < n; ++i) {
+        q[size_t(k * n + i)] = x.q(i);
+        dq[size_t(k * n + i)] = x.dq(i);
       }
       if (k == steps) break;
-      integrate_step(method, model, x, detail::row<double, N>(tau, k), dt);
+      integrate_step(method, model, x, detail::row<double, N>(tau, k, n), dt);
     }
     return 0;
   });

@@ -14,12 +14,12 @@ enum class FaultShape { none, step, ramp, sinusoid };
 template <class T, int N>
 struct ActuatorFault {
   FaultShape shape = FaultShape::none;
-  Vec<T, N> magnitude = Vec<T, N>::Zero();  // a [N m] (ramp: [N m/s])
+  Vec<T, N> magnitude = filled<Vec<T, N>>(T(0));  // a [N m] (ramp: [N m/s])
   T onset = T(10);                          // t_f [s]
   T frequency = T(1);                       // [Hz], sinusoid only
 
   Vec<T, N> value(T t) const {
-    if (shape == FaultShape::none || t < onset) return Vec<T, N>::Zero();
+    if (shape == FaultShape::none || t < onset) return Vec<T, N>::Zero(magnitude.size());
     const T s = t - onset;
     switch (shape) {
       case FaultShape::step:
@@ -29,7 +29,7 @@ struct ActuatorFault {
       case FaultShape::sinusoid:
         return magnitude * std::sin(T(2 * 3.14159265358979323846) * frequency * s);
       default:
-        return Vec<T, N>::Zero();
+        return Vec<T, N>::Zero(magnitude.size());
     }
   }
 };
@@ -37,13 +37,13 @@ struct ActuatorFault {
 /// f_s(t): from t_f on the measured position is q + bias + drift (t − t_f), the velocity q̇ + drift.
 template <class T, int N>
 struct SensorFault {
-  Vec<T, N> bias = Vec<T, N>::Zero();   // [rad]
-  Vec<T, N> drift = Vec<T, N>::Zero();  // [rad/s]
+  Vec<T, N> bias = filled<Vec<T, N>>(T(0));   // [rad]
+  Vec<T, N> drift = filled<Vec<T, N>>(T(0));  // [rad/s]
   T onset = T(10);
 
   bool active(T t) const { return t >= onset && (bias.any() || drift.any()); }
-  Vec<T, N> position_offset(T t) const { return t < onset ? Vec<T, N>::Zero() : Vec<T, N>(bias + drift * (t - onset)); }
-  Vec<T, N> velocity_offset(T t) const { return t < onset ? Vec<T, N>::Zero() : drift; }
+  Vec<T, N> position_offset(T t) const { return t < onset ? Vec<T, N>::Zero(bias.size()) : Vec<T, N>(bias + drift * (t - onset)); }
+  Vec<T, N> velocity_offset(T t) const { return t < onset ? Vec<T, N>::Zero(drift.size()) : drift; }
 };
 
 /// α = α₀ + Δα on model parameter `index` from t_f on (the paper's f₂ is Δm on the pendulum's m).
@@ -58,8 +58,8 @@ struct ParameterFault {
 /// Δd(t) = d₀ + d₁ sin(2π f_d t + φ): an external torque on the true plant, present from t = 0.
 template <class T, int N>
 struct Disturbance {
-  Vec<T, N> offset = Vec<T, N>::Zero();
-  Vec<T, N> amplitude = Vec<T, N>::Zero();
+  Vec<T, N> offset = filled<Vec<T, N>>(T(0));
+  Vec<T, N> amplitude = filled<Vec<T, N>>(T(0));
   T frequency = T(1);  // [Hz]
   T phase = T(0);      // [rad]
 

@@ -22,7 +22,7 @@ struct PlantFaults {
   SensorFault<T, N> sensor;
   ParameterFault<T> parameter;
   Disturbance<T, N> disturbance;
-  Vec<T, N> noise_std = Vec<T, N>::Zero();  // white measurement noise on q [rad]
+  Vec<T, N> noise_std = filled<Vec<T, N>>(T(0));  // white measurement noise on q [rad]
   unsigned long long seed = 0;              // of the noise (NormalSource)
 
   /// The earliest onset of a fault that changes anything (infinity: none). The disturbance is not
@@ -57,7 +57,8 @@ class FaultyPlant {
         dt_(dt),
         integrator_(integrator),
         noisy_(faults.noise_std.any()),
-        normal_(faults.seed) {}
+        normal_(faults.seed),
+        tau_plant_(zeros<VecN>(plant.size())) {}
 
   /// Back to (q0, q̇0) and the noise to the start of its seeded sequence.
   void reset(const VecN& q0, const VecN& dq0) {
@@ -73,7 +74,7 @@ class FaultyPlant {
     measured_.q = x_.q + faults_.sensor.position_offset(tt);
     measured_.dq = x_.dq + faults_.sensor.velocity_offset(tt);
     if (noisy_)
-      for (int i = 0; i < N; ++i) measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
+      for (int i = 0; i < int(faults_.noise_std.size()); ++i) measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
     return measured_;
   }
 
@@ -102,7 +103,7 @@ class FaultyPlant {
   bool noisy_;
   NormalSource normal_;
   State x_, measured_;
-  VecN tau_plant_ = VecN::Zero();
+  VecN tau_plant_;
 };
 
 }  // namespace gpiftc

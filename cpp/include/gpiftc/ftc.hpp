@@ -31,7 +31,7 @@ using FtcObserverInput = ObserverInput;
 template <class T, int N, int MaxOrder = 6>
 struct FtcGains : GpiLawGains<T, N, MaxOrder> {
   Injection injection = Injection::reference;
-  Vec<T, N> threshold = Vec<T, N>::Ones();  // detector threshold on |ẑ₁| (§4.4)
+  Vec<T, N> threshold = filled<Vec<T, N>>(T(1));  // detector threshold on |ẑ₁| (§4.4)
   PrefilterDesign prefilter;                // low-pass on e before the outer loop (default: none)
 };
 
@@ -54,14 +54,24 @@ using FtcLaw = GpiLaw<Model, MaxOrder>;
 /// run; infinity disables a bound.
 template <class T, int N>
 struct Plausibility {
-  Vec<T, N> max_error = Vec<T, N>::Constant(T(100));      // |q − q_n| [rad] (about 16 turns)
-  Vec<T, N> max_velocity = Vec<T, N>::Constant(T(1000));  // |q̇| [rad/s]
+  static constexpr double default_max_error = 100.0;      // |q − q_n| [rad] (about 16 turns)
+  static constexpr double default_max_velocity = 1000.0;  // |q̇| [rad/s]
+  Vec<T, N> max_error = filled<Vec<T, N>>(T(default_max_error));
+  Vec<T, N> max_velocity = filled<Vec<T, N>>(T(default_max_velocity));
+  Plausibility() = default;
+  /// The default bounds on n joints (a runtime-sized model's; an empty Plausibility means these).
+  explicit Plausibility(int n)
+      : max_error(Vec<T, N>::Constant(n, T(default_max_error))),
+        max_velocity(Vec<T, N>::Constant(n, T(default_max_velocity))) {}
 };
 
 namespace detail {
 template <class T, int N>
-void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p) {
-  for (int i = 0; i < N; ++i) {
+void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p, int n) {
+  detail::require_size(s, "plausibility.max_error", p.max_error, n);
+  detail::require_size(s, "plausibility.max_velocity", p.max_velocity, n);
+  if (!s.ok) return;
+  for (int i = 0; i < n; ++i) {
     if (!(p.max_error(i) > T(0)))  // NaN fails too; infinity (no bound) passes
       s.fail("plausibility.max_error[%d] must be positive (or infinite: no bound), got %g", i, double(p.max_error(i)));
     if (!(p.max_velocity(i) > T(0)))
@@ -74,13 +84,23 @@ void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p) {
 /// What one tick of the FTC controller produced.
 template <class T, int N>
 struct ControlOutput {
-  Vec<T, N> tau_applied = Vec<T, N>::Zero();    // send this to the actuator (after saturation)
-  Vec<T, N> tau_commanded = Vec<T, N>::Zero();  // before saturation (checked by Definition 1)
-  Vec<T, N> tau_ftc = Vec<T, N>::Zero();        // τ_FTC of eq. (13)
-  Vec<T, N> tau_nominal = Vec<T, N>::Zero();    // τ_n of the nominal model
-  Vec<T, N> q_nominal = Vec<T, N>::Zero();      // q_n
-  Vec<T, N> nominal_error = Vec<T, N>::Zero();  // e = q − q_n (eq. 11), the FTC loop's error
-  Vec<T, N> zhat1 = Vec<T, N>::Zero();          // lumped-perturbation estimate
+  Vec<T, N> tau_applied = filled<Vec<T, N>>(T(0));    // send this to the actuator (after saturation)
+  Vec<T, N> tau_commanded = filled<Vec<T, N>>(T(0));  // before saturation (checked by Definition 1)
+  Vec<T, N> tau_ftc = filled<Vec<T, N>>(T(0));        // τ_FTC of eq. (13)
+  Vec<T, N> tau_nominal = filled<Vec<T, N>>(T(0));    // τ_n of the nominal model
+  Vec<T, N> q_nominal = filled<Vec<T, N>>(T(0));      // q_n
+  Vec<T, N> nominal_error = filled<Vec<T, N>>(T(0));  // e = q − q_n (eq. 11), the FTC loop's error
+  Vec<T, N> zhat1 = filled<Vec<T, N>>(T(0));          // lumped-perturbation estimate
+  ControlOutput() = default;
+  /// Zero on n joints.
+  explicit ControlOutput(int n)
+      : tau_applied(zeros<Vec<T, N>>(n)),
+        tau_commanded(tau_applied),
+        tau_ftc(tau_applied),
+        tau_nominal(tau_applied),
+        q_nominal(tau_applied),
+        nominal_error(tau_applied),
+        zhat1(tau_applied) {}
   bool alarm = false;
   unsigned status = step_ok;  // StepStatus bits
 };
@@ -181,19 +201,23 @@ class FtcController {
   /// zero torque with step_invalid_controller until a reset with finite values.
   bool reset(const VecN& q0, const VecN& dq0) {
     reset_status_ = ConfigStatus();
-    for (int i = 0; i < N; ++i) {
+    if (int(q0.size()) != n_ || int(dq0.size()) != n_)
+      reset_status_.fail("reset: q0 and dq0 have %d and %d entries, the model has %d joints", int(q0.size()),
+                         int(dq0.size()), n_);
+    for (int i = 0; i < n_ && reset_status_.ok; ++i) {
       if (!is_finite(q0(i))) reset_status_.fail("reset: q0[%d] must be finite, got %g", i, double(q0(i)));
       if (!is_finite(dq0(i))) reset_status_.fail("reset: dq0[%d] must be finite, got %g", i, double(dq0(i)));
     }
     valid_ = blocks_valid_ && reset_status_.ok;
     inner_.reset();
     law_.reset();
-    nominal_.reset(reset_status_.ok ? q0 : VecN::Zero(), reset_status_.ok ? dq0 : VecN::Zero());
+    const VecN zero = zeros<VecN>(n_);
+    nominal_.reset(reset_status_.ok ? q0 : zero, reset_status_.ok ? dq0 : zero);
     detector_.reset();
-    prefilter_.reset();
-    out_ = Output();
-    last_applied_.setZero();
-    last_ref_ = Ref();
+    prefilter_.reset(zero);
+    out_ = Output(n_);
+    last_applied_ = zero;
+    last_ref_ = Ref{zero, zero, zero};
     tick_ = 0;
     blend_ = engaged_ ? T(1) : T(0);
     return reset_status_.ok;
@@ -229,7 +253,7 @@ class FtcController {
       blend_ = blend_ + blend_step_ < T(1) ? blend_ + blend_step_ : T(1);
     else
       blend_ = blend_ - blend_step_ > T(0) ? blend_ - blend_step_ : T(0);
-    out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.nominal_error)) : VecN::Zero();  // eq. (13)
+    out_.tau_ftc = ftc_enabled_ ? VecN(blend_ * law_.output(q, out_.nominal_error)) : VecN(VecN::Zero(n_));  // eq. (13)
 
     VecN tau;
     if (ftc_enabled_ && injection_ == Injection::reference) {
@@ -273,11 +297,16 @@ class FtcController {
   }
 
   void finish_construction() {
-    detail::validate_plausibility(status_, plausibility_);
+    n_ = model_.size();
+    if (plausibility_.max_error.size() == 0 && plausibility_.max_velocity.size() == 0)
+      plausibility_ = Plausibility<T, N>(n_);  // the default of a runtime-sized model
+    detail::validate_plausibility(status_, plausibility_, n_);
+    detail::require_size(status_, "ftc.threshold", detector_.threshold(), n_);
+    detail::require_size(status_, "saturation.tau_max", saturation_.limit(), n_);
     detail::raise_if_failed(status_);
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
-    reset(VecN::Zero(), VecN::Zero());
+    reset(zeros<VecN>(n_), zeros<VecN>(n_));
   }
 
   /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
@@ -290,6 +319,7 @@ class FtcController {
   }
 
   Model model_;
+  int n_ = 0;  // joints of the model
   Inner inner_;
   FtcLaw<Model, MaxOrder> law_;
   NominalModel<Model, Inner> nominal_;
@@ -305,7 +335,7 @@ class FtcController {
   bool engaged_ = true;
   T blend_ = T(1), blend_step_ = T(1);
   Output out_;
-  VecN last_applied_ = VecN::Zero();
+  VecN last_applied_;
   Ref last_ref_;
   long long tick_ = 0;
 };

@@ -30,8 +30,8 @@ enum class ObserverInput {
 /// Parameters of a GPI law: ζ, ωₙ of eq. (5), the observer design, its discretization, its input.
 template <class T, int N, int MaxOrder = 6>
 struct GpiLawGains {
-  Vec<T, N> zeta = Vec<T, N>::Constant(T(10));     // ζ of §4.3
-  Vec<T, N> omega_n = Vec<T, N>::Constant(T(60));  // ωₙ of §4.3 [rad/s]
+  Vec<T, N> zeta = filled<Vec<T, N>>(T(10));     // ζ of §4.3
+  Vec<T, N> omega_n = filled<Vec<T, N>>(T(60));  // ωₙ of §4.3 [rad/s]
   ObserverGains<N, MaxOrder> observer = ObserverGains<N, MaxOrder>::paper();
   Discretization discretization = Discretization::zoh;
   ObserverInput observer_input = ObserverInput::law_output;
@@ -92,7 +92,18 @@ class GpiLaw {
 
  private:
   void validate(const char* block) {
-    for (int i = 0; i < N; ++i) {
+    const int n = model_.size();
+    v_ = zeros<VecN>(n);
+    if constexpr (N == Eigen::Dynamic) {
+      const int nz = int(gains_.zeta.size()), nw = int(gains_.omega_n.size()), no = gains_.observer.channels();
+      if (nz != n || nw != n || no != n) {
+        status_.fail("%s: zeta, omega_n and the observer have %d, %d and %d entries, the model has %d joints", block,
+                     nz, nw, no, n);
+        detail::raise_if_failed(status_);
+        return;
+      }
+    }
+    for (int i = 0; i < n; ++i) {
       if (!(gains_.zeta(i) > T(0)) || !is_finite(gains_.zeta(i)))
         status_.fail("%s.zeta[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
                      double(gains_.zeta(i)));
@@ -108,7 +119,7 @@ class GpiLaw {
   Gains gains_;
   Observer observer_;
   ConfigStatus status_;
-  VecN v_ = VecN::Zero();
+  VecN v_;
 };
 
 /// The nominal GPI tracking controller, eq. (3): GpiLaw on e = q − q_d.
@@ -122,12 +133,13 @@ class GpiController {
   using Observer = GpiObserver<T, N, MaxOrder>;
   using Law = GpiLaw<Model, MaxOrder>;
 
-  GpiController(const Model& model, const Gains& gains, double dt) : law_("gpi_controller", model, gains, dt) {}
+  GpiController(const Model& model, const Gains& gains, double dt)
+      : law_("gpi_controller", model, gains, dt), q_(zeros<VecN>(model.size())), e_(q_) {}
   /// The same controller with its observer's matrices computed once elsewhere (observer().discrete()
   /// of one built from the same gains and dt): no expm. Matrices of another design or dt are
   /// refused like any invalid parameter.
   GpiController(const Model& model, const Gains& gains, double dt, const typename Observer::Discrete& d)
-      : law_("gpi_controller", model, gains, dt, d) {}
+      : law_("gpi_controller", model, gains, dt, d), q_(zeros<VecN>(model.size())), e_(q_) {}
 
   const ConfigStatus& status() const { return law_.status(); }
   bool is_valid() const { return law_.is_valid(); }
@@ -153,7 +165,7 @@ class GpiController {
 
  private:
   Law law_;
-  VecN q_ = VecN::Zero(), e_ = VecN::Zero();
+  VecN q_, e_;
 };
 
 }  // namespace gpiftc

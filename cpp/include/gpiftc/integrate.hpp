@@ -10,8 +10,8 @@ enum class Integrator { rk4, semi_implicit_euler };
 
 template <class T, int N>
 struct MechanicalState {
-  Vec<T, N> q = Vec<T, N>::Zero();
-  Vec<T, N> dq = Vec<T, N>::Zero();
+  Vec<T, N> q = filled<Vec<T, N>>(T(0));
+  Vec<T, N> dq = filled<Vec<T, N>>(T(0));
 };
 
 /// Classic four-stage Runge–Kutta on (q, q̇), τ held.

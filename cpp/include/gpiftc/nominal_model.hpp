@@ -10,9 +10,9 @@ namespace gpiftc {
 
 template <class T, int N>
 struct NominalOutput {
-  Vec<T, N> q = Vec<T, N>::Zero();    // q_n,k
-  Vec<T, N> dq = Vec<T, N>::Zero();   // q̇_n,k
-  Vec<T, N> tau = Vec<T, N>::Zero();  // τ_n,k (after saturation)
+  Vec<T, N> q = filled<Vec<T, N>>(T(0));    // q_n,k
+  Vec<T, N> dq = filled<Vec<T, N>>(T(0));   // q̇_n,k
+  Vec<T, N> tau = filled<Vec<T, N>>(T(0));  // τ_n,k (after saturation)
 };
 
 template <class Model, class Controller>
@@ -29,6 +29,8 @@ class NominalModel {
     if (!(dt > T(0)) || !is_finite(dt))
       status_.fail("nominal_model.dt must be positive and finite, got %g", double(dt));
     detail::raise_if_failed(status_);
+    const int n = model.size();
+    state_.q = state_.dq = out_.q = out_.dq = out_.tau = zeros<VecN>(n);
   }
 
   const ConfigStatus& status() const { return status_; }

@@ -26,22 +26,25 @@ template <int N, int MaxOrder = 6>
 struct ObserverGains {
   static constexpr int max_states = MaxOrder + 2;
   int order = 3;
-  Eigen::Matrix<double, max_states, N> coeffs = Eigen::Matrix<double, max_states, N>::Zero();
+  // One column per channel (a runtime-sized N: as many as the model has joints).
+  PerChannel<double, max_states, N> coeffs = PerChannel<double, max_states, N>::Zero(max_states, initial_size<N>);
 
-  /// The same coefficients on every channel.
-  static ObserverGains uniform(int order, const double* c) {
+  int channels() const { return int(coeffs.cols()); }
+  /// The same coefficients on every channel (n channels; a fixed N has N).
+  static ObserverGains uniform(int order, const double* c, int n = N) {
     ObserverGains g;
     g.order = order;
-    for (int i = 0; i < N; ++i)
+    g.coeffs = PerChannel<double, max_states, N>::Zero(max_states, n);
+    for (int i = 0; i < n; ++i)
       for (int j = 0; j < order + 2 && j < max_states; ++j) g.coeffs(j, i) = c[j];
     return g;
   }
   /// The paper's §4.3 design (p = 3): (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), with ζₒ = 2, ωₙₒ = pₒ = 10.
-  static ObserverGains paper() { return uniform(3, detail::kPaperObserver.c); }
-  static ObserverGains paper(double zeta_o, double omega_o = 10.0, double p_o = 10.0) {
+  static ObserverGains paper(int n = N) { return uniform(3, detail::kPaperObserver.c, n); }
+  static ObserverGains paper(double zeta_o, double omega_o = 10.0, double p_o = 10.0, int n = N) {
     double c[5];
     paper_observer_coefficients(zeta_o, omega_o, p_o, c);
-    return uniform(3, c);
+    return uniform(3, c, n);
   }
 };
 
@@ -55,9 +58,9 @@ struct DiscreteObserver {
   double dt = 0.0;
   Discretization method = Discretization::zoh;
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();  // ρ(Φ), as computed on the host
-  Eigen::Matrix<T, max_states, max_states> phi[N];
-  Eigen::Matrix<T, max_states, N> gamma_u = Eigen::Matrix<T, max_states, N>::Zero();
-  Eigen::Matrix<T, max_states, N> gamma_y = Eigen::Matrix<T, max_states, N>::Zero();
+  Eigen::Matrix<T, max_states, max_states> phi[capacity<N>];
+  PerChannel<T, max_states, N> gamma_u = PerChannel<T, max_states, N>::Zero(max_states, initial_size<N>);
+  PerChannel<T, max_states, N> gamma_y = gamma_u;
   DiscreteObserver() {
     for (auto& p : phi) p.setZero();
   }
@@ -66,8 +69,8 @@ struct DiscreteObserver {
 namespace detail {
 template <int N, int MaxOrder>
 bool same_design(const ObserverGains<N, MaxOrder>& a, const ObserverGains<N, MaxOrder>& b) {
-  if (a.order != b.order) return false;
-  for (int i = 0; i < N; ++i)
+  if (a.order != b.order || a.channels() != b.channels()) return false;
+  for (int i = 0; i < a.channels(); ++i)
     for (int j = 0; j < MaxOrder + 2; ++j)
       if (!same_bits(a.coeffs(j, i), b.coeffs(j, i))) return false;
   return true;
@@ -80,7 +83,7 @@ class GpiObserver {
   static constexpr int max_states = MaxOrder + 2;
   using Gains = ObserverGains<N, MaxOrder>;
   using Discrete = DiscreteObserver<T, N, MaxOrder>;
-  using State = Eigen::Matrix<T, max_states, N>;
+  using State = PerChannel<T, max_states, N>;
   using VecN = Vec<T, N>;
 
   GpiObserver() { status_.fail("observer: default-constructed, no gains"); }
@@ -89,6 +92,7 @@ class GpiObserver {
   /// (for blocks that own an observer and report its message under their own name).
   GpiObserver(const Gains& gains, double dt, Discretization method = Discretization::zoh, bool raise_on_error = true) {
     stamp(gains, dt, method);
+    m_.gamma_u = m_.gamma_y = State::Zero(max_states, channels());
     m_.spectral_radius = 0.0;
     validate();
     if (raise_on_error) detail::raise_if_failed(status_);
@@ -123,6 +127,7 @@ class GpiObserver {
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
   int order() const { return m_.gains.order; }
+  int channels() const { return m_.gains.channels(); }
   int states() const { return m_.gains.order + 2; }
   double dt() const { return dt_; }
   Discretization discretization() const { return m_.method; }
@@ -145,7 +150,7 @@ class GpiObserver {
 
   /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data.
   void update(const VecN& y, const VecN& u) {
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < channels(); ++i) {
       const Eigen::Matrix<T, max_states, 1> next =
           m_.phi[i].lazyProduct(x_.col(i)) + m_.gamma_u.col(i) * u(i) + m_.gamma_y.col(i) * y(i);
       x_.col(i) = next;
@@ -172,6 +177,7 @@ class GpiObserver {
     m_.method = method;
     m_.dt = std::numeric_limits<double>::quiet_NaN();
     dt_ = dt;
+    x_ = State::Zero(max_states, gains.channels());
   }
   void clear_matrices() {
     for (auto& phi : m_.phi) phi.setZero();
@@ -186,7 +192,8 @@ class GpiObserver {
       return;
     }
     if (!(dt_ > 0.0) || !is_finite(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
-    for (int i = 0; i < N && status_.ok; ++i) {
+    if (channels() > capacity<N>) status_.fail("observer: %d channels, at most %d", channels(), capacity<N>);
+    for (int i = 0; i < channels() && status_.ok; ++i) {
       double c[max_states];
       for (int j = 0; j < p + 2; ++j) {
         c[j] = m_.gains.coeffs(j, i);
@@ -210,7 +217,10 @@ class GpiObserver {
       return;
     }
     if (!detail::positive_finite_bits(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
-    for (int i = 0; i < N && status_.ok; ++i)
+    if (m_.gamma_u.cols() != channels() || m_.gamma_y.cols() != channels())
+      status_.fail("observer: the precomputed matrices have %d channels, the design %d", int(m_.gamma_u.cols()),
+                   channels());
+    for (int i = 0; i < channels() && status_.ok; ++i)
       for (int r = 0; r < max_states; ++r) {  // row r of [Φ Γ_u Γ_y]
         const bool in_block = r < p + 2;
         bool ok = is_finite(m_.gamma_u(r, i)) && is_finite(m_.gamma_y(r, i)) &&
@@ -235,7 +245,7 @@ class GpiObserver {
     using Aug = Eigen::Matrix<double, max_states + 2, max_states + 2>;
     const int m = states() < max_states ? states() : max_states;  // only called on valid designs
     m_.spectral_radius = 0.0;
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < channels(); ++i) {
       const Sq a = error_matrix(i);
       const double c = std::pow(m_.gains.coeffs(m - 1, i), 1.0 / m);
       double d[max_states];
@@ -296,7 +306,7 @@ class GpiObserver {
   Discrete m_;  // the model: design, dt, Φ, Γ_u, Γ_y (fixed after construction)
   double dt_ = 0.0;
   ConfigStatus status_;
-  State x_ = State::Zero();  // the data: x̂, per channel
+  State x_;  // the data: x̂, per channel (sized by stamp())
 };
 
 /// The discrete observer of one design at one dt (expm once), to build any number of observers,

@@ -9,8 +9,8 @@ namespace gpiftc {
 
 template <class T, int N>
 struct PdPlusGains {
-  Vec<T, N> kp = Vec<T, N>::Constant(T(100));  // K_p of §4.4
-  Vec<T, N> kv = Vec<T, N>::Constant(T(50));   // K_v of §4.4
+  Vec<T, N> kp = filled<Vec<T, N>>(T(100));  // K_p of §4.4
+  Vec<T, N> kv = filled<Vec<T, N>>(T(50));   // K_v of §4.4
 };
 
 template <class Model>
@@ -22,7 +22,10 @@ class PdPlus {
   using Gains = PdPlusGains<T, N>;
 
   PdPlus(const Model& model, const Gains& gains) : model_(model), gains_(gains) {
-    for (int i = 0; i < N; ++i) {
+    const int n = model.size();
+    detail::require_size(status_, "pd_plus.kp", gains_.kp, n);
+    detail::require_size(status_, "pd_plus.kv", gains_.kv, n);
+    for (int i = 0; i < n && status_.ok; ++i) {
       if (!(gains_.kp(i) > T(0)) || !is_finite(gains_.kp(i)))
         status_.fail("pd_plus.kp[%d] must be positive and finite, got %g", i, double(gains_.kp(i)));
       if (!(gains_.kv(i) > T(0)) || !is_finite(gains_.kv(i)))

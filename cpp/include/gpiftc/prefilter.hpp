@@ -79,8 +79,8 @@ class Prefilter {
   /// Filter this tick's input; returns the filtered value.
   VecN apply(const VecN& u) {
     if (design_.order == 0) return u;
-    VecN y;
-    for (int i = 0; i < N; ++i) {
+    VecN y = u;
+    for (int i = 0; i < int(u.size()); ++i) {
       const T x0 = phi_(0, 0) * x_(0, i) + phi_(0, 1) * x_(1, i) + gamma_(0) * u(i);
       const T x1 = phi_(1, 0) * x_(0, i) + phi_(1, 1) * x_(1, i) + gamma_(1) * u(i);
       x_(0, i) = x0;
@@ -90,8 +90,9 @@ class Prefilter {
     return y;
   }
   /// Start at rest on the value u (no start-up transient).
-  void reset(const VecN& u = VecN::Zero()) {
-    x_.setZero();
+  /// Start at rest on the value u (no start-up transient); u also sets the channel count.
+  void reset(const VecN& u = filled<VecN>(T(0))) {
+    x_ = PerChannel<T, 2, N>::Zero(2, u.size());
     x_.row(0) = u.transpose();
   }
 
@@ -118,7 +119,7 @@ class Prefilter {
   ConfigStatus status_;
   Eigen::Matrix<T, 2, 2> phi_ = Eigen::Matrix<T, 2, 2>::Zero();
   Eigen::Matrix<T, 2, 1> gamma_ = Eigen::Matrix<T, 2, 1>::Zero();
-  Eigen::Matrix<T, 2, N> x_ = Eigen::Matrix<T, 2, N>::Zero();
+  PerChannel<T, 2, N> x_ = PerChannel<T, 2, N>::Zero(2, initial_size<N>);
 };
 
 }  // namespace gpiftc

@@ -73,7 +73,7 @@ inline std::vector<long long> plan_shared_nominals(const std::vector<RunConfig>&
   std::vector<long long> reps, slot(size_t(n), -1);
   for (long long c : candidates) {
     const NominalConfig& s = runs[size_t(c)].nominal;
-    const double bytes = 2.0 * double(s.steps) * dof_of(s.model.kind) * sizeof(double);
+    const double bytes = 2.0 * double(s.steps) * dof_of(s.model) * sizeof(double);
     if (bytes > budget_bytes) continue;
     budget_bytes -= bytes;
     slot[size_t(c)] = (long long)reps.size();
@@ -108,7 +108,7 @@ inline BatchResult run_batch(const std::vector<RunConfig>& runs, const std::vect
     for (size_t i = 0; i < runs.size(); ++i) {
       const auto& c = runs[i];
       if (c.record.decimation > 0)
-        total += Trace::bytes_for(c.nominal.steps, c.record.decimation, dof_of(c.nominal.model.kind));
+        total += Trace::bytes_for(c.nominal.steps, c.record.decimation, dof_of(c.nominal.model));
       if (c.record.max_trace_bytes < runs[tightest].record.max_trace_bytes) tightest = i;
     }
     check_trace_budget(runs[tightest], total, "the recorded traces of the " + std::to_string(n) + " runs");

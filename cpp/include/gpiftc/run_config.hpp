@@ -21,7 +21,7 @@
 
 namespace gpiftc {
 
-enum class PlantKind { pendulum, planar_arm };
+enum class PlantKind { pendulum, planar_arm, urdf };
 enum class NominalKind { pd_plus, gpi };
 
 /// Per-joint values: one entry (the same on every joint) or one per joint.
@@ -45,15 +45,35 @@ inline const Scenario<double, 1>& scenario() {
 }
 }  // namespace defaults
 
-/// A model's kind and its parameters α in the order of Model::parameter_name (empty: the
-/// model's defaults).
+/// A robot described by a URDF file (PlantKind::urdf; robots/urdf_loader.hpp loads it with
+/// Pinocchio, in the gpiftc._robots module).
+struct UrdfConfig {
+  std::string path;                         // the URDF file
+  std::vector<std::string> joints;          // the actuated joints, parent before child (empty: every movable one)
+  std::vector<std::string> locked_joints;   // the other joints' positions [rad or m] (unlisted: 0)
+  Values locked_values;                     //   one value per locked_joints entry
+  Values gravity = Values{0.0, 0.0, -9.81};  // in the URDF's base frame [m/s²]
+  template <class V>
+  static void fields(V&& v) {
+    v("path", &UrdfConfig::path);
+    v("joints", &UrdfConfig::joints);
+    v("locked_joints", &UrdfConfig::locked_joints);
+    v("locked_values", &UrdfConfig::locked_values);
+    v("gravity", &UrdfConfig::gravity);
+  }
+};
+
+/// A model's kind and its parameters α in the order of the model's parameter_name (empty: the
+/// model's defaults); `urdf` describes a PlantKind::urdf robot.
 struct PlantConfig {
   PlantKind kind = PlantKind::pendulum;
   Values parameters;
+  UrdfConfig urdf;
   template <class V>
   static void fields(V&& v) {
     v("kind", &PlantConfig::kind);
     v("parameters", &PlantConfig::parameters);
+    v("urdf", &PlantConfig::urdf);
   }
 };
 
@@ -391,30 +411,31 @@ inline std::string show(double v) {
   return buf;
 }
 
-/// `field` (one entry, or one per joint) as a fixed-size vector.
+/// `field` (one entry, or one per joint) as a vector of the model's n joints (n = N when fixed).
 template <int N>
-Vec<double, N> per_joint(const Values& v, const char* field) {
-  if (v.size() == 1) return Vec<double, N>::Constant(v[0]);
-  if (int(v.size()) != N)
+Vec<double, N> per_joint(const Values& v, const char* field, int n = N) {
+  if (v.size() == 1) return Vec<double, N>::Constant(n, v[0]);
+  if (int(v.size()) != n)
     config_error(std::string(field) +
-                 (N == 1 ? std::string(" must have 1 entry") : " must have 1 or " + std::to_string(N) + " entries") +
+                 (n == 1 ? std::string(" must have 1 entry") : " must have 1 or " + std::to_string(n) + " entries") +
                  ", got " + std::to_string(v.size()));
-  Vec<double, N> out;
-  for (int i = 0; i < N; ++i) out(i) = v[size_t(i)];
+  Vec<double, N> out = zeros<Vec<double, N>>(n);
+  for (int i = 0; i < n; ++i) out(i) = v[size_t(i)];
   return out;
 }
 
 template <int N>
-ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field) {
-  if (lambdas.size() != 1 && int(lambdas.size()) != N)
-    config_error(std::string(field) + " must give 1 or " + std::to_string(N) + " channels, got " +
+ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field, int n = N) {
+  if (lambdas.size() != 1 && int(lambdas.size()) != n)
+    config_error(std::string(field) + " must give 1 or " + std::to_string(n) + " channels, got " +
                  std::to_string(lambdas.size()));
   ObserverGains<N> g;
+  g.coeffs = PerChannel<double, ObserverGains<N>::max_states, N>::Zero(ObserverGains<N>::max_states, n);
   const int m = int(lambdas[0].size());
   g.order = m - 2;
   if (g.order < 1 || g.order > 6)
     config_error(std::string(field) + ": observer order p must be in 1..6, got " + std::to_string(g.order));
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < n; ++i) {
     const Values& c = lambdas[lambdas.size() == 1 ? 0 : size_t(i)];
     if (int(c.size()) != m) config_error(std::string(field) + ": every channel needs the same number of coefficients");
     for (int j = 0; j < m; ++j) g.coeffs(j, i) = c[size_t(j)];
@@ -422,15 +443,17 @@ ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field) {
   return g;
 }
 
-/// The model of `kind` with parameters `values` (empty: its defaults); the constructor checks them.
+/// The model `prototype` (its kind, with its default parameters) with parameters `values` (empty:
+/// the defaults); the constructor checks them.
 template <class Model>
-Model make_model(const Values& values, const char* field) {
-  typename Model::Parameters p;
+Model make_model(const Model& prototype, const Values& values, const char* field) {
+  typename Model::Parameters p = prototype.parameters();
+  const int count = prototype.parameter_count();
   if (!values.empty()) {
-    if (int(values.size()) != Model::num_parameters)
-      config_error(std::string(field) + " must have " + std::to_string(Model::num_parameters) + " values, got " +
+    if (int(values.size()) != count)
+      config_error(std::string(field) + " must have " + std::to_string(count) + " values, got " +
                    std::to_string(values.size()));
-    for (int i = 0; i < Model::num_parameters; ++i) *Model::parameter_field(p, i) = values[size_t(i)];
+    for (int i = 0; i < count; ++i) *Model::parameter_field(p, i) = values[size_t(i)];
   }
   return Model(p);  // throws ConfigError naming the field and the value
 }
@@ -438,34 +461,36 @@ Model make_model(const Values& values, const char* field) {
 template <class Model>
 PdPlus<Model> make_inner(const PdPlusConfig& c, const Model& model, double) {
   constexpr int N = Model::dof;
+  const int n = model.size();
   PdPlusGains<double, N> g;
-  g.kp = per_joint<N>(c.kp, "nominal.kp");
-  g.kv = per_joint<N>(c.kv, "nominal.kv");
+  g.kp = per_joint<N>(c.kp, "nominal.kp", n);
+  g.kv = per_joint<N>(c.kv, "nominal.kv", n);
   return PdPlus<Model>(model, g);
 }
 
 template <class Model>
 GpiController<Model> make_inner(const GpiConfig& c, const Model& model, double dt) {
   constexpr int N = Model::dof;
+  const int n = model.size();
   GpiControllerGains<double, N> g;
-  g.zeta = per_joint<N>(c.zeta, "nominal.zeta");
-  g.omega_n = per_joint<N>(c.omega_n, "nominal.omega_n");
-  g.observer = observer_gains<N>(c.lambdas, "nominal.lambdas");
+  g.zeta = per_joint<N>(c.zeta, "nominal.zeta", n);
+  g.omega_n = per_joint<N>(c.omega_n, "nominal.omega_n", n);
+  g.observer = observer_gains<N>(c.lambdas, "nominal.lambdas", n);
   g.discretization = c.discretization;
   g.observer_input = c.observer_input;
   return GpiController<Model>(model, g, dt);
 }
 
 template <int N>
-FtcGains<double, N> to_ftc_gains(const FtcConfig& c) {
+FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = N) {
   FtcGains<double, N> f;
-  f.zeta = per_joint<N>(c.zeta, "ftc.zeta");
-  f.omega_n = per_joint<N>(c.omega_n, "ftc.omega_n");
-  f.observer = observer_gains<N>(c.lambdas, "ftc.lambdas");
+  f.zeta = per_joint<N>(c.zeta, "ftc.zeta", n);
+  f.omega_n = per_joint<N>(c.omega_n, "ftc.omega_n", n);
+  f.observer = observer_gains<N>(c.lambdas, "ftc.lambdas", n);
   f.discretization = c.discretization;
   f.injection = c.injection;
   f.observer_input = c.observer_input;
-  f.threshold = per_joint<N>(c.threshold, "ftc.threshold");
+  f.threshold = per_joint<N>(c.threshold, "ftc.threshold", n);
   f.prefilter.order = c.prefilter_order;
   f.prefilter.cutoff = c.prefilter_cutoff;
   f.prefilter.damping = c.prefilter_damping;
@@ -473,10 +498,10 @@ FtcGains<double, N> to_ftc_gains(const FtcConfig& c) {
 }
 
 template <int N>
-Plausibility<double, N> to_plausibility(const PlausibilityConfig& c) {
+Plausibility<double, N> to_plausibility(const PlausibilityConfig& c, int n = N) {
   Plausibility<double, N> p;
-  p.max_error = per_joint<N>(c.max_error, "plausibility.max_error");
-  p.max_velocity = per_joint<N>(c.max_velocity, "plausibility.max_velocity");
+  p.max_error = per_joint<N>(c.max_error, "plausibility.max_error", n);
+  p.max_velocity = per_joint<N>(c.max_velocity, "plausibility.max_velocity", n);
   return p;
 }
 
@@ -487,38 +512,39 @@ inline void check_timing(const NominalConfig& c) {
 
 /// The simulator's scenario of a run (the model's parameter index for a parameter fault).
 template <class Model>
-Scenario<double, Model::dof> to_scenario(const RunConfig& c) {
+Scenario<double, Model::dof> to_scenario(const RunConfig& c, const Model& model) {
   constexpr int N = Model::dof;
+  const int n = model.size();
   check_timing(c.nominal);
   Scenario<double, N> sc;
   sc.dt = c.nominal.dt;
   sc.steps = c.nominal.steps;
   sc.integrator = c.nominal.integrator;
-  sc.q0 = per_joint<N>(c.nominal.q0, "q0");
-  sc.dq0 = per_joint<N>(c.nominal.dq0, "dq0");
+  sc.q0 = per_joint<N>(c.nominal.q0, "q0", n);
+  sc.dq0 = per_joint<N>(c.nominal.dq0, "dq0", n);
   const FaultyPlantConfig& p = c.plant;
   sc.actuator_fault.shape = p.actuator_fault.shape;
-  sc.actuator_fault.magnitude = per_joint<N>(p.actuator_fault.magnitude, "actuator_fault.magnitude");
+  sc.actuator_fault.magnitude = per_joint<N>(p.actuator_fault.magnitude, "actuator_fault.magnitude", n);
   sc.actuator_fault.onset = p.actuator_fault.onset;
   sc.actuator_fault.frequency = p.actuator_fault.frequency;
-  sc.sensor_fault.bias = per_joint<N>(p.sensor_fault.bias, "sensor_fault.bias");
-  sc.sensor_fault.drift = per_joint<N>(p.sensor_fault.drift, "sensor_fault.drift");
+  sc.sensor_fault.bias = per_joint<N>(p.sensor_fault.bias, "sensor_fault.bias", n);
+  sc.sensor_fault.drift = per_joint<N>(p.sensor_fault.drift, "sensor_fault.drift", n);
   sc.sensor_fault.onset = p.sensor_fault.onset;
   if (!p.parameter_fault.name.empty()) {
-    const int idx = parameter_index<Model>(p.parameter_fault.name.c_str());
+    const int idx = parameter_index(model, p.parameter_fault.name.c_str());
     if (idx < 0) config_error("parameter_fault.name: the model has no parameter '" + p.parameter_fault.name + "'");
     sc.parameter_fault.index = idx;
     sc.parameter_fault.delta = p.parameter_fault.delta;
     sc.parameter_fault.onset = p.parameter_fault.onset;
   }
-  sc.disturbance.offset = per_joint<N>(p.disturbance.offset, "disturbance.offset");
-  sc.disturbance.amplitude = per_joint<N>(p.disturbance.amplitude, "disturbance.amplitude");
+  sc.disturbance.offset = per_joint<N>(p.disturbance.offset, "disturbance.offset", n);
+  sc.disturbance.amplitude = per_joint<N>(p.disturbance.amplitude, "disturbance.amplitude", n);
   sc.disturbance.frequency = p.disturbance.frequency;
   sc.disturbance.phase = p.disturbance.phase;
-  sc.noise_std = per_joint<N>(p.noise_std, "noise_std");
+  sc.noise_std = per_joint<N>(p.noise_std, "noise_std", n);
   sc.seed = p.seed;
   sc.error_limit_deg = c.monitor.error_limit_deg;
-  sc.torque_limit = per_joint<N>(c.monitor.torque_limit, "torque_limit");
+  sc.torque_limit = per_joint<N>(c.monitor.torque_limit, "torque_limit", n);
   sc.divergence_bound = c.monitor.divergence_bound;
   sc.stop_on_violation = c.monitor.stop_on_violation;
   sc.decimation = c.record.decimation;

@@ -9,9 +9,11 @@ template <class T, int N>
 class Saturation {
  public:
   using VecN = Vec<T, N>;
-  Saturation() : limit_(VecN::Constant(infinity<T>())) {}
+  Saturation() : limit_(filled<VecN>(infinity<T>())) {}
+  /// No limit on any of n joints.
+  explicit Saturation(int n) : limit_(VecN::Constant(n, infinity<T>())) {}
   explicit Saturation(const VecN& limit) : limit_(limit) {
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < int(limit_.size()); ++i)
       if (!(limit_(i) > T(0)))  // NaN fails too
         status_.fail("saturation.tau_max[%d] must be positive (inf disables it), got %g", i, double(limit_(i)));
     detail::raise_if_failed(status_);

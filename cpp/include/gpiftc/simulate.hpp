@@ -32,16 +32,16 @@ struct Scenario {
   double dt = 1e-4;
   long long steps = 200000;  // 20 s at 10 kHz
   Integrator integrator = Integrator::rk4;
-  Vec<T, N> q0 = Vec<T, N>::Zero(), dq0 = Vec<T, N>::Zero();
+  Vec<T, N> q0 = filled<Vec<T, N>>(T(0)), dq0 = filled<Vec<T, N>>(T(0));
   ActuatorFault<T, N> actuator_fault;
   SensorFault<T, N> sensor_fault;
   ParameterFault<T> parameter_fault;
   Disturbance<T, N> disturbance;
-  Vec<T, N> noise_std = Vec<T, N>::Zero();  // white measurement noise on q [rad]
+  Vec<T, N> noise_std = filled<Vec<T, N>>(T(0));  // white measurement noise on q [rad]
   unsigned long long seed = 0;
   // Definition 1 checks.
   double error_limit_deg = 2.0;
-  Vec<T, N> torque_limit = Vec<T, N>::Constant(T(4.48));
+  Vec<T, N> torque_limit = filled<Vec<T, N>>(T(4.48));
   double divergence_bound = 1e4;   // |q|, |q̇| beyond this (or NaN) is divergence
   bool stop_on_violation = false;  // stop at the first broken limit (tolerance searches)
   long long decimation = 1;        // record every k-th tick (0: no trace)
@@ -74,15 +74,16 @@ struct Trace {
 };
 
 namespace detail {
+/// Row k of a row-major table of n columns (n = N for a fixed size).
 template <class T, int N>
-Vec<T, N> row(const double* data, long long k) {
-  Vec<T, N> v;
-  for (int i = 0; i < N; ++i) v(i) = T(data[k * N + i]);
+Vec<T, N> row(const double* data, long long k, int n = N) {
+  Vec<T, N> v = zeros<Vec<T, N>>(n);
+  for (int i = 0; i < n; ++i) v(i) = T(data[k * n + i]);
   return v;
 }
 template <class T, int N>
 void push(std::vector<double>& v, const Vec<T, N>& x) {
-  for (int i = 0; i < N; ++i) v.push_back(double(x(i)));
+  for (int i = 0; i < int(x.size()); ++i) v.push_back(double(x(i)));
 }
 /// The scenario's faults and noise, as the FaultyPlant block takes them.
 template <class T, int N>
@@ -98,16 +99,18 @@ void run_nominal(const Model& model, const Inner& inner, const Saturation<typena
                  std::vector<double>& q_n, std::vector<double>& tau_n) {
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
+  const int n = model.size();
   NominalModel<Model, Inner> nominal(model, inner, sat, T(sc.dt), sc.integrator);
   nominal.reset(sc.q0, sc.dq0);
-  q_n.assign(size_t(sc.steps * N), 0.0);
-  tau_n.assign(size_t(sc.steps * N), 0.0);
+  q_n.assign(size_t(sc.steps * n), 0.0);
+  tau_n.assign(size_t(sc.steps * n), 0.0);
   for (long long k = 0; k < sc.steps; ++k) {
-    Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.dq, k), detail::row<T, N>(ref.ddq, k)};
+    Reference<T, N> r{detail::row<T, N>(ref.q, k, n), detail::row<T, N>(ref.dq, k, n),
+                      detail::row<T, N>(ref.ddq, k, n)};
     const auto& out = nominal.step(r);
-    for (int i = 0; i < N; ++i) {
-      q_n[size_t(k * N + i)] = double(out.q(i));
-      tau_n[size_t(k * N + i)] = double(out.tau(i));
+    for (int i = 0; i < n; ++i) {
+      q_n[size_t(k * n + i)] = double(out.q(i));
+      tau_n[size_t(k * n + i)] = double(out.tau(i));
     }
   }
 }
@@ -120,6 +123,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
                  Trace* trace = nullptr, const NominalTable* nominal = nullptr) {
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
+  const int n = plant.size();
   using V = Vec<T, N>;
   FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
   Definition1Monitor<T, N> monitor(sc.error_limit_deg, sc.torque_limit, sc.divergence_bound, sc.stop_on_violation,
@@ -127,15 +131,16 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   controller.reset(sc.q0, sc.dq0);
   true_plant.reset(sc.q0, sc.dq0);
   const MechanicalState<T, N>& x = true_plant.state();
-  if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), N);
+  if (trace && sc.decimation > 0) trace->reserve(Trace::rows_for(sc.steps, sc.decimation), n);
 
   for (long long k = 0; k < sc.steps; ++k) {
     const double t = double(k) * sc.dt;
-    const Reference<T, N> r{detail::row<T, N>(ref.q, k), detail::row<T, N>(ref.dq, k), detail::row<T, N>(ref.ddq, k)};
+    const Reference<T, N> r{detail::row<T, N>(ref.q, k, n), detail::row<T, N>(ref.dq, k, n),
+                            detail::row<T, N>(ref.ddq, k, n)};
     const MechanicalState<T, N>& measured = true_plant.measure(t);
     const ControlOutput<T, N>& u =
-        nominal ? controller.step_with_nominal(measured.q, measured.dq, r, detail::row<T, N>(nominal->q, k),
-                                               detail::row<T, N>(nominal->tau, k))
+        nominal ? controller.step_with_nominal(measured.q, measured.dq, r, detail::row<T, N>(nominal->q, k, n),
+                                               detail::row<T, N>(nominal->tau, k, n))
                 : controller.step(measured.q, measured.dq, r);
     monitor.observe(t, x.q, r.q, u);  // Definition 1 on the true state of this tick
     const bool record = trace && sc.decimation > 0 && k % sc.decimation == 0;

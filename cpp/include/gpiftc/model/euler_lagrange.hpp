@@ -30,7 +30,7 @@ Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
   constexpr int n = Model::dof;
   if constexpr (n == 1) {
     return rhs / model.inertia(q)(0, 0);
-  } else if constexpr (n <= 4) {
+  } else if constexpr (n != Eigen::Dynamic && n <= 4) {
     return model.inertia(q).inverse() * rhs;
   } else {
     return model.inertia(q).ldlt().solve(rhs);
@@ -56,6 +56,12 @@ class ModelBase {
  public:
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
+  /// The number of joints (Derived::dof; a runtime-sized model, dof = Eigen::Dynamic, hides this
+  /// with its own).
+  int size() const { return Derived::dof; }
+  /// The number of parameters (Derived::num_parameters; a model whose parameters are known only at
+  /// run time hides this with its own, as it does parameter_name()).
+  int parameter_count() const { return Derived::num_parameters; }
 
   /// Parameter i (parameter 0 when i is out of range; with_parameter() refuses such an i).
   T parameter(int i) const {
@@ -66,10 +72,10 @@ class ModelBase {
   /// index out of range is refused (ConfigError, or an invalid copy with -fno-exceptions): it never
   /// silently edits parameter 0.
   Derived with_parameter(int i, T value) const {
-    if (i < 0 || i >= Derived::num_parameters) {
+    if (i < 0 || i >= self().parameter_count()) {
       Derived copy = self();
       ConfigStatus& status = static_cast<ModelBase&>(copy).status_;
-      status.fail("parameter index %d out of range 0..%d", i, Derived::num_parameters - 1);
+      status.fail("parameter index %d out of range 0..%d", i, self().parameter_count() - 1);
       detail::raise_if_failed(status);
       return copy;
     }
@@ -90,6 +96,13 @@ template <class Model>
 int parameter_index(const char* name) {
   for (int i = 0; i < Model::num_parameters; ++i)
     if (std::strcmp(Model::parameter_name(i), name) == 0) return i;
+  return -1;
+}
+/// The same for a model whose parameter names are known only at run time (any model).
+template <class Model>
+int parameter_index(const Model& model, const char* name) {
+  for (int i = 0; i < model.parameter_count(); ++i)
+    if (std::strcmp(model.parameter_name(i), name) == 0) return i;
   return -1;
 }
 
