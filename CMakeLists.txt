@@ -36,7 +36,7 @@ target_compile_features(gpiftc INTERFACE cxx_std_17)
 if(SKBUILD)
   # The Python extension (pip install .).
   find_package(pybind11 3 CONFIG REQUIRED)
-  pybind11_add_module(_core MODULE bindings/module.cpp bindings/config.cpp bindings/batch.cpp)
+  pybind11_add_module(_core MODULE bindings/module.cpp bindings/config.cpp bindings/runs.cpp bindings/batch.cpp)
   target_link_libraries(_core PRIVATE gpiftc)
   install(TARGETS _core LIBRARY DESTINATION gpiftc)
 else()

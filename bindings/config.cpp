@@ -75,7 +75,9 @@ void bind_enum(py::module_& m, const char* name, std::initializer_list<std::pair
 }  // namespace
 
 void bind_config(py::module_& m) {
-  bind_enum<PlantKind>(m, "PlantKind", {{"pendulum", PlantKind::pendulum}, {"planar_arm", PlantKind::planar_arm}});
+  bind_enum<PlantKind>(
+      m, "PlantKind",
+      {{"pendulum", PlantKind::pendulum}, {"planar_arm", PlantKind::planar_arm}, {"urdf", PlantKind::urdf}});
   bind_enum<NominalKind>(m, "NominalKind", {{"pd_plus", NominalKind::pd_plus}, {"gpi", NominalKind::gpi}});
   bind_enum<Integrator>(m, "Integrator",
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
@@ -89,6 +91,7 @@ void bind_config(py::module_& m) {
                          {"ramp", FaultShape::ramp},
                          {"sinusoid", FaultShape::sinusoid}});
 
+  bind_config_struct<UrdfConfig>(m, "UrdfConfig", "A URDF robot: file, actuated and locked joints, gravity.");
   bind_config_struct<PlantConfig>(m, "PlantConfig", "A model's kind and parameters (empty: its defaults).");
   bind_config_struct<PdPlusConfig>(m, "PdPlusConfig", "PD+ gains, eqs. (20)-(21).");
   bind_config_struct<GpiConfig>(m, "GpiConfig", "The GPI observer-based controller, eq. (3).");
