@@ -1,0 +1,95 @@
+"""examples/mujoco_plant.py: MuJoCo as the plant of gpiftc.Controller, against gpiftc.simulate.
+Skipped when mujoco is not installed (pip install mujoco, or the robots extra)."""
+
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+import gpiftc  # noqa: E402
+from gpiftc import ActuatorFault, Pendulum, Scenario  # noqa: E402
+
+EXAMPLE = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "mujoco_plant.py")
+
+
+@pytest.fixture(scope="module")
+def example():
+    spec = importlib.util.spec_from_file_location("mujoco_plant", EXAMPLE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, EXAMPLE, *args], capture_output=True, text=True, timeout=600)
+
+
+def test_example_runs_and_agrees_with_simulate():
+    out = _run("--duration", "4")
+    assert out.returncode == 0, out.stdout + out.stderr
+    text = out.stdout
+    assert "agreement within 1e-10 rad: yes" in text
+    on, off = map(float, re.search(r"over the run: (\S+) rad \(FTC on\), (\S+) rad \(FTC off\)", text).groups())
+    assert on <= 1e-10 and off <= 1e-10
+    # MuJoCo's frictionloss is a different Coulomb model: the tolerance tells it apart
+    assert float(re.search(r"frictionloss for F_c instead: (\S+) rad", text).group(1)) > 1e-8
+    assert "ticks whose alarm differs: 0" in text
+    row = re.search(r"\| max \\\|e\\\| after t_f \[deg\] \| (.*) \|", text).group(1).split(" | ")
+    mj, gp, diff, _, mj_off = (float(v) for v in row)
+    assert mj == pytest.approx(gp, abs=1e-9) and abs(diff) <= 1e-9
+    assert mj < 0.5 < mj_off  # the FTC keeps the error down; the nominal loop alone does not
+    alarm = re.search(r"\| first alarm \[s\] \| (.*) \|", text).group(1).split(" | ")
+    assert 2.0 < float(alarm[0]) == float(alarm[1]) < 2.2 and alarm[4] == "none"
+
+
+@pytest.mark.parametrize("plant", [Pendulum(), Pendulum(L=0.5, M=0.3, m=0.2, N=5.0, J=0.002, g=9.81)])
+def test_mjcf_has_the_pendulum_inertia_and_gravity(example, plant):
+    model = mujoco.MjModel.from_xml_string(example.pendulum_mjcf(Scenario(plant=plant)))
+    inertia, gravity = example.model_constants(model)
+    # eq. (19)'s closed forms, independent of gpiftc.Pendulum's properties
+    p = plant
+    assert inertia == pytest.approx(p.J + p.L**2 / p.N**2 * (p.M / 3 + p.m), rel=1e-13)
+    assert gravity == pytest.approx((p.M / 2 + p.m) * p.g * p.L / p.N, rel=1e-13)
+    assert model.nu == 3 and model.dof_damping[0] == p.B and model.opt.timestep == 1e-4
+
+
+def test_mujoco_loop_matches_simulate_for_other_parameters(example):
+    """Heavier friction, a sinusoidal fault the saturation cuts short, velocity reversals: still
+    the same run as the kernel's."""
+    sc = Scenario(
+        plant=Pendulum(B=0.05, Fc=0.2),
+        actuator_fault=ActuatorFault(magnitude=1.5, onset=0.2, shape="sinusoid", frequency=2.0),
+        tau_max=1.0,
+        duration=1.5,
+    )
+    mj = example.run_mujoco(sc)
+    r = gpiftc.simulate(sc.replace(decimation=1))
+    assert np.any(np.abs(r.tau_cmd) > 1.0)  # the saturation is exercised
+    assert np.any(np.diff(np.sign(r.dq[:, 0])) != 0)  # and sign(q̇) changes
+    np.testing.assert_allclose(mj["q"], r.q[:, 0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(mj["alarm"], r.alarm)
+    fl = example.run_mujoco(sc, coulomb="frictionloss")
+    assert np.max(np.abs(fl["q"] - r.q[:, 0])) > 1e-8  # the comparison can tell the Coulomb models apart
+
+
+@pytest.mark.parametrize(
+    "duration, message",
+    [("-1", "duration must be positive and finite, got -1.0"), ("nan", "duration must be positive and finite")],
+)
+def test_bad_duration_is_refused_in_one_line(duration, message):
+    out = _run("--duration", duration)
+    assert out.returncode == 2 and out.stdout == ""
+    assert message in out.stderr and "Traceback" not in out.stderr
+
+
+def test_refuses_other_plants_and_coulomb_models(example):
+    with pytest.raises(ValueError, match="scenario.plant must be a gpiftc.Pendulum"):
+        example.pendulum_mjcf(Scenario(plant=gpiftc.PlanarArm()))
+    with pytest.raises(ValueError, match="coulomb must be one of 'passive', 'frictionloss', got 'none'"):
+        example.pendulum_mjcf(Scenario(), coulomb="none")
