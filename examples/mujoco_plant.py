@@ -209,9 +209,10 @@ def main(sc: Scenario) -> int:
     alarms_differ = int(np.count_nonzero(mj["alarm"] != gp["alarm"]))
     print(f"max |q_MuJoCo - q_gpiftc| over the run: {dq:.3g} rad (FTC on), {dq_off:.3g} rad (FTC off)")
     print(f"  with MuJoCo's frictionloss for F_c instead: {dq_fl:.3g} rad")
-    print(f"ticks whose alarm differs: {alarms_differ}; MuJoCo loop: {sc.steps} ticks in {elapsed:.1f} s")
+    print(f"ticks whose alarm differs: {alarms_differ}")
     ok = dq <= TOLERANCE_RAD and dq_off <= TOLERANCE_RAD and alarms_differ == 0
     print(f"agreement within {TOLERANCE_RAD:g} rad: {'yes' if ok else 'NO'}")
+    print(f"MuJoCo loop: {sc.steps} ticks in {elapsed:.1f} s")
     return 0 if ok else 1
 
 

@@ -15,7 +15,9 @@ mujoco = pytest.importorskip("mujoco")
 import gpiftc  # noqa: E402
 from gpiftc import ActuatorFault, Pendulum, Scenario  # noqa: E402
 
-EXAMPLE = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "mujoco_plant.py")
+ROOT = os.path.join(os.path.dirname(__file__), os.pardir)
+EXAMPLE = os.path.join(ROOT, "examples", "mujoco_plant.py")
+README = os.path.join(ROOT, "README.md")
 
 
 @pytest.fixture(scope="module")
@@ -30,8 +32,15 @@ def _run(*args):
     return subprocess.run([sys.executable, EXAMPLE, *args], capture_output=True, text=True, timeout=600)
 
 
-def test_example_runs_and_agrees_with_simulate():
-    out = _run("--duration", "4")
+def _readme_output():
+    """The printed block of the README's section on this example."""
+    text = open(README, encoding="utf-8").read()
+    section = re.search(r"^## Example: MuJoCo as the plant\n(.*?)(?=^## )", text, re.S | re.M).group(1)
+    return re.search(r"```\n(.*?)```", section, re.S).group(1)
+
+
+def test_example_agrees_with_simulate_and_prints_what_the_readme_says():
+    out = _run()  # the whole 20 s scenario
     assert out.returncode == 0, out.stdout + out.stderr
     text = out.stdout
     assert "agreement within 1e-10 rad: yes" in text
@@ -43,9 +52,24 @@ def test_example_runs_and_agrees_with_simulate():
     row = re.search(r"\| max \\\|e\\\| after t_f \[deg\] \| (.*) \|", text).group(1).split(" | ")
     mj, gp, diff, _, mj_off = (float(v) for v in row)
     assert mj == pytest.approx(gp, abs=1e-9) and abs(diff) <= 1e-9
-    assert mj < 0.5 < mj_off  # the FTC keeps the error down; the nominal loop alone does not
+    assert mj < 0.5 < 1.5 < mj_off  # the FTC keeps the error down; the nominal loop alone does not
     alarm = re.search(r"\| first alarm \[s\] \| (.*) \|", text).group(1).split(" | ")
-    assert 2.0 < float(alarm[0]) == float(alarm[1]) < 2.2 and alarm[4] == "none"
+    assert 10.0 < float(alarm[0]) == float(alarm[1]) < 10.2 and alarm[4] == "none"
+    printed = [line for line in text.strip().splitlines() if not line.startswith("MuJoCo loop:")]
+    _assert_same_text(printed, _readme_output().strip().splitlines())
+
+
+_NUMBER = re.compile(r"-?\d+(?:\.\d*)?(?:e[-+]?\d+)?")
+
+
+def _assert_same_text(printed, documented):
+    """Line by line the same words, and the same numbers up to rounding: the differences of the
+    order of 1e-16 that the table prints depend on the floating-point order of operations."""
+    assert len(printed) == len(documented)
+    for got, want in zip(printed, documented):
+        assert _NUMBER.sub("#", got) == _NUMBER.sub("#", want), (got, want)
+        for a, b in zip(_NUMBER.findall(got), _NUMBER.findall(want)):
+            assert float(a) == pytest.approx(float(b), rel=1e-8, abs=1e-12), (got, want)
 
 
 @pytest.mark.parametrize("plant", [Pendulum(), Pendulum(L=0.5, M=0.3, m=0.2, N=5.0, J=0.002, g=9.81)])
