@@ -31,7 +31,8 @@ from gpiftc import ActuatorFault, Controller, Scenario
 try:
     import mujoco
 except ImportError:
-    sys.exit("examples/mujoco_plant.py needs MuJoCo: pip install mujoco (or gpiftc[robots])")
+    print("examples/mujoco_plant.py needs MuJoCo: pip install mujoco (or gpiftc[robots])", file=sys.stderr)
+    sys.exit(2)
 
 # MuJoCo integrates the same ODE with the same RK4 tableau and the same held inputs; what differs
 # is the order of floating-point operations (H from armature + body inertia, G sin q from the
