@@ -76,7 +76,9 @@ void bind_enum(py::module_& m, const char* name, std::initializer_list<std::pair
 
 void bind_config(py::module_& m) {
   bind_enum<PlantKind>(m, "PlantKind", {{"pendulum", PlantKind::pendulum}, {"planar_arm", PlantKind::planar_arm}});
-  bind_enum<NominalKind>(m, "NominalKind", {{"pd_plus", NominalKind::pd_plus}, {"gpi", NominalKind::gpi}});
+  bind_enum<NominalKind>(m, "NominalKind", {{"pd_plus", NominalKind::pd_plus},
+                                             {"gpi", NominalKind::gpi},
+                                             {"computed_torque", NominalKind::computed_torque}});
   bind_enum<Integrator>(m, "Integrator",
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
@@ -92,6 +94,7 @@ void bind_config(py::module_& m) {
   bind_config_struct<PlantConfig>(m, "PlantConfig", "A model's kind and parameters (empty: its defaults).");
   bind_config_struct<PdPlusConfig>(m, "PdPlusConfig", "PD+ gains, eqs. (20)-(21).");
   bind_config_struct<GpiConfig>(m, "GpiConfig", "The GPI observer-based controller, eq. (3).");
+  bind_config_struct<ComputedTorqueConfig>(m, "ComputedTorqueConfig", "Computed-torque (inverse dynamics) gains.");
   bind_config_struct<NominalControllerConfig>(m, "NominalControllerConfig", "The nominal (inner) controller.");
   bind_config_struct<NominalConfig>(m, "NominalConfig", "Everything the nominal closed loop depends on.");
   bind_config_struct<FtcConfig>(m, "FtcConfig", "The outer FTC loop, eq. (13).");

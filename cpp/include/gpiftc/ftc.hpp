@@ -85,8 +85,9 @@ struct ControlOutput {
   unsigned status = step_ok;  // StepStatus bits
 };
 
-/// The step-by-step cascade controller. Inner is PdPlus<Model> or GpiController<Model> (any block
-/// with output(q, q̇, ref) and update(τ_applied)); it is not modified, it only sees a reference.
+/// The step-by-step cascade controller. Inner is PdPlus<Model>, GpiController<Model> or
+/// ComputedTorque<Model> (any block with output(q, q̇, ref) and update(τ_applied)); it is not
+/// modified, it only sees a reference.
 template <class Model, class Inner, int MaxOrder = 6>
 class FtcController {
  public:

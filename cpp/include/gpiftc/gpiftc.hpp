@@ -1,5 +1,6 @@
 // gpiftc/gpiftc.hpp: everything.
 #pragma once
+#include "computed_torque.hpp"
 #include "core.hpp"
 #include "detect.hpp"
 #include "expm.hpp"

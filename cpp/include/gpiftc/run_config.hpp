@@ -10,6 +10,7 @@
 // blocks' constructors check the values. Host-side only (std::vector, std::string, exceptions).
 #pragma once
 
+#include "computed_torque.hpp"
 #include "ftc.hpp"
 #include "gpi_controller.hpp"
 #include "pd_plus.hpp"
@@ -22,7 +23,7 @@
 namespace gpiftc {
 
 enum class PlantKind { pendulum, planar_arm };
-enum class NominalKind { pd_plus, gpi };
+enum class NominalKind { pd_plus, gpi, computed_torque };
 
 /// Per-joint values: one entry (the same on every joint) or one per joint.
 using Values = std::vector<double>;
@@ -85,16 +86,31 @@ struct GpiConfig {
   }
 };
 
+/// Computed torque (inverse dynamics), computed_torque.hpp.
+struct ComputedTorqueConfig {
+  Values kp = defaults::per_joint(ComputedTorqueGains<double, 1>().kp);
+  Values kv = defaults::per_joint(ComputedTorqueGains<double, 1>().kv);
+  bool compensate_friction = ComputedTorqueGains<double, 1>().compensate_friction;
+  template <class V>
+  static void fields(V&& v) {
+    v("kp", &ComputedTorqueConfig::kp);
+    v("kv", &ComputedTorqueConfig::kv);
+    v("compensate_friction", &ComputedTorqueConfig::compensate_friction);
+  }
+};
+
 /// The nominal (inner) controller: `kind` chooses which of the configurations is used.
 struct NominalControllerConfig {
   NominalKind kind = NominalKind::pd_plus;
   PdPlusConfig pd_plus;
   GpiConfig gpi;
+  ComputedTorqueConfig computed_torque;
   template <class V>
   static void fields(V&& v) {
     v("kind", &NominalControllerConfig::kind);
     v("pd_plus", &NominalControllerConfig::pd_plus);
     v("gpi", &NominalControllerConfig::gpi);
+    v("computed_torque", &NominalControllerConfig::computed_torque);
   }
 };
 
@@ -454,6 +470,16 @@ GpiController<Model> make_inner(const GpiConfig& c, const Model& model, double d
   g.discretization = c.discretization;
   g.observer_input = c.observer_input;
   return GpiController<Model>(model, g, dt);
+}
+
+template <class Model>
+ComputedTorque<Model> make_inner(const ComputedTorqueConfig& c, const Model& model, double) {
+  constexpr int N = Model::dof;
+  ComputedTorqueGains<double, N> g;
+  g.kp = per_joint<N>(c.kp, "computed_torque.kp");
+  g.kv = per_joint<N>(c.kv, "computed_torque.kv");
+  g.compensate_friction = c.compensate_friction;
+  return ComputedTorque<Model>(model, g);
 }
 
 template <int N>
