@@ -6,6 +6,7 @@ set(GPIFTC_TEST_NAMES
     observer      # GPI observer: eigenvalues, Euler/ZOH discretization, validation
     plant         # models and integrators
     controllers   # PD+ and GPI controllers under a constant actuator fault
+    computed_torque # the computed-torque controller: law, steady state under a fault, the cascade around it
     ftc           # the cascade FTC: tick contract, scenario, detector, non-finite inputs, arm
     no_alloc      # step() allocates nothing and throws nothing
     float_double  # float vs double kernel, determinism

@@ -80,7 +80,7 @@ TEST_CASE("the conversions name the field and the value") {
 
 TEST_CASE("dispatch builds every plant with every nominal controller") {
   for (PlantKind plant : {PlantKind::pendulum, PlantKind::planar_arm})
-    for (NominalKind nominal : {NominalKind::pd_plus, NominalKind::gpi}) {
+    for (NominalKind nominal : {NominalKind::pd_plus, NominalKind::gpi, NominalKind::computed_torque}) {
       const RunConfig c = short_run(plant, nominal);
       const Reference ref(c.nominal.steps, dof_of(plant), c.nominal.dt);
       const Summary s = run_simulation(c, ref.table(c.nominal.steps));
