@@ -4,6 +4,7 @@ controller (the paper's eqs. 11–13), a C++17/Eigen kernel with a thin Python l
 from . import _core
 from .config import (
     ActuatorFault,
+    ComputedTorque,
     Constant,
     Disturbance,
     Ftc,
@@ -29,6 +30,7 @@ from .search import tolerance_limit
 __version__ = "0.1.0"
 __all__ = [
     "ActuatorFault",
+    "ComputedTorque",
     "Constant",
     "Controller",
     "Disturbance",

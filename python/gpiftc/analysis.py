@@ -13,7 +13,7 @@ say what the readings of eqs. (12)–(13) do for an infinitely fast controller.
 
 ``sampled_*`` — the whole loop as the kernel runs it (docs/discrete-equations.md): the plant,
 linearized at rest, integrated over each step by the kernel's integrator (RK4 or semi-implicit
-Euler) with the torque held; the inner controller (PD+ or GPI) computing that torque from the
+Euler) with the torque held; the inner controller (PD+, GPI or computed torque) computing that torque from the
 sample at t_k; the nominal model, a second sampled copy of that loop; the FTC observer (and the
 inner GPI observers) discretized by ZOH or forward Euler as the kernel does (A_L is the kernel's,
 ``_core.observer_matrices``; its increment form is computed here), in predictor form; the optional prefilter. One
@@ -44,12 +44,14 @@ import numpy as np
 
 from . import _core
 from .config import (
+    ComputedTorque,
     Discretization,
     Ftc,
     FtcObserverInput,
     GpiController,
     Injection,
     Integrator,
+    Nominal,
     ObserverDesign,
     ParameterFault,
     PdPlus,
@@ -59,7 +61,6 @@ from .config import (
     VectorLike,
 )
 
-Nominal = Union[PdPlus, GpiController]
 Plant = Union[Pendulum, PlanarArm]
 
 
@@ -434,8 +435,8 @@ def _loop_matrix(
     each block present only where the configuration has it (docs/discrete-equations.md)."""
     n = plant.dof
     gpi = isinstance(nominal, GpiController)
-    if not gpi and not isinstance(nominal, PdPlus):
-        raise ValueError(f"nominal must be PdPlus or GpiController, got {nominal!r}")
+    if not isinstance(nominal, (PdPlus, GpiController, ComputedTorque)):
+        raise ValueError(f"nominal must be PdPlus, GpiController or ComputedTorque, got {nominal!r}")
     loop = _Loop(n)
     loop.add("x", 2 * n)
     if gpi:
@@ -460,9 +461,13 @@ def _loop_matrix(
         observer update goes into M. shift: the reference offset (τ_FTC for eq. 12); rest: the
         loop's plant (its gravity sets the torque that holds it at rest)."""
         pos, vel = loop.pick(x_name, range(n)), loop.pick(x_name, range(n, 2 * n))
-        if not gpi:  # eq. (21) at rest: K_p (r − q) − K_v q̇ + g_n(q)
+        if isinstance(nominal, PdPlus):  # eq. (21) at rest: K_p (r − q) − K_v q̇ + g_n(q)
             kp, kv = np.diag(_per_channel(nominal.kp, n)), np.diag(_per_channel(nominal.kv, n))
             return kp @ (shift - pos) - kv @ vel + model.stiffness @ pos
+        if isinstance(nominal, ComputedTorque):  # at rest: H_n (K_p (r − q) − K_v q̇) + g_n(q) [+ D_n q̇]
+            kp, kv = np.diag(_per_channel(nominal.kp, n)), np.diag(_per_channel(nominal.kv, n))
+            tau = model.inertia @ (kp @ (shift - pos) - kv @ vel) + model.stiffness @ pos
+            return tau + model.damping @ vel if nominal.compensate_friction else tau
         zeta, wn = _per_channel(nominal.zeta, n), _per_channel(nominal.omega_n, n)
         e_in = pos - shift
         v = (
@@ -558,7 +563,7 @@ def sampled_loop_increment(
     X_{k+1} = X_k + dt D X_k.
 
     plant, model: the true plant and the nominal model linearized at rest (model defaults to the
-    plant); nominal: a PdPlus or GpiController; ftc: an Ftc, or None for the nominal loop alone.
+    plant); nominal: a PdPlus, GpiController or ComputedTorque; ftc: an Ftc, or None for the nominal loop alone.
     """
     dt = _positive_dt(dt)
     return _build_loop(plant, model if model is not None else plant, nominal, ftc, dt, integrator)

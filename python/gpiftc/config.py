@@ -469,6 +469,7 @@ class PdPlus:
     kp: VectorLike = _default(_core.PdPlusConfig, "kp")
     kv: VectorLike = _default(_core.PdPlusConfig, "kv")
     kind = "pd_plus"
+    label = "nominal"  # the name its messages give its fields by
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kp", _vector("nominal.kp", self.kp, _positive))
@@ -485,6 +486,7 @@ class GpiController:
     discretization: Discretization = _default(_core.GpiConfig, "discretization")
     observer_input: NominalObserverInput = _default(_core.GpiConfig, "observer_input", _OBSERVER_INPUTS["nominal"])
     kind = "gpi"
+    label = "nominal"  # the name its messages give its fields by
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "zeta", _vector("nominal.zeta", self.zeta, _positive))
@@ -494,7 +496,31 @@ class GpiController:
         _choice("nominal.observer_input", self.observer_input, ("commanded", "applied"))
 
 
-NOMINALS = {"pd_plus": PdPlus, "gpi": GpiController}
+@dataclass(frozen=True)
+class ComputedTorque:
+    """Computed-torque (inverse-dynamics) nominal controller,
+    τ = H(q)(q̈_d + K_v q̃̇ + K_p q̃) + C(q, q̇) q̇ + g(q), q̃ = q_d − q (gpiftc/computed_torque.hpp).
+    K_p [1/s²] and K_v [1/s] act before the inertia: the defaults make q̃̈ + K_v q̃̇ + K_p q̃ = 0
+    critically damped at 60 rad/s. ``compensate_friction`` adds the model's friction to τ; off by
+    default, as PD+ (eq. 21): friction is part of the uncertainty the FTC loop absorbs."""
+
+    kp: VectorLike = _default(_core.ComputedTorqueConfig, "kp")
+    kv: VectorLike = _default(_core.ComputedTorqueConfig, "kv")
+    compensate_friction: bool = _default(_core.ComputedTorqueConfig, "compensate_friction")
+    kind = "computed_torque"
+    label = "computed_torque"  # the name its messages give its fields by, as the kernel's
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kp", _vector(f"{self.label}.kp", self.kp, _positive))
+        object.__setattr__(self, "kv", _vector(f"{self.label}.kv", self.kv, _positive))
+        object.__setattr__(
+            self, "compensate_friction", _bool(f"{self.label}.compensate_friction", self.compensate_friction)
+        )
+
+
+#: The nominal controllers by kind, and their classes.
+NOMINALS = {"pd_plus": PdPlus, "gpi": GpiController, "computed_torque": ComputedTorque}
+Nominal = Union[PdPlus, GpiController, ComputedTorque]
 
 
 @dataclass(frozen=True)
@@ -733,7 +759,7 @@ class Scenario:
     """
 
     plant: Union[Pendulum, PlanarArm] = field(default_factory=Pendulum)
-    nominal: Union[PdPlus, GpiController] = field(default_factory=PdPlus)
+    nominal: Nominal = field(default_factory=PdPlus)
     ftc: Optional[Ftc] = field(default_factory=Ftc)
     trajectory: Optional[Union[Sinusoid, RestToRest, Constant]] = None  # None: the plant's default
     actuator_fault: Optional[ActuatorFault] = None
@@ -758,7 +784,7 @@ class Scenario:
         _instance("plant", self.plant, _PLANT_CLASSES)
         if self.model is not None and type(self.model) is not type(self.plant):
             raise ValueError(f"model must be a {type(self.plant).__name__} like plant, got {self.model!r}")
-        _instance("nominal", self.nominal, (PdPlus, GpiController))
+        _instance("nominal", self.nominal, tuple(NOMINALS.values()))
         _instance("ftc", self.ftc, (Ftc,), optional=True)
         _instance("plausibility", self.plausibility, (Plausibility,))
         _instance("trajectory", self.trajectory, _TRAJECTORY_CLASSES, optional=True)
@@ -849,7 +875,7 @@ class Scenario:
         yield "plausibility.max_error", self.plausibility.max_error
         yield "plausibility.max_velocity", self.plausibility.max_velocity
         for label, obj, attrs in (
-            ("nominal", self.nominal, ("kp", "kv", "zeta", "omega_n")),
+            (self.nominal.label, self.nominal, ("kp", "kv", "zeta", "omega_n")),
             ("ftc", self.ftc, ("zeta", "omega_n", "threshold")),
             ("actuator_fault", self.actuator_fault, ("magnitude",)),
             ("sensor_fault", self.sensor_fault, ("bias", "drift")),
@@ -923,7 +949,7 @@ class Scenario:
     def from_dict(cls, data: Mapping) -> "Scenario":
         """Build from nested dicts (a parsed TOML file). Unknown keys raise ValueError naming them.
 
-        Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi), ftc (or
+        Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi|computed_torque), ftc (or
         ftc = false), trajectory (kind = sinusoid|rest_to_rest|constant), actuator_fault,
         sensor_fault, parameter_fault, disturbance (each also = false: none), model, limits,
         plausibility; plus the scalar fields. A table may also be given as the config object itself.
@@ -1025,11 +1051,11 @@ def _plant_config(plant: Union[Pendulum, PlanarArm]) -> "_core.PlantConfig":
     return c
 
 
-def _nominal_controller_config(nominal: Union[PdPlus, GpiController]) -> "_core.NominalControllerConfig":
+def _nominal_controller_config(nominal: Nominal) -> "_core.NominalControllerConfig":
     c = _core.NominalControllerConfig()
     c.kind = _enum(_core.NominalKind, nominal.kind)
-    if isinstance(nominal, PdPlus):
-        _fill(c.pd_plus, nominal)
+    if isinstance(nominal, (PdPlus, ComputedTorque)):
+        _fill(getattr(c, nominal.kind), nominal)
     else:
         _fill(
             c.gpi,
