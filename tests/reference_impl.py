@@ -298,6 +298,28 @@ class PDPlus:
         pass
 
 
+class ComputedTorque:
+    """tau = H(q) (rdd + Kv (rd - qd) + Kp (r - q)) + C(q, qd) qd + g(q) [+ friction(qd)] (nominal parameters)."""
+
+    def __init__(self, kind, params, kp, kv, compensate_friction):
+        self.kind, self.p = kind, params
+        self.kp = [float(x) for x in kp]
+        self.kv = [float(x) for x in kv]
+        self.compensate_friction = bool(compensate_friction)
+
+    def compute(self, q, qd, r, rd, rdd):
+        n = len(q)
+        v = [rdd[i] + self.kv[i] * (rd[i] - qd[i]) + self.kp[i] * (r[i] - q[i]) for i in range(n)]
+        Hv = _matvec(inertia(self.kind, self.p, q), v)
+        Cq = _matvec(coriolis(self.kind, self.p, q, qd), qd)
+        gv = gravity(self.kind, self.p, q)
+        fr = friction(self.kind, self.p, qd) if self.compensate_friction else [0.0] * n
+        return [Hv[i] + Cq[i] + gv[i] + fr[i] for i in range(n)]
+
+    def update(self, q, tau_max):
+        pass
+
+
 class GPIController:
     """v = -2 zeta wn e2hat - wn^2 e - z1hat, tau = H(q) v, e = q - r."""
 
@@ -334,6 +356,8 @@ class GPIController:
 def _make_controller(kind, params, spec, dt):
     if spec["kind"] == "pdplus":
         return PDPlus(kind, params, spec["kp"], spec["kv"])
+    if spec["kind"] == "computed_torque":
+        return ComputedTorque(kind, params, spec["kp"], spec["kv"], spec["compensate_friction"])
     if spec["kind"] == "gpi":
         return GPIController(
             kind,

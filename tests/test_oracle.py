@@ -43,6 +43,13 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
     nom = sc.nominal
     if isinstance(nom, gpiftc.PdPlus):
         cfg["nominal"] = {"kind": "pdplus", "kp": _vec(nom.kp, n), "kv": _vec(nom.kv, n)}
+    elif isinstance(nom, gpiftc.ComputedTorque):
+        cfg["nominal"] = {
+            "kind": "computed_torque",
+            "kp": _vec(nom.kp, n),
+            "kv": _vec(nom.kv, n),
+            "compensate_friction": nom.compensate_friction,
+        }
     else:
         cfg["nominal"] = {
             "kind": "gpi",
@@ -233,6 +240,29 @@ CASES = {
         actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=5.0, shape="sinusoid", frequency=0.5),
         noise_std=[1e-5, 2e-5],
         seed=7,
+        **ARM,
+    ),
+    # computed-torque inner loop, the default FTC, the default model (no friction: none compensated)
+    "pendulum-ct-reference": gpiftc.Scenario(
+        dt=1e-3, duration=8.0, nominal=gpiftc.ComputedTorque(), actuator_fault=FAULT
+    ),
+    # computed torque on the exact model with its friction compensated, torque injection
+    "pendulum-ct-friction-torque-applied": gpiftc.Scenario(
+        dt=1e-3,
+        duration=8.0,
+        model=gpiftc.Pendulum(),
+        nominal=gpiftc.ComputedTorque(compensate_friction=True),
+        ftc=gpiftc.Ftc(injection="torque", observer_input="applied_torque"),
+        actuator_fault=FAULT,
+    ),
+    # the arm: computed torque with per-joint gains and friction compensated, every fault kind
+    "arm-ct-reference-all-faults": gpiftc.Scenario(
+        duration=12.0,
+        model=gpiftc.PlanarArm(),
+        nominal=gpiftc.ComputedTorque([400.0, 100.0], [40.0, 20.0], compensate_friction=True),
+        actuator_fault=gpiftc.ActuatorFault([2.0, -1.0], onset=3.0),
+        sensor_fault=gpiftc.SensorFault(bias=[0.005, -0.003], drift=[0.0, 0.001], onset=6.0),
+        parameter_fault=gpiftc.ParameterFault("m2", 0.5, onset=9.0),
         **ARM,
     ),
 }

@@ -156,6 +156,11 @@ class Inputs:
             {
                 "pd_plus": {"kp": self.vec(10.0, 200.0), "kv": self.vec(5.0, 50.0)},
                 "gpi": {**self.gains(), "observer_input": st.sampled_from(["commanded", "applied"])},
+                "computed_torque": {
+                    "kp": self.vec(10.0, 400.0),
+                    "kv": self.vec(5.0, 40.0),
+                    "compensate_friction": st.booleans(),
+                },
             }
         )
         ftc = st.one_of(
