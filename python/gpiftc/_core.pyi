@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'ConfigError', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'batch_threads', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'batch_threads', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -61,8 +61,11 @@ class NominalKind:
       pd_plus
     
       gpi
+    
+      computed_torque
     """
     __members__: typing.ClassVar[dict[str, NominalKind]]
+    computed_torque: typing.ClassVar[NominalKind]
     gpi: typing.ClassVar[NominalKind]
     pd_plus: typing.ClassVar[NominalKind]
     @typing.overload
@@ -402,11 +405,41 @@ class GpiConfig:
     @zeta.setter
     def zeta(self, arg1: typing.Any) -> None:
         ...
+class ComputedTorqueConfig:
+    """
+    Computed-torque (inverse dynamics) gains.
+    """
+    fields: typing.ClassVar[tuple] = ('kp', 'kv', 'compensate_friction')
+    def __copy__(self) -> ComputedTorqueConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> ComputedTorqueConfig:
+        ...
+    def __init__(self) -> None:
+        ...
+    @property
+    def compensate_friction(self) -> bool:
+        ...
+    @compensate_friction.setter
+    def compensate_friction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kp(self) -> list[float]:
+        ...
+    @kp.setter
+    def kp(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def kv(self) -> list[float]:
+        ...
+    @kv.setter
+    def kv(self, arg1: typing.Any) -> None:
+        ...
 class NominalControllerConfig:
     """
     The nominal (inner) controller.
     """
-    fields: typing.ClassVar[tuple] = ('kind', 'pd_plus', 'gpi')
+    fields: typing.ClassVar[tuple] = ('kind', 'pd_plus', 'gpi', 'computed_torque')
+    computed_torque: ComputedTorqueConfig
     gpi: GpiConfig
     kind: NominalKind
     pd_plus: PdPlusConfig
