@@ -48,6 +48,25 @@ Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
   return solve_inertia(model, q, rhs);
 }
 
+namespace detail {
+template <class Model, class = void>
+struct has_bias : std::false_type {};
+template <class Model>
+struct has_bias<Model, std::void_t<decltype(std::declval<const Model&>().bias(
+                           std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
+                           std::declval<const Vec<typename Model::Scalar, Model::dof>&>()))>> : std::true_type {};
+}  // namespace detail
+
+/// C(q, q̇) q̇ + g(q): the model's own bias() where it has one (one RNEA pass for a URDF robot).
+template <class Model>
+Vec<typename Model::Scalar, Model::dof> bias(const Model& model, const Vec<typename Model::Scalar, Model::dof>& q,
+                                             const Vec<typename Model::Scalar, Model::dof>& dq) {
+  if constexpr (detail::has_bias<Model>::value)
+    return model.bias(q, dq);
+  else
+    return model.coriolis(q, dq, dq) + model.gravity(q);
+}
+
 /// What every model shares: its ConfigStatus and its parameters by index (the index order of
 /// Derived::parameter_name()), through Derived::parameters(), Derived::parameter_field() and the
 /// validating constructor Derived(Parameters).
