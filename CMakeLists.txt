@@ -25,6 +25,24 @@ if(Python_EXECUTABLE)
 endif()
 find_package(Eigen3 3.4 CONFIG REQUIRED PATH_SUFFIXES cmeel.prefix/share/eigen3/cmake)
 
+# Pinocchio (libpinocchio from PyPI, a cmeel package: its CMake configs, and those of its
+# dependencies urdfdom, console_bridge, Boost, coal, ..., are under site-packages/cmeel.prefix).
+# Defines the interface target gpiftc_pinocchio: Pinocchio's model, algorithms and URDF parser.
+macro(gpiftc_find_pinocchio)
+  foreach(_gpiftc_prefix IN LISTS _gpiftc_sys_path)
+    if(EXISTS "${_gpiftc_prefix}/cmeel.prefix")
+      list(APPEND CMAKE_PREFIX_PATH "${_gpiftc_prefix}/cmeel.prefix")
+    endif()
+  endforeach()
+  find_package(pinocchio 4.1 CONFIG ${ARGN})
+  find_package(console_bridge CONFIG ${ARGN})  # urdfdom's logger: the loader reads the parser's messages
+  if(pinocchio_FOUND AND console_bridge_FOUND AND NOT TARGET gpiftc_pinocchio)
+    add_library(gpiftc_pinocchio INTERFACE)
+    target_link_libraries(gpiftc_pinocchio INTERFACE pinocchio::pinocchio_default pinocchio::pinocchio_parsers
+                                                     console_bridge::console_bridge)
+  endif()
+endmacro()
+
 # The header-only kernel.
 add_library(gpiftc INTERFACE)
 add_library(gpiftc::gpiftc ALIAS gpiftc)
@@ -39,11 +57,35 @@ if(SKBUILD)
   pybind11_add_module(_core MODULE bindings/module.cpp bindings/config.cpp bindings/batch.cpp)
   target_link_libraries(_core PRIVATE gpiftc)
   install(TARGETS _core LIBRARY DESTINATION gpiftc)
+
+  # The robots module (URDF through Pinocchio): always built, against libpinocchio from the build
+  # requirements; it imports only where the robots extra installs libpinocchio (_core never links it).
+  gpiftc_find_pinocchio(REQUIRED)
+  pybind11_add_module(_robots MODULE bindings/robots.cpp)
+  target_link_libraries(_robots PRIVATE gpiftc gpiftc_pinocchio)
+  # At run time the shared libraries come from the robots extra's wheels (libpinocchio, cmeel-boost,
+  # cmeel-urdfdom, libcoal, ...), all in site-packages/cmeel.prefix/lib next to site-packages/gpiftc.
+  set_target_properties(_robots PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+  install(TARGETS _robots LIBRARY DESTINATION gpiftc)
 else()
   option(GPIFTC_BUILD_TESTS "Build the C++ tests" ON)
   option(GPIFTC_SANITIZE "Build the C++ tests with ASan and UBSan" OFF)
   option(GPIFTC_BUILD_EXAMPLES "Build examples/firmware_loop.cpp (-fno-exceptions -fno-rtti) as a test" OFF)
   option(GPIFTC_BUILD_C_API "Build the C API (gpiftc/c_api.h) as the static library gpiftc::c_api" ON)
+  # AUTO: use Pinocchio when its CMake config is found (e.g. pip install libpinocchio in the venv of
+  # Python_EXECUTABLE); ON: require it; OFF: never. Defines the target gpiftc_pinocchio for C++ tests.
+  set(GPIFTC_WITH_PINOCCHIO AUTO CACHE STRING "Find Pinocchio for the robot C++ tests (AUTO, ON, OFF)")
+  set_property(CACHE GPIFTC_WITH_PINOCCHIO PROPERTY STRINGS AUTO ON OFF)
+  if(GPIFTC_WITH_PINOCCHIO STREQUAL "ON")
+    gpiftc_find_pinocchio(REQUIRED)
+  elseif(GPIFTC_WITH_PINOCCHIO STREQUAL "AUTO")
+    gpiftc_find_pinocchio(QUIET)
+  elseif(NOT GPIFTC_WITH_PINOCCHIO STREQUAL "OFF")
+    message(FATAL_ERROR "GPIFTC_WITH_PINOCCHIO must be AUTO, ON or OFF, got '${GPIFTC_WITH_PINOCCHIO}'")
+  endif()
+  if(TARGET gpiftc_pinocchio)
+    message(STATUS "gpiftc: Pinocchio ${pinocchio_VERSION} found (target gpiftc_pinocchio)")
+  endif()
   if(GPIFTC_BUILD_C_API)
     # The controller for C callers: FtcController around PD+ for the pendulum and the arm, float
     # and double, in caller-owned storage (cpp/src/c_api.cpp, c_api_design.cpp).
