@@ -132,13 +132,14 @@ PYBIND11_MODULE(_robots, m) {
                                for (const auto& j : r.robot().joints) v.push_back(j.name);
                                return v;
                              })
-      .def_property_readonly("joint_kinds",
-                             [](const Robot& r) {
-                               std::vector<std::string> v;
-                               for (const auto& j : r.robot().joints) v.push_back(gpiftc::urdf_joint_kind_name(j.kind));
-                               return v;
-                             },
-                             "'revolute', 'continuous' or 'prismatic' per actuated joint.")
+      .def_property_readonly(
+          "joint_kinds",
+          [](const Robot& r) {
+            std::vector<std::string> v;
+            for (const auto& j : r.robot().joints) v.push_back(gpiftc::urdf_joint_kind_name(j.kind));
+            return v;
+          },
+          "'revolute', 'continuous' or 'prismatic' per actuated joint.")
       .def_property_readonly(
           "lower", [](const Robot& r) { return r.per_joint([](const auto& j) { return j.lower; }); },
           "Lower position limits (-inf for a continuous joint).")
@@ -163,20 +164,22 @@ PYBIND11_MODULE(_robots, m) {
                                for (const auto& l : r.robot().links) v.push_back(l.name);
                                return v;
                              })
-      .def_property_readonly("masses",
-                             [](const Robot& r) {
-                               std::map<std::string, double> v;
-                               for (const auto& l : r.robot().links) v[l.name] = l.mass;
-                               return v;
-                             },
-                             "{link: mass [kg]} of the URDF's links.")
-      .def_property_readonly("link_joints",
-                             [](const Robot& r) {
-                               std::map<std::string, std::string> v;
-                               for (const auto& l : r.robot().links) v[l.name] = l.joint;
-                               return v;
-                             },
-                             "{link: the actuated joint it moves with ('universe': fixed to the base)}.")
+      .def_property_readonly(
+          "masses",
+          [](const Robot& r) {
+            std::map<std::string, double> v;
+            for (const auto& l : r.robot().links) v[l.name] = l.mass;
+            return v;
+          },
+          "{link: mass [kg]} of the URDF's links.")
+      .def_property_readonly(
+          "link_joints",
+          [](const Robot& r) {
+            std::map<std::string, std::string> v;
+            for (const auto& l : r.robot().links) v[l.name] = l.joint;
+            return v;
+          },
+          "{link: the actuated joint it moves with ('universe': fixed to the base)}.")
       .def_property_readonly("gravity_vector",
                              [](const Robot& r) { return Eigen::Vector3d(r.robot().model.gravity.linear()); })
       .def("inertia", &Robot::inertia, py::arg("q"), "H(q) (CRBA), symmetric, (dof, dof).")

@@ -229,7 +229,9 @@ def arm_path(tmp_path, arm_params):
 
 
 def test_unknown_joint_lists_the_valid_names(arm_path):
-    with pytest.raises(ValueError, match=r"urdf\.joints: .* has no joint 'wrist'; its movable joints are: shoulder, elbow"):
+    with pytest.raises(
+        ValueError, match=r"urdf\.joints: .* has no joint 'wrist'; its movable joints are: shoulder, elbow"
+    ):
         robots.load_robot(arm_path, ["shoulder", "wrist"])
 
 
@@ -239,7 +241,9 @@ def test_joint_listed_twice(arm_path):
 
 
 def test_joints_out_of_model_order(arm_path):
-    with pytest.raises(ValueError, match=r"urdf\.joints: list the joints in the model's order .*: shoulder, elbow; got elbow, shoulder"):
+    with pytest.raises(
+        ValueError, match=r"urdf\.joints: list the joints in the model's order .*: shoulder, elbow; got elbow, shoulder"
+    ):
         robots.load_robot(arm_path, ["elbow", "shoulder"])
 
 
@@ -256,7 +260,9 @@ def test_mimic_joint_cannot_be_actuated():
 
 
 def test_locked_value_for_an_unknown_or_actuated_joint(arm_path):
-    with pytest.raises(ValueError, match=r"urdf\.locked: .* has no lockable joint 'wrist'; the joints not actuated are: elbow"):
+    with pytest.raises(
+        ValueError, match=r"urdf\.locked: .* has no lockable joint 'wrist'; the joints not actuated are: elbow"
+    ):
         robots.load_robot(arm_path, ["shoulder"], locked={"wrist": 0.1})
     with pytest.raises(ValueError, match=r"urdf\.locked: joint 'shoulder' is actuated"):
         robots.load_robot(arm_path, ["shoulder"], locked={"shoulder": 0.1})
@@ -273,7 +279,9 @@ def test_unlisted_locked_joint_outside_its_limits_at_zero():
     # panda_joint4's limits are [-3.0718, -0.0698]: it cannot be locked at 0 unless given a value.
     path = robots.example_robot_urdf("panda")
     arm = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint5", "panda_joint6", "panda_joint7"]
-    with pytest.raises(ValueError, match=r"urdf\.locked\.panda_joint4 = 0 is outside .* unlisted locked joint is locked at 0"):
+    with pytest.raises(
+        ValueError, match=r"urdf\.locked\.panda_joint4 = 0 is outside .* unlisted locked joint is locked at 0"
+    ):
         robots.load_robot(path, arm)
     assert robots.load_robot(path, arm, locked={"panda_joint4": -1.5}).dof == 6
 

@@ -33,9 +33,12 @@ enum class UrdfJointKind { revolute, continuous, prismatic };
 
 inline const char* urdf_joint_kind_name(UrdfJointKind k) {
   switch (k) {
-    case UrdfJointKind::revolute: return "revolute";
-    case UrdfJointKind::continuous: return "continuous";
-    case UrdfJointKind::prismatic: return "prismatic";
+    case UrdfJointKind::revolute:
+      return "revolute";
+    case UrdfJointKind::continuous:
+      return "continuous";
+    case UrdfJointKind::prismatic:
+      return "prismatic";
   }
   return "";
 }
@@ -120,9 +123,12 @@ inline std::shared_ptr<urdf::ModelInterface> parse_urdf_file(const std::string& 
 
 inline UrdfJointKind joint_kind(const std::string& path, const urdf::Joint& j) {
   switch (j.type) {
-    case urdf::Joint::REVOLUTE: return UrdfJointKind::revolute;
-    case urdf::Joint::CONTINUOUS: return UrdfJointKind::continuous;
-    case urdf::Joint::PRISMATIC: return UrdfJointKind::prismatic;
+    case urdf::Joint::REVOLUTE:
+      return UrdfJointKind::revolute;
+    case urdf::Joint::CONTINUOUS:
+      return UrdfJointKind::continuous;
+    case urdf::Joint::PRISMATIC:
+      return UrdfJointKind::prismatic;
     default:
       urdf_error("urdf.joints: joint '" + j.name + "' of '" + path +
                  "' is a floating or planar joint; only revolute, continuous and prismatic joints can be actuated");
@@ -164,7 +170,8 @@ inline UrdfRobot load_urdf(const std::string& path, const std::vector<std::strin
   using detail::urdf_error;
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(gravity[size_t(i)]))
-      urdf_error("urdf.gravity[" + std::to_string(i) + "] must be finite, got " + detail::show_number(gravity[size_t(i)]));
+      urdf_error("urdf.gravity[" + std::to_string(i) + "] must be finite, got " +
+                 detail::show_number(gravity[size_t(i)]));
   const auto tree = detail::parse_urdf_file(path);
   pinocchio::Model full;
   try {
@@ -185,8 +192,8 @@ inline UrdfRobot load_urdf(const std::string& path, const std::vector<std::strin
       urdf_error("urdf.joints: '" + path + "' has no joint '" + name +
                  "'; its movable joints are: " + detail::join_names(movable));
     if (uj->type == urdf::Joint::FIXED)
-      urdf_error("urdf.joints: joint '" + name + "' is fixed and cannot be actuated; the movable joints are: " +
-                 detail::join_names(movable));
+      urdf_error("urdf.joints: joint '" + name +
+                 "' is fixed and cannot be actuated; the movable joints are: " + detail::join_names(movable));
     if (std::find(actuated.begin(), actuated.begin() + long(i), name) != actuated.begin() + long(i))
       urdf_error("urdf.joints: joint '" + name + "' is listed twice");
     if (uj->mimic)
