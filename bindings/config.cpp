@@ -78,9 +78,10 @@ void bind_config(py::module_& m) {
   bind_enum<PlantKind>(
       m, "PlantKind",
       {{"pendulum", PlantKind::pendulum}, {"planar_arm", PlantKind::planar_arm}, {"urdf", PlantKind::urdf}});
-  bind_enum<NominalKind>(m, "NominalKind", {{"pd_plus", NominalKind::pd_plus},
-                                             {"gpi", NominalKind::gpi},
-                                             {"computed_torque", NominalKind::computed_torque}});
+  bind_enum<NominalKind>(m, "NominalKind",
+                         {{"pd_plus", NominalKind::pd_plus},
+                          {"gpi", NominalKind::gpi},
+                          {"computed_torque", NominalKind::computed_torque}});
   bind_enum<Integrator>(m, "Integrator",
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});

@@ -83,7 +83,8 @@ Summary run(const Model& model, const Inner& inner, Trace& trace) {
   sc.noise_std = V::Constant(n, 1e-4);
   sc.seed = 11;
   FtcGains<double, N> g;
-  g.zeta = V::Constant(n, 10.0), g.omega_n = V::Constant(n, 60.0), g.threshold = V::Constant(n, 0.1);  // ẑ₁ settles at f/(K_p H) = 0.25 under PD+
+  g.zeta = V::Constant(n, 10.0), g.omega_n = V::Constant(n, 60.0),
+  g.threshold = V::Constant(n, 0.1);  // ẑ₁ settles at f/(K_p H) = 0.25 under PD+
   g.observer = ObserverGains<N>::paper(n);
   const Saturation<double, N> sat(V::Constant(n, 5.0));
   FtcController<Model, Inner> ctl(model, inner, g, sat, sc.dt);
@@ -130,9 +131,9 @@ TEST_CASE("sizes that do not match the model are refused, naming the field") {
   FtcGains<double, D> g;
   g.zeta = VD::Constant(3, 10.0), g.omega_n = VD::Constant(3, 60.0), g.observer = ObserverGains<D>::paper(3);
   g.threshold = VD::Constant(2, 1.0);
-  CHECK_THROWS((FtcController<Runtime, PdPlus<Runtime>>(chain, PdPlus<Runtime>(chain, pd), g,
-                                                        Saturation<double, D>(3), 1e-4)),
-               ConfigError, "ftc.threshold has 2 entries, the model has 3 joints");
+  CHECK_THROWS(
+      (FtcController<Runtime, PdPlus<Runtime>>(chain, PdPlus<Runtime>(chain, pd), g, Saturation<double, D>(3), 1e-4)),
+      ConfigError, "ftc.threshold has 2 entries, the model has 3 joints");
   CHECK_THROWS(Runtime(kMaxDof + 1), ConfigError, "the number of links must be in 1..");
   CHECK_THROWS(Runtime(0), ConfigError, "the number of links must be in 1..");
   CHECK(Runtime(kMaxDof).size() == kMaxDof);

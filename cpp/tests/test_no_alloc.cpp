@@ -416,9 +416,8 @@ TEST_CASE("check_no_alloc: computed torque (pendulum double and float, arm doubl
   check_no_alloc(p, ComputedTorque<Pendulum<double>>(p, friction), gpiftc::FtcGains<double, 1>(),
                  gpiftc::Saturation<double, 1>(Vec<double, 1>::Constant(4.48)), "pendulum double, CT inner");
   const Pendulum<float> pf;
-  check_no_alloc(pf, ComputedTorque<Pendulum<float>>(pf, ComputedTorqueGains<float, 1>()),
-                 gpiftc::FtcGains<float, 1>(), gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)),
-                 "pendulum float, CT inner");
+  check_no_alloc(pf, ComputedTorque<Pendulum<float>>(pf, ComputedTorqueGains<float, 1>()), gpiftc::FtcGains<float, 1>(),
+                 gpiftc::Saturation<float, 1>(Vec<float, 1>::Constant(4.48f)), "pendulum float, CT inner");
   const PlanarArm<double> a;
   check_no_alloc(a, ComputedTorque<PlanarArm<double>>(a, ComputedTorqueGains<double, 2>()),
                  gpiftc::FtcGains<double, 2>(), gpiftc::Saturation<double, 2>(), "arm double, CT inner");

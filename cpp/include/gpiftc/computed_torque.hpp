@@ -19,7 +19,7 @@ template <class T, int N>
 struct ComputedTorqueGains {
   Vec<T, N> kp = filled<Vec<T, N>>(T(3600));  // K_p = ω² [1/s²]
   Vec<T, N> kv = filled<Vec<T, N>>(T(120));   // K_v = 2ω [1/s]
-  bool compensate_friction = false;             // add the model's friction(q̇) to τ
+  bool compensate_friction = false;           // add the model's friction(q̇) to τ
 };
 
 template <class Model>

@@ -15,8 +15,8 @@ template <class T, int N>
 struct ActuatorFault {
   FaultShape shape = FaultShape::none;
   Vec<T, N> magnitude = filled<Vec<T, N>>(T(0));  // a [N m] (ramp: [N m/s])
-  T onset = T(10);                          // t_f [s]
-  T frequency = T(1);                       // [Hz], sinusoid only
+  T onset = T(10);                                // t_f [s]
+  T frequency = T(1);                             // [Hz], sinusoid only
 
   Vec<T, N> value(T t) const {
     if (shape == FaultShape::none || t < onset) return Vec<T, N>::Zero(magnitude.size());
@@ -42,7 +42,9 @@ struct SensorFault {
   T onset = T(10);
 
   bool active(T t) const { return t >= onset && (bias.any() || drift.any()); }
-  Vec<T, N> position_offset(T t) const { return t < onset ? Vec<T, N>::Zero(bias.size()) : Vec<T, N>(bias + drift * (t - onset)); }
+  Vec<T, N> position_offset(T t) const {
+    return t < onset ? Vec<T, N>::Zero(bias.size()) : Vec<T, N>(bias + drift * (t - onset));
+  }
   Vec<T, N> velocity_offset(T t) const { return t < onset ? Vec<T, N>::Zero(drift.size()) : drift; }
 };
 

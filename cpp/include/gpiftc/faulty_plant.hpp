@@ -23,7 +23,7 @@ struct PlantFaults {
   ParameterFault<T> parameter;
   Disturbance<T, N> disturbance;
   Vec<T, N> noise_std = filled<Vec<T, N>>(T(0));  // white measurement noise on q [rad]
-  unsigned long long seed = 0;              // of the noise (NormalSource)
+  unsigned long long seed = 0;                    // of the noise (NormalSource)
 
   /// The earliest onset of a fault that changes anything (infinity: none). The disturbance is not
   /// a fault: it is present from t = 0.
@@ -74,7 +74,8 @@ class FaultyPlant {
     measured_.q = x_.q + faults_.sensor.position_offset(tt);
     measured_.dq = x_.dq + faults_.sensor.velocity_offset(tt);
     if (noisy_)
-      for (int i = 0; i < int(faults_.noise_std.size()); ++i) measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
+      for (int i = 0; i < int(faults_.noise_std.size()); ++i)
+        measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
     return measured_;
   }
 

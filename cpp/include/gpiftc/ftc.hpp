@@ -32,7 +32,7 @@ template <class T, int N, int MaxOrder = 6>
 struct FtcGains : GpiLawGains<T, N, MaxOrder> {
   Injection injection = Injection::reference;
   Vec<T, N> threshold = filled<Vec<T, N>>(T(1));  // detector threshold on |ẑ₁| (§4.4)
-  PrefilterDesign prefilter;                // low-pass on e before the outer loop (default: none)
+  PrefilterDesign prefilter;                      // low-pass on e before the outer loop (default: none)
 };
 
 /// Everything of an FTC controller that is discretized once for its dt (with expm): the outer

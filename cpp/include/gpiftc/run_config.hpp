@@ -49,10 +49,10 @@ inline const Scenario<double, 1>& scenario() {
 /// A robot described by a URDF file (PlantKind::urdf; robots/urdf_loader.hpp loads it with
 /// Pinocchio, in the gpiftc._robots module).
 struct UrdfConfig {
-  std::string path;                         // the URDF file
-  std::vector<std::string> joints;          // the actuated joints, parent before child (empty: every movable one)
-  std::vector<std::string> locked_joints;   // the other joints' positions [rad or m] (unlisted: 0)
-  Values locked_values;                     //   one value per locked_joints entry
+  std::string path;                          // the URDF file
+  std::vector<std::string> joints;           // the actuated joints, parent before child (empty: every movable one)
+  std::vector<std::string> locked_joints;    // the other joints' positions [rad or m] (unlisted: 0)
+  Values locked_values;                      //   one value per locked_joints entry
   Values gravity = Values{0.0, 0.0, -9.81};  // in the URDF's base frame [m/s²]
   template <class V>
   static void fields(V&& v) {
