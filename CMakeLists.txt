@@ -61,8 +61,12 @@ if(SKBUILD)
   # The robots module (URDF through Pinocchio): always built, against libpinocchio from the build
   # requirements; it imports only where the robots extra installs libpinocchio (_core never links it).
   gpiftc_find_pinocchio(REQUIRED)
-  pybind11_add_module(_robots MODULE bindings/robots.cpp)
+  # NO_EXTRAS: no link-time optimization here: over Pinocchio's templates it costs minutes of build
+  # (README command 1); the robot's dynamics are Pinocchio's precompiled algorithms either way.
+  pybind11_add_module(_robots MODULE NO_EXTRAS bindings/robots.cpp bindings/runs.cpp bindings/batch.cpp)
   target_link_libraries(_robots PRIVATE gpiftc gpiftc_pinocchio)
+  # runs.cpp and batch.cpp dispatch the URDF plants here (the built-in ones run in _core).
+  target_compile_definitions(_robots PRIVATE GPIFTC_WITH_PINOCCHIO GPIFTC_DISPATCH_URDF_ONLY)
   # At run time the shared libraries come from the robots extra's wheels (libpinocchio, cmeel-boost,
   # cmeel-urdfdom, libcoal, ...), all in site-packages/cmeel.prefix/lib next to site-packages/gpiftc.
   set_target_properties(_robots PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -100,6 +100,9 @@ class Robot {
 
 }  // namespace
 
+void bind_runs(py::module_&);   // bindings/runs.cpp, compiled here with the URDF plants
+void bind_batch(py::module_&);  // bindings/batch.cpp, likewise
+
 PYBIND11_MODULE(_robots, m) {
   m.doc() = "gpiftc URDF robots: a URDF through Pinocchio (its model, CRBA, RNEA, ABA)";
   // The kernel's ConfigError (a ValueError) is gpiftc._core.ConfigError, the same class as the
@@ -190,4 +193,9 @@ PYBIND11_MODULE(_robots, m) {
       .def("forward_dynamics", &Robot::forward_dynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
            "ddq = H^-1 (tau - C dq - g) (ABA) of the rigid bodies alone: the URDF's damping and friction are "
            "not applied (they are the properties damping and friction).");
+
+  // The runs of a URDF plant (PlantKind.urdf): the same entry points as gpiftc._core's, on the
+  // run configuration types gpiftc._core binds.
+  bind_runs(m);
+  bind_batch(m);
 }

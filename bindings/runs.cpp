@@ -160,7 +160,6 @@ std::unique_ptr<StepController> make_step_controller(const RunConfig& c) {
   });
 }
 
-
 // ---- the plant's dynamics, evaluated by its C++ model ------------------------------------------
 /// f(model, q, ...) on the plant `plant` describes (its parameters applied), q etc. checked to have
 /// one entry per joint.
@@ -185,7 +184,7 @@ py::array_t<double> with_model(const PlantConfig& plant, const std::vector<const
     }
     const auto out = f(model, x);
     py::array_t<double> r(out.rows() == out.size() ? std::vector<py::ssize_t>{py::ssize_t(out.size())}
-                                                  : std::vector<py::ssize_t>{out.rows(), out.cols()});
+                                                   : std::vector<py::ssize_t>{out.rows(), out.cols()});
     for (Eigen::Index i = 0; i < out.rows(); ++i)
       for (Eigen::Index j = 0; j < out.cols(); ++j) r.mutable_data()[i * out.cols() + j] = out(i, j);
     return r;
@@ -255,15 +254,17 @@ void bind_runs(py::module_& m) {
   m.def("integrate_plant", &integrate_plant, py::arg("plant"), py::arg("integrator"), py::arg("dt"), py::arg("q0"),
         py::arg("dq0"), py::arg("tau"),
         "Integrate the bare plant with torque tau[k] held over step k; returns (q, dq), steps+1 rows.");
-  m.def("parameter_names", py::overload_cast<PlantKind>(&parameter_names), py::arg("kind"), "The model's parameter names, in order.");
-  m.def("parameter_defaults", py::overload_cast<PlantKind>(&parameter_defaults), py::arg("kind"), "The model's default parameters, in order.");
+  m.def("parameter_names", py::overload_cast<PlantKind>(&parameter_names), py::arg("kind"),
+        "The model's parameter names, in order.");
+  m.def("parameter_defaults", py::overload_cast<PlantKind>(&parameter_defaults), py::arg("kind"),
+        "The model's default parameters, in order.");
   m.def("check_plant", &check_plant, py::arg("plant"),
         "Build the C++ model (field checks and the derived H(q), gravity gains); ValueError if refused.");
   m.def("dof", py::overload_cast<PlantKind>(&dof_of), py::arg("kind"), "The model's number of joints.");
   m.def("dof", py::overload_cast<const PlantConfig&>(&dof_of), py::arg("plant"));
   m.def("parameter_names", py::overload_cast<const PlantConfig&>(&parameter_names), py::arg("plant"));
   m.def("parameter_defaults", py::overload_cast<const PlantConfig&>(&parameter_defaults), py::arg("plant"));
-  py::class_<StepController>(m, "StepController")
+  py::class_<StepController>(m, "StepController", py::module_local())  // one per module (_core, _robots)
       .def(py::init(&make_step_controller), py::arg("config"))
       .def("step", &StepController::step, py::arg("q"), py::arg("dq"), py::arg("q_d"), py::arg("dq_d"),
            py::arg("ddq_d"))

@@ -183,8 +183,8 @@ inline std::any discretize_ftc(const RunConfig& c) {
   check_timing(c.nominal);
   return dispatch_plant(c.nominal.model, [&](const auto& prototype) {
     using Model = std::decay_t<decltype(prototype)>;
-    return std::any(FtcController<Model, PdPlus<Model>>::discretize(
-        to_ftc_gains<Model::dof>(c.ftc, prototype.size()), c.nominal.dt));
+    return std::any(FtcController<Model, PdPlus<Model>>::discretize(to_ftc_gains<Model::dof>(c.ftc, prototype.size()),
+                                                                    c.nominal.dt));
   });
 }
 

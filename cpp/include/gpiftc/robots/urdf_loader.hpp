@@ -61,6 +61,8 @@ struct UrdfLink {
   std::string name;
   double mass = 0;  // [kg]; 0 for a link without <inertial>
   std::string joint;
+  int frame = -1;                                           // its BODY frame in the reduced model
+  pinocchio::Inertia inertia = pinocchio::Inertia::Zero();  // its <inertial>, in the link frame
 };
 
 /// The robot: the reduced Pinocchio model (locked joints removed, their links welded at the locked
@@ -71,6 +73,7 @@ struct UrdfRobot {
   std::vector<UrdfJoint> joints;
   std::vector<UrdfLink> links;
   std::string path;
+  int payload_frame = -1;  // the BODY frame of the last actuated joint's child link (payload.mass)
   int dof() const { return int(joints.size()); }
 };
 
@@ -152,6 +155,19 @@ inline void set_locked_value(const pinocchio::Model& full, const urdf::Joint& uj
     urdf_error(field + " = " + show_number(value) + " is outside the joint's limits [" + show_number(lo) + ", " +
                show_number(hi) + "]" + " (an unlisted locked joint is locked at 0)");
   q_ref[jm.idx_q()] = value;
+}
+
+/// A URDF <inertial> (mass, centre of mass and inertia tensor in the inertial frame) as a spatial
+/// inertia in the link frame.
+inline pinocchio::Inertia link_inertia(const urdf::Inertial& in) {
+  const auto& o = in.origin;
+  const Eigen::Quaterniond rotation(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z);
+  const Eigen::Matrix3d R = rotation.toRotationMatrix();
+  Eigen::Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  const Eigen::Matrix3d I_link = R * I * R.transpose();
+  return pinocchio::Inertia(in.mass, Eigen::Vector3d(o.position.x, o.position.y, o.position.z),
+                            pinocchio::Symmetric3(I_link));
 }
 
 }  // namespace detail
@@ -263,7 +279,14 @@ inline UrdfRobot load_urdf(const std::string& path, const std::vector<std::strin
     l.mass = link->inertial ? link->inertial->mass : 0.0;
     const auto reduced_id = m.getFrameId(frame.name, pinocchio::BODY);
     l.joint = reduced_id < m.frames.size() ? m.names[m.frames[reduced_id].parentJoint] : std::string("universe");
+    l.frame = reduced_id < m.frames.size() ? int(reduced_id) : -1;
+    if (link->inertial) l.inertia = detail::link_inertia(*link->inertial);
     robot.links.push_back(l);
+  }
+  {
+    const std::string child = tree->getJoint(robot.joints.back().name)->child_link_name;
+    const auto id = m.getFrameId(child, pinocchio::BODY);
+    robot.payload_frame = id < m.frames.size() ? int(id) : -1;
   }
   return robot;
 }

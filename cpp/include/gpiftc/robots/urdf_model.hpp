@@ -1,0 +1,266 @@
+// gpiftc/robots/urdf_model.hpp: a URDF robot (UrdfRobot, urdf_loader.hpp) as a kernel
+// Euler–Lagrange model, eq. (1), with its dynamics evaluated by Pinocchio:
+//   H(q)        crba (symmetrized)            C(q, q̇) v   computeCoriolisMatrix · v
+//   g(q)        computeGeneralizedGravity     q̈           aba (forward dynamics, O(n))
+//   friction    B_i q̇_i + Fc_i sign(q̇_i) from each joint's <dynamics damping friction>.
+// The joint count is a run-time size (dof = Eigen::Dynamic, at most kMaxDof joints): vectors keep
+// their storage inline, and Pinocchio works in a Data workspace allocated with the model, so no
+// evaluation allocates. Each copy of a model owns its workspace (copies may run on other threads).
+//
+// Parameters, by name, for parameter faults (eq. 10) and the tolerance search:
+//   <link>.mass       the mass of a link that moves with an actuated joint [kg] (its rotational
+//                     inertia scales with it: the same shape, denser)
+//   payload.mass      a point mass at the origin of the last actuated joint's child link [kg] (0)
+//   <joint>.damping   viscous friction of an actuated joint [N m s/rad]
+//   <joint>.friction  Coulomb friction of an actuated joint [N m]
+// A mass must stay positive (a payload non-negative), friction non-negative; the inertia matrix
+// must stay positive definite at the neutral configuration. Each refusal names the parameter.
+#pragma once
+
+#include "../model/euler_lagrange.hpp"
+#include "urdf_loader.hpp"
+
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody/data.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gpiftc {
+
+/// What a parameter of a UrdfModel acts on.
+struct UrdfParameter {
+  enum class Kind { link_mass, payload_mass, damping, friction } kind;
+  int index;  // the link (UrdfRobot::links) or the actuated joint
+};
+
+/// The parameters of a UrdfModel: the robot they belong to, and one value per named parameter.
+struct UrdfParameters {
+  std::shared_ptr<const UrdfRobot> robot;
+  std::vector<double> values;
+};
+
+class UrdfModel : public ModelBase<UrdfModel, double> {
+  using Base = ModelBase<UrdfModel, double>;
+  using Base::status_;
+
+ public:
+  using Base::parameter;
+  using Scalar = double;
+  static constexpr int dof = Eigen::Dynamic;
+  using Parameters = UrdfParameters;
+  using VecN = Vec<double, Eigen::Dynamic>;
+  using MatN = Mat<double, Eigen::Dynamic>;
+
+  /// The robot with its URDF values (no refusal possible beyond the loader's: a robot of more
+  /// than kMaxDof joints is refused here).
+  explicit UrdfModel(std::shared_ptr<const UrdfRobot> robot) : UrdfModel(Parameters{robot, defaults(*robot)}) {}
+  explicit UrdfModel(const Parameters& p) : p_(p) {
+    build();
+    detail::raise_if_failed(status_);
+  }
+
+  int size() const { return n_; }
+  const UrdfRobot& robot() const { return *p_.robot; }
+  /// The Pinocchio model with the parameters applied.
+  const pinocchio::Model& pinocchio_model() const { return *model_; }
+  const Parameters& parameters() const { return p_; }
+  int parameter_count() const { return int(p_.values.size()); }
+  const char* parameter_name(int i) const {
+    return i >= 0 && i < parameter_count() ? (*names_)[size_t(i)].c_str() : "";
+  }
+  static double* parameter_field(Parameters& p, int i) {
+    return p.values.empty() ? nullptr : &p.values[size_t(i >= 0 && i < int(p.values.size()) ? i : 0)];
+  }
+
+  MatN inertia(const VecN& q) const {
+    configure(q);
+    pinocchio::crba(*model_, *w_.data, w_.q);
+    MatN H = w_.data->M;
+    H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
+    return H;
+  }
+  VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
+    configure(q);
+    w_.v = dq;
+    pinocchio::computeCoriolisMatrix(*model_, *w_.data, w_.q, w_.v);
+    return w_.data->C * v;
+  }
+  VecN gravity(const VecN& q) const {
+    configure(q);
+    return pinocchio::computeGeneralizedGravity(*model_, *w_.data, w_.q);
+  }
+  /// C(q, q̇) q̇ + g(q) in one pass (RNEA).
+  VecN bias(const VecN& q, const VecN& dq) const {
+    configure(q);
+    w_.v = dq;
+    return pinocchio::nonLinearEffects(*model_, *w_.data, w_.q, w_.v);
+  }
+  VecN friction(const VecN& dq) const {
+    VecN out = dq;
+    for (int i = 0; i < n_; ++i) out(i) = damping_(i) * dq(i) + coulomb_(i) * sign(dq(i));
+    return out;
+  }
+  /// q̈ = H⁻¹(τ − C q̇ − g − friction) by the articulated-body algorithm.
+  VecN forward_dynamics(const VecN& q, const VecN& dq, const VecN& tau) const {
+    configure(q);
+    w_.v = dq;
+    w_.tau = tau - friction(dq);
+    return pinocchio::aba(*model_, *w_.data, w_.q, w_.v, w_.tau);
+  }
+
+ private:
+  /// The Pinocchio workspace of one model copy: its Data and the argument vectors in Pinocchio's
+  /// sizes (q: nq, with cos/sin for a continuous joint).
+  struct Workspace {
+    std::unique_ptr<pinocchio::Data> data;
+    Eigen::VectorXd q, v, tau;
+    Workspace() = default;
+    Workspace(const Workspace& o)  // a copy works in its own Data (copies may run on other threads)
+        : data(o.data ? std::make_unique<pinocchio::Data>(*o.data) : nullptr), q(o.q), v(o.v), tau(o.tau) {}
+    Workspace& operator=(const Workspace& o) {
+      if (this != &o) *this = Workspace(o);
+      return *this;
+    }
+    Workspace(Workspace&&) = default;
+    Workspace& operator=(Workspace&&) = default;
+  };
+
+  static std::vector<double> defaults(const UrdfRobot& robot) {
+    std::vector<double> out;
+    for (const auto& l : robot.links)
+      if (l.mass > 0 && l.joint != "universe" && l.frame >= 0) out.push_back(l.mass);
+    out.push_back(0.0);  // payload.mass
+    for (const auto& j : robot.joints) out.push_back(j.damping);
+    for (const auto& j : robot.joints) out.push_back(j.friction);
+    return out;
+  }
+
+  void describe() {
+    auto names = std::make_shared<std::vector<std::string>>();
+    auto meaning = std::make_shared<std::vector<UrdfParameter>>();
+    const UrdfRobot& r = *p_.robot;
+    for (size_t i = 0; i < r.links.size(); ++i)
+      if (r.links[i].mass > 0 && r.links[i].joint != "universe" && r.links[i].frame >= 0) {
+        names->push_back(r.links[i].name + ".mass");
+        meaning->push_back({UrdfParameter::Kind::link_mass, int(i)});
+      }
+    names->push_back("payload.mass");
+    meaning->push_back({UrdfParameter::Kind::payload_mass, -1});
+    for (size_t i = 0; i < r.joints.size(); ++i) {
+      names->push_back(r.joints[i].name + ".damping");
+      meaning->push_back({UrdfParameter::Kind::damping, int(i)});
+    }
+    for (size_t i = 0; i < r.joints.size(); ++i) {
+      names->push_back(r.joints[i].name + ".friction");
+      meaning->push_back({UrdfParameter::Kind::friction, int(i)});
+    }
+    names_ = names;
+    meaning_ = meaning;
+  }
+
+  void fail(const std::string& what) { status_.fail("%s", what.c_str()); }
+
+  /// Checks the robot and the values, applies them to a copy of the robot's Pinocchio model.
+  void build() {
+    if (!p_.robot) {
+      status_.fail("urdf: no robot");
+      return;
+    }
+    const UrdfRobot& r = *p_.robot;
+    n_ = r.dof();
+    if (n_ < 1 || n_ > kMaxDof) {
+      status_.fail("urdf.joints: %d actuated joints, the kernel takes 1..%d (GPIFTC_MAX_DOF)", n_, kMaxDof);
+      n_ = 0;
+      return;
+    }
+    describe();
+    if (p_.values.size() != names_->size()) {
+      status_.fail("urdf: %d parameter values for %d parameters", int(p_.values.size()), int(names_->size()));
+      return;
+    }
+    auto model = std::make_shared<pinocchio::Model>(r.model);
+    damping_ = VecN::Zero(n_);
+    coulomb_ = VecN::Zero(n_);
+    for (size_t k = 0; k < p_.values.size() && status_.ok; ++k) apply(k, *model);
+    model_ = model;
+    allocate_workspace();
+    if (status_.ok) check_inertia();
+  }
+
+  void apply(size_t k, pinocchio::Model& model) {
+    const double value = p_.values[k];
+    const std::string& name = (*names_)[k];
+    const UrdfParameter& what = (*meaning_)[k];
+    const UrdfRobot& r = *p_.robot;
+    if (!is_finite(value)) return fail(name + " must be finite, got " + std::to_string(value));
+    switch (what.kind) {
+      case UrdfParameter::Kind::damping:
+      case UrdfParameter::Kind::friction:
+        if (!(value >= 0)) return fail(name + " must be >= 0, got " + std::to_string(value));
+        (what.kind == UrdfParameter::Kind::damping ? damping_ : coulomb_)(what.index) = value;
+        return;
+      case UrdfParameter::Kind::link_mass: {
+        const UrdfLink& link = r.links[size_t(what.index)];
+        if (!(value > 0)) return fail(name + " must be positive (a physical mass), got " + std::to_string(value));
+        if (value == link.mass) return;
+        const pinocchio::Frame& f = model.frames[size_t(link.frame)];
+        const pinocchio::Inertia& old = link.inertia;
+        const Eigen::Matrix3d rotational = old.inertia().matrix() * (value / old.mass());
+        const pinocchio::Inertia scaled(value, old.lever(), pinocchio::Symmetric3(rotational));
+        model.inertias[f.parentJoint] += f.placement.act(scaled) - f.placement.act(old);
+        return;
+      }
+      case UrdfParameter::Kind::payload_mass: {
+        if (!(value >= 0)) return fail(name + " must be >= 0, got " + std::to_string(value));
+        if (value == 0) return;
+        const int frame = r.payload_frame;
+        if (frame < 0) return fail(name + ": the last actuated joint's child link has no frame");
+        const pinocchio::Frame& f = model.frames[size_t(frame)];
+        model.inertias[f.parentJoint] +=
+            f.placement.act(pinocchio::Inertia(value, Eigen::Vector3d::Zero(), pinocchio::Symmetric3::Zero()));
+        return;
+      }
+    }
+  }
+
+  /// H(q) at the neutral configuration must be positive definite (a valid set of inertias).
+  void check_inertia() {
+    const MatN H = inertia(VecN::Zero(n_));
+    Eigen::LLT<MatN> llt(H);
+    if (llt.info() != Eigen::Success || !all_finite(H))
+      status_.fail("urdf: the inertia matrix H(q) is not positive definite with these parameters");
+  }
+
+  void allocate_workspace() {
+    if (!model_) return;
+    w_.data = std::make_unique<pinocchio::Data>(*model_);
+    w_.q = pinocchio::neutral(*model_);
+    w_.v = Eigen::VectorXd::Zero(model_->nv);
+    w_.tau = Eigen::VectorXd::Zero(model_->nv);
+    n_ = model_->nv;
+  }
+
+  void configure(const VecN& q) const { to_pinocchio_configuration(*p_.robot, q, w_.q); }
+
+  Parameters p_;
+  std::shared_ptr<const pinocchio::Model> model_;
+  std::shared_ptr<const std::vector<std::string>> names_;
+  std::shared_ptr<const std::vector<UrdfParameter>> meaning_;
+  VecN damping_, coulomb_;
+  int n_ = 0;
+  mutable Workspace w_;
+};
+
+/// The generic dynamics of euler_lagrange.hpp, routed to Pinocchio's O(n) algorithms (found by
+/// argument-dependent lookup from the integrators and the FTC law).
+inline Vec<double, Eigen::Dynamic> acceleration(const UrdfModel& model, const Vec<double, Eigen::Dynamic>& q,
+                                                const Vec<double, Eigen::Dynamic>& dq,
+                                                const Vec<double, Eigen::Dynamic>& tau) {
+  return model.forward_dynamics(q, dq, tau);
+}
+
+}  // namespace gpiftc
