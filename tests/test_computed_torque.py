@@ -175,7 +175,8 @@ def test_the_kind_is_read_from_a_table_and_from_the_cli(tmp_path):
     assert sc.nominal == ComputedTorque(400.0, 40.0, True)
     spec = sc.to_spec()
     assert spec.nominal.controller.kind == _core.NominalKind.computed_torque
-    assert spec.nominal.controller.computed_torque.kp == [400.0] and spec.nominal.controller.computed_torque.kv == [40.0]
+    ct = spec.nominal.controller.computed_torque
+    assert ct.kp == [400.0] and ct.kv == [40.0]
     assert spec.nominal.controller.computed_torque.compensate_friction is True
     cfg = tmp_path / "ct.toml"
     cfg.write_text('duration = 0.5\n[nominal]\nkind = "computed_torque"\nkp = 400.0\nkv = 40.0\n')

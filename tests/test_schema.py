@@ -40,6 +40,10 @@ def _perturbed(value):
         return value - 1
     if isinstance(value, float):
         return value * 0.5
+    if isinstance(value, str):
+        return value + "/other.urdf"
+    if isinstance(value, list) and value and isinstance(value[0], str):
+        return value + ["other"]
     if isinstance(value, list) and value and isinstance(value[0], list):
         return [[c * 1.01 for c in ch] for ch in value]
     if isinstance(value, list):
@@ -64,6 +68,8 @@ def test_every_nominal_field_is_part_of_the_sharing_key(path, value):
     new = _perturbed(value)
     if path == "steps":
         new = value - 1
+    if value == []:  # an empty list: one entry of the field's own type
+        new = ["joint"] if path in ("model.urdf.joints", "model.urdf.locked_joints") else [0.5]
     _set(other, "nominal." + path, new)
     out = _core.simulate_batch([BASE.to_spec(), other], [ref], threads=1)
     assert out["shared_nominals"] == 0, f"runs differing in nominal.{path} shared one nominal trajectory"

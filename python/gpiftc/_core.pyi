@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'batch_threads', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -16,10 +16,13 @@ class PlantKind:
       pendulum
     
       planar_arm
+    
+      urdf
     """
     __members__: typing.ClassVar[dict[str, PlantKind]]
     pendulum: typing.ClassVar[PlantKind]
     planar_arm: typing.ClassVar[PlantKind]
+    urdf: typing.ClassVar[PlantKind]
     @typing.overload
     def __eq__(self, other: PlantKind) -> bool:
         ...
@@ -333,12 +336,54 @@ class FaultShape:
     @property
     def value(self) -> int:
         ...
+class UrdfConfig:
+    """
+    A URDF robot: file, actuated and locked joints, gravity.
+    """
+    fields: typing.ClassVar[tuple] = ('path', 'joints', 'locked_joints', 'locked_values', 'gravity')
+    def __copy__(self) -> UrdfConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> UrdfConfig:
+        ...
+    def __init__(self) -> None:
+        ...
+    @property
+    def gravity(self) -> list[float]:
+        ...
+    @gravity.setter
+    def gravity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def joints(self) -> list[str]:
+        ...
+    @joints.setter
+    def joints(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def locked_joints(self) -> list[str]:
+        ...
+    @locked_joints.setter
+    def locked_joints(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def locked_values(self) -> list[float]:
+        ...
+    @locked_values.setter
+    def locked_values(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def path(self) -> str:
+        ...
+    @path.setter
+    def path(self, arg1: typing.Any) -> None:
+        ...
 class PlantConfig:
     """
     A model's kind and parameters (empty: its defaults).
     """
-    fields: typing.ClassVar[tuple] = ('kind', 'parameters')
+    fields: typing.ClassVar[tuple] = ('kind', 'parameters', 'urdf')
     kind: PlantKind
+    urdf: UrdfConfig
     def __copy__(self) -> PlantConfig:
         ...
     def __deepcopy__(self, memo: dict) -> PlantConfig:
@@ -835,6 +880,10 @@ def batch_threads(requested: typing.SupportsInt | typing.SupportsIndex = 0) -> i
     """
     The worker count simulate_batch uses for `threads` (0: all hardware threads).
     """
+def bias(plant: PlantConfig, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dq: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    C(q, dq) dq + g(q) (friction not included).
+    """
 def check_plant(plant: PlantConfig) -> None:
     """
     Build the C++ model (field checks and the derived H(q), gravity gains); ValueError if refused.
@@ -843,13 +892,33 @@ def check_trace_budget(config: RunConfig) -> None:
     """
     ValueError if the run's recorded trace would exceed config.record.max_trace_bytes.
     """
+@typing.overload
 def dof(kind: PlantKind) -> int:
     """
     The model's number of joints.
     """
+@typing.overload
+def dof(plant: PlantConfig) -> int:
+    ...
 def firmware_matrices(lambdas: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], dt: typing.SupportsFloat | typing.SupportsIndex, discretization: str, prefilter_order: typing.SupportsInt | typing.SupportsIndex, prefilter_cutoff: typing.SupportsFloat | typing.SupportsIndex, prefilter_damping: typing.SupportsFloat | typing.SupportsIndex) -> dict:
     """
     Discrete matrices of one channel of the C API's controller (gpiftc/c_api.h), for export-firmware.
+    """
+def forward_dynamics(plant: PlantConfig, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dq: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    ddq = H(q)^-1 (tau - C(q, dq) dq - g(q) - friction(dq)), as the simulator integrates it.
+    """
+def friction(plant: PlantConfig, dq: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Viscous + Coulomb friction torque at dq.
+    """
+def gravity(plant: PlantConfig, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    g(q).
+    """
+def inertia(plant: PlantConfig, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    H(q), n x n.
     """
 def integrate_plant(plant: PlantConfig, integrator: Integrator, dt: typing.SupportsFloat | typing.SupportsIndex, q0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], dq0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
     """
@@ -869,14 +938,22 @@ def observer_matrices(lambdas: collections.abc.Sequence[typing.SupportsFloat | t
     """
 def paper_observer_coefficients(arg0: typing.SupportsFloat | typing.SupportsIndex, arg1: typing.SupportsFloat | typing.SupportsIndex, arg2: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     ...
+@typing.overload
 def parameter_defaults(kind: PlantKind) -> list[float]:
     """
     The model's default parameters, in order.
     """
+@typing.overload
+def parameter_defaults(plant: PlantConfig) -> list[float]:
+    ...
+@typing.overload
 def parameter_names(kind: PlantKind) -> list[str]:
     """
     The model's parameter names, in order.
     """
+@typing.overload
+def parameter_names(plant: PlantConfig) -> list[str]:
+    ...
 def polynomial_from_roots(arg0: collections.abc.Sequence[complex | typing.SupportsComplex | typing.SupportsFloat | typing.SupportsIndex]) -> list[float]:
     ...
 def prefilter_response(order: typing.SupportsInt | typing.SupportsIndex, cutoff: typing.SupportsFloat | typing.SupportsIndex, damping: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, u: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> list[float]:

@@ -57,11 +57,12 @@ from .config import (
     PdPlus,
     Pendulum,
     PlanarArm,
+    Urdf,
     Scenario,
     VectorLike,
 )
 
-Plant = Union[Pendulum, PlanarArm]
+Plant = Union[Pendulum, PlanarArm, Urdf]
 
 
 class LoopInstabilityWarning(RuntimeWarning):
@@ -242,7 +243,21 @@ def linearize_at_rest(model: Plant, q: VectorLike) -> RestLinearization:
             np.array([a * s1 + b * s12, b * s12]),
             (np.zeros((2, 2)), np.array([[-2 * d, -d], [-d, 0.0]])),
         )
-    raise ValueError(f"model must be a Pendulum or a PlanarArm, got {model!r}")
+    if isinstance(model, Urdf):
+        damping = np.array([model.parameter(f"{j}.damping") for j in model.joint_names])
+        return _linearize_numerically(model, q, damping)
+    raise ValueError(f"model must be a Pendulum, a PlanarArm or a Urdf robot, got {model!r}")
+
+
+def _linearize_numerically(model: Any, q: np.ndarray, damping: np.ndarray) -> RestLinearization:
+    """The same from the C++ model's H(q) and g(q) (gpiftc.dynamics), differentiated by central
+    differences (step 1e-6: the Jacobians to about 1e-9 relative, ample for the loop's poles)."""
+    from .dynamics import gravity, inertia
+
+    h, eye = 1e-6, np.eye(len(q))
+    dg = np.column_stack([(gravity(model, q + h * e) - gravity(model, q - h * e)) / (2 * h) for e in eye])
+    dH = tuple((inertia(model, q + h * e) - inertia(model, q - h * e)) / (2 * h) for e in eye)
+    return RestLinearization(inertia(model, q), dg, np.diag(damping), gravity(model, q), dH)
 
 
 # ============================================================================ held-input integrators

@@ -57,7 +57,7 @@ def _load_toml(path: str) -> dict:
 def _load_scenario(path: str) -> Scenario:
     from .config import Scenario
 
-    return Scenario.from_dict(_load_toml(path))
+    return Scenario.from_dict(_load_toml(path), directory=os.path.dirname(os.path.abspath(path)))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -285,6 +285,7 @@ def _run(args: argparse.Namespace) -> int:
                 progress=not args.no_progress,
                 chunk_size=args.chunk_size,
                 overwrite=args.overwrite,
+                directory=os.path.dirname(os.path.abspath(args.config)),
             )
         finally:
             if client is not None:

@@ -37,7 +37,9 @@ def _flatten(table: Mapping, leaf: Callable[[Any], bool], prefix: str = "") -> D
     return out
 
 
-def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[str, Any]]:
+def from_config(
+    data: Mapping, where: str = "config", directory: Optional[str] = None
+) -> Tuple[Scenario, Dict[str, Any]]:
     """A parsed sweep TOML: ``[scenario]`` (keys of Scenario.from_dict) and ``[sweep]`` (grid,
     random, samples, seed, chunk_size, out, stop_on_violation, threads, plot). Returns
     (base scenario, keyword arguments of sweep() plus 'plot'). Every key is checked here, by name."""
@@ -52,7 +54,7 @@ def from_config(data: Mapping, where: str = "config") -> Tuple[Scenario, Dict[st
         scenario = data.get("scenario", {})
         if not isinstance(scenario, Mapping):
             raise ValueError(f"must be a table, got {scenario!r}")
-        base = Scenario.from_dict(dict(scenario))
+        base = Scenario.from_dict(dict(scenario), directory=directory)
     except ValueError as e:
         raise ValueError(f"{where}: [scenario] {e}") from None
     sw = data["sweep"]
@@ -190,12 +192,14 @@ def run_config(
     progress: bool = True,
     chunk_size: Optional[int] = None,
     overwrite: bool = False,
+    directory: Optional[str] = None,
 ) -> Dict[str, Any]:
-    """Run a parsed sweep TOML; writes results and plots under `out`; returns a short report.
+    """Run a parsed sweep TOML (a URDF plant's relative path taken from `directory`); writes results
+    and plots under `out`; returns a short report.
     The output directory and the plots' configuration are checked before anything runs."""
     from .outputs import writable_dir
 
-    base, kw = from_config(data, where)
+    base, kw = from_config(data, where, directory)
     plot = kw.pop("plot")
     if out is not None:
         kw["out"] = out

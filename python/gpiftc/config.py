@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
@@ -255,6 +256,15 @@ class Pendulum:
     def values(self) -> List[float]:
         return [getattr(self, n) for n in parameter_names(self.kind)]
 
+    def parameter_names(self) -> List[str]:
+        return parameter_names(self.kind)
+
+    def parameter(self, name: str) -> float:
+        return float(getattr(self, name))
+
+    def with_parameter(self, name: str, value: float) -> Any:
+        return dataclasses.replace(self, **{name: value})
+
     def without_friction(self) -> "Pendulum":
         return dataclasses.replace(self, B=0.0, Fc=0.0)
 
@@ -305,11 +315,171 @@ class PlanarArm:
     def values(self) -> List[float]:
         return [getattr(self, n) for n in parameter_names(self.kind)]
 
+    def parameter_names(self) -> List[str]:
+        return parameter_names(self.kind)
+
+    def parameter(self, name: str) -> float:
+        return float(getattr(self, name))
+
+    def with_parameter(self, name: str, value: float) -> Any:
+        return dataclasses.replace(self, **{name: value})
+
     def without_friction(self) -> "PlanarArm":
         return dataclasses.replace(self, B1=0.0, B2=0.0, Fc1=0.0, Fc2=0.0)
 
 
-PLANTS = {"pendulum": Pendulum, "planar_arm": PlanarArm}
+@dataclass(frozen=True)
+class Urdf:
+    """A robot described by a URDF file, its dynamics evaluated by Pinocchio in C++ (the robots
+    extra: ``pip install 'gpiftc[robots]'``).
+
+    ``joints`` are the actuated joints, parent before child (None: every movable joint); the others
+    are locked at ``locked`` (joint name → position [rad or m]; unlisted: 0). ``parameters``
+    overrides the URDF's values by name (``parameter_names()``: ``<link>.mass``,
+    ``payload.mass``, ``<joint>.damping``, ``<joint>.friction``). A relative ``path`` is taken
+    from the working directory here, and from the TOML file's directory in a TOML scenario."""
+
+    path: str
+    joints: Optional[Sequence[str]] = None
+    locked: Mapping[str, float] = field(default_factory=dict)
+    gravity: Sequence[float] = (0.0, 0.0, -9.81)
+    parameters: Mapping[str, float] = field(default_factory=dict)
+
+    kind = "urdf"
+
+    def __post_init__(self) -> None:
+        from .robots import load_robot, robots_module
+
+        if not isinstance(self.path, (str, os.PathLike)) or not str(self.path):
+            raise ValueError(f"urdf.path must be a file name, got {self.path!r}")
+        object.__setattr__(self, "path", os.path.abspath(os.fspath(self.path)))
+        if not os.path.isfile(self.path):
+            raise ValueError(f"urdf.path: no such file {self.path!r}")
+        if self.joints is not None:
+            if isinstance(self.joints, str) or not all(isinstance(j, str) for j in self.joints):
+                raise ValueError(f"urdf.joints must be a list of joint names, got {self.joints!r}")
+            object.__setattr__(self, "joints", tuple(self.joints))
+        if not isinstance(self.locked, Mapping) or not all(isinstance(k, str) for k in self.locked):
+            raise ValueError(f"urdf.locked must map joint names to positions, got {self.locked!r}")
+        locked = _FrozenMap((k, _finite(f"urdf.locked.{k}", v)) for k, v in self.locked.items())
+        object.__setattr__(self, "locked", locked)
+        gravity = _vector("urdf.gravity", self.gravity)
+        if len(gravity) != 3:
+            raise ValueError(f"urdf.gravity must have 3 entries, got {self.gravity!r}")
+        object.__setattr__(self, "gravity", gravity)
+        if not isinstance(self.parameters, Mapping):
+            raise ValueError(f"urdf.parameters must map parameter names to values, got {self.parameters!r}")
+        object.__setattr__(
+            self, "parameters", _FrozenMap((k, _finite(f"urdf.parameters.{k}", v)) for k, v in self.parameters.items())
+        )
+        kernel = robots_module()  # ImportError naming the extra when Pinocchio is missing
+        robot = load_robot(self.path, self.joints, dict(self.locked), self.gravity)  # names any bad field
+        info = {
+            "joint_names": tuple(robot.joint_names),
+            "joint_kinds": tuple(robot.joint_kinds),
+            **{k: tuple(float(x) for x in getattr(robot, k)) for k in ("lower", "upper", "effort", "velocity")},
+            **{k: tuple(float(x) for x in getattr(robot, k)) for k in ("damping", "friction")},
+        }
+        names = list(kernel.parameter_names(self._plant_config(values=False)))
+        unknown = sorted(set(self.parameters) - set(names))
+        if unknown:
+            raise ValueError(f"urdf.parameters: the robot has no parameter {unknown[0]!r} (it has {', '.join(names)})")
+        object.__setattr__(self, "_info", info)
+        object.__setattr__(self, "_names", tuple(names))
+        object.__setattr__(self, "_defaults", tuple(kernel.parameter_defaults(self._plant_config(values=False))))
+        kernel.check_plant(self._plant_config())  # masses, friction, H(q) positive definite
+
+    def _plant_config(self, values: bool = True) -> "_core.PlantConfig":
+        c = _core.PlantConfig()
+        c.kind = _core.PlantKind.urdf
+        u = c.urdf
+        u.path = self.path
+        u.joints = list(self.joints or ())
+        u.locked_joints = list(self.locked)
+        u.locked_values = [float(v) for v in self.locked.values()]
+        u.gravity = list(self.gravity)
+        if values:
+            c.parameters = self.values()
+        return c
+
+    @property
+    def dof(self) -> int:
+        return len(self._info["joint_names"])
+
+    @property
+    def joint_names(self) -> Tuple[str, ...]:
+        return tuple(self._info["joint_names"])
+
+    @property
+    def info(self) -> Mapping[str, Any]:
+        """The actuated joints' names, kinds and URDF limits (lower, upper, effort, velocity) and
+        damping and friction, as the loader read them."""
+        return dict(self._info)
+
+    def parameter_names(self) -> List[str]:
+        return list(self._names)
+
+    def parameter(self, name: str) -> float:
+        if name not in self._names:
+            raise ValueError(f"the robot has no parameter {name!r} (it has {', '.join(self._names)})")
+        return float(self.parameters.get(name, self._defaults[self._names.index(name)]))
+
+    def with_parameter(self, name: str, value: float) -> "Urdf":
+        self.parameter(name)  # names it if unknown
+        return dataclasses.replace(self, parameters={**self.parameters, name: value})
+
+    def values(self) -> List[float]:
+        return [float(self.parameters.get(n, d)) for n, d in zip(self._names, self._defaults)]
+
+    def without_friction(self) -> "Urdf":
+        zero = {n: 0.0 for n in self._names if n.endswith(".damping") or n.endswith(".friction")}
+        return dataclasses.replace(self, parameters={**self.parameters, **zero})
+
+    def defaults(self) -> PlantDefaults:
+        """The URDF's effort limits are the saturation and the Definition 1 torque limits (a joint
+        without one: no saturation, and no torque limit). The reference moves every joint about
+        the middle of its position range (0 for a continuous joint) with an amplitude of a quarter
+        of its half-range, at most 0.5 rad, at 0.2 Hz, so that it stays inside the joint limits."""
+        info = self._info
+        effort = tuple(float(e) if e > 0 else math.inf for e in info["effort"])
+        offset, amplitude = [], []
+        for lo, hi in zip(info["lower"], info["upper"]):
+            if math.isfinite(lo) and math.isfinite(hi):
+                offset.append(0.5 * (lo + hi))
+                amplitude.append(min(0.25 * 0.5 * (hi - lo), 0.5))
+            else:
+                offset.append(0.0)
+                amplitude.append(0.5)
+        trajectory = Sinusoid(amplitude=tuple(amplitude), frequency=0.2, offset=tuple(offset))
+        return PlantDefaults(tau_max=effort, torque_limit=effort, error_deg=2.0, trajectory=trajectory)
+
+
+class _FrozenMap(Mapping):
+    """An immutable, hashable mapping (the name → value fields of a frozen configuration)."""
+
+    def __init__(self, items: Iterable[Tuple[str, float]] = ()) -> None:
+        self._d = dict(items)
+
+    def __getitem__(self, key: str) -> float:
+        return self._d[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._d)
+
+    def __len__(self) -> int:
+        return len(self._d)
+
+    def __hash__(self) -> int:
+        return hash(tuple(self._d.items()))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Mapping) and dict(self._d) == dict(other)
+
+    def __repr__(self) -> str:
+        return repr(self._d)
+
+
+PLANTS = {"pendulum": Pendulum, "planar_arm": PlanarArm, "urdf": Urdf}
 
 
 # ----------------------------------------------------------------------------- observer gains
@@ -722,7 +892,7 @@ class Limits:
 
 MAX_STEPS = 10**8  # the most steps one run may take (10⁴ s at dt = 1e-4 s)
 _TRAJECTORY_CLASSES = (Sinusoid, RestToRest, Constant)
-_PLANT_CLASSES = (Pendulum, PlanarArm)
+_PLANT_CLASSES = (Pendulum, PlanarArm, Urdf)
 
 
 @dataclass(frozen=True)
@@ -758,7 +928,7 @@ class Scenario:
     before the end of the run, and a run takes at most MAX_STEPS steps.
     """
 
-    plant: Union[Pendulum, PlanarArm] = field(default_factory=Pendulum)
+    plant: Union[Pendulum, PlanarArm, Urdf] = field(default_factory=Pendulum)
     nominal: Nominal = field(default_factory=PdPlus)
     ftc: Optional[Ftc] = field(default_factory=Ftc)
     trajectory: Optional[Union[Sinusoid, RestToRest, Constant]] = None  # None: the plant's default
@@ -766,7 +936,7 @@ class Scenario:
     sensor_fault: Optional[SensorFault] = None
     parameter_fault: Optional[ParameterFault] = None
     disturbance: Optional[Disturbance] = field(default_factory=lambda: Disturbance(amplitude=0.02, frequency=1.0))
-    model: Optional[Union[Pendulum, PlanarArm]] = None  # the designer's model; None: plant without friction
+    model: Optional[Union[Pendulum, PlanarArm, Urdf]] = None  # the designer's model; None: plant without friction
     tau_max: Optional[VectorLike] = None  # actuator saturation (math.inf disables it); None: the plant's default
     limits: Optional[Limits] = None  # None (or a None field): the plant's default
     dt: float = 1e-4
@@ -824,7 +994,7 @@ class Scenario:
                     f"{name}.onset = {fault.onset:g} s is at or after the end of the run "
                     f"(duration = {self.duration:g} s): the fault would never act"
                 )
-        names = parameter_names(self.plant.kind)
+        names = self.plant.parameter_names()
         if self.parameter_fault is not None and self.parameter_fault.name not in names:
             raise ValueError(
                 f"parameter_fault.name: the {self.plant.kind} has no parameter {self.parameter_fault.name!r} "
@@ -833,10 +1003,10 @@ class Scenario:
         if self.parameter_fault is not None:  # α₀ + Δα must still be a valid plant (eq. 10)
             pf = self.parameter_fault
             try:
-                dataclasses.replace(self.plant, **{pf.name: getattr(self.plant, pf.name) + pf.delta})
+                self.plant.with_parameter(pf.name, self.plant.parameter(pf.name) + pf.delta)
             except ValueError as e:
                 raise ValueError(
-                    f"parameter_fault: {pf.name} + delta = {getattr(self.plant, pf.name) + pf.delta!r} "
+                    f"parameter_fault: {pf.name} + delta = {self.plant.parameter(pf.name) + pf.delta!r} "
                     f"is not a valid plant ({e})"
                 ) from None
         for label, vec in self._vectors():
@@ -946,10 +1116,12 @@ class Scenario:
 
     # -- dict / TOML configuration ---------------------------------------------------------------
     @classmethod
-    def from_dict(cls, data: Mapping) -> "Scenario":
+    def from_dict(cls, data: Mapping, directory: Optional[str] = None) -> "Scenario":
         """Build from nested dicts (a parsed TOML file). Unknown keys raise ValueError naming them.
+        ``directory``: where a relative ``path`` of a URDF plant or model is taken from (the TOML
+        file's directory; None: the working directory).
 
-        Tables: plant (kind = pendulum|planar_arm), nominal (kind = pd_plus|gpi|computed_torque), ftc (or
+        Tables: plant (kind = pendulum|planar_arm|urdf), nominal (kind = pd_plus|gpi|computed_torque), ftc (or
         ftc = false), trajectory (kind = sinusoid|rest_to_rest|constant), actuator_fault,
         sensor_fault, parameter_fault, disturbance (each also = false: none), model, limits,
         plausibility; plus the scalar fields. A table may also be given as the config object itself.
@@ -972,6 +1144,9 @@ class Scenario:
             kind = table.pop("kind", default)
             if not isinstance(kind, str) or kind not in registry:
                 raise ValueError(f"{key}.kind must be one of {', '.join(registry)}, got {kind!r}")
+            path = table.get("path")
+            if kind == "urdf" and directory is not None and isinstance(path, str) and not os.path.isabs(path):
+                table["path"] = os.path.join(directory, path)
             return _from_dict(registry[kind], table, key)
 
         if "plant" in kw:
@@ -1044,7 +1219,9 @@ def _enum(kind: Any, name: str) -> Any:
     return kind.__members__[name]
 
 
-def _plant_config(plant: Union[Pendulum, PlanarArm]) -> "_core.PlantConfig":
+def _plant_config(plant: Union[Pendulum, PlanarArm, Urdf]) -> "_core.PlantConfig":
+    if isinstance(plant, Urdf):
+        return plant._plant_config()
     c = _core.PlantConfig()
     c.kind = _enum(_core.PlantKind, plant.kind)
     c.parameters = plant.values()

@@ -9,6 +9,7 @@ from typing import Any, Dict, Tuple
 import numpy as np
 
 from . import _core
+from .robots import kernel_for
 from .analysis import check_sampled_stability
 from .config import Scenario, VectorLike
 
@@ -32,7 +33,8 @@ class Controller:
             raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
         check_sampled_stability(scenario, stacklevel=2)
         self.scenario = scenario
-        self._c = _core.StepController(scenario.to_spec())
+        spec = scenario.to_spec()
+        self._c = kernel_for(spec).StepController(spec)
         self.dof = self._c.dof
         self.dt = scenario.dt
 

@@ -49,6 +49,11 @@ def controller_type(scenario: Scenario, scalar: Scalar = "float") -> str:
     """The C API type that runs this scenario's controller, e.g. ``gpiftc_pendulum_f32``."""
     if scalar not in _SCALARS:
         raise ValueError(f"scalar must be 'float' or 'double', got {scalar!r}")
+    if scenario.plant.kind not in _PLANTS:
+        raise ValueError(
+            f"plant: the C API runs the {' and the '.join(_PLANTS)}, not a {scenario.plant.kind} plant "
+            "(a URDF robot's controller runs in C++ on the host: gpiftc/robots/urdf_model.hpp)"
+        )
     return f"gpiftc_{_PLANTS[scenario.plant.kind]}_{_SCALARS[scalar]}"
 
 

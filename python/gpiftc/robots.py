@@ -77,3 +77,15 @@ def example_robot_urdf(name: str) -> Path:
     if not path.is_file():
         raise RobotsExtraMissing(f"{EXTRA_HINT} (example-robot-data {dist.version} has no {path})")
     return path
+
+
+def kernel_for(*specs: Any) -> ModuleType:
+    """The compiled module that runs these run configurations: gpiftc._robots for URDF robots
+    (RobotsExtraMissing without the robots extra), gpiftc._core for the built-in plants. One call
+    takes one kind: a batch mixing URDF and built-in plants is refused."""
+    from . import _core
+
+    urdf = {spec.nominal.model.kind == _core.PlantKind.urdf for spec in specs}
+    if len(urdf) > 1:
+        raise ValueError("a batch runs URDF robots or built-in plants, not both: split it")
+    return robots_module() if urdf == {True} else _core

@@ -13,7 +13,7 @@ import numbers
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Sequence, Union
 
-from .config import ActuatorFault, ParameterFault, Scenario, SensorFault, parameter_names
+from .config import ActuatorFault, ParameterFault, Scenario, SensorFault
 from .simulate import Summary, nominal_trajectory, simulate
 
 FAMILIES = ("actuator", "mass", "sensor_bias", "parameter:<name>")
@@ -125,6 +125,14 @@ class FaultFamily:
         return self.make(magnitude)
 
 
+def _parameter_unit(kind: str, name: str) -> str:
+    """The unit of a plant parameter (a URDF robot's by the suffix of its name)."""
+    if kind == "urdf":
+        suffix = name.rsplit(".", 1)[-1]
+        return {"mass": "kg", "damping": "N m s/rad", "friction": "N m"}.get(suffix, "(parameter units)")
+    return PARAMETER_UNITS.get(kind, {}).get(name, "(parameter units)")
+
+
 def _field_default(cls: type, name: str) -> Any:
     return next(f.default for f in dataclasses.fields(cls) if f.name == name)
 
@@ -194,7 +202,7 @@ def fault_family(
         make = lambda f: scenario.replace(sensor_fault=dataclasses.replace(fault, bias=on_joint(j, f), onset=at))
     elif family == "mass" or family.startswith("parameter:"):
         name = "m" if family == "mass" else family.split(":", 1)[1]
-        names = parameter_names(scenario.plant.kind)
+        names = scenario.plant.parameter_names()
         if name not in names:
             raise ValueError(
                 f"fault family {family!r}: the {scenario.plant.kind} has no parameter {name!r} "
@@ -210,7 +218,7 @@ def fault_family(
             raise ValueError(
                 f"fault family {family!r} is a plant parameter fault: it has no joint (got joint={joint!r})"
             )
-        j, unit = None, PARAMETER_UNITS.get(scenario.plant.kind, {}).get(name, "(parameter units)")
+        j, unit = None, _parameter_unit(scenario.plant.kind, name)
         at = (own.onset if own is not None else _field_default(ParameterFault, "onset")) if onset is None else onset
         make = lambda f: scenario.replace(parameter_fault=ParameterFault(name=name, delta=f, onset=at))
     else:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Optional, Tuple
 import numpy as np
 
 from . import _core
+from .robots import kernel_for
 from .analysis import check_sampled_stability
 from .config import Reference, Scenario
 
@@ -212,16 +213,17 @@ def simulate_batch(
             refs.append(sc.reference())
         specs.append(run_spec(sc, stop_on_violation=stop_on_violation, record=False))
         ref_index.append(keys[key])
-    return _core.simulate_batch(specs, refs, ref_index, threads=int(threads), share_nominal=bool(share_nominal))[
-        "summary"
-    ]
+    return kernel_for(*specs).simulate_batch(
+        specs, refs, ref_index, threads=int(threads), share_nominal=bool(share_nominal)
+    )["summary"]
 
 
 def nominal_trajectory(scenario: Scenario, reference: Optional[Reference] = None) -> Tuple[np.ndarray, np.ndarray]:
     """The nominal closed loop alone: (q_n, τ_n), each (steps, n). It does not depend on any fault,
     so a tolerance search computes it once and passes it to every run."""
     q_d, qd_d, qdd_d = reference if reference is not None else scenario.reference()
-    return _core.nominal_trajectory(scenario.to_spec(), q_d, qd_d, qdd_d)
+    spec = scenario.to_spec()
+    return kernel_for(spec).nominal_trajectory(spec, q_d, qd_d, qdd_d)
 
 
 def simulate(
@@ -244,10 +246,11 @@ def simulate(
         raise ValueError(f"scenario must be a gpiftc.Scenario, got {type(scenario).__name__}")
     check_sampled_stability(scenario, stacklevel=2)
     spec = run_spec(scenario, stop_on_violation=stop_on_violation, record=record, max_trace_bytes=max_trace_bytes)
-    _core.check_trace_budget(spec)  # before the reference and the trace are allocated
+    kernel = kernel_for(spec)
+    kernel.check_trace_budget(spec)  # before the reference and the trace are allocated
     q_d, qd_d, qdd_d = reference if reference is not None else scenario.reference()
     nq, ntau = nominal if nominal is not None else (None, None)
-    raw = _core.simulate(spec, q_d, qd_d, qdd_d, nq, ntau)
+    raw = kernel.simulate(spec, q_d, qd_d, qdd_d, nq, ntau)
     result = Result(scenario, raw)
     if not result.summary.bounded:
         s = result.summary
