@@ -861,6 +861,35 @@ class Constant:
         return q, z, z.copy()
 
 
+def _reference_range(trajectory: Union[Sinusoid, RestToRest, Constant], n: int) -> Tuple[np.ndarray, np.ndarray]:
+    """The least and the greatest q_d(t) of each joint over all t (each trajectory stays within
+    these: a sinusoid its offset ± amplitude, a quintic rest-to-rest motion its two ends)."""
+    def per_joint(v: Any) -> np.ndarray:
+        return np.broadcast_to(np.asarray(v, dtype=float), (n,))
+
+    if isinstance(trajectory, Sinusoid):
+        c, a = per_joint(trajectory.offset), np.abs(per_joint(trajectory.amplitude))
+        return c - a, c + a
+    if isinstance(trajectory, RestToRest):
+        q0, q1 = per_joint(trajectory.start), per_joint(trajectory.goal)
+        return np.minimum(q0, q1), np.maximum(q0, q1)
+    v = per_joint(trajectory.value)
+    return v, v
+
+
+def _check_joint_limits(robot: "Urdf", trajectory: Union[Sinusoid, RestToRest, Constant]) -> None:
+    """The reference must stay inside the URDF's position limits of every joint."""
+    lo, hi = _reference_range(trajectory, robot.dof)
+    info = robot.info
+    for j, name in enumerate(robot.joint_names):
+        lower, upper = info["lower"][j], info["upper"][j]
+        if lo[j] < lower or hi[j] > upper:
+            raise ValueError(
+                f"trajectory: joint {name} (index {j}) goes over [{lo[j]:.6g}, {hi[j]:.6g}], outside its URDF "
+                f"position limits [{lower:.6g}, {upper:.6g}]"
+            )
+
+
 def _check_peak(name: str, values: Tuple[float, ...], gain: float) -> None:
     """The reference's peak acceleration (gain · |value|) must be a finite number."""
     peak = max(abs(v) for v in values)
@@ -1011,6 +1040,8 @@ class Scenario:
                 ) from None
         for label, vec in self._vectors():
             _check_dof(label, vec, n)
+        if isinstance(self.plant, Urdf):
+            _check_joint_limits(self.plant, self.trajectory)
         from .analysis import check_ftc_reading  # the linear analysis of a non-default reading
 
         check_ftc_reading(self, stacklevel=3)
