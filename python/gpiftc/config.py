@@ -864,6 +864,7 @@ class Constant:
 def _reference_range(trajectory: Union[Sinusoid, RestToRest, Constant], n: int) -> Tuple[np.ndarray, np.ndarray]:
     """The least and the greatest q_d(t) of each joint over all t (each trajectory stays within
     these: a sinusoid its offset ± amplitude, a quintic rest-to-rest motion its two ends)."""
+
     def per_joint(v: Any) -> np.ndarray:
         return np.broadcast_to(np.asarray(v, dtype=float), (n,))
 
