@@ -1,0 +1,145 @@
+// A URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, ABA behind the kernel's model interface) in the
+// real-time loop allocates nothing: FtcController::step() around PD+, GPI and computed torque, and
+// the plant's RK4 step, on a 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio
+// is found (GPIFTC_WITH_PINOCCHIO).
+//
+// The trap is malloc itself, interposed in this executable: every heap allocation of the process
+// (operator new, Eigen's aligned_malloc, and Pinocchio's precompiled library code alike) goes
+// through it, so nothing can allocate unseen.
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+extern "C" {
+void* __libc_malloc(std::size_t) noexcept;
+void* __libc_calloc(std::size_t, std::size_t) noexcept;
+void* __libc_realloc(void*, std::size_t) noexcept;
+void* __libc_memalign(std::size_t, std::size_t) noexcept;
+}
+
+namespace trap {
+bool active = false;
+long long allocations = 0;
+}  // namespace trap
+
+extern "C" {
+void* malloc(std::size_t n) noexcept {
+  if (trap::active) ++trap::allocations;
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  if (trap::active) ++trap::allocations;
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) noexcept {
+  if (trap::active) ++trap::allocations;
+  return __libc_realloc(p, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
+  if (trap::active) ++trap::allocations;
+  *out = __libc_memalign(alignment, n);
+  return *out ? 0 : 12;  // ENOMEM
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
+  if (trap::active) ++trap::allocations;
+  return __libc_memalign(alignment, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) noexcept {
+  if (trap::active) ++trap::allocations;
+  return __libc_memalign(alignment, n);
+}
+}
+
+#include "check.hpp"
+
+#include <gpiftc/gpiftc.hpp>
+#include <gpiftc/robots/urdf_model.hpp>
+
+namespace {
+
+using namespace gpiftc;
+constexpr int D = Eigen::Dynamic;
+using V = Vec<double, D>;
+
+/// A 7-link serial arm, axes alternating z and y, joint 5 continuous.
+std::string seven_link_urdf() {
+  std::string s = "<?xml version=\"1.0\"?>\n<robot name=\"seven\">\n<link name=\"base\"/>\n";
+  for (int i = 1; i <= 7; ++i) {
+    const double m = 2.0 - 0.2 * i, l = 0.3 - 0.02 * i;
+    s += "<link name=\"l" + std::to_string(i) + "\"><inertial><origin xyz=\"0 0 " + std::to_string(l / 2) +
+         "\"/><mass value=\"" + std::to_string(m) + "\"/><inertia ixx=\"" + std::to_string(0.01 * m) +
+         "\" iyy=\"" + std::to_string(0.012 * m) + "\" izz=\"" + std::to_string(0.008 * m) +
+         "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n";
+    const std::string type = i == 5 ? "continuous" : "revolute";
+    const std::string limit = i == 5 ? "" : "<limit lower=\"-3\" upper=\"3\" effort=\"50\" velocity=\"5\"/>";
+    s += "<joint name=\"j" + std::to_string(i) + "\" type=\"" + type + "\"><parent link=\"" +
+         (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) + "\"/><child link=\"l" + std::to_string(i) +
+         "\"/><origin xyz=\"0 0 " + std::to_string(i == 1 ? 0.0 : 0.3 - 0.02 * (i - 1)) + "\"/><axis xyz=\"" +
+         (i % 2 ? "0 0 1" : "0 1 0") + "\"/>" + limit + "<dynamics damping=\"0.1\" friction=\"0.05\"/></joint>\n";
+  }
+  return s + "</robot>\n";
+}
+
+UrdfModel robot() {
+  const std::string path = "gpiftc_test_seven_link.urdf";
+  std::ofstream(path) << seven_link_urdf();
+  return UrdfModel(std::make_shared<const UrdfRobot>(load_urdf(path)));
+}
+
+template <class Inner>
+long long allocations_in_loop(const UrdfModel& model, const Inner& inner, const char* name) {
+  const int n = model.size();
+  FtcGains<double, D> g;
+  g.zeta = V::Constant(n, 10.0), g.omega_n = V::Constant(n, 60.0), g.threshold = V::Constant(n, 1.0);
+  g.observer = ObserverGains<D>::paper(n);
+  FtcController<UrdfModel, Inner> ctl(model, inner, g, Saturation<double, D>(V::Constant(n, 50.0)), 1e-4);
+  const UrdfModel plant = model;
+  MechanicalState<double, D> x;
+  x.q = V::Constant(n, 0.2), x.dq = V::Zero(n);
+  ctl.reset(x.q, x.dq);
+  Reference<double, D> r{x.q, V::Zero(n), V::Zero(n)};
+  V fault = V::Zero(n);
+  fault(3) = 2.0;
+  long long steps = 0;
+  trap::allocations = 0;
+  trap::active = true;
+  for (long long k = 0; k < 2000; ++k) {
+    r.q(0) = 0.2 + 0.1 * std::sin(1e-3 * double(k));
+    const auto& out = ctl.step(x.q, x.dq, r);
+    integrate_step(Integrator::rk4, plant, x, V(out.tau_applied + fault), 1e-4);
+    ++steps;
+  }
+  trap::active = false;
+  std::printf("  %-28s %lld steps, heap allocations x%lld, max |q| %.4f\n", name, steps, trap::allocations,
+              x.q.cwiseAbs().maxCoeff());
+  CHECK(all_finite(x.q));
+  return trap::allocations;
+}
+
+TEST_CASE("the trap counts an allocation") {
+  trap::allocations = 0;
+  trap::active = true;
+  void* volatile p = std::malloc(64);
+  trap::active = false;
+  std::free(p);
+  CHECK(trap::allocations == 1);
+}
+
+TEST_CASE("a URDF robot's loop allocates nothing (PD+, GPI, computed torque)") {
+  const UrdfModel model = robot();
+  const int n = model.size();
+  CHECK(n == 7 && model.pinocchio_model().nq == 8);  // the continuous joint: (cos, sin)
+  PdPlusGains<double, D> pd;
+  pd.kp = V::Constant(n, 100.0), pd.kv = V::Constant(n, 50.0);
+  CHECK(allocations_in_loop(model, PdPlus<UrdfModel>(model, pd), "urdf (7), PD+ inner") == 0);
+  GpiControllerGains<double, D> gg;
+  gg.zeta = V::Constant(n, 2.0), gg.omega_n = V::Constant(n, 20.0), gg.observer = ObserverGains<D>::paper(n);
+  CHECK(allocations_in_loop(model, GpiController<UrdfModel>(model, gg, 1e-4), "urdf (7), GPI inner") == 0);
+  ComputedTorqueGains<double, D> ct;
+  ct.kp = V::Constant(n, 400.0), ct.kv = V::Constant(n, 40.0);
+  CHECK(allocations_in_loop(model, ComputedTorque<UrdfModel>(model, ct), "urdf (7), computed torque") == 0);
+}
+
+}  // namespace
