@@ -69,8 +69,8 @@ std::string seven_link_urdf() {
   for (int i = 1; i <= 7; ++i) {
     const double m = 2.0 - 0.2 * i, l = 0.3 - 0.02 * i;
     s += "<link name=\"l" + std::to_string(i) + "\"><inertial><origin xyz=\"0 0 " + std::to_string(l / 2) +
-         "\"/><mass value=\"" + std::to_string(m) + "\"/><inertia ixx=\"" + std::to_string(0.01 * m) +
-         "\" iyy=\"" + std::to_string(0.012 * m) + "\" izz=\"" + std::to_string(0.008 * m) +
+         "\"/><mass value=\"" + std::to_string(m) + "\"/><inertia ixx=\"" + std::to_string(0.01 * m) + "\" iyy=\"" +
+         std::to_string(0.012 * m) + "\" izz=\"" + std::to_string(0.008 * m) +
          "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n";
     const std::string type = i == 5 ? "continuous" : "revolute";
     const std::string limit = i == 5 ? "" : "<limit lower=\"-3\" upper=\"3\" effort=\"50\" velocity=\"5\"/>";
