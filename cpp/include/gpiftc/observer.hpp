@@ -31,7 +31,7 @@ struct ObserverGains {
 
   int channels() const { return int(coeffs.cols()); }
   /// The same coefficients on every channel (n channels; a fixed N has N).
-  static ObserverGains uniform(int order, const double* c, int n = N) {
+  static ObserverGains uniform(int order, const double* c, int n = initial_size<N>) {
     ObserverGains g;
     g.order = order;
     g.coeffs = PerChannel<double, max_states, N>::Zero(max_states, n);
@@ -40,8 +40,8 @@ struct ObserverGains {
     return g;
   }
   /// The paper's §4.3 design (p = 3): (s² + 2ζₒωₙₒ s + ωₙₒ²)² (s + pₒ), with ζₒ = 2, ωₙₒ = pₒ = 10.
-  static ObserverGains paper(int n = N) { return uniform(3, detail::kPaperObserver.c, n); }
-  static ObserverGains paper(double zeta_o, double omega_o = 10.0, double p_o = 10.0, int n = N) {
+  static ObserverGains paper(int n = initial_size<N>) { return uniform(3, detail::kPaperObserver.c, n); }
+  static ObserverGains paper(double zeta_o, double omega_o = 10.0, double p_o = 10.0, int n = initial_size<N>) {
     double c[5];
     paper_observer_coefficients(zeta_o, omega_o, p_o, c);
     return uniform(3, c, n);

@@ -429,7 +429,7 @@ inline std::string show(double v) {
 
 /// `field` (one entry, or one per joint) as a vector of the model's n joints (n = N when fixed).
 template <int N>
-Vec<double, N> per_joint(const Values& v, const char* field, int n = N) {
+Vec<double, N> per_joint(const Values& v, const char* field, int n = initial_size<N>) {
   if (v.size() == 1) return Vec<double, N>::Constant(n, v[0]);
   if (int(v.size()) != n)
     config_error(std::string(field) +
@@ -441,7 +441,7 @@ Vec<double, N> per_joint(const Values& v, const char* field, int n = N) {
 }
 
 template <int N>
-ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field, int n = N) {
+ObserverGains<N> observer_gains(const Polynomials& lambdas, const char* field, int n = initial_size<N>) {
   if (lambdas.size() != 1 && int(lambdas.size()) != n)
     config_error(std::string(field) + " must give 1 or " + std::to_string(n) + " channels, got " +
                  std::to_string(lambdas.size()));
@@ -509,7 +509,7 @@ ComputedTorque<Model> make_inner(const ComputedTorqueConfig& c, const Model& mod
 }
 
 template <int N>
-FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = N) {
+FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = initial_size<N>) {
   FtcGains<double, N> f;
   f.zeta = per_joint<N>(c.zeta, "ftc.zeta", n);
   f.omega_n = per_joint<N>(c.omega_n, "ftc.omega_n", n);
@@ -525,7 +525,7 @@ FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = N) {
 }
 
 template <int N>
-Plausibility<double, N> to_plausibility(const PlausibilityConfig& c, int n = N) {
+Plausibility<double, N> to_plausibility(const PlausibilityConfig& c, int n = initial_size<N>) {
   Plausibility<double, N> p;
   p.max_error = per_joint<N>(c.max_error, "plausibility.max_error", n);
   p.max_velocity = per_joint<N>(c.max_velocity, "plausibility.max_velocity", n);

@@ -76,7 +76,7 @@ struct Trace {
 namespace detail {
 /// Row k of a row-major table of n columns (n = N for a fixed size).
 template <class T, int N>
-Vec<T, N> row(const double* data, long long k, int n = N) {
+Vec<T, N> row(const double* data, long long k, int n = initial_size<N>) {
   Vec<T, N> v = zeros<Vec<T, N>>(n);
   for (int i = 0; i < n; ++i) v(i) = T(data[k * n + i]);
   return v;
