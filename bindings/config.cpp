@@ -86,6 +86,7 @@ void bind_config(py::module_& m) {
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
   bind_enum<Injection>(m, "Injection", {{"reference", Injection::reference}, {"torque", Injection::torque}});
+  bind_enum<Detection>(m, "Detection", {{"zhat1", Detection::zhat1}, {"fault_estimate", Detection::fault_estimate}});
   bind_enum<ObserverInput>(m, "ObserverInput",
                            {{"law_output", ObserverInput::law_output}, {"applied", ObserverInput::applied}});
   bind_enum<FaultShape>(m, "FaultShape",

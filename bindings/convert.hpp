@@ -62,21 +62,35 @@ inline py::dict summary_dict(const Summary& s) {
     using X = std::decay_t<decltype(s.*member)>;
     if constexpr (std::is_same_v<X, StopReason>)
       d[name] = s.*member == StopReason::none ? py::object(py::none()) : py::object(py::str(reasons[int(s.*member)]));
+    else if constexpr (std::is_same_v<X, std::vector<double>>)
+      d[name] = py::tuple(py::cast(s.*member));
     else
       d[name] = s.*member;
   });
   return d;
 }
 
-/// Summaries as one numpy column per field (first_violation as its code 0 none … 3 divergence).
+/// Summaries as one numpy column per field (first_violation as its code 0 none … 3 divergence; a
+/// per-joint field as a (runs, n) array, NaN-padded beyond a run's joints).
 inline py::dict summary_columns(const std::vector<Summary>& v) {
   py::dict d;
   summary_fields([&](const char* name, auto member) {
     using X = std::decay_t<decltype(v[0].*member)>;
-    using C = std::conditional_t<std::is_same_v<X, StopReason>, signed char, X>;
-    py::array_t<C> a(py::ssize_t(v.size()));
-    for (size_t i = 0; i < v.size(); ++i) a.mutable_data()[i] = C(v[i].*member);
-    d[name] = a;
+    if constexpr (std::is_same_v<X, std::vector<double>>) {
+      size_t n = 0;
+      for (const Summary& s : v) n = std::max(n, (s.*member).size());
+      py::array_t<double> a({py::ssize_t(v.size()), py::ssize_t(n)});
+      double* out = a.mutable_data();
+      for (size_t i = 0; i < v.size(); ++i)
+        for (size_t j = 0; j < n; ++j)
+          out[i * n + j] = j < (v[i].*member).size() ? (v[i].*member)[j] : std::numeric_limits<double>::quiet_NaN();
+      d[name] = a;
+    } else {
+      using C = std::conditional_t<std::is_same_v<X, StopReason>, signed char, X>;
+      py::array_t<C> a(py::ssize_t(v.size()));
+      for (size_t i = 0; i < v.size(); ++i) a.mutable_data()[i] = C(v[i].*member);
+      d[name] = a;
+    }
   });
   return d;
 }
@@ -96,6 +110,7 @@ inline py::dict trace_dict(const Trace& trace) {
   tr["tau_plant"] = to_array(trace.tau_plant, n);
   tr["tau_ftc"] = to_array(trace.tau_ftc, n);
   tr["zhat1"] = to_array(trace.zhat1, n);
+  tr["fault_estimate"] = to_array(trace.fault_estimate, n);
   py::array_t<bool> alarm(py::ssize_t(trace.alarm.size()));
   for (size_t i = 0; i < trace.alarm.size(); ++i) alarm.mutable_data()[i] = trace.alarm[i] != 0;
   tr["alarm"] = alarm;

@@ -103,6 +103,7 @@ class StepControllerImpl final : public StepController {
     d["tau_ftc"] = vec_out(o.tau_ftc);
     d["q_nominal"] = vec_out(o.q_nominal);
     d["zhat1"] = vec_out(o.zhat1);
+    d["fault_estimate"] = vec_out(o.fault_estimate);
     d["alarm"] = o.alarm;
     d["status"] = o.status;
     return d;

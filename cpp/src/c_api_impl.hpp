@@ -80,6 +80,9 @@ int build(Slot<Model>& s, const Config& cfg) {
   if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
                   "observer_input must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE", true);
+  if (cfg.detection != GPIFTC_DETECT_ZHAT1 && cfg.detection != GPIFTC_DETECT_FAULT_ESTIMATE)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  "detection must be GPIFTC_DETECT_ZHAT1 or GPIFTC_DETECT_FAULT_ESTIMATE", true);
   if (cfg.discretization != GPIFTC_ZOH && cfg.discretization != GPIFTC_EULER)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "discretization must be GPIFTC_ZOH or GPIFTC_EULER", true);
 
@@ -92,6 +95,7 @@ int build(Slot<Model>& s, const Config& cfg) {
   gains.zeta = vec<T, N>(cfg.zeta);
   gains.omega_n = vec<T, N>(cfg.omega_n);
   gains.threshold = vec<T, N>(cfg.threshold);
+  gains.detection = cfg.detection == GPIFTC_DETECT_ZHAT1 ? Detection::zhat1 : Detection::fault_estimate;
   gains.discretization = cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler;
   gains.injection = cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque;
   gains.observer_input =

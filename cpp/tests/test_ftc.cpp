@@ -621,7 +621,111 @@ void test_arm(int fault_joint, double magnitude) {
   CHECK(traces_identical_before(tf, th, 10.0));
 }
 
+// ------------------------------------------------------------------ the fault estimate f̂
+
+/// f̂ against its closed forms on the paper's pendulum with the 3.4 N m step (H constant):
+/// reference injection around PD+ (eq. 12 literally) gives f̂ = K_p H ẑ₁, torque injection
+/// f̂ = H ẑ₁; either way f̂ settles on the fault, and a threshold in N m on f̂ equal to K_p H alarms
+/// at the tick the paper's ±1 on ẑ₁ does.
+void test_fault_estimate() {
+  using Model = Pendulum<double>;
+  using Inner = gpiftc::PdPlus<Model>;
+  const Model plant;
+  const Inner pd(plant, gpiftc::PdPlusGains<double, 1>());
+  const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
+  const auto ref = scenarios::paper_reference(200000, 1e-4);
+  const auto sc = scenarios::paper_scenario<double, 1>(ref, 3.4);
+  const double H = plant.inertia(Vec<double, 1>::Zero())(0, 0), kp = 100.0;
+  for (const gpiftc::Injection injection : {gpiftc::Injection::reference, gpiftc::Injection::torque}) {
+    gpiftc::FtcGains<double, 1> gains;
+    gains.injection = injection;
+    if (injection == gpiftc::Injection::torque) gains.observer_input = gpiftc::ObserverInput::applied;
+    gpiftc::FtcController<Model, Inner> ctl(plant, pd, gains, sat, 1e-4);
+    gpiftc::Trace tr;
+    const gpiftc::Summary s = gpiftc::simulate(ctl, plant, sc, ref.table(), &tr);
+    const double scale = injection == gpiftc::Injection::reference ? kp * H : H;
+    double worst = 0.0;
+    for (size_t k = 0; k < tr.t.size(); ++k)
+      worst = std::max(worst, std::fabs(tr.fault_estimate[k] - scale * tr.zhat1[k]));
+    const double settled = tr.fault_estimate.back();
+    std::printf("  f_hat: %s injection, |f_hat - %g zhat1| <= %.2e, f_hat(20 s) = %.4f N m (fault 3.4)\n",
+                injection == gpiftc::Injection::reference ? "reference" : "torque", scale, worst, settled);
+    CHECK(worst <= 1e-12 * 3.4);
+    CHECK_NEAR(settled, 3.4, 0.05 * 3.4);
+    CHECK(s.fault_estimate.size() == 1u && s.fault_estimate[0] == settled);
+    CHECK(s.max_fault_estimate_before_onset < 0.1);  // the disturbance-free run: e ≡ 0 before t_f
+    CHECK(s.max_fault_estimate_after_onset > 3.0);
+    if (injection != gpiftc::Injection::reference) continue;
+    // The same detector in N m: threshold K_p H on |f̂| alarms at the same tick as ±1 on |ẑ₁|.
+    gains.detection = gpiftc::Detection::fault_estimate;
+    gains.threshold = Vec<double, 1>::Constant(kp * H);
+    gpiftc::FtcController<Model, Inner> ctl_nm(plant, pd, gains, sat, 1e-4);
+    const gpiftc::Summary s_nm = gpiftc::simulate(ctl_nm, plant, sc, ref.table());
+    std::printf("  alarm on |zhat1| > 1: %.4f s, on |f_hat| > %.4f N m: %.4f s\n", s.first_alarm_time, kp * H,
+                s_nm.first_alarm_time);
+    CHECK(s_nm.first_alarm_time == s.first_alarm_time);
+  }
+}
+
+/// A nominal controller written outside the library (the Inner concept of docs/design.md): a PD
+/// with gravity compensation, no reference_stiffness(). The cascade runs it unchanged; under
+/// reference injection f̂ is unknown (NaN) and a detector on f̂ is refused, naming the field; under
+/// torque injection f̂ = H ẑ₁ is known, and the FTC still absorbs the fault.
+template <class Model>
+class UserPd {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::dof;
+  using VecN = Vec<T, N>;
+  explicit UserPd(const Model& model) : model_(model) {}
+  bool is_valid() const { return true; }
+  VecN output(const VecN& q, const VecN& dq, const gpiftc::Reference<T, N>& ref) {
+    return T(100) * (ref.q - q) + T(50) * (ref.dq - dq) + model_.gravity(q);
+  }
+  void update(const VecN& /*tau_applied*/) { ++updates; }
+  void reset() { updates = 0; }
+  long long updates = 0;
+
+ private:
+  Model model_;
+};
+
+void test_user_inner() {
+  using Model = Pendulum<double>;
+  using Ctl = gpiftc::FtcController<Model, UserPd<Model>>;
+  const Model plant;
+  const UserPd<Model> inner(plant);
+  const gpiftc::Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
+  const auto ref = scenarios::paper_reference(200000, 1e-4);
+  const auto sc = scenarios::paper_scenario<double, 1>(ref, 3.4);
+  gpiftc::FtcGains<double, 1> gains;
+  Ctl ftc(plant, inner, gains, sat, 1e-4), alone(plant, inner, gains, sat, 1e-4, Integrator::rk4, false);
+  gpiftc::Trace tr;
+  const gpiftc::Summary s_ftc = gpiftc::simulate(ftc, plant, sc, ref.table(), &tr);
+  const gpiftc::Summary s_alone = gpiftc::simulate(alone, plant, sc, ref.table());
+  std::printf("  user PD: max |q - q_d| %.4f deg with FTC, %.4f alone; inner updated %lld times\n", s_ftc.max_error_deg,
+              s_alone.max_error_deg, ftc.inner().updates);
+  CHECK(s_ftc.bounded && s_ftc.max_error_deg < 0.5 * s_alone.max_error_deg);
+  CHECK(ftc.inner().updates == sc.steps);  // update(τ_applied) once per tick, after output()
+  CHECK(std::isnan(tr.fault_estimate.back()) && std::isnan(s_ftc.max_fault_estimate_after_onset));
+  gains.detection = gpiftc::Detection::fault_estimate;
+  CHECK_THROWS(Ctl(plant, inner, gains, sat, 1e-4), gpiftc::ConfigError, "ftc.detection = fault_estimate");
+  gains.injection = gpiftc::Injection::torque;
+  gains.threshold = Vec<double, 1>::Constant(1.0);  // N m
+  Ctl torque(plant, inner, gains, sat, 1e-4);
+  gpiftc::Trace tr_t;
+  const gpiftc::Summary s_t = gpiftc::simulate(torque, plant, sc, ref.table(), &tr_t);
+  std::printf("  user PD, torque injection: f_hat(20 s) = %.4f N m, alarm %.4f s\n", tr_t.fault_estimate.back(),
+              s_t.first_alarm_time);
+  CHECK_NEAR(tr_t.fault_estimate.back(), 3.4, 0.05 * 3.4);
+  CHECK(s_t.first_alarm_time >= 10.0 && s_t.first_alarm_time < 10.5);
+}
+
 }  // namespace
+
+TEST_CASE("test_fault_estimate()") { test_fault_estimate(); }
+
+TEST_CASE("test_user_inner()") { test_user_inner(); }
 
 TEST_CASE("tick_contract_cases<double>()") { tick_contract_cases<double>(); }
 

@@ -40,6 +40,8 @@ extern "C" {
 #define GPIFTC_INJECT_TORQUE 1           /* ... to its torque */
 #define GPIFTC_OBSERVER_FTC_OUTPUT 0     /* observer input H^-1 tau_FTC, eq. (13) as written */
 #define GPIFTC_OBSERVER_APPLIED_TORQUE 1 /* ... H^-1 (tau_applied - tau_n) */
+#define GPIFTC_DETECT_ZHAT1 0            /* the detector compares |zhat1| with threshold (section 4.4) */
+#define GPIFTC_DETECT_FAULT_ESTIMATE 1   /* ... the fault estimate |f_hat| [N m] (gpiftc/ftc.hpp) */
 
 /* Return codes of *_init: GPIFTC_OK, or the block that refused its parameters (*_message names the
  * field; on hosted builds with its value). */
@@ -58,19 +60,20 @@ extern "C" {
 #define GPIFTC_STEP_DIVERGED (1u << 1)           /* the computed torque was not finite: last torque held */
 #define GPIFTC_STEP_SATURATED (1u << 2)          /* |tau| exceeded tau_max on some joint (informative) */
 #define GPIFTC_STEP_INVALID_CONTROLLER (1u << 3) /* init failed: zero torque */
-#define GPIFTC_STEP_ALARM (1u << 16)             /* the detector's alarm: |zhat1| > threshold at this tick */
+#define GPIFTC_STEP_ALARM (1u << 16)             /* the detector's alarm: |signal| > threshold at this tick */
 
 /* The fields of a config for scalar T, n joints, np model parameters. */
 #define GPIFTC_C_CONFIG_FIELDS(T, n, np)                                                            \
   T model[np];           /* the nominal model alpha_0, in the order of gpiftc_parameter_name() */   \
   T kp[n], kv[n];        /* PD+ gains, eqs. (20)-(21) */                                            \
   T zeta[n], omega_n[n]; /* the FTC law, eq. (13) */                                                \
-  T threshold[n];        /* fault detector on |zhat1| (section 4.4: 1) */                           \
+  T threshold[n];        /* fault detector on |zhat1| (section 4.4: 1) or |f_hat| [N m] */          \
   T tau_max[n];          /* actuator saturation; INFINITY disables it */                            \
   double dt;             /* sample time [s] */                                                      \
   int integrator;        /* GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER (the nominal model's) */       \
   int injection;         /* GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE */                      \
   int observer_input;    /* GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE */         \
+  int detection;         /* GPIFTC_DETECT_ZHAT1 (0) or GPIFTC_DETECT_FAULT_ESTIMATE */              \
   int ftc_enabled;       /* 0: the inner loop alone */                                              \
   /* the observer design, eq. (4): order p and per joint lambda_{p+1} ... lambda_0 */               \
   int order;                                                                                        \

@@ -55,6 +55,10 @@ class ComputedTorque {
     if (gains_.compensate_friction) tau += model_.friction(dq);
     return tau;
   }
+  /// ∂τ/∂q_d · x = H(q) K_p x, given the inertia H(q) at this tick.
+  VecN reference_stiffness(const Mat<T, N>& inertia, const VecN& x) const {
+    return inertia * VecN(gains_.kp.cwiseProduct(x));
+  }
   /// Computed torque is static: nothing to advance.
   void update(const VecN& /*tau_applied*/) {}
   void reset() {}

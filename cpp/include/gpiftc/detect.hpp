@@ -1,10 +1,16 @@
-// gpiftc/detect.hpp: fault detection on the lumped-perturbation estimate ẑ₁ (Fig. 5):
-// an alarm while |ẑ₁,i| > threshold_i on any channel (±1 in §4.4); the first alarm time is latched.
+// gpiftc/detect.hpp: fault detection (Fig. 5): an alarm while |s_i| > threshold_i on any channel,
+// the first alarm time latched. The signal s is the FTC observer's lumped-perturbation estimate ẑ₁
+// (the paper's ±1 of §4.4, in the units of the observer's input) or the fault estimate f̂ in
+// N·m per joint derived from it (FtcController, ftc.hpp).
 #pragma once
 
 #include "core.hpp"
 
 namespace gpiftc {
+
+/// What the detector compares with its threshold: ẑ₁ (§4.4, default; tuned to the pendulum) or
+/// the fault estimate f̂ [N·m per joint] (ControlOutput::fault_estimate).
+enum class Detection { zhat1, fault_estimate };
 
 template <class T, int N>
 class FaultDetector {
@@ -19,11 +25,11 @@ class FaultDetector {
   const ConfigStatus& status() const { return status_; }
   const VecN& threshold() const { return threshold_; }
 
-  /// Checks ẑ₁ at tick `tick` (time tick·dt); returns whether the alarm is raised at this tick.
+  /// Checks the signal (ẑ₁ or f̂) at tick `tick` (time tick·dt); returns whether the alarm is raised at this tick.
   /// The time is formed only when first_alarm_time() is asked: no double arithmetic per tick
   /// (single-precision FPUs, e.g. the Cortex-M4F's, do double in software).
-  bool check(const VecN& zhat1, long long tick, double dt) {
-    alarm_ = (zhat1.cwiseAbs().array() > threshold_.array()).any();
+  bool check(const VecN& signal, long long tick, double dt) {
+    alarm_ = (signal.cwiseAbs().array() > threshold_.array()).any();
     if (alarm_ && !has_alarmed_) {
       has_alarmed_ = true;
       first_alarm_tick_ = tick;

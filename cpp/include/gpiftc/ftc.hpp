@@ -31,9 +31,21 @@ using FtcObserverInput = ObserverInput;
 template <class T, int N, int MaxOrder = 6>
 struct FtcGains : GpiLawGains<T, N, MaxOrder> {
   Injection injection = Injection::reference;
-  Vec<T, N> threshold = filled<Vec<T, N>>(T(1));  // detector threshold on |ẑ₁| (§4.4)
+  Detection detection = Detection::zhat1;         // the detector's signal: ẑ₁ (§4.4) or f̂ [N·m]
+  Vec<T, N> threshold = filled<Vec<T, N>>(T(1));  // detector threshold on |ẑ₁| (±1, §4.4) or |f̂| [N·m]
   PrefilterDesign prefilter;                      // low-pass on e before the outer loop (default: none)
 };
+
+namespace detail {
+/// Whether an inner controller tells the torque a reference shift adds (reference_stiffness).
+template <class Inner, class = void>
+struct has_reference_stiffness : std::false_type {};
+template <class Inner>
+struct has_reference_stiffness<Inner, std::void_t<decltype(std::declval<const Inner&>().reference_stiffness(
+                                          std::declval<const Mat<typename Inner::T, Inner::N>&>(),
+                                          std::declval<const Vec<typename Inner::T, Inner::N>&>()))>> : std::true_type {
+};
+}  // namespace detail
 
 /// Everything of an FTC controller that is discretized once for its dt (with expm): the outer
 /// observer and the prefilter. FtcController::discretization() returns it; computed on a host, it
@@ -84,13 +96,14 @@ void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p, int n) 
 /// What one tick of the FTC controller produced.
 template <class T, int N>
 struct ControlOutput {
-  Vec<T, N> tau_applied = filled<Vec<T, N>>(T(0));    // send this to the actuator (after saturation)
-  Vec<T, N> tau_commanded = filled<Vec<T, N>>(T(0));  // before saturation (checked by Definition 1)
-  Vec<T, N> tau_ftc = filled<Vec<T, N>>(T(0));        // τ_FTC of eq. (13)
-  Vec<T, N> tau_nominal = filled<Vec<T, N>>(T(0));    // τ_n of the nominal model
-  Vec<T, N> q_nominal = filled<Vec<T, N>>(T(0));      // q_n
-  Vec<T, N> nominal_error = filled<Vec<T, N>>(T(0));  // e = q − q_n (eq. 11), the FTC loop's error
-  Vec<T, N> zhat1 = filled<Vec<T, N>>(T(0));          // lumped-perturbation estimate
+  Vec<T, N> tau_applied = filled<Vec<T, N>>(T(0));     // send this to the actuator (after saturation)
+  Vec<T, N> tau_commanded = filled<Vec<T, N>>(T(0));   // before saturation (checked by Definition 1)
+  Vec<T, N> tau_ftc = filled<Vec<T, N>>(T(0));         // τ_FTC of eq. (13)
+  Vec<T, N> tau_nominal = filled<Vec<T, N>>(T(0));     // τ_n of the nominal model
+  Vec<T, N> q_nominal = filled<Vec<T, N>>(T(0));       // q_n
+  Vec<T, N> nominal_error = filled<Vec<T, N>>(T(0));   // e = q − q_n (eq. 11), the FTC loop's error
+  Vec<T, N> zhat1 = filled<Vec<T, N>>(T(0));           // lumped-perturbation estimate
+  Vec<T, N> fault_estimate = filled<Vec<T, N>>(T(0));  // f̂ [N·m]: the torque on each joint that ẑ₁ stands for
   ControlOutput() = default;
   /// Zero on n joints.
   explicit ControlOutput(int n)
@@ -100,7 +113,8 @@ struct ControlOutput {
         tau_nominal(tau_applied),
         q_nominal(tau_applied),
         nominal_error(tau_applied),
-        zhat1(tau_applied) {}
+        zhat1(tau_applied),
+        fault_estimate(tau_applied) {}
   bool alarm = false;
   unsigned status = step_ok;  // StepStatus bits
 };
@@ -133,6 +147,7 @@ class FtcController {
         prefilter_(gains.prefilter, dt),
         dt_(dt),
         injection_(gains.injection),
+        detection_(gains.detection),
         ftc_enabled_(ftc_enabled),
         plausibility_(plausibility) {
     finish_construction();
@@ -152,6 +167,7 @@ class FtcController {
         prefilter_(gains.prefilter, dt, d.prefilter),
         dt_(dt),
         injection_(gains.injection),
+        detection_(gains.detection),
         ftc_enabled_(ftc_enabled),
         plausibility_(plausibility) {
     finish_construction();
@@ -274,8 +290,9 @@ class FtcController {
     if (saturation_.saturates(tau)) out_.status |= step_saturated;
     inner_.update(out_.tau_applied);
     if (ftc_enabled_) {
+      out_.fault_estimate = fault_estimate(out_.zhat1);
       law_.update(q, out_.nominal_error, VecN(out_.tau_applied - tau_n), blend_);
-      out_.alarm = detector_.check(out_.zhat1, k, dt_);
+      out_.alarm = detector_.check(detection_ == Detection::zhat1 ? out_.zhat1 : out_.fault_estimate, k, dt_);
     }
     last_applied_ = out_.tau_applied;
     return out_;
@@ -303,11 +320,32 @@ class FtcController {
       plausibility_ = Plausibility<T, N>(n_);  // the default of a runtime-sized model
     detail::validate_plausibility(status_, plausibility_, n_);
     detail::require_size(status_, "ftc.threshold", detector_.threshold(), n_);
+    if constexpr (!detail::has_reference_stiffness<Inner>::value)
+      if (detection_ == Detection::fault_estimate && injection_ == Injection::reference &&
+          law_.gains().observer_input != ObserverInput::applied)
+        status_.fail(
+            "ftc.detection = fault_estimate needs the torque of a reference shift (the inner "
+            "controller's reference_stiffness()), or injection = torque, or observer_input = applied");
     detail::require_size(status_, "saturation.tau_max", saturation_.limit(), n_);
     detail::raise_if_failed(status_);
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
     reset(zeros<VecN>(n_), zeros<VecN>(n_));
+  }
+
+  /// f̂ [N·m] from this tick's ẑ₁ and H(q) (law_.output() just formed it). The observer models
+  /// ë = u + ẑ₁: with u the torque input H⁻¹τ (observer_input applied, or torque injection) the
+  /// fault torque is H ẑ₁. Eq. (12) read literally (reference injection, u = H⁻¹τ_FTC) feeds a
+  /// reference shift instead, which the inner controller turns into ∂τ/∂q_d times it: f̂ = ∂τ/∂q_d H ẑ₁
+  /// (PD+: K_p H ẑ₁; the pendulum's 3.4 N·m gives ẑ₁ ≈ 4.3). NaN if the inner controller cannot
+  /// tell ∂τ/∂q_d (no reference_stiffness()).
+  VecN fault_estimate(const VecN& zhat1) const {
+    const VecN torque = law_.inertia() * zhat1;
+    if (injection_ != Injection::reference || law_.gains().observer_input == ObserverInput::applied) return torque;
+    if constexpr (detail::has_reference_stiffness<Inner>::value)
+      return inner_.reference_stiffness(law_.inertia(), torque);
+    else
+      return VecN::Constant(n_, std::numeric_limits<T>::quiet_NaN());
   }
 
   /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
@@ -329,6 +367,7 @@ class FtcController {
   Prefilter<T, N> prefilter_;
   double dt_;
   Injection injection_;
+  Detection detection_;
   bool ftc_enabled_;
   Plausibility<T, N> plausibility_;
   ConfigStatus status_, reset_status_;

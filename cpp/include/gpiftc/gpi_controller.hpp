@@ -75,8 +75,11 @@ class GpiLaw {
   VecN output(const VecN& q, const VecN& e) {
     v_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
          gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
-    return model_.inertia(q) * v_;
+    inertia_ = model_.inertia(q);
+    return inertia_ * v_;
   }
+  /// H(q) of the last output() (zero before the first).
+  const Mat<T, N>& inertia() const { return inertia_; }
   /// Observer update with y = e and u chosen by observer_input: share·v (law_output; share ∈ [0, 1]
   /// is the part of this tick's output that was used) or H⁻¹(q) torque (applied).
   void update(const VecN& q, const VecN& e, const VecN& torque, T share = T(1)) {
@@ -88,12 +91,14 @@ class GpiLaw {
   void reset() {
     observer_.reset();
     v_.setZero();
+    inertia_.setZero();
   }
 
  private:
   void validate(const char* block) {
     const int n = model_.size();
     v_ = zeros<VecN>(n);
+    inertia_ = Mat<T, N>::Zero(n, n);
     if constexpr (N == Eigen::Dynamic) {
       const int nz = int(gains_.zeta.size()), nw = int(gains_.omega_n.size()), no = gains_.observer.channels();
       if (nz != n || nw != n || no != n) {
@@ -120,6 +125,7 @@ class GpiLaw {
   Observer observer_;
   ConfigStatus status_;
   VecN v_;
+  Mat<T, N> inertia_;
 };
 
 /// The nominal GPI tracking controller, eq. (3): GpiLaw on e = q − q_d.
@@ -154,6 +160,12 @@ class GpiController {
     q_ = q;
     e_ = q - ref.q;
     return law_.output(q_, e_);
+  }
+  /// ∂τ/∂q_d · x = H(q) ωₙ² x at once (the observer's ẑ₁ takes over a lasting shift), given the
+  /// inertia H(q) at this tick.
+  VecN reference_stiffness(const Mat<T, N>& inertia, const VecN& x) const {
+    const VecN& w = law_.gains().omega_n;
+    return inertia * VecN(w.cwiseProduct(w).cwiseProduct(x));
   }
   /// Advance the observer with (e_k, u_k); tau_applied is the saturated torque of this tick.
   void update(const VecN& tau_applied) { law_.update(q_, e_, tau_applied); }

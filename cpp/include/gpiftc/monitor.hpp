@@ -2,7 +2,8 @@
 // closed-loop run tick by tick (the true position against q_d and q_n, the commanded and applied
 // torque, the controller's status bits, the state after each plant step) and gives the Summary:
 // whether the error and the torque stayed within their limits with a bounded state (tolerant), and
-// when the detector first alarmed relative to the fault onset. Nothing is allocated.
+// when the detector first alarmed relative to the fault onset, and the fault estimate f̂. Nothing is
+// allocated per tick (summary() allocates the per-joint f̂).
 #pragma once
 
 #include "detect.hpp"
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace gpiftc {
 
@@ -36,6 +38,11 @@ struct Summary {
   bool false_alarm = false;         // an alarm before the fault onset (or with no fault at all)
   long long non_finite_ticks = 0;   // ticks held: NaN/inf measurement, torque or controller state
   long long implausible_ticks = 0;  // ticks held: measurement beyond the plausibility bounds
+  // The FTC loop's fault estimate f̂ [N·m] (ControlOutput::fault_estimate): max |f̂| over the joints
+  // before the fault onset (the whole run without a fault: the detector's margin) and from it on;
+  // NaN when the controller cannot form f̂. 0 without FTC.
+  double max_fault_estimate_before_onset = 0.0, max_fault_estimate_after_onset = 0.0;
+  std::vector<double> fault_estimate;  // f̂ per joint at the last tick run [N·m]
 };
 
 /// Definition 1 on one run of `steps` ticks. Per tick: observe() (the controller's output, before
@@ -58,6 +65,12 @@ class Definition1Monitor {
         steps_(steps) {
     if (fault_onset < std::numeric_limits<double>::infinity()) s_.fault_onset = fault_onset;
   }
+  /// The same, with f̂ sized for n joints (a runtime-sized model's).
+  Definition1Monitor(double error_limit_deg, const VecN& torque_limit, double divergence_bound, bool stop_on_violation,
+                     long long steps, double fault_onset, int n)
+      : Definition1Monitor(error_limit_deg, torque_limit, divergence_bound, stop_on_violation, steps, fault_onset) {
+    fault_estimate_ = zeros<VecN>(n);
+  }
 
   /// The tick at time t: q the true position (before the plant steps), q_d the reference, u what
   /// the controller produced.
@@ -70,6 +83,10 @@ class Definition1Monitor {
         std::max(s_.max_nominal_error_deg, double((q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
     s_.max_tau_commanded = std::max(s_.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
     s_.max_tau_applied = std::max(s_.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
+    fault_estimate_ = u.fault_estimate;
+    // Before the onset, or the whole run without a fault (NaN onset).
+    double& f_max = t >= s_.fault_onset ? s_.max_fault_estimate_after_onset : s_.max_fault_estimate_before_onset;
+    f_max = nan_max(f_max, double(u.fault_estimate.cwiseAbs().maxCoeff()));
     const bool torque_over = (u.tau_commanded.cwiseAbs().array() > torque_limit_.array()).any();
     torque_broken_ = torque_broken_ || torque_over;
     StopReason broke = StopReason::none;
@@ -103,6 +120,7 @@ class Definition1Monitor {
   /// The Summary so far, with the verdicts and the detector's first alarm against the fault onset.
   Summary summary(const FaultDetector<T, N>& detector) const {
     Summary s = s_;
+    s.fault_estimate.assign(fault_estimate_.data(), fault_estimate_.data() + fault_estimate_.size());
     s.error_ok = s.bounded && !(s.max_error_deg > error_limit_deg_);
     s.torque_ok = s.bounded && !torque_broken_;
     s.tolerant = s.error_ok && s.torque_ok;
@@ -117,6 +135,10 @@ class Definition1Monitor {
  private:
   static constexpr double rad2deg = 180.0 / 3.14159265358979323846;
 
+  /// max(a, b), NaN once either is NaN (f̂ unknown stays unknown).
+  static double nan_max(double a, double b) {
+    return a != a || b != b ? std::numeric_limits<double>::quiet_NaN() : std::max(a, b);
+  }
   void diverge(double t) {
     s_.bounded = false;
     if (!(s_.diverged_time == s_.diverged_time)) s_.diverged_time = t;  // the first time only
@@ -134,6 +156,7 @@ class Definition1Monitor {
   long long steps_;
   bool torque_broken_ = false;
   Summary s_;
+  VecN fault_estimate_ = filled<VecN>(T(0));
 };
 
 }  // namespace gpiftc

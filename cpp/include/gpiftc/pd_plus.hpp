@@ -44,6 +44,9 @@ class PdPlus {
     return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + model_.inertia(q) * ref.ddq +
            model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
   }
+  /// ∂τ/∂q_d · x: the torque a shift x of the reference position adds, K_p x (the fault estimate
+  /// of an FTC loop that injects into the reference; H, the inertia at this tick, is not needed).
+  VecN reference_stiffness(const Mat<T, N>& /*inertia*/, const VecN& x) const { return gains_.kp.cwiseProduct(x); }
   /// PD+ is static: nothing to advance.
   void update(const VecN& /*tau_applied*/) {}
   void reset() {}

@@ -166,6 +166,7 @@ struct FtcConfig {
   Discretization discretization = FtcGains<double, 1>().discretization;
   Injection injection = FtcGains<double, 1>().injection;
   ObserverInput observer_input = FtcGains<double, 1>().observer_input;
+  Detection detection = FtcGains<double, 1>().detection;
   Values threshold = defaults::per_joint(FtcGains<double, 1>().threshold);
   int prefilter_order = PrefilterDesign().order;
   double prefilter_cutoff = PrefilterDesign().cutoff;
@@ -179,6 +180,7 @@ struct FtcConfig {
     v("discretization", &FtcConfig::discretization);
     v("injection", &FtcConfig::injection);
     v("observer_input", &FtcConfig::observer_input);
+    v("detection", &FtcConfig::detection);
     v("threshold", &FtcConfig::threshold);
     v("prefilter_order", &FtcConfig::prefilter_order);
     v("prefilter_cutoff", &FtcConfig::prefilter_cutoff);
@@ -342,6 +344,9 @@ void summary_fields(V&& v) {
   v("false_alarm", &Summary::false_alarm);
   v("non_finite_ticks", &Summary::non_finite_ticks);
   v("implausible_ticks", &Summary::implausible_ticks);
+  v("max_fault_estimate_before_onset", &Summary::max_fault_estimate_before_onset);
+  v("max_fault_estimate_after_onset", &Summary::max_fault_estimate_after_onset);
+  v("fault_estimate", &Summary::fault_estimate);
 }
 
 // ---- walking the fields ------------------------------------------------------------------------
@@ -517,6 +522,7 @@ FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = initial_size<N>) {
   f.discretization = c.discretization;
   f.injection = c.injection;
   f.observer_input = c.observer_input;
+  f.detection = c.detection;
   f.threshold = per_joint<N>(c.threshold, "ftc.threshold", n);
   f.prefilter.order = c.prefilter_order;
   f.prefilter.cutoff = c.prefilter_cutoff;

@@ -49,10 +49,11 @@ struct Scenario {
 
 /// Recorded signals, row-major (rows × n), every `decimation`-th tick.
 struct Trace {
-  static constexpr int joint_signals = 9;  // q … zhat1, n values per row each
+  static constexpr int joint_signals = 11;  // q … tau_plant, n values per row each
   int n = 0;
   std::vector<double> t, q, dq, q_d, q_n, tracking_error, tau_cmd, tau_applied, tau_ftc, zhat1;
-  std::vector<double> tau_plant;  // sat(τ) + f_a + Δd: the torque the plant receives
+  std::vector<double> fault_estimate;  // f̂ [N·m] (ControlOutput::fault_estimate)
+  std::vector<double> tau_plant;       // sat(τ) + f_a + Δd: the torque the plant receives
   std::vector<unsigned char> alarm;
 
   /// Rows recorded by a run of `steps` ticks (ticks 0, decimation, 2·decimation, …).
@@ -66,7 +67,8 @@ struct Trace {
   }
   void reserve(long long rows, int dof) {
     n = dof;
-    for (auto* v : {&q, &dq, &q_d, &q_n, &tracking_error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &tau_plant})
+    for (auto* v :
+         {&q, &dq, &q_d, &q_n, &tracking_error, &tau_cmd, &tau_applied, &tau_ftc, &zhat1, &fault_estimate, &tau_plant})
       v->reserve(size_t(rows * dof));
     t.reserve(size_t(rows));
     alarm.reserve(size_t(rows));
@@ -127,7 +129,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
   using V = Vec<T, N>;
   FaultyPlant<Model> true_plant(plant, detail::plant_faults(sc), sc.dt, sc.integrator);
   Definition1Monitor<T, N> monitor(sc.error_limit_deg, sc.torque_limit, sc.divergence_bound, sc.stop_on_violation,
-                                   sc.steps, true_plant.faults().onset());
+                                   sc.steps, true_plant.faults().onset(), n);
   controller.reset(sc.q0, sc.dq0);
   true_plant.reset(sc.q0, sc.dq0);
   const MechanicalState<T, N>& x = true_plant.state();
@@ -155,6 +157,7 @@ Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model&
       detail::push(trace->tau_applied, u.tau_applied);
       detail::push(trace->tau_ftc, u.tau_ftc);
       detail::push(trace->zhat1, u.zhat1);
+      detail::push(trace->fault_estimate, u.fault_estimate);
       trace->alarm.push_back(u.alarm ? 1 : 0);
     }
     const V& tau_plant = true_plant.advance(t, u.tau_applied);  // τ_p = sat(τ) + f_a + Δd
