@@ -287,6 +287,10 @@ class PDPlus:
         self.kp = [float(x) for x in kp]
         self.kv = [float(x) for x in kv]
 
+    def reference_stiffness(self, H, x):
+        """∂τ/∂q_d · x = K_p x."""
+        return [self.kp[i] * x[i] for i in range(len(x))]
+
     def compute(self, q, qd, r, rd, rdd):
         n = len(q)
         Hr = _matvec(inertia(self.kind, self.p, q), rdd)
@@ -306,6 +310,10 @@ class ComputedTorque:
         self.kp = [float(x) for x in kp]
         self.kv = [float(x) for x in kv]
         self.compensate_friction = bool(compensate_friction)
+
+    def reference_stiffness(self, H, x):
+        """∂τ/∂q_d · x = H K_p x."""
+        return _matvec(H, [self.kp[i] * x[i] for i in range(len(x))])
 
     def compute(self, q, qd, r, rd, rdd):
         n = len(q)
@@ -334,6 +342,10 @@ class GPIController:
         self._e = None
         self._v = None
         self._tau = None
+
+    def reference_stiffness(self, H, x):
+        """∂τ/∂q_d · x = H ωₙ² x (at once; its observer takes over a lasting shift)."""
+        return _matvec(H, [self.wn[i] ** 2 * x[i] for i in range(len(x))])
 
     def compute(self, q, qd, r, rd, rdd):
         n = len(q)
@@ -477,6 +489,9 @@ def simulate_reference(cfg):
         f_wn = [float(x) for x in ftc["omega_n"]]
         injection = ftc.get("injection", "reference")
         f_obs_in = ftc.get("observer_input", "ftc_output")
+        detection = ftc.get("detection", "zhat1")  # the detector's signal: zhat1 or fault_estimate
+        if detection not in ("zhat1", "fault_estimate"):
+            raise ValueError("unknown detection %r" % (detection,))
         threshold = ftc.get("threshold", float("inf"))  # a scalar or one value per channel
         if isinstance(threshold, (int, float)):
             threshold = [float(threshold)] * n
@@ -502,11 +517,13 @@ def simulate_reference(cfg):
             "tau_applied",
             "tau_ftc",
             "zhat1",
+            "fault_estimate",
             "alarm",
             "status",
         )
     }
     first_alarm = None
+    fhat_last = [0.0] * n  # f̂ of the last tick the observer ran (held like the torque otherwise)
     last_applied = [0.0] * n
     zeros = [0.0] * n
     last_ref = (list(zeros), list(zeros), list(zeros))
@@ -538,6 +555,7 @@ def simulate_reference(cfg):
         alarm = False
         tau_ftc = list(zeros)
         zhat1 = outer.z1() if ftc is not None else list(zeros)
+        fhat = list(fhat_last) if ftc is not None else list(zeros)
 
         if not _all_finite(qm, qdm, rq, rqd, rqdd):
             # step 1: hold last applied torque; observers untouched
@@ -576,8 +594,13 @@ def simulate_reference(cfg):
                 else:
                     u = _solve(Hq, [tau_app[i] - tau_n[i] for i in range(n)])
                 outer.update(u, e)
-                # step 9: detector on the zhat1 used in the law
-                alarm = any(abs(zhat1[i]) > threshold[i] for i in range(n))
+                # step 9: the fault estimate f̂ [N m] and the detector, on the zhat1 used in the law
+                Hz = _matvec(Hq, zhat1)
+                literal = injection == "reference" and f_obs_in == "ftc_output"
+                fhat = inner.reference_stiffness(Hq, Hz) if literal else Hz
+                fhat_last = list(fhat)
+                signal = zhat1 if detection == "zhat1" else fhat
+                alarm = any(abs(signal[i]) > threshold[i] for i in range(n))
                 if alarm and first_alarm is None:
                     first_alarm = t
 
@@ -593,6 +616,7 @@ def simulate_reference(cfg):
         out["tau_applied"].append(list(tau_app))
         out["tau_ftc"].append(list(tau_ftc))
         out["zhat1"].append(list(zhat1))
+        out["fault_estimate"].append(list(fhat))
         out["alarm"].append(bool(alarm))
         out["status"].append(status)
 

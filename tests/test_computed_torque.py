@@ -137,7 +137,7 @@ def test_constant_fault_on_the_arm_at_rest_solves_kp_e_equals_inverse_inertia_f(
 
 
 def test_ftc_around_computed_torque_removes_the_fault_and_alarms_after_it():
-    t_f, f = 4.0, 0.5
+    t_f, f = 4.0, 1.0  # above the pendulum's 0.79 N m threshold on |f̂| (K_p H: what ±1 on ẑ₁ stands for)
     sc = Scenario(nominal=ComputedTorque(), duration=10.0, actuator_fault=ActuatorFault(f, onset=t_f))
     ftc, alone = _run(sc), _run(sc.replace(ftc=None))
 

@@ -51,7 +51,14 @@ def default_runs():
 
 def test_default_scenario_is_the_papers_setup():
     sc = Scenario()
-    assert isinstance(sc.plant, gpiftc.Pendulum) and isinstance(sc.nominal, PdPlus) and sc.ftc == Ftc()
+    paper = Ftc(
+        observer=gpiftc.ObserverDesign.paper(),
+        injection="reference",
+        observer_input="ftc_output",
+        detection="zhat1",
+        threshold=1.0,
+    )  # §4.3, eqs. (12)–(13) read literally, §4.4's ±1 on ẑ₁
+    assert isinstance(sc.plant, gpiftc.Pendulum) and isinstance(sc.nominal, PdPlus) and sc.ftc == paper
     assert sc.disturbance is not None and sc.dt == 1e-4 and sc.duration == 20.0
     assert sc.design_model == sc.plant.without_friction()
 

@@ -36,7 +36,7 @@ def test_paper_default_is_the_papers_design():
     # the roots: a double pair of (-2 ± sqrt(3)) * 10 and -10
     roots = np.sort(ObserverDesign.paper().roots()[0].real)
     np.testing.assert_allclose(roots, np.sort([-10 * (2 + 3**0.5)] * 2 + [-10.0] + [-10 * (2 - 3**0.5)] * 2), rtol=1e-5)
-    assert gpiftc.Ftc().observer == ObserverDesign.paper()
+    assert gpiftc.Scenario().ftc.observer == ObserverDesign.paper()  # around PD+ (Ftc's None: the nominal's)
     assert gpiftc.GpiController().observer == ObserverDesign.paper()
 
 

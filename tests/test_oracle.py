@@ -71,6 +71,7 @@ def scenario_to_cfg(sc: gpiftc.Scenario) -> dict:
             "injection": f.injection,
             "observer_input": f.observer_input,
             "threshold": _vec(f.threshold, n),
+            "detection": f.detection,
         }
     a = sc.actuator_fault
     cfg["actuator_fault"] = (
@@ -116,10 +117,10 @@ def compare(sc: gpiftc.Scenario):
     assert rows == sc.steps, "the scenario was meant to stay finite"
     o = {
         k: np.asarray(out[k][:rows], dtype=float)
-        for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_ftc", "zhat1")
+        for k in ("t", "q", "qd", "q_d", "q_n", "error", "tau_cmd", "tau_applied", "tau_ftc", "zhat1", "fault_estimate")
     }
     finite = np.ones(rows, dtype=bool)
-    for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc", "zhat1"):
+    for k in ("q", "q_n", "tau_cmd", "tau_applied", "tau_ftc", "zhat1", "fault_estimate"):
         finite &= np.isfinite(getattr(res, k)).all(axis=1) & np.isfinite(o[k]).all(axis=1)
     last = rows if finite.all() else int(np.argmin(finite))
     assert last == rows, f"non-finite values from tick {last}"
@@ -131,6 +132,10 @@ def compare(sc: gpiftc.Scenario):
     np.testing.assert_allclose(res.tracking_error, o["error"], rtol=0, atol=ABS, err_msg="error")
     zscale = max(1.0, float(np.max(np.abs(o["zhat1"]))))
     np.testing.assert_allclose(res.zhat1, o["zhat1"], rtol=0, atol=REL * zscale, err_msg="zhat1")
+    fscale = max(1.0, float(np.max(np.abs(o["fault_estimate"]))))
+    np.testing.assert_allclose(
+        res.fault_estimate, o["fault_estimate"], rtol=0, atol=REL * fscale, err_msg="fault_estimate"
+    )
     np.testing.assert_array_equal(res.alarm, np.asarray(out["alarm"][:rows], dtype=bool))
     # the summary from the records
     s = res.summary

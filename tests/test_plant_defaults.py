@@ -92,3 +92,31 @@ def test_none_means_the_plants_default_everywhere():
     sc = Scenario(plant=PlanarArm(), trajectory=None, tau_max=None, limits=Limits(torque=None, error_deg=None))
     assert sc == Scenario(plant=PlanarArm())
     assert Scenario(trajectory=RestToRest()).limits == Limits(error_deg=2.0, torque=4.48)
+
+
+def test_a_sinusoid_per_joint_frequency_and_phase_is_its_closed_form():
+    """q_d,i = c_i + a_i sin(2π f_i t + φ_i) on each joint, with q̇_d, q̈_d its derivatives."""
+    tr = gpiftc.Sinusoid(amplitude=(0.3, 0.2), frequency=(0.2, 0.5), offset=(0.1, -0.1), phase=(0.0, 1.0))
+    t = np.linspace(0.0, 3.0, 301)
+    q, dq, ddq = tr.sample(t, 2)
+    for i, (a, f, c, ph) in enumerate(((0.3, 0.2, 0.1, 0.0), (0.2, 0.5, -0.1, 1.0))):
+        w = 2 * np.pi * f
+        np.testing.assert_allclose(q[:, i], c + a * np.sin(w * t + ph), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(dq[:, i], a * w * np.cos(w * t + ph), rtol=0, atol=1e-14)
+        np.testing.assert_allclose(ddq[:, i], -a * w * w * np.sin(w * t + ph), rtol=0, atol=1e-13)
+    # The scalar form is the same motion on every joint.
+    one = gpiftc.Sinusoid(amplitude=0.3, frequency=0.2, phase=0.5).sample(t, 2)
+    both = gpiftc.Sinusoid(amplitude=(0.3, 0.3), frequency=(0.2, 0.2), phase=(0.5, 0.5)).sample(t, 2)
+    for x, y in zip(one, both):
+        np.testing.assert_array_equal(x, y)
+    sc = gpiftc.Scenario(plant=gpiftc.PlanarArm(), trajectory=tr, duration=0.5)
+    assert gpiftc.simulate(sc, record=False).summary.bounded
+
+
+def test_a_sinusoid_refuses_bad_per_joint_values_by_index():
+    with pytest.raises(ValueError, match=r"trajectory\.frequency\[1\]"):
+        gpiftc.Sinusoid(frequency=(0.2, -1.0))
+    with pytest.raises(ValueError, match=r"trajectory\.phase\[0\]"):
+        gpiftc.Sinusoid(phase=(math.nan, 0.0))
+    with pytest.raises(ValueError, match="trajectory.frequency has 3 entries"):
+        gpiftc.Scenario(plant=gpiftc.PlanarArm(), trajectory=gpiftc.Sinusoid(frequency=(0.1, 0.2, 0.3)))

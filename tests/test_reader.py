@@ -61,6 +61,7 @@ def test_to_dataframe_columns_are_the_trace():
         "tau_plant",
         "tau_ftc",
         "zhat1",
+        "fault_estimate",
         "alarm",
     ]
     assert len(df) == len(r.t) == math.ceil(20000 / 7)
@@ -236,7 +237,7 @@ def test_result_plot_one_torque_axis_per_joint_with_its_limit():
     fig = r.plot()
     assert fig._suptitle.get_text() == "2-link planar arm, FTC around PD+"
     axes = fig.axes
-    assert len(axes) == 5  # error, torque per joint, ẑ₁ per joint
+    assert len(axes) == 5  # error, torque per joint, the detector's signal per joint (the arm's: f̂)
     for i, (limit, sat) in enumerate(((60.0, 50.0), (30.0, 20.0))):
         ax = axes[1 + i]
         assert f"joint {i + 1}" in ax.get_ylabel() and "[N·m]" in ax.get_ylabel()
@@ -248,7 +249,7 @@ def test_result_plot_one_torque_axis_per_joint_with_its_limit():
         assert {limit, -limit, sat, -sat} <= levels, levels
         plant = next(line for line in ax.get_lines() if line.get_label().startswith("τ the plant receives"))
         np.testing.assert_array_equal(plant.get_ydata(), r.tau_plant[:, i])
-    assert all("[rad/s²]" in ax.get_ylabel() for ax in axes[3:])
+    assert all(ax.get_ylabel().startswith("f̂") and "[N·m]" in ax.get_ylabel() for ax in axes[3:])
 
 
 def test_result_plot_plain_title_without_ftc():

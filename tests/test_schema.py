@@ -90,11 +90,12 @@ def test_fields_outside_the_nominal_loop_do_not_split_the_sharing():
 def test_python_defaults_are_the_kernels():
     assert gpiftc.PdPlus().kp == tuple(_core.PdPlusConfig().kp)
     assert gpiftc.PdPlus().kv == tuple(_core.PdPlusConfig().kv)
-    ftc, kernel = gpiftc.Ftc(), _core.FtcConfig()
+    ftc, kernel = gpiftc.Scenario().ftc, _core.FtcConfig()  # the paper's case: the Ftc's None fields filled
     for name in ("zeta", "omega_n", "threshold"):
         assert getattr(ftc, name) == tuple(getattr(kernel, name)), name
-    for name in ("discretization", "injection"):
+    for name in ("discretization", "injection", "detection"):
         assert getattr(ftc, name) == getattr(kernel, name).name, name
+    assert ftc.observer.lambdas == tuple(tuple(ch) for ch in kernel.lambdas)
     assert kernel.observer_input == _core.ObserverInput.law_output and ftc.observer_input == "ftc_output"
     for name in ("prefilter_order", "prefilter_cutoff", "prefilter_damping"):
         assert getattr(ftc, name) == getattr(kernel, name), name

@@ -331,7 +331,7 @@ def test_controller_status_bits_have_names():
 # ----------------------------------------------------------------------------- trace budget
 def _trace_bytes(sc):
     rows = -(-sc.steps // sc.decimation)
-    return rows * ((9 * sc.plant.dof + 1) * 8 + 1)
+    return rows * ((11 * sc.plant.dof + 1) * 8 + 1)  # t, 11 per-joint signals, the alarm byte
 
 
 def test_a_trace_that_would_not_fit_is_refused_before_anything_is_allocated():

@@ -108,6 +108,7 @@ def test_public_signatures_are_annotated(function):
         (gpiftc.Ftc, "injection", ("reference", "torque")),
         (gpiftc.Ftc, "observer_input", ("ftc_output", "applied_torque")),
         (gpiftc.Ftc, "discretization", ("zoh", "euler")),
+        (gpiftc.Ftc, "detection", ("zhat1", "fault_estimate")),
         (gpiftc.GpiController, "observer_input", ("commanded", "applied")),
         (gpiftc.ActuatorFault, "shape", ("step", "ramp", "sinusoid")),
     ],
@@ -119,6 +120,9 @@ def test_the_string_choices_are_typed_as_the_values_the_field_accepts(cls, field
     import gpiftc.config
 
     hint = typing.get_type_hints(cls, vars(gpiftc.config))[field]
+    if typing.get_origin(hint) is typing.Union:  # Optional[Literal[...]]: None is the nominal's or plant's default
+        hint, none = typing.get_args(hint)
+        assert none is type(None)
     assert typing.get_origin(hint) is typing.Literal
     assert set(typing.get_args(hint)) == set(choices)
     for choice in choices:

@@ -8,6 +8,7 @@ conservation of the free robot."""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -117,17 +118,30 @@ def test_a_free_robot_conserves_energy_under_rk4(panda_path):
     assert drift <= 1e-6 * kinetic, (drift, kinetic)
 
 
-def test_the_panda_runs_with_and_without_ftc(panda_path):
+@pytest.mark.parametrize("nominal", [gpiftc.PdPlus(), gpiftc.ComputedTorque()], ids=["pd_plus", "computed_torque"])
+def test_the_ftc_on_the_panda_halves_the_error_and_alarms_after_the_fault(panda_path, nominal):
+    """A 5 N m step on joint 4 at t_f = 1 s, with the Panda's defaults (detection on |f̂| above 5 %
+    of the effort limits: 4.35 N m on joint 4): the FTC at least halves the post-fault error of
+    the nominal loop alone, alarms after t_f and not before, and f̂ settles on the fault."""
     plant = gpiftc.Urdf(panda_path, joints=PANDA_ARM)
     fault = gpiftc.ActuatorFault(magnitude=(0, 0, 0, 5.0, 0, 0, 0), onset=1.0)
-    base = gpiftc.Scenario(plant=plant, duration=2.0, actuator_fault=fault)
-    with_ftc = gpiftc.simulate(base)
+    base = gpiftc.Scenario(plant=plant, nominal=nominal, duration=2.0, actuator_fault=fault)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no stability warning with the defaults
+        with_ftc = gpiftc.simulate(base)
     without = gpiftc.simulate(base.replace(ftc=None))
     assert with_ftc.summary.bounded and without.summary.bounded
     after = with_ftc.t >= 1.0
     e_ftc = np.abs(with_ftc.tracking_error[after]).max()
     e_nom = np.abs(without.tracking_error[after]).max()
     assert e_ftc <= 0.5 * e_nom, (e_ftc, e_nom)
+    s = with_ftc.summary
+    assert s.first_alarm_time is not None and 1.0 <= s.first_alarm_time < 1.5 and not s.false_alarm
+    assert not with_ftc.alarm[with_ftc.t < 1.0].any()
+    assert s.max_fault_estimate_before_onset < base.ftc.threshold[3]
+    assert s.fault_estimate[3] == pytest.approx(5.0, rel=0.05)
+    healthy = gpiftc.simulate(base.replace(actuator_fault=None), record=False).summary
+    assert healthy.first_alarm_time is None
     controller = gpiftc.Controller(base)
     assert controller.dof == 7
 

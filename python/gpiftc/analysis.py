@@ -452,6 +452,7 @@ def _loop_matrix(
     gpi = isinstance(nominal, GpiController)
     if not isinstance(nominal, (PdPlus, GpiController, ComputedTorque)):
         raise ValueError(f"nominal must be PdPlus, GpiController or ComputedTorque, got {nominal!r}")
+    ftc = ftc.around(nominal) if ftc is not None else None  # its fields left at None: the nominal's
     loop = _Loop(n)
     loop.add("x", 2 * n)
     if gpi:

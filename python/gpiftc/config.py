@@ -12,6 +12,7 @@ import dataclasses
 import functools
 import math
 import os
+import types
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
@@ -27,6 +28,7 @@ Integrator = Literal["rk4", "semi_implicit_euler"]
 Discretization = Literal["zoh", "euler"]
 NominalObserverInput = Literal["commanded", "applied"]
 Injection = Literal["reference", "torque"]
+Detection = Literal["zhat1", "fault_estimate"]
 FtcObserverInput = Literal["ftc_output", "applied_torque"]
 FaultShape = Literal["step", "ramp", "sinusoid"]
 #: (q_d, q̇_d, q̈_d), each (steps, n).
@@ -210,6 +212,26 @@ class PlantDefaults:
     torque_limit: Tuple[float, ...]  # Definition 1: max |τ| per joint [N m]
     error_deg: float  # Definition 1: max |q − q_d| [°]
     trajectory: Union["Sinusoid", "RestToRest", "Constant"]  # q_d(t)
+    # The FTC detector: its signal under eqs. (12)–(13) read literally, 'zhat1' (§4.4, ±1) or
+    # 'fault_estimate' (f̂ [N m]); under any other reading ẑ₁ has other units, and it is f̂. The
+    # threshold on |f̂| per joint [N m].
+    detection: str
+    fault_threshold: Tuple[float, ...]
+
+
+#: The arm and a URDF robot alarm when |f̂| exceeds this share of the joint's default torque
+#: limit (its actuator's rating), or this many N m on a joint with no limit. Our choice: the
+#: paper's ±1 on ẑ₁ stands for K_p H = 0.79 N m on the pendulum, 18 % of its 4.48 N m motor; 5 %
+#: keeps a fault of a few percent of a robot joint's rating detectable (5 N m on the Panda's
+#: 87 N m elbow: 4.35 N m).
+DETECTION_SHARE = 0.05
+DETECTION_FALLBACK_NM = 1.0
+_ZHAT1_THRESHOLD = (_default(_core.FtcConfig, "threshold"),)  # §4.4: ±1 on ẑ₁
+
+
+def _detection_threshold(torque_limit: Sequence[float]) -> Tuple[float, ...]:
+    """The default threshold on |f̂| [N m] for joints with these Definition 1 torque limits."""
+    return tuple(DETECTION_SHARE * t if math.isfinite(t) else DETECTION_FALLBACK_NM for t in torque_limit)
 
 
 @dataclass(frozen=True)
@@ -241,7 +263,14 @@ class Pendulum:
         """§4.4: the actuator saturates at 4.48 N m, which is also the Definition 1 torque limit,
         and the error margin is 2°. The reference (π/2 rad at 0.2 Hz, ``Sinusoid()``) is our
         choice where the paper is silent."""
-        return PlantDefaults(tau_max=(4.48,), torque_limit=(4.48,), error_deg=2.0, trajectory=Sinusoid())
+        return PlantDefaults(
+            tau_max=(4.48,),
+            torque_limit=(4.48,),
+            error_deg=2.0,
+            trajectory=Sinusoid(),
+            detection="zhat1",
+            fault_threshold=(_default(_core.PdPlusConfig, "kp") * cls().inertia,),  # what ±1 on ẑ₁ stands for
+        )
 
     @property
     def inertia(self) -> float:
@@ -297,11 +326,14 @@ class PlanarArm:
         m2 lc2 g ≈ 8.6 N m at the shoulder and 0.46 N m at the elbow. The error margin is the
         pendulum's 2°: with the same K_p = 100, PD+ turns a constant torque f into an error of
         f/K_p on any plant, so 2° means the same 3.5 N m of uncompensated torque."""
+        rating = (150.0, 15.0)
         return PlantDefaults(
-            tau_max=(150.0, 15.0),
-            torque_limit=(150.0, 15.0),
+            tau_max=rating,
+            torque_limit=rating,
             error_deg=2.0,
             trajectory=Sinusoid(amplitude=(math.pi / 4, math.pi / 4), frequency=0.2),
+            detection="fault_estimate",
+            fault_threshold=_detection_threshold(rating),
         )
 
     def __post_init__(self) -> None:
@@ -451,7 +483,14 @@ class Urdf:
                 offset.append(0.0)
                 amplitude.append(0.5)
         trajectory = Sinusoid(amplitude=tuple(amplitude), frequency=0.2, offset=tuple(offset))
-        return PlantDefaults(tau_max=effort, torque_limit=effort, error_deg=2.0, trajectory=trajectory)
+        return PlantDefaults(
+            tau_max=effort,
+            torque_limit=effort,
+            error_deg=2.0,
+            trajectory=trajectory,
+            detection="fault_estimate",
+            fault_threshold=_detection_threshold(effort),
+        )
 
 
 class _FrozenMap(Mapping):
@@ -632,6 +671,17 @@ def _named(where: str, build: Callable[[], ObserverDesign]) -> ObserverDesign:
 
 
 # ----------------------------------------------------------------------------- controllers
+#: The Ftc fields a nominal controller fills when they are left at None (its ``ftc_defaults``):
+#: eq. (12)–(13) read literally with the §4.3 observer (PD+, GPI), and the ADRC arrangement
+#: (computed torque: torque injection, the applied torque in the observer, a 100 rad/s observer).
+_PAPER_FTC = types.MappingProxyType(
+    {"injection": "reference", "observer_input": "ftc_output", "observer": ObserverDesign.paper()}
+)
+_ADRC_FTC = types.MappingProxyType(
+    {"injection": "torque", "observer_input": "applied_torque", "observer": ObserverDesign.bandwidth(100.0, order=3)}
+)
+
+
 @dataclass(frozen=True)
 class PdPlus:
     """PD+ nominal controller, eqs. (20)–(21). K_p, K_v from §4.4."""
@@ -640,6 +690,7 @@ class PdPlus:
     kv: VectorLike = _default(_core.PdPlusConfig, "kv")
     kind = "pd_plus"
     label = "nominal"  # the name its messages give its fields by
+    ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kp", _vector("nominal.kp", self.kp, _positive))
@@ -657,6 +708,7 @@ class GpiController:
     observer_input: NominalObserverInput = _default(_core.GpiConfig, "observer_input", _OBSERVER_INPUTS["nominal"])
     kind = "gpi"
     label = "nominal"  # the name its messages give its fields by
+    ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "zeta", _vector("nominal.zeta", self.zeta, _positive))
@@ -679,6 +731,15 @@ class ComputedTorque:
     compensate_friction: bool = _default(_core.ComputedTorqueConfig, "compensate_friction")
     kind = "computed_torque"
     label = "computed_torque"  # the name its messages give its fields by, as the kernel's
+    # The Ftc fields left at None around it. Eq. (12) read literally does not carry over: a
+    # reference shift δ becomes the torque H(q) K_p δ, so τ_FTC = H w in the reference acts K_p H
+    # times (3600 H) harder than the FTC law and its observer assume, and the sampled loop is
+    # unstable at 10 kHz on a robot joint (H ≈ 1 kg m²). Around computed torque the FTC adds
+    # τ_FTC to the torque, its observer is told the torque that drove the error dynamics
+    # (H⁻¹(τ_applied − τ_n): the inner loop's own reaction included), and it is fast enough to
+    # follow a step (all five roots at −100 rad/s, p = 3; the paper's slowest root, −2.68 rad/s,
+    # leaves the fault to computed torque for seconds).
+    ftc_defaults = _ADRC_FTC
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kp", _vector(f"{self.label}.kp", self.kp, _positive))
@@ -697,18 +758,29 @@ Nominal = Union[PdPlus, GpiController, ComputedTorque]
 class Ftc:
     """The outer FTC loop, eq. (13): a GPI observer-based controller on e = q − q_n.
 
-    injection: 'reference' (eq. 12, τ_FTC added to the inner loop's reference; default) or 'torque'.
-    observer_input: 'ftc_output' (eq. 13 read literally, H⁻¹τ_FTC; default) or 'applied_torque'
+    injection: 'reference' (eq. 12, τ_FTC added to the inner loop's reference) or 'torque'.
+    observer_input: 'ftc_output' (eq. 13 read literally, H⁻¹τ_FTC) or 'applied_torque'
     (H⁻¹(τ_applied − τ_n), the input of the error dynamics).
+    Left at None, ``observer``, ``injection`` and ``observer_input`` are the nominal controller's
+    ``ftc_defaults``: around PD+ and GPI the paper's (§4.3 observer, eqs. 12–13 literally), around
+    computed torque torque injection, the applied torque and all observer roots at −100 rad/s.
+
+    detection: what the detector compares with ``threshold``: 'zhat1', the observer's ẑ₁ (§4.4:
+    ±1 on the pendulum), or 'fault_estimate', f̂ in N m per joint (``Result.fault_estimate``).
+    Left at None, both are the plant's defaults (``PlantDefaults``): the pendulum keeps the
+    paper's ±1 on ẑ₁ under the paper's reading (otherwise |f̂| > K_p H = 0.79 N m, what ±1 stands
+    for); the arm and URDF robots detect on |f̂| above 5 % of each joint's torque limit. A
+    threshold left at None is the default of the detection's signal: 1 on ẑ₁, the plant's on f̂.
     """
 
     zeta: VectorLike = _default(_core.FtcConfig, "zeta")
     omega_n: VectorLike = _default(_core.FtcConfig, "omega_n")
-    observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
+    observer: Optional[ObserverDesign] = None  # None: the nominal controller's (ftc_defaults)
     discretization: Discretization = _default(_core.FtcConfig, "discretization")
-    injection: Injection = _default(_core.FtcConfig, "injection")
-    observer_input: FtcObserverInput = _default(_core.FtcConfig, "observer_input", _OBSERVER_INPUTS["ftc"])
-    threshold: VectorLike = _default(_core.FtcConfig, "threshold")
+    injection: Optional[Injection] = None  # None: the nominal controller's (ftc_defaults)
+    observer_input: Optional[FtcObserverInput] = None  # None: the nominal controller's (ftc_defaults)
+    detection: Optional[Detection] = None  # None: the plant's default (PlantDefaults.detection)
+    threshold: Optional[VectorLike] = None  # None: the plant's default for that detection
     prefilter_order: int = _default(_core.FtcConfig, "prefilter_order")  # low-pass on e: 0 (none), 1 or 2
     prefilter_cutoff: float = _default(_core.FtcConfig, "prefilter_cutoff")  # ω_c [rad/s]
     prefilter_damping: float = _default(_core.FtcConfig, "prefilter_damping")  # ζ of the 2nd-order prefilter
@@ -719,11 +791,23 @@ class Ftc:
         object.__setattr__(self, "prefilter_damping", _positive("ftc.prefilter_damping", self.prefilter_damping))
         object.__setattr__(self, "zeta", _vector("ftc.zeta", self.zeta, _positive))
         object.__setattr__(self, "omega_n", _vector("ftc.omega_n", self.omega_n, _positive))
-        object.__setattr__(self, "observer", _observer(self.observer, "ftc.observer"))
-        object.__setattr__(self, "threshold", _vector("ftc.threshold", self.threshold, _positive))
+        if self.observer is not None:
+            object.__setattr__(self, "observer", _observer(self.observer, "ftc.observer"))
+        if self.threshold is not None:
+            object.__setattr__(self, "threshold", _vector("ftc.threshold", self.threshold, _positive))
+        if self.detection is not None:
+            _choice("ftc.detection", self.detection, ("zhat1", "fault_estimate"))
         _choice("ftc.discretization", self.discretization, ("zoh", "euler"))
-        _choice("ftc.injection", self.injection, ("reference", "torque"))
-        _choice("ftc.observer_input", self.observer_input, ("ftc_output", "applied_torque"))
+        if self.injection is not None:
+            _choice("ftc.injection", self.injection, ("reference", "torque"))
+        if self.observer_input is not None:
+            _choice("ftc.observer_input", self.observer_input, ("ftc_output", "applied_torque"))
+
+    def around(self, nominal: "Nominal") -> "Ftc":
+        """This loop with its fields left at None that depend on the nominal controller
+        (observer, injection, observer_input) taken from ``nominal.ftc_defaults``."""
+        missing = {k: v for k, v in nominal.ftc_defaults.items() if getattr(self, k) is None}
+        return dataclasses.replace(self, **missing) if missing else self
 
 
 # ----------------------------------------------------------------------------- faults
@@ -790,26 +874,27 @@ class Disturbance:
 # ----------------------------------------------------------------------------- trajectories
 @dataclass(frozen=True)
 class Sinusoid:
-    """q_d(t) = offset + amplitude sin(2π f t + phase) [rad]."""
+    """q_d,i(t) = offset_i + amplitude_i sin(2π f_i t + phase_i) [rad] on joint i. Each field is
+    one value for every joint or one per joint (frequency [Hz] positive, phase [rad])."""
 
     amplitude: VectorLike = math.pi / 2
-    frequency: float = 0.2
+    frequency: VectorLike = 0.2
     offset: VectorLike = 0.0
-    phase: float = 0.0
+    phase: VectorLike = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude))
         object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset))
-        object.__setattr__(self, "frequency", _positive("trajectory.frequency", self.frequency))
-        object.__setattr__(self, "phase", _finite("trajectory.phase", self.phase))
-        w = 2 * math.pi * self.frequency
+        object.__setattr__(self, "frequency", _vector("trajectory.frequency", self.frequency, _positive))
+        object.__setattr__(self, "phase", _vector("trajectory.phase", self.phase))
+        w = 2 * math.pi * max(self.frequency)  # the joint counts are checked by the Scenario
         _check_peak("trajectory.amplitude", self.amplitude, w * w)
 
     def sample(self, t: np.ndarray, n: int) -> Reference:
-        a = np.broadcast_to(np.asarray(self.amplitude), (n,))
-        c = np.broadcast_to(np.asarray(self.offset), (n,))
-        w = 2 * math.pi * self.frequency
-        s, co = np.sin(w * t + self.phase)[:, None], np.cos(w * t + self.phase)[:, None]
+        a, c = (np.broadcast_to(np.asarray(v), (n,)) for v in (self.amplitude, self.offset))
+        w = 2 * math.pi * np.broadcast_to(np.asarray(self.frequency), (n,))
+        phase = np.asarray(t)[:, None] * w + np.broadcast_to(np.asarray(self.phase), (n,))
+        s, co = np.sin(phase), np.cos(phase)
         return c + a * s, a * w * co, -a * w * w * s
 
 
@@ -1068,6 +1153,19 @@ class Scenario:
                     torque=limits.torque if limits.torque is not None else d.torque_limit,
                 ),
             )
+        ftc = self.ftc
+        if ftc is not None and (ftc.detection is None or ftc.threshold is None or ftc.around(self.nominal) is not ftc):
+            given["ftc"] = ftc
+            filled = ftc.around(self.nominal)
+            literal = filled.injection == "reference" and filled.observer_input == "ftc_output"
+            detection = filled.detection
+            if detection is None:
+                detection = d.detection if literal else "fault_estimate"
+            threshold = filled.threshold
+            if threshold is None:
+                threshold = _ZHAT1_THRESHOLD if detection == "zhat1" else d.fault_threshold
+            filled = dataclasses.replace(filled, detection=detection, threshold=threshold)
+            object.__setattr__(self, "ftc", filled)
         object.__setattr__(self, "_plant_defaulted", given)
 
     def _vectors(self) -> Iterator[Tuple[str, Any]]:
@@ -1082,7 +1180,7 @@ class Scenario:
             ("actuator_fault", self.actuator_fault, ("magnitude",)),
             ("sensor_fault", self.sensor_fault, ("bias", "drift")),
             ("disturbance", self.disturbance, ("offset", "amplitude")),
-            ("trajectory", self.trajectory, ("amplitude", "offset", "start", "goal", "value")),
+            ("trajectory", self.trajectory, ("amplitude", "frequency", "offset", "phase", "start", "goal", "value")),
         ):
             for a in attrs:
                 if obj is not None and hasattr(obj, a):
@@ -1277,10 +1375,16 @@ def _nominal_controller_config(nominal: Nominal) -> "_core.NominalControllerConf
 
 def _ftc_config(ftc: Optional[Ftc]) -> "_core.FtcConfig":
     source = ftc if ftc is not None else Ftc()
+    kernel = _core.FtcConfig()  # a disabled loop's (an unfilled Ftc's) fields: the kernel's defaults
     return _fill(
-        _core.FtcConfig(),
+        kernel,
         source,
         enabled=ftc is not None,
-        lambdas=source.observer.lambdas,
-        observer_input=_OBSERVER_INPUTS["ftc"][source.observer_input],
+        lambdas=source.observer.lambdas if source.observer is not None else kernel.lambdas,
+        observer_input=_OBSERVER_INPUTS["ftc"][source.observer_input]
+        if source.observer_input is not None
+        else kernel.observer_input.name,
+        injection=source.injection if source.injection is not None else kernel.injection.name,
+        detection=source.detection if source.detection is not None else kernel.detection.name,
+        threshold=source.threshold if source.threshold is not None else kernel.threshold,
     )

@@ -41,8 +41,8 @@ class Controller:
     def step(
         self, q: VectorLike, dq: VectorLike, q_d: VectorLike, dq_d: VectorLike, ddq_d: VectorLike
     ) -> Dict[str, Any]:
-        """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, alarm,
-        status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
+        """One tick: dict with tau (apply this), tau_commanded, tau_ftc, q_nominal, zhat1, fault_estimate
+        (f̂ [N m]), alarm, status (bits) and flags (the names of the bits set, e.g. ('saturated',))."""
         out = self._c.step(
             np.atleast_1d(q), np.atleast_1d(dq), np.atleast_1d(q_d), np.atleast_1d(dq_d), np.atleast_1d(ddq_d)
         )

@@ -42,7 +42,9 @@ _OPTIONS = {
     "injection": {"reference": "GPIFTC_INJECT_REFERENCE", "torque": "GPIFTC_INJECT_TORQUE"},
     "observer_input": {"ftc_output": "GPIFTC_OBSERVER_FTC_OUTPUT", "applied_torque": "GPIFTC_OBSERVER_APPLIED_TORQUE"},
     "discretization": {"zoh": "GPIFTC_ZOH", "euler": "GPIFTC_EULER"},
+    "detection": {"zhat1": "GPIFTC_DETECT_ZHAT1", "fault_estimate": "GPIFTC_DETECT_FAULT_ESTIMATE"},
 }
+_DETECTION_SIGNAL = {"zhat1": "|zhat1|", "fault_estimate": "|f_hat| [N m]"}
 
 
 def controller_type(scenario: Scenario, scalar: Scalar = "float") -> str:
@@ -85,7 +87,7 @@ def config_values(scenario: Scenario) -> dict:
             f"'pd_plus', got {scenario.nominal.kind!r}"
         )
     n = scenario.plant.dof
-    ftc = scenario.ftc if scenario.ftc is not None else Ftc()
+    ftc = scenario.ftc if scenario.ftc is not None else scenario.replace(ftc=Ftc()).ftc  # filled, disabled
     lambdas = [list(ch) for ch in ftc.observer.lambdas]
     lambdas = lambdas * n if len(lambdas) == 1 else lambdas
     order = len(lambdas[0]) - 2
@@ -110,6 +112,7 @@ def config_values(scenario: Scenario) -> dict:
         "zeta": _per_joint(ftc.zeta, n),
         "omega_n": _per_joint(ftc.omega_n, n),
         "threshold": _per_joint(ftc.threshold, n),
+        "detection": ftc.detection,
         "tau_max": _per_joint(scenario.tau_max, n),
         "dt": scenario.dt,
         "integrator": scenario.integrator,
@@ -145,12 +148,13 @@ def export_header(
         f".model = {_array(v['model'])},  /* nominal model alpha_0: {', '.join(names)} */",
         f".kp = {_array(v['kp'])}, .kv = {_array(v['kv'])},  /* PD+, eqs. (20)-(21) */",
         f".zeta = {_array(v['zeta'])}, .omega_n = {_array(v['omega_n'])},  /* FTC law, eq. (13) */",
-        f".threshold = {_array(v['threshold'])},  /* detector on |zhat1| */",
+        f".threshold = {_array(v['threshold'])},  /* detector on {_DETECTION_SIGNAL[v['detection']]} */",
         f".tau_max = {_array(v['tau_max'])},  /* saturation [N m] */",
         f".dt = {_c_number(v['dt'])},  /* [s] */",
         f".integrator = {_OPTIONS['integrator'][v['integrator']]},",
         f".injection = {_OPTIONS['injection'][v['injection']]},",
         f".observer_input = {_OPTIONS['observer_input'][v['observer_input']]},",
+        f".detection = {_OPTIONS['detection'][v['detection']]},",
         f".ftc_enabled = {int(v['ftc_enabled'])},",
         f".order = {v['order']},  /* observer order p */",
         f".lambdas = {_array(v['lambdas'])},  /* lambda_{{p+1}} ... lambda_0 per joint, eq. (4) */",

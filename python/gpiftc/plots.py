@@ -23,6 +23,7 @@ if TYPE_CHECKING:
 # ẑ₁ is the observer's estimate of z₁ in the error dynamics it models, ë = u + z₁ (eq. 13): with
 # e in rad and u = H⁻¹τ in rad/s², ẑ₁ (and the detection threshold) are in rad/s².
 ZHAT_UNIT = "rad/s²"
+FAULT_ESTIMATE_LEGEND = "f̂, the torque ẑ₁ stands for"
 _OBSERVER_MODEL = {"ftc_output": "ë = H⁻¹τ_FTC + z₁", "applied_torque": "ë = H⁻¹(τ − τ_n) + z₁"}
 _PLANT_NAMES = {"pendulum": "pendulum", "planar_arm": "2-link planar arm"}
 _NOMINAL_NAMES = {"pd_plus": "PD+", "gpi": "GPI controller", "computed_torque": "computed torque"}
@@ -98,7 +99,8 @@ def zhat_legend(scenario: "Scenario") -> str:
 def plot_result(result: "Result", path: Optional[str] = None, title: Optional[str] = None) -> "Figure":
     """Stacked panels: the tracking error of every joint [°] with the error limit; per joint, the
     commanded torque and the torque the plant receives (sat(τ) + f_a + Δd) with that joint's limit
-    [N·m]; with FTC, per joint, ẑ₁ [rad/s²] with that joint's threshold. The fault onset and the
+    [N·m]; with FTC, per joint, the detector's signal (ẑ₁ [rad/s²] or the fault estimate f̂ [N·m],
+    Ftc.detection) with that joint's threshold. The fault onset and the
     first alarm are marked on every panel."""
     plt = _pyplot()
     sc, s = result.scenario, result.summary
@@ -126,12 +128,14 @@ def plot_result(result: "Result", path: Optional[str] = None, title: Optional[st
             _pm_lines(ax, sat, f"±{sat:g} N·m saturation", color="gray", ls="-.", lw=0.8)
         ax.set_ylabel(f"torque{joint(i)} [N·m]")
     if sc.ftc is not None:
+        on_zhat = sc.ftc.detection == "zhat1"
+        signal, unit = (result.zhat1, ZHAT_UNIT) if on_zhat else (result.fault_estimate, "N·m")
         for i in range(n):
             ax = axes[1 + n + i]
-            ax.plot(result.t, result.zhat1[:, i], lw=1, label=zhat_legend(sc))
+            ax.plot(result.t, signal[:, i], lw=1, label=zhat_legend(sc) if on_zhat else FAULT_ESTIMATE_LEGEND)
             th = _joint(sc.ftc.threshold, i)
-            _pm_lines(ax, th, f"threshold ±{th:g} {ZHAT_UNIT}", color="tab:red", ls="--", lw=0.8)
-            ax.set_ylabel(f"ẑ₁{joint(i)} [{ZHAT_UNIT}]")
+            _pm_lines(ax, th, f"threshold ±{th:g} {unit}", color="tab:red", ls="--", lw=0.8)
+            ax.set_ylabel(f"{'ẑ₁' if on_zhat else 'f̂'}{joint(i)} [{unit}]")
     for k, ax in enumerate(axes):
         _time_marks(ax, s.fault_onset, s.first_alarm_time if sc.ftc is not None else None, label=k == 0)
         ax.grid(alpha=0.3)
@@ -296,7 +300,7 @@ _COLUMN_UNITS = {
     "nominal.omega_n": ("GPI controller ωₙ", "rad/s"),
     "ftc.zeta": ("FTC ζ", ""),
     "ftc.omega_n": ("FTC ωₙ", "rad/s"),
-    "ftc.threshold": ("detection threshold", ZHAT_UNIT),
+    "ftc.threshold": ("detection threshold", f"{ZHAT_UNIT} (ẑ₁) or N·m (f̂)"),
     "ftc.observer.order": ("FTC observer order p", ""),
     "ftc.observer.bandwidth": ("FTC observer bandwidth ω_o", "rad/s"),
     "nominal.observer.order": ("GPI observer order p", ""),

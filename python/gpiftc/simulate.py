@@ -45,6 +45,12 @@ class Summary:
     stopped_early: bool
     non_finite_ticks: int  # ticks held: NaN/inf measurement, torque or controller state
     implausible_ticks: int  # ticks held: a measurement beyond Scenario.plausibility
+    # The FTC loop's fault estimate f̂ [N m] (Result.fault_estimate): max |f̂| over the joints before
+    # the fault onset (the whole run without a fault) and from it on (0 without FTC; None if the
+    # nominal controller cannot tell f̂), and f̂ per joint at the last tick.
+    max_fault_estimate_before_onset: Optional[float]
+    max_fault_estimate_after_onset: Optional[float]
+    fault_estimate: Tuple[float, ...]
 
     @property
     def stable(self) -> bool:
@@ -77,6 +83,7 @@ _TRACE = (
     "tau_plant",
     "tau_ftc",
     "zhat1",
+    "fault_estimate",
     "alarm",
 )
 _RENAMED = {"qd": "dq", "error": "tracking_error"}  # old Result attribute → new, deprecated for one release
@@ -87,7 +94,8 @@ class Result:
 
     Arrays: t (k,) [s], and (k, n) for q, q_d, q_n, tracking_error (q − q_d) [rad], dq [rad/s], tau_cmd
     (commanded), tau_applied (after saturation), tau_plant (what the plant receives:
-    sat(τ) + f_a + Δd), tau_ftc [N·m], zhat1 [rad/s²]; alarm (k,) bool.
+    sat(τ) + f_a + Δd), tau_ftc [N·m], zhat1 [rad/s²], fault_estimate (f̂, the torque on each joint
+    that ẑ₁ stands for, gpiftc/ftc.hpp) [N·m]; alarm (k,) bool.
     """
 
     def __init__(self, scenario: Scenario, raw: dict) -> None:

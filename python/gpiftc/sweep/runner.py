@@ -44,6 +44,8 @@ _SUMMARY_FIELDS = [
     ("stopped_early", "?"),
     ("non_finite_ticks", "i8"),
     ("implausible_ticks", "i8"),
+    ("max_fault_estimate_before_onset", "f8"),  # [N m], the detector's margin before t_f
+    ("max_fault_estimate_after_onset", "f8"),
 ]
 _VIOLATIONS = np.array(["", "error", "torque", "divergence"])
 
