@@ -364,7 +364,9 @@ def test_the_trace_estimate_is_the_trace_size():
             "tau_cmd",
             "tau_applied",
             "tau_ftc",
+            "tau_plant",
             "zhat1",
+            "fault_estimate",
             "alarm",
         )
     )

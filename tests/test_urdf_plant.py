@@ -63,6 +63,7 @@ def _arm_scenario(plant, **kw):
         limits=gpiftc.Limits(error_deg=2.0, torque=(150.0, 15.0)),
         duration=4.0,
         actuator_fault=gpiftc.ActuatorFault(magnitude=(2.0, 0.5), onset=2.0),
+        ftc=gpiftc.Ftc(threshold=(1.0, 0.3)),  # the same detector (the file's effort limits are not the arm's)
         **kw,
     )
 

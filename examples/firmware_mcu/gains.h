@@ -20,6 +20,7 @@ static const gpiftc_pendulum_f32_config gpiftc_config = {
     .integrator = GPIFTC_RK4,
     .injection = GPIFTC_INJECT_REFERENCE,
     .observer_input = GPIFTC_OBSERVER_FTC_OUTPUT,
+    .detection = GPIFTC_DETECT_ZHAT1,
     .ftc_enabled = 1,
     .order = 3,  /* observer order p */
     .lambdas = {{90.0, 2600.0, 26000.0, 90000.0, 100000.0}},  /* lambda_{p+1} ... lambda_0 per joint, eq. (4) */

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -224,6 +224,51 @@ class Injection:
         ...
     @typing.overload
     def __ne__(self, other: Injection) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Detection:
+    """
+    Members:
+    
+      zhat1
+    
+      fault_estimate
+    """
+    __members__: typing.ClassVar[dict[str, Detection]]
+    fault_estimate: typing.ClassVar[Detection]
+    zhat1: typing.ClassVar[Detection]
+    @typing.overload
+    def __eq__(self, other: Detection) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Detection) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
@@ -542,7 +587,8 @@ class FtcConfig:
     """
     The outer FTC loop, eq. (13).
     """
-    fields: typing.ClassVar[tuple] = ('enabled', 'zeta', 'omega_n', 'lambdas', 'discretization', 'injection', 'observer_input', 'threshold', 'prefilter_order', 'prefilter_cutoff', 'prefilter_damping')
+    fields: typing.ClassVar[tuple] = ('enabled', 'zeta', 'omega_n', 'lambdas', 'discretization', 'injection', 'observer_input', 'detection', 'threshold', 'prefilter_order', 'prefilter_cutoff', 'prefilter_damping')
+    detection: Detection
     discretization: Discretization
     injection: Injection
     observer_input: ObserverInput
@@ -969,4 +1015,4 @@ def simulate_batch(configs: collections.abc.Sequence[RunConfig], references: lis
     Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of (q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', 'shared_discretizations', 'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.
     """
 STEP_STATUS: dict = {'non_finite_input': 1, 'diverged': 2, 'saturated': 4, 'invalid_controller': 8, 'non_finite_state': 16, 'implausible_measurement': 32}
-SUMMARY_FIELDS: tuple = ('steps_run', 'stopped_early', 'first_violation', 'first_violation_time', 'max_tau_commanded', 'max_tau_applied', 'max_error_deg', 'max_nominal_error_deg', 'bounded', 'diverged_time', 'error_ok', 'torque_ok', 'tolerant', 'first_alarm_time', 'fault_onset', 'alarm_latency', 'false_alarm', 'non_finite_ticks', 'implausible_ticks')
+SUMMARY_FIELDS: tuple = ('steps_run', 'stopped_early', 'first_violation', 'first_violation_time', 'max_tau_commanded', 'max_tau_applied', 'max_error_deg', 'max_nominal_error_deg', 'bounded', 'diverged_time', 'error_ok', 'torque_ok', 'tolerant', 'first_alarm_time', 'fault_onset', 'alarm_latency', 'false_alarm', 'non_finite_ticks', 'implausible_ticks', 'max_fault_estimate_before_onset', 'max_fault_estimate_after_onset', 'fault_estimate')
