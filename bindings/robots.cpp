@@ -20,6 +20,7 @@ namespace py = pybind11;
 
 namespace {
 
+using gpiftc::PinocchioVector;
 using gpiftc::UrdfRobot;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
@@ -58,25 +59,27 @@ class Robot {
   int dof() const { return robot_.dof(); }
 
   Eigen::MatrixXd inertia(const py::handle& q) {
-    pinocchio::crba(robot_.model, data_, configuration(q));
+    pinocchio::crba(robot_.model, data_, PinocchioVector(configuration(q)));
     data_.M.triangularView<Eigen::StrictlyLower>() = data_.M.transpose().triangularView<Eigen::StrictlyLower>();
     return data_.M;
   }
   Eigen::VectorXd bias(const py::handle& q, const py::handle& dq) {
-    const auto& qf = configuration(q);
-    return pinocchio::nonLinearEffects(robot_.model, data_, qf, vector_arg(dq, dof(), "dq"));
+    const PinocchioVector qf = configuration(q);
+    const Eigen::VectorXd v = vector_arg(dq, dof(), "dq");
+    return pinocchio::nonLinearEffects(robot_.model, data_, qf, PinocchioVector(v));
   }
   Eigen::VectorXd gravity(const py::handle& q) {
-    return pinocchio::computeGeneralizedGravity(robot_.model, data_, configuration(q));
+    return pinocchio::computeGeneralizedGravity(robot_.model, data_, PinocchioVector(configuration(q)));
   }
   Eigen::MatrixXd coriolis(const py::handle& q, const py::handle& dq) {
-    const auto& qf = configuration(q);
-    return pinocchio::computeCoriolisMatrix(robot_.model, data_, qf, vector_arg(dq, dof(), "dq"));
+    const PinocchioVector qf = configuration(q);
+    const Eigen::VectorXd v = vector_arg(dq, dof(), "dq");
+    return pinocchio::computeCoriolisMatrix(robot_.model, data_, qf, PinocchioVector(v));
   }
   Eigen::VectorXd forward_dynamics(const py::handle& q, const py::handle& dq, const py::handle& tau) {
-    const auto& qf = configuration(q);
+    const PinocchioVector qf = configuration(q);
     const Eigen::VectorXd v = vector_arg(dq, dof(), "dq"), t = vector_arg(tau, dof(), "tau");
-    return pinocchio::aba(robot_.model, data_, qf, v, t);
+    return pinocchio::aba(robot_.model, data_, qf, PinocchioVector(v), PinocchioVector(t));
   }
 
   /// The actuated joints' values of one field, as a numpy array.

@@ -77,6 +77,12 @@ struct UrdfRobot {
   int dof() const { return int(joints.size()); }
 };
 
+/// A vector argument of Pinocchio's algorithms as the type libpinocchio_default instantiates them
+/// for (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION: crba, aba, rnea, ... over Eigen::Ref<const
+/// VectorXd>): a call with it links to the library's compiled algorithm instead of compiling the
+/// algorithm again. It refers to the vector's storage (no copy, no allocation).
+using PinocchioVector = Eigen::Ref<const Eigen::VectorXd>;
+
 /// Gravity in the URDF's base frame [m/s²], unless the caller gives another.
 inline constexpr std::array<double, 3> urdf_default_gravity{0.0, 0.0, -9.81};
 

@@ -78,7 +78,7 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
 
   MatN inertia(const VecN& q) const {
     configure(q);
-    pinocchio::crba(*model_, *w_.data, w_.q);
+    pinocchio::crba(*model_, *w_.data, PinocchioVector(w_.q));
     MatN H = w_.data->M;
     H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
     return H;
@@ -86,18 +86,18 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
   VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
     configure(q);
     w_.v = dq;
-    pinocchio::computeCoriolisMatrix(*model_, *w_.data, w_.q, w_.v);
+    pinocchio::computeCoriolisMatrix(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v));
     return w_.data->C * v;
   }
   VecN gravity(const VecN& q) const {
     configure(q);
-    return pinocchio::computeGeneralizedGravity(*model_, *w_.data, w_.q);
+    return pinocchio::computeGeneralizedGravity(*model_, *w_.data, PinocchioVector(w_.q));
   }
   /// C(q, q̇) q̇ + g(q) in one pass (RNEA).
   VecN bias(const VecN& q, const VecN& dq) const {
     configure(q);
     w_.v = dq;
-    return pinocchio::nonLinearEffects(*model_, *w_.data, w_.q, w_.v);
+    return pinocchio::nonLinearEffects(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v));
   }
   VecN friction(const VecN& dq) const {
     VecN out = dq;
@@ -109,7 +109,7 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     configure(q);
     w_.v = dq;
     w_.tau = tau - friction(dq);
-    return pinocchio::aba(*model_, *w_.data, w_.q, w_.v, w_.tau);
+    return pinocchio::aba(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v), PinocchioVector(w_.tau));
   }
 
  private:
