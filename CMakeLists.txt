@@ -64,6 +64,9 @@ if(SKBUILD)
   # NO_EXTRAS: no link-time optimization here: over Pinocchio's templates it costs minutes of build
   # (README command 1); the robot's dynamics are Pinocchio's precompiled algorithms either way.
   pybind11_add_module(_robots MODULE NO_EXTRAS bindings/robots.cpp bindings/runs.cpp bindings/batch.cpp)
+  # One translation unit: Pinocchio's headers (with coal's and Boost's) are parsed, and the URDF
+  # plant's runs instantiated, once instead of once per source file.
+  set_target_properties(_robots PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(_robots PRIVATE gpiftc gpiftc_pinocchio)
   # runs.cpp and batch.cpp dispatch the URDF plants here (the built-in ones run in _core).
   target_compile_definitions(_robots PRIVATE GPIFTC_WITH_PINOCCHIO GPIFTC_DISPATCH_URDF_ONLY)
