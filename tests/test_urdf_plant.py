@@ -241,3 +241,49 @@ def test_a_reference_outside_the_joint_limits_is_refused_by_joint(panda_path):
         gpiftc.Scenario(plant=plant, trajectory=gpiftc.Constant(value=(0, 0, 0, 0.5, 0, 1.0, 0)))
     with pytest.raises(ValueError, match="joint panda_joint1"):
         gpiftc.Scenario(plant=plant, trajectory=gpiftc.RestToRest(start=0.0, goal=(3.5, 0, 0, -1, 0, 1, 0)))
+
+
+def test_a_link_mass_parameter_is_the_urdf_with_that_mass(tmp_path, panda_path):
+    """panda_link7.mass = 3 kg (its rotational inertia scaled with it) gives the H(q), C q̇ + g of
+    the Panda's URDF rewritten with that <mass> and <inertia>, loaded from the file."""
+    import xml.etree.ElementTree as ET
+
+    tree = ET.parse(panda_path)
+    inertial = next(link for link in tree.getroot().iter("link") if link.get("name") == "panda_link7").find("inertial")
+    old = float(inertial.find("mass").get("value"))
+    new = 3.0
+    inertial.find("mass").set("value", repr(new))
+    tensor = inertial.find("inertia")
+    for k, v in tensor.attrib.items():
+        tensor.set(k, repr(float(v) * new / old))
+    rewritten = tmp_path / "panda_heavy_link7.urdf"
+    tree.write(rewritten)
+    by_parameter = gpiftc.Urdf(panda_path, joints=PANDA_ARM).with_parameter("panda_link7.mass", new)
+    by_file = gpiftc.Urdf(str(rewritten), joints=PANDA_ARM)
+    assert by_file.parameter("panda_link7.mass") == pytest.approx(new)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, dq = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
+        np.testing.assert_allclose(dynamics.inertia(by_parameter, q), dynamics.inertia(by_file, q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(dynamics.bias(by_parameter, q, dq), dynamics.bias(by_file, q, dq), rtol=0, atol=1e-11)
+    assert not np.allclose(dynamics.inertia(by_parameter, q), dynamics.inertia(gpiftc.Urdf(panda_path, joints=PANDA_ARM), q))
+
+
+def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
+    """The largest tolerated payload (Definition 1 with the Panda's defaults, FTC around PD+): a
+    finite mass in kg with its binding limit; the runs on either side agree with the verdict."""
+    panda = gpiftc.Urdf(panda_path, joints=PANDA_ARM)
+    sc = gpiftc.Scenario(
+        plant=panda, duration=2.0, parameter_fault=gpiftc.ParameterFault(name="payload.mass", delta=1.0, onset=1.0)
+    )
+    r = gpiftc.search.tolerance_limit(sc, "parameter:payload.mass", tol=0.05, initial=4.0, max_magnitude=256.0)
+    print(r.describe())
+    assert r.limit_found and r.unit == "kg" and math.isfinite(r.magnitude) and r.magnitude > 0
+    assert r.limited_by in ("error", "torque", "divergence")
+    assert r.first_failing - r.magnitude <= 0.05
+    at = gpiftc.simulate(sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", r.magnitude, 1.0)), record=False)
+    over = gpiftc.simulate(
+        sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", r.first_failing, 1.0)), record=False
+    )
+    assert at.summary.tolerant and not over.summary.tolerant
+    assert over.summary.first_violation == r.limited_by

@@ -33,7 +33,6 @@ The scenario-level functions (:func:`sampled_stability`, :func:`check_sampled_st
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 import warnings
@@ -771,8 +770,8 @@ def _rest_configurations(trajectory: Any, duration: float, dof: int) -> List[np.
 def _plants(plant: Plant, parameter_fault: Optional[ParameterFault], duration: float) -> Iterator[Plant]:
     yield plant
     if parameter_fault is not None and parameter_fault.onset < duration:
-        name = parameter_fault.name
-        yield dataclasses.replace(plant, **{name: getattr(plant, name) + parameter_fault.delta})
+        name = parameter_fault.name  # by the plant's own parameter API (a URDF robot's are named, not fields)
+        yield plant.with_parameter(name, plant.parameter(name) + parameter_fault.delta)
 
 
 def _finite_linearization(model: Plant, q: np.ndarray) -> RestLinearization:
