@@ -264,9 +264,11 @@ def test_a_link_mass_parameter_is_the_urdf_with_that_mass(tmp_path, panda_path):
     rng = np.random.default_rng(3)
     for _ in range(5):
         q, dq = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
-        np.testing.assert_allclose(dynamics.inertia(by_parameter, q), dynamics.inertia(by_file, q), rtol=0, atol=1e-12)
-        np.testing.assert_allclose(dynamics.bias(by_parameter, q, dq), dynamics.bias(by_file, q, dq), rtol=0, atol=1e-11)
-    assert not np.allclose(dynamics.inertia(by_parameter, q), dynamics.inertia(gpiftc.Urdf(panda_path, joints=PANDA_ARM), q))
+        h_par, h_file = dynamics.inertia(by_parameter, q), dynamics.inertia(by_file, q)
+        np.testing.assert_allclose(h_par, h_file, rtol=0, atol=1e-12)
+        b_par, b_file = dynamics.bias(by_parameter, q, dq), dynamics.bias(by_file, q, dq)
+        np.testing.assert_allclose(b_par, b_file, rtol=0, atol=1e-11)
+    assert not np.allclose(h_par, dynamics.inertia(gpiftc.Urdf(panda_path, joints=PANDA_ARM), q))
 
 
 def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
@@ -281,9 +283,9 @@ def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
     assert r.limit_found and r.unit == "kg" and math.isfinite(r.magnitude) and r.magnitude > 0
     assert r.limited_by in ("error", "torque", "divergence")
     assert r.first_failing - r.magnitude <= 0.05
-    at = gpiftc.simulate(sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", r.magnitude, 1.0)), record=False)
-    over = gpiftc.simulate(
-        sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", r.first_failing, 1.0)), record=False
-    )
+    def run(mass):
+        return gpiftc.simulate(sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", mass, 1.0)), record=False)
+
+    at, over = run(r.magnitude), run(r.first_failing)
     assert at.summary.tolerant and not over.summary.tolerant
     assert over.summary.first_violation == r.limited_by
