@@ -283,8 +283,10 @@ def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
     assert r.limit_found and r.unit == "kg" and math.isfinite(r.magnitude) and r.magnitude > 0
     assert r.limited_by in ("error", "torque", "divergence")
     assert r.first_failing - r.magnitude <= 0.05
+
     def run(mass):
-        return gpiftc.simulate(sc.replace(parameter_fault=gpiftc.ParameterFault("payload.mass", mass, 1.0)), record=False)
+        fault = gpiftc.ParameterFault("payload.mass", mass, 1.0)
+        return gpiftc.simulate(sc.replace(parameter_fault=fault), record=False)
 
     at, over = run(r.magnitude), run(r.first_failing)
     assert at.summary.tolerant and not over.summary.tolerant
