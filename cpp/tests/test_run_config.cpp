@@ -90,6 +90,46 @@ TEST_CASE("dispatch builds every plant with every nominal controller") {
   CHECK(parameter_names(PlantKind::pendulum).size() == parameter_defaults(PlantKind::pendulum).size());
 }
 
+/// PD+ (eqs. 20-21) as a C function on the pendulum (C = 0), the model in the context; it fails
+/// at tick `fail_at` (-1: never) and counts its calls.
+struct CPdPlus {
+  const Pendulum<double>* model;
+  long long fail_at = -1, calls = 0, last_tick = -1;
+  static int output(void* context, long long tick, int n, const double* q, const double* dq, const double* q_d,
+                    const double* dq_d, const double* ddq_d, double* tau) {
+    auto* c = static_cast<CPdPlus*>(context);
+    ++c->calls;
+    c->last_tick = tick;
+    if (tick == c->fail_at || n != 1) return 1;
+    const Vec<double, 1> x = Vec<double, 1>::Constant(q[0]);
+    tau[0] = 100.0 * (q_d[0] - q[0]) + 50.0 * (dq_d[0] - dq[0]) + c->model->inertia(x)(0, 0) * ddq_d[0] +
+             c->model->gravity(x)(0);
+    return 0;
+  }
+};
+
+TEST_CASE("a C function as the nominal controller gives PD+'s run; a failure is held, naming its tick") {
+  const RunConfig pd = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  const Pendulum<double> model;
+  CPdPlus context{&model};
+  RunConfig c = pd;
+  c.nominal.controller.kind = NominalKind::callback;
+  c.nominal.controller.callback.functions.output = &CPdPlus::output;
+  c.nominal.controller.callback.functions.context = &context;
+  CHECK(!(c.nominal == pd.nominal));  // the key sees the kind and the pointers
+  const Reference ref(c.nominal.steps, 1, c.nominal.dt);
+  const Summary a = run_simulation(pd, ref.table(pd.nominal.steps)), b = run_simulation(c, ref.table(c.nominal.steps));
+  CHECK_NEAR(a.max_error_deg, b.max_error_deg, 1e-9);
+  CHECK(a.max_error_deg > 0.01 && b.non_finite_ticks == 0);
+  CHECK(context.calls == 2 * c.nominal.steps && context.last_tick == c.nominal.steps - 1);  // two loops per tick
+
+  context.fail_at = 1000;  // NaN τ_n at tick 1000, so q_n from then on: every later tick held
+  const Summary f = run_simulation(c, ref.table(c.nominal.steps));
+  CHECK(f.non_finite_ticks == c.nominal.steps - 1000);
+  c.nominal.controller.callback.functions.output = nullptr;
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "callback.output must be a function");
+}
+
 TEST_CASE("a batch equals its runs one by one, for any thread count and with or without sharing") {
   std::vector<RunConfig> runs;
   for (double m : {0.0, 0.5, 1.0, 2.0}) {

@@ -167,6 +167,20 @@ bool state_finite(const Block& block) {
     return true;
 }
 
+namespace detail {
+template <class Block, class = void>
+struct has_set_tick : std::false_type {};
+template <class Block>
+struct has_set_tick<Block, std::void_t<decltype(std::declval<Block&>().set_tick(0LL))>> : std::true_type {};
+}  // namespace detail
+
+/// Tells a block which tick k its next output() is for, where the block asks (CallbackController,
+/// which passes k on to its functions); nothing for the others.
+template <class Block>
+void set_tick(Block& block, long long k) {
+  if constexpr (detail::has_set_tick<Block>::value) block.set_tick(k);
+}
+
 /// sign(0) = 0, as the Coulomb friction term of eq. (19) is usually read.
 template <class T>
 T sign(T x) {

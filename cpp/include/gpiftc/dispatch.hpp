@@ -77,6 +77,8 @@ decltype(auto) dispatch_nominal(const NominalControllerConfig& c, const Model& m
       return f(make_inner(c.gpi, model, dt));
     case NominalKind::computed_torque:
       return f(make_inner(c.computed_torque, model, dt));
+    case NominalKind::callback:
+      return f(make_inner(c.callback, model, dt));
   }
   config_error("nominal controller kind " + std::to_string(int(c.kind)) + " is not a controller");
 }

@@ -105,9 +105,9 @@ struct ControlOutput {
   unsigned status = step_ok;  // StepStatus bits
 };
 
-/// The step-by-step cascade controller. Inner is PdPlus<Model>, GpiController<Model> or
-/// ComputedTorque<Model> (any block with output(q, q̇, ref) and update(τ_applied)); it is not
-/// modified, it only sees a reference.
+/// The step-by-step cascade controller. Inner is PdPlus<Model>, GpiController<Model>,
+/// ComputedTorque<Model> or CallbackController<Model> (any block with output(q, q̇, ref) and
+/// update(τ_applied)); it is not modified, it only sees a reference.
 template <class Model, class Inner, int MaxOrder = 6>
 class FtcController {
  public:
@@ -237,6 +237,7 @@ class FtcController {
   const Output& step_with_nominal(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n, const VecN& tau_n) {
     const long long k = tick_;
     ++tick_;
+    gpiftc::set_tick(inner_, k);
     out_.q_nominal = q_n;
     out_.tau_nominal = tau_n;
     out_.zhat1 = law_.zhat1();

@@ -1,5 +1,6 @@
 // gpiftc/gpiftc.hpp: everything.
 #pragma once
+#include "callback_controller.hpp"
 #include "computed_torque.hpp"
 #include "core.hpp"
 #include "detect.hpp"

@@ -39,12 +39,14 @@ class NominalModel {
     state_.q = q0;
     state_.dq = dq0;
     controller_.reset();
+    tick_ = 0;
   }
 
   /// Output at this tick (state before integrating), then one integration step with τ_n held.
   const Output& step(const Reference<T, N>& ref) {
     out_.q = state_.q;
     out_.dq = state_.dq;
+    gpiftc::set_tick(controller_, tick_++);
     out_.tau = saturation_.apply(controller_.output(state_.q, state_.dq, ref));
     controller_.update(out_.tau);
     integrate_step(integrator_, model_, state_, out_.tau, dt_);
@@ -61,6 +63,7 @@ class NominalModel {
   ConfigStatus status_;
   MechanicalState<T, N> state_;
   Output out_;
+  long long tick_ = 0;
 };
 
 }  // namespace gpiftc

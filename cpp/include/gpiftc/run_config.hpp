@@ -10,12 +10,14 @@
 // blocks' constructors check the values. Host-side only (std::vector, std::string, exceptions).
 #pragma once
 
+#include "callback_controller.hpp"
 #include "computed_torque.hpp"
 #include "ftc.hpp"
 #include "gpi_controller.hpp"
 #include "pd_plus.hpp"
 #include "simulate.hpp"
 
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -23,7 +25,7 @@
 namespace gpiftc {
 
 enum class PlantKind { pendulum, planar_arm, urdf };
-enum class NominalKind { pd_plus, gpi, computed_torque };
+enum class NominalKind { pd_plus, gpi, computed_torque, callback };
 
 /// Per-joint values: one entry (the same on every joint) or one per joint.
 using Values = std::vector<double>;
@@ -119,18 +121,33 @@ struct ComputedTorqueConfig {
   }
 };
 
+/// A nominal controller given as C functions (CallbackController, callback_controller.hpp).
+/// `owner` keeps whatever `functions.context` points to alive while any copy of the run's
+/// configuration exists (null: the caller keeps it alive); it is not part of the configuration's
+/// key, the pointers are. Not expressible in a TOML file.
+struct CallbackConfig {
+  ControllerCallbacks functions;
+  std::shared_ptr<void> owner;
+  template <class V>
+  static void fields(V&& v) {
+    v("functions", &CallbackConfig::functions);
+  }
+};
+
 /// The nominal (inner) controller: `kind` chooses which of the configurations is used.
 struct NominalControllerConfig {
   NominalKind kind = NominalKind::pd_plus;
   PdPlusConfig pd_plus;
   GpiConfig gpi;
   ComputedTorqueConfig computed_torque;
+  CallbackConfig callback;
   template <class V>
   static void fields(V&& v) {
     v("kind", &NominalControllerConfig::kind);
     v("pd_plus", &NominalControllerConfig::pd_plus);
     v("gpi", &NominalControllerConfig::gpi);
     v("computed_torque", &NominalControllerConfig::computed_torque);
+    v("callback", &NominalControllerConfig::callback);
   }
 };
 
@@ -370,8 +387,8 @@ class ConfigKey {
   void add(const X& x) {
     if constexpr (std::is_enum_v<X>)
       raw((long long)x);
-    else if constexpr (std::is_arithmetic_v<X>)
-      raw(x);
+    else if constexpr (std::is_arithmetic_v<X> || std::is_pointer_v<X>)
+      raw(x);  // a pointer (a callback's function or context) by its address
     else if constexpr (std::is_same_v<X, std::string>) {
       raw((long long)x.size());
       bytes_ += x;
@@ -506,6 +523,11 @@ ComputedTorque<Model> make_inner(const ComputedTorqueConfig& c, const Model& mod
   g.kv = per_joint<N>(c.kv, "computed_torque.kv", n);
   g.compensate_friction = c.compensate_friction;
   return ComputedTorque<Model>(model, g);
+}
+
+template <class Model>
+CallbackController<Model> make_inner(const CallbackConfig& c, const Model& model, double) {
+  return CallbackController<Model>(model, c.functions);
 }
 
 template <int N>
