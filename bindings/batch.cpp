@@ -1,6 +1,7 @@
 // bindings/batch.cpp: _core.simulate_batch, many runs in one call (gpiftc/run_batch.hpp) with the
 // GIL released. Conversions only: the references in, the summaries and traces out.
 #include "convert.hpp"
+#include "python_controller.hpp"
 
 #include <string>
 #include <vector>
@@ -35,8 +36,15 @@ py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& refe
       fail("run " + std::to_string(i) + ": " + e.what());
     }
   }
+  // A Python nominal controller runs on one thread: its calls take the GIL in turn anyway, and
+  // the callable need not be thread-safe.
+  bool python = false;
+  for (const RunConfig& c : runs) {
+    clear_python_error(c);
+    python = python || python_nominal(c) != nullptr;
+  }
   BatchOptions options;
-  options.threads = threads;
+  options.threads = python ? 1 : threads;
   options.traces = traces;
   options.share_nominal = share_nominal;
   options.nominal_memory_mb = nominal_memory_mb;
@@ -45,6 +53,7 @@ py::dict simulate_batch(const std::vector<RunConfig>& runs, const py::list& refe
     py::gil_scoped_release release;
     result = run_batch(runs, tables, ref_index, options);
   }
+  for (long long i = 0; i < n; ++i) raise_if_failed(runs[size_t(i)], "run " + std::to_string(i) + ": ");
   py::dict out;
   out["summary"] = summary_columns(result.summaries);
   out["shared_nominals"] = result.shared_nominals;

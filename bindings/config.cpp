@@ -2,6 +2,7 @@
 // struct's fields() list gives its attributes (and the `fields` tuple Python walks); each enum is a
 // py::enum_ with the C++ enumerator names.
 #include "convert.hpp"
+#include "python_controller.hpp"
 
 #include <initializer_list>
 #include <utility>
@@ -81,7 +82,8 @@ void bind_config(py::module_& m) {
   bind_enum<NominalKind>(m, "NominalKind",
                          {{"pd_plus", NominalKind::pd_plus},
                           {"gpi", NominalKind::gpi},
-                          {"computed_torque", NominalKind::computed_torque}});
+                          {"computed_torque", NominalKind::computed_torque},
+                          {"callback", NominalKind::callback}});
   bind_enum<Integrator>(m, "Integrator",
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
@@ -99,6 +101,14 @@ void bind_config(py::module_& m) {
   bind_config_struct<PdPlusConfig>(m, "PdPlusConfig", "PD+ gains, eqs. (20)-(21).");
   bind_config_struct<GpiConfig>(m, "GpiConfig", "The GPI observer-based controller, eq. (3).");
   bind_config_struct<ComputedTorqueConfig>(m, "ComputedTorqueConfig", "Computed-torque (inverse dynamics) gains.");
+  py::class_<CallbackConfig>(m, "CallbackConfig",
+                             "A nominal controller given as functions; from Python: python_controller().")
+      .def(py::init<>())
+      .def_property_readonly("is_set", [](const CallbackConfig& c) { return c.functions.output != nullptr; });
+  m.def("python_controller", &gpiftc_py::python_callback_config, py::arg("output"), py::arg("update") = py::none(),
+        py::arg("reset") = py::none(),
+        "The callback configuration of a Python nominal controller: output(q, dq, q_d, dq_d, ddq_d) -> tau (n,), "
+        "update(tau_applied), reset(); set it with kind = NominalKind.callback.");
   bind_config_struct<NominalControllerConfig>(m, "NominalControllerConfig", "The nominal (inner) controller.");
   bind_config_struct<NominalConfig>(m, "NominalConfig", "Everything the nominal closed loop depends on.");
   bind_config_struct<FtcConfig>(m, "FtcConfig", "The outer FTC loop, eq. (13).");

@@ -3,6 +3,7 @@
 // (gpiftc/dispatch.hpp) knows. Compiled into gpiftc._core, and with Pinocchio
 // (GPIFTC_WITH_PINOCCHIO) into gpiftc._robots for the URDF plants. Conversions and GIL release only.
 #include "convert.hpp"
+#include "python_controller.hpp"
 
 #include <memory>
 #include <string>
@@ -39,10 +40,12 @@ py::dict simulate_run(const RunConfig& c, const Array& q_d, const Array& dq_d, c
   }
   Trace trace;
   Summary summary;
+  clear_python_error(c);
   {
     py::gil_scoped_release release;
     summary = run_simulation(c, ref.table(), &trace, external ? &nominal : nullptr);
   }
+  raise_if_failed(c);
   py::dict out;
   out["summary"] = summary_dict(summary);
   if (c.record.decimation > 0) out["trace"] = trace_dict(trace);
@@ -53,10 +56,12 @@ py::tuple nominal_trajectory(const RunConfig& c, const Array& q_d, const Array& 
   const ReferenceArrays ref(q_d, dq_d, ddq_d);
   ref.check(c);
   std::vector<double> q_n, tau_n;
+  clear_python_error(c);
   {
     py::gil_scoped_release release;
     run_nominal_trajectory(c, ref.table(), q_n, tau_n);
   }
+  raise_if_failed(c);
   const int n = dof_of(c.nominal.model);
   return py::make_tuple(to_array(q_n, n), to_array(tau_n, n));
 }
@@ -92,8 +97,10 @@ class StepControllerImpl final : public StepController {
 
  public:
   StepControllerImpl(const RunConfig& c, const RunBlocks<Model>& b, const Inner& inner)
-      : c_(make_controller(c, b, inner)), n_(b.n) {
+      : config_(c), c_(make_controller(c, b, inner)), n_(b.n) {
+    clear_python_error(config_);
     if (!c_.reset(b.scenario.q0, b.scenario.dq0)) fail(c_.reset_status().message);
+    raise_if_failed(config_);
   }
   py::dict step(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d, const Array& ddq_d) override {
     const auto& o = advance(q, dq, q_d, dq_d, ddq_d);
@@ -114,12 +121,18 @@ class StepControllerImpl final : public StepController {
   double step_scalar(double q, double dq, double q_d, double dq_d, double ddq_d) override {
     if (n_ != 1) fail("step_scalar is for one-degree-of-freedom plants");
     const Reference<double, N> r{V::Constant(1, q_d), V::Constant(1, dq_d), V::Constant(1, ddq_d)};
-    return c_.step(V::Constant(1, q), V::Constant(1, dq), r).tau_applied(0);
+    const double tau = c_.step(V::Constant(1, q), V::Constant(1, dq), r).tau_applied(0);
+    raise_if_failed(config_);
+    return tau;
   }
   /// A refused reset (non-finite q0/dq0) raises; the controller then holds zero torque
   /// (step_invalid_controller) until a reset with finite values.
+  /// A Python nominal controller's failure is forgotten: the loop starts over.
   void reset(const Array& q0, const Array& dq0) override {
-    if (!c_.reset(in(q0, "q0"), in(dq0, "dq0"))) fail(c_.reset_status().message);
+    const V x0 = in(q0, "q0"), v0 = in(dq0, "dq0");
+    clear_python_error(config_);
+    if (!c_.reset(x0, v0)) fail(c_.reset_status().message);
+    raise_if_failed(config_);
   }
   void set_engaged(bool on, double ramp_time) override {
     if (!(ramp_time >= 0.0) || !is_finite(ramp_time))
@@ -146,8 +159,11 @@ class StepControllerImpl final : public StepController {
   const ControlOutput<double, N>& advance(const Array& q, const Array& dq, const Array& q_d, const Array& dq_d,
                                           const Array& ddq_d) {
     Reference<double, N> r{in(q_d, "q_d"), in(dq_d, "dq_d"), in(ddq_d, "ddq_d")};
-    return c_.step(in(q, "q"), in(dq, "dq"), r);
+    const auto& out = c_.step(in(q, "q"), in(dq, "dq"), r);
+    raise_if_failed(config_);  // the tick that failed is held; so is every later one until reset
+    return out;
   }
+  RunConfig config_;  // keeps a Python nominal controller alive
   FtcController<Model, Inner> c_;
   int n_;
 };

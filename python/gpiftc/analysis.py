@@ -842,8 +842,11 @@ def sampled_stability(scenario: Scenario) -> LoopStability:
 
 
 def _analysable(scenario: Scenario) -> Optional[LoopStability]:
-    """sampled_stability, or None for a model the analysis cannot linearize (non-finite; such a
-    model is refused where it is built, and a warning hook must not raise)."""
+    """sampled_stability, or None for a loop the analysis cannot linearize: a non-finite model
+    (refused where it is built, and a warning hook must not raise), or a nominal controller it has
+    no linearization of (a PythonController)."""
+    if not isinstance(scenario.nominal, (PdPlus, GpiController, ComputedTorque)):
+        return None
     try:
         return sampled_stability(scenario)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError):

@@ -688,9 +688,49 @@ class ComputedTorque:
         )
 
 
+@dataclass(frozen=True)
+class PythonController:
+    """Your own nominal controller, written in Python: ``output(q, dq, q_d, dq_d, ddq_d)`` returns
+    the torque τ, an array of shape (n,), from the joint positions, velocities and the reference
+    (each a fresh float array of shape (n,)). ``update(tau_applied)`` (optional) is told the torque
+    applied after saturation, once per tick after ``output``; ``reset()`` (optional) goes back to
+    time 0. Works wherever a built-in nominal controller does: :func:`gpiftc.simulate`,
+    :class:`gpiftc.Controller`, batches and sweeps (a batch with one runs on one thread).
+
+    The kernel calls it from C++ (gpiftc/callback_controller.hpp), taking the GIL for that call
+    only. Each tick calls it twice: once for the nominal model's closed loop (q, q̇ are then the
+    nominal model's q_n, q̇_n) and once for the plant (the measured q, q̇); so ``output`` should be a
+    function of its arguments, and any state it keeps is shared by both loops. A NaN torque is
+    held like a built-in controller's (step status ``diverged``). An exception, or a return value
+    that is not n numbers, stops the calls: the run goes on with the last torque held, and
+    :func:`gpiftc.simulate` (or :meth:`gpiftc.Controller.step`) then raises the same exception
+    type, naming the tick and the time, chained from the original (a ValueError for a wrong
+    return value). Cost: about {COST} per tick on top of the kernel's own work (bench/python_controller.py).
+
+    The FTC adds its correction to this controller's torque (``ftc_injection = "torque"``): what
+    a shifted reference does to an arbitrary controller is unknown. It has no linearization, so
+    the sampled-stability warning is not checked for it; and it cannot come from a TOML file.
+    """
+
+    output: Callable[..., Any]
+    update: Optional[Callable[[np.ndarray], Any]] = None
+    reset: Optional[Callable[[], Any]] = None
+    kind = "python"
+    label = "nominal"  # the name its messages give its fields by
+    ftc_injection = "torque"  # Ftc.injection's default for this controller
+
+    def __post_init__(self) -> None:
+        if not callable(self.output):
+            raise ValueError(f"nominal.output must be callable, got {self.output!r}")
+        for name in ("update", "reset"):
+            value = getattr(self, name)
+            if value is not None and not callable(value):
+                raise ValueError(f"nominal.{name} must be callable or None, got {value!r}")
+
+
 #: The nominal controllers by kind, and their classes.
-NOMINALS = {"pd_plus": PdPlus, "gpi": GpiController, "computed_torque": ComputedTorque}
-Nominal = Union[PdPlus, GpiController, ComputedTorque]
+NOMINALS = {"pd_plus": PdPlus, "gpi": GpiController, "computed_torque": ComputedTorque, "python": PythonController}
+Nominal = Union[PdPlus, GpiController, ComputedTorque, PythonController]
 
 
 @dataclass(frozen=True)
@@ -1174,6 +1214,11 @@ class Scenario:
                 raise ValueError(f"{key} must be a table/dict, got {kw[key]!r}")
             table = dict(kw[key])
             kind = table.pop("kind", default)
+            if registry is NOMINALS and kind == "python":
+                raise ValueError(
+                    f"{key}.kind = 'python' cannot come from a file: a Python nominal controller is a callable, "
+                    f"give gpiftc.PythonController(output=...) in Python"
+                )
             if not isinstance(kind, str) or kind not in registry:
                 raise ValueError(f"{key}.kind must be one of {', '.join(registry)}, got {kind!r}")
             path = table.get("path")
@@ -1262,6 +1307,10 @@ def _plant_config(plant: Union[Pendulum, PlanarArm, Urdf]) -> "_core.PlantConfig
 
 def _nominal_controller_config(nominal: Nominal) -> "_core.NominalControllerConfig":
     c = _core.NominalControllerConfig()
+    if isinstance(nominal, PythonController):
+        c.kind = _core.NominalKind.callback
+        c.callback = _core.python_controller(nominal.output, nominal.update, nominal.reset)
+        return c
     c.kind = _enum(_core.NominalKind, nominal.kind)
     if isinstance(nominal, (PdPlus, ComputedTorque)):
         _fill(getattr(c, nominal.kind), nominal)

@@ -25,7 +25,12 @@ if TYPE_CHECKING:
 ZHAT_UNIT = "rad/s²"
 _OBSERVER_MODEL = {"ftc_output": "ë = H⁻¹τ_FTC + z₁", "applied_torque": "ë = H⁻¹(τ − τ_n) + z₁"}
 _PLANT_NAMES = {"pendulum": "pendulum", "planar_arm": "2-link planar arm"}
-_NOMINAL_NAMES = {"pd_plus": "PD+", "gpi": "GPI controller", "computed_torque": "computed torque"}
+_NOMINAL_NAMES = {
+    "pd_plus": "PD+",
+    "gpi": "GPI controller",
+    "computed_torque": "computed torque",
+    "python": "Python controller",
+}
 _FAULT_LINE = dict(color="gray", ls=":", lw=1.2)
 _ALARM_LINE = dict(color="tab:red", ls=":", lw=1.2)
 
