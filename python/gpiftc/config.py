@@ -705,7 +705,8 @@ class PythonController:
     that is not n numbers, stops the calls: the run goes on with the last torque held, and
     :func:`gpiftc.simulate` (or :meth:`gpiftc.Controller.step`) then raises the same exception
     type, naming the tick and the time, chained from the original (a ValueError for a wrong
-    return value). Cost: about {COST} per tick on top of the kernel's own work (bench/python_controller.py).
+    return value). Its cost per tick, on top of the kernel's own work, is what
+    bench/python_controller.py prints: two Python calls with five small arrays each.
 
     The FTC adds its correction to this controller's torque (``ftc_injection = "torque"``): what
     a shifted reference does to an arbitrary controller is unknown. It has no linearization, so
