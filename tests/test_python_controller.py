@@ -29,8 +29,15 @@ def _fault():
     return ActuatorFault(shape="step", magnitude=0.5, onset=0.1)
 
 
+# One FTC reading for both controllers compared (left at None, the Ftc's reading follows the
+# nominal controller: the paper's around PdPlus, the ADRC arrangement around a PythonController).
+PAPER_READING = Ftc(observer=gpiftc.ObserverDesign.paper(), injection="reference", observer_input="ftc_output")
+
+
 def _scenario(nominal, ftc=True, **kw):
-    sc = Scenario(plant=Pendulum(), nominal=nominal, duration=0.3, decimation=1, actuator_fault=_fault(), **kw)
+    sc = Scenario(
+        plant=Pendulum(), nominal=nominal, ftc=PAPER_READING, duration=0.3, decimation=1, actuator_fault=_fault(), **kw
+    )
     return sc if ftc else sc.replace(ftc=None)
 
 
@@ -212,5 +219,8 @@ def test_a_failure_in_a_batch_names_the_run():
 def test_exported():
     assert gpiftc.PythonController is PythonController
     assert gpiftc.config.NOMINALS["python"] is PythonController
-    assert PythonController(print).ftc_injection == "torque"
+    assert PythonController(print).ftc_defaults["injection"] == "torque"
+    around = Scenario(nominal=PythonController(print)).ftc
+    assert around.injection == "torque" and around.observer_input == "applied_torque"
+    assert around.detection == "fault_estimate"
     assert isinstance(Ftc(), Ftc)

@@ -769,8 +769,10 @@ class PythonController:
     return value). Its cost per tick, on top of the kernel's own work, is what
     bench/python_controller.py prints: two Python calls with five small arrays each.
 
-    The FTC adds its correction to this controller's torque (``ftc_injection = "torque"``): what
-    a shifted reference does to an arbitrary controller is unknown. It has no linearization, so
+    Around it the Ftc fields left at None are the ADRC arrangement (``ftc_defaults``, as around
+    computed torque): the FTC adds its correction to the torque, because what a shifted reference
+    does to an arbitrary controller is unknown, and its observer is told the applied torque, which
+    holds for any controller. It has no linearization, so
     the sampled-stability warning is not checked for it; and it cannot come from a TOML file.
     """
 
@@ -779,7 +781,7 @@ class PythonController:
     reset: Optional[Callable[[], Any]] = None
     kind = "python"
     label = "nominal"  # the name its messages give its fields by
-    ftc_injection = "torque"  # Ftc.injection's default for this controller
+    ftc_defaults = _ADRC_FTC  # the Ftc fields left at None around it
 
     def __post_init__(self) -> None:
         if not callable(self.output):
