@@ -224,3 +224,23 @@ def test_exported():
     assert around.injection == "torque" and around.observer_input == "applied_torque"
     assert around.detection == "fault_estimate"
     assert isinstance(Ftc(), Ftc)
+
+
+def test_the_example_prints_what_the_robot_page_says():
+    """examples/python_controller.py: the Python PD+ and the built-in one give the same run."""
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.join(os.path.dirname(__file__), os.pardir)
+    p = subprocess.run(
+        [sys.executable, os.path.join(root, "examples", "python_controller.py")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert p.returncode == 0, p.stderr
+    page = open(os.path.join(root, "docs", "your-robot.md"), encoding="utf-8").read()
+    printed = re.findall(r"It prints \(`tests/test_python_controller.py` runs it\):\n```\n(.*?)```", page, re.S)
+    assert printed and p.stdout.strip() == printed[0].strip()
+    assert "max |q - q_builtin| = 0.0e+00 rad" in p.stdout

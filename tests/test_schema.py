@@ -48,6 +48,8 @@ def _perturbed(value):
         return [[c * 1.01 for c in ch] for ch in value]
     if isinstance(value, list):
         return [v * 0.9 + 0.01 for v in value]
+    if isinstance(value, _core.CallbackConfig):  # another controller's functions (their addresses key it)
+        return _core.python_controller(lambda *args: np.zeros(1), None, None)
     raise AssertionError(f"no perturbation for {value!r}")
 
 

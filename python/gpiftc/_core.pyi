@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'CallbackConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'python_controller', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -66,8 +66,11 @@ class NominalKind:
       gpi
     
       computed_torque
+    
+      callback
     """
     __members__: typing.ClassVar[dict[str, NominalKind]]
+    callback: typing.ClassVar[NominalKind]
     computed_torque: typing.ClassVar[NominalKind]
     gpi: typing.ClassVar[NominalKind]
     pd_plus: typing.ClassVar[NominalKind]
@@ -524,11 +527,21 @@ class ComputedTorqueConfig:
     @kv.setter
     def kv(self, arg1: typing.Any) -> None:
         ...
+class CallbackConfig:
+    """
+    A nominal controller given as functions; from Python: python_controller().
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def is_set(self) -> bool:
+        ...
 class NominalControllerConfig:
     """
     The nominal (inner) controller.
     """
-    fields: typing.ClassVar[tuple] = ('kind', 'pd_plus', 'gpi', 'computed_torque')
+    fields: typing.ClassVar[tuple] = ('kind', 'pd_plus', 'gpi', 'computed_torque', 'callback')
+    callback: CallbackConfig
     computed_torque: ComputedTorqueConfig
     gpi: GpiConfig
     kind: NominalKind
@@ -1005,6 +1018,10 @@ def polynomial_from_roots(arg0: collections.abc.Sequence[complex | typing.Suppor
 def prefilter_response(order: typing.SupportsInt | typing.SupportsIndex, cutoff: typing.SupportsFloat | typing.SupportsIndex, damping: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, u: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> list[float]:
     """
     Output of the FTC prefilter for the input sequence u (starting at rest at 0).
+    """
+def python_controller(output: typing.Any, update: typing.Any = None, reset: typing.Any = None) -> CallbackConfig:
+    """
+    The callback configuration of a Python nominal controller: output(q, dq, q_d, dq_d, ddq_d) -> tau (n,), update(tau_applied), reset(); set it with kind = NominalKind.callback.
     """
 def simulate(config: RunConfig, q_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dq_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ddq_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], nominal_q: typing.Any = None, nominal_tau: typing.Any = None) -> dict:
     """
