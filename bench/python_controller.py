@@ -50,7 +50,8 @@ def main() -> None:
     builtin = times["built-in PdPlus"]
     print(f"{a.steps} steps of the pendulum, FTC on, best of {a.repeat}:")
     for name, t in times.items():
-        extra = "" if t is builtin else f"  (+{(t - builtin) * 1e9:,.0f} ns/step, {(t - builtin) * 1e9 / 2:,.0f} ns/call, x{t / builtin:.0f})"
+        more = (t - builtin) * 1e9
+        extra = "" if t is builtin else f"  (+{more:,.0f} ns/step, {more / 2:,.0f} ns/call, x{t / builtin:.0f})"
         print(f"  {name:38s} {t * 1e9:9,.0f} ns/step{extra}")
 
 

@@ -19,7 +19,9 @@ def main():
         return 100 * (q_d - q) + 50 * (dq_d - dq) + H * ddq_d + G * np.sin(q)
 
     for ftc in (sc.ftc, None):
-        mine, builtin = (gpiftc.simulate(sc.replace(nominal=n, ftc=ftc)) for n in (gpiftc.PythonController(pd_plus), gpiftc.PdPlus()))
+        mine, builtin = (
+            gpiftc.simulate(sc.replace(nominal=n, ftc=ftc)) for n in (gpiftc.PythonController(pd_plus), gpiftc.PdPlus())
+        )
         loop = "FTC(PD+)" if ftc else "PD+ alone"
         print(
             f"{loop}: max |q - q_builtin| = {np.abs(mine.q - builtin.q).max():.1e} rad, "

@@ -84,8 +84,9 @@ def test_update_and_reset_are_called_with_the_applied_torque():
     assert abs(out["tau"][0]) == 1.0 and "saturated" in out["flags"]
 
 
-def _raising_at(k, exc=ZeroDivisionError("boom")):
+def _raising_at(k, exc=None):
     """PD+ that raises when called for tick k (counted in calls: two per tick)."""
+    exc = exc if exc is not None else ZeroDivisionError("boom")
     state = {"calls": 0}
     inner = pd_plus_in_python(Scenario().design_model)
 
