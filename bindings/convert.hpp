@@ -62,8 +62,8 @@ inline py::dict summary_dict(const Summary& s) {
     using X = std::decay_t<decltype(s.*member)>;
     if constexpr (std::is_same_v<X, StopReason>)
       d[name] = s.*member == StopReason::none ? py::object(py::none()) : py::object(py::str(reasons[int(s.*member)]));
-    else if constexpr (std::is_same_v<X, std::vector<double>>)
-      d[name] = py::tuple(py::cast(s.*member));
+    else if constexpr (std::is_same_v<X, JointValues>)
+      d[name] = py::tuple(py::cast(std::vector<double>((s.*member).begin(), (s.*member).end())));
     else
       d[name] = s.*member;
   });
@@ -76,14 +76,15 @@ inline py::dict summary_columns(const std::vector<Summary>& v) {
   py::dict d;
   summary_fields([&](const char* name, auto member) {
     using X = std::decay_t<decltype(v[0].*member)>;
-    if constexpr (std::is_same_v<X, std::vector<double>>) {
+    if constexpr (std::is_same_v<X, JointValues>) {
       size_t n = 0;
-      for (const Summary& s : v) n = std::max(n, (s.*member).size());
+      for (const Summary& s : v) n = std::max(n, size_t((s.*member).size));
       py::array_t<double> a({py::ssize_t(v.size()), py::ssize_t(n)});
       double* out = a.mutable_data();
       for (size_t i = 0; i < v.size(); ++i)
         for (size_t j = 0; j < n; ++j)
-          out[i * n + j] = j < (v[i].*member).size() ? (v[i].*member)[j] : std::numeric_limits<double>::quiet_NaN();
+          out[i * n + j] =
+              j < size_t((v[i].*member).size) ? (v[i].*member).value[j] : std::numeric_limits<double>::quiet_NaN();
       d[name] = a;
     } else {
       using C = std::conditional_t<std::is_same_v<X, StopReason>, signed char, X>;

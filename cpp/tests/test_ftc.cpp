@@ -652,7 +652,7 @@ void test_fault_estimate() {
                 injection == gpiftc::Injection::reference ? "reference" : "torque", scale, worst, settled);
     CHECK(worst <= 1e-12 * 3.4);
     CHECK_NEAR(settled, 3.4, 0.05 * 3.4);
-    CHECK(s.fault_estimate.size() == 1u && s.fault_estimate[0] == settled);
+    CHECK(s.fault_estimate.size == 1 && s.fault_estimate.value[0] == settled);
     CHECK(s.max_fault_estimate_before_onset < 0.1);  // the disturbance-free run: e ≡ 0 before t_f
     CHECK(s.max_fault_estimate_after_onset > 3.0);
     if (injection != gpiftc::Injection::reference) continue;
@@ -711,7 +711,8 @@ void test_user_inner() {
   gains.detection = gpiftc::Detection::fault_estimate;
   CHECK_THROWS(Ctl(plant, inner, gains, sat, 1e-4), gpiftc::ConfigError, "ftc.detection = fault_estimate");
   gains.injection = gpiftc::Injection::torque;
-  gains.threshold = Vec<double, 1>::Constant(1.0);  // N m
+  gains.observer_input = gpiftc::ObserverInput::applied;  // the stable torque reading (docs/reproduction.md)
+  gains.threshold = Vec<double, 1>::Constant(1.0);        // N m
   Ctl torque(plant, inner, gains, sat, 1e-4);
   gpiftc::Trace tr_t;
   const gpiftc::Summary s_t = gpiftc::simulate(torque, plant, sc, ref.table(), &tr_t);

@@ -332,11 +332,12 @@ void test_trace_bytes_is_what_a_trace_takes() {
     Ctl c = paper_controller();
     gpiftc::Trace trace;
     (void)gpiftc::simulate(c, M(), sc, ref.table(), &trace);
-    double bytes = double(trace.t.size() + trace.q.size() + trace.dq.size() + trace.q_d.size() + trace.q_n.size() +
-                          trace.tracking_error.size() + trace.tau_cmd.size() + trace.tau_applied.size() +
-                          trace.tau_ftc.size() + trace.zhat1.size()) *
-                       sizeof(double) +
-                   double(trace.alarm.size());
+    double bytes =
+        double(trace.t.size() + trace.q.size() + trace.dq.size() + trace.q_d.size() + trace.q_n.size() +
+               trace.tracking_error.size() + trace.tau_cmd.size() + trace.tau_applied.size() + trace.tau_ftc.size() +
+               trace.tau_plant.size() + trace.zhat1.size() + trace.fault_estimate.size()) *
+            sizeof(double) +
+        double(trace.alarm.size());
     CHECK(long(trace.t.size()) == gpiftc::Trace::rows_for(sc.steps, decimation));
     CHECK(bytes == gpiftc::Trace::bytes_for(sc.steps, decimation, 1));
     CHECK(trace.q.capacity() == trace.q.size());  // reserved exactly: no reallocation, no slack

@@ -3,7 +3,7 @@
 // torque, the controller's status bits, the state after each plant step) and gives the Summary:
 // whether the error and the torque stayed within their limits with a bounded state (tolerant), and
 // when the detector first alarmed relative to the fault onset, and the fault estimate f̂. Nothing is
-// allocated per tick (summary() allocates the per-joint f̂).
+// allocated.
 #pragma once
 
 #include "detect.hpp"
@@ -12,13 +12,20 @@
 
 #include <algorithm>
 #include <limits>
-#include <vector>
 
 namespace gpiftc {
 
 /// Which Definition 1 check broke first. divergence: the state left divergence_bound (or went
 /// NaN), or the controller's torque or internal state went non-finite.
 enum class StopReason { none = 0, error = 1, torque = 2, divergence = 3 };
+
+/// One value per joint, for up to kMaxDof joints, stored inline (a Summary allocates nothing).
+struct JointValues {
+  double value[kMaxDof] = {};
+  int size = 0;
+  const double* begin() const { return value; }
+  const double* end() const { return value + size; }
+};
 
 struct Summary {
   long long steps_run = 0;
@@ -42,7 +49,7 @@ struct Summary {
   // before the fault onset (the whole run without a fault: the detector's margin) and from it on;
   // NaN when the controller cannot form f̂. 0 without FTC.
   double max_fault_estimate_before_onset = 0.0, max_fault_estimate_after_onset = 0.0;
-  std::vector<double> fault_estimate;  // f̂ per joint at the last tick run [N·m]
+  JointValues fault_estimate;  // f̂ per joint at the last tick run [N·m]
 };
 
 /// Definition 1 on one run of `steps` ticks. Per tick: observe() (the controller's output, before
@@ -51,6 +58,7 @@ template <class T, int N>
 class Definition1Monitor {
  public:
   using VecN = Vec<T, N>;
+  static_assert(capacity<N> <= kMaxDof, "the Summary holds f̂ for at most GPIFTC_MAX_DOF joints: define it larger");
 
   /// error_limit_deg: on max |q − q_d| [°]; torque_limit: on |τ_commanded| per joint (before
   /// saturation); divergence_bound: on |q|, |q̇| (beyond it, or NaN, is divergence);
@@ -120,7 +128,8 @@ class Definition1Monitor {
   /// The Summary so far, with the verdicts and the detector's first alarm against the fault onset.
   Summary summary(const FaultDetector<T, N>& detector) const {
     Summary s = s_;
-    s.fault_estimate.assign(fault_estimate_.data(), fault_estimate_.data() + fault_estimate_.size());
+    s.fault_estimate.size = int(fault_estimate_.size());
+    for (int i = 0; i < s.fault_estimate.size; ++i) s.fault_estimate.value[i] = double(fault_estimate_(i));
     s.error_ok = s.bounded && !(s.max_error_deg > error_limit_deg_);
     s.torque_ok = s.bounded && !torque_broken_;
     s.tolerant = s.error_ok && s.torque_ok;
