@@ -62,7 +62,7 @@ def eigen_include() -> str:
 def compile_benches(cxx: str, flags: list[str], build_dir: Path) -> dict[int, Path]:
     eigen = eigen_include()
     h = hashlib.sha256()
-    for f in sorted([HERE / "tick_bench.cpp", *INCLUDE.rglob("*.hpp")]):
+    for f in sorted([HERE / "tick_bench.cpp", HERE / "bench_timing.hpp", *INCLUDE.rglob("*.hpp")]):
         h.update(f.read_bytes())
     version = subprocess.run([cxx, "--version"], capture_output=True, text=True).stdout
     h.update((version + " ".join(flags) + eigen).encode())

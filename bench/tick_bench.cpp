@@ -27,106 +27,12 @@
 #include <string>
 #include <vector>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <x86intrin.h>
-#define BENCH_TSC 1
-#else
-#define BENCH_TSC 0
-#endif
-#if defined(__linux__)
-#include <sched.h>
-#endif
+#include "bench_timing.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using namespace bench_timing;
 constexpr double kPi = 3.14159265358979323846;
-
-template <class V>
-inline void clobber(V& v) {
-  asm volatile("" : "+m"(v) : : "memory");
-}
-template <class V>
-inline void use(const V& v) {
-  asm volatile("" : : "m"(v) : "memory");
-}
-
-#if BENCH_TSC
-inline unsigned long long stamp_begin() {
-  _mm_lfence();
-  const unsigned long long t = __rdtsc();
-  _mm_lfence();
-  return t;
-}
-inline unsigned long long stamp_end() {
-  unsigned aux;
-  const unsigned long long t = __rdtscp(&aux);
-  _mm_lfence();
-  return t;
-}
-#else
-inline unsigned long long stamp_begin() {
-  return (unsigned long long)std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-      .count();
-}
-inline unsigned long long stamp_end() { return stamp_begin(); }
-#endif
-
-/// Stamps per nanosecond (1 without a TSC).
-double calibrate() {
-#if BENCH_TSC
-  double best = 0.0;
-  std::vector<double> r;
-  for (int k = 0; k < 5; ++k) {
-    const auto t0 = Clock::now();
-    const unsigned long long c0 = stamp_begin();
-    while (Clock::now() - t0 < std::chrono::milliseconds(40)) {
-    }
-    const unsigned long long c1 = stamp_end();
-    const auto t1 = Clock::now();
-    r.push_back(double(c1 - c0) / double(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
-  }
-  std::sort(r.begin(), r.end());
-  best = r[r.size() / 2];
-  return best;
-#else
-  return 1.0;
-#endif
-}
-
-struct Stats {
-  double p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
-  long long samples = 0;
-};
-
-Stats stats_of(std::vector<unsigned>& cycles, double per_ns) {
-  Stats s;
-  s.samples = (long long)cycles.size();
-  if (cycles.empty()) return s;
-  std::sort(cycles.begin(), cycles.end());
-  auto at = [&](double q) {
-    const size_t i = std::min(cycles.size() - 1, size_t(q * double(cycles.size() - 1) + 0.5));
-    return double(cycles[i]) / per_ns;
-  };
-  s.p50 = at(0.5);
-  s.p90 = at(0.9);
-  s.p99 = at(0.99);
-  s.p999 = at(0.999);
-  s.max = double(cycles.back()) / per_ns;
-  double sum = 0;
-  for (unsigned c : cycles) sum += double(c);
-  s.mean = sum / double(cycles.size()) / per_ns;
-  return s;
-}
-
-std::string json_stats(const Stats& s) {
-  char b[320];
-  std::snprintf(b, sizeof b,
-                "{\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f, \"mean\": %.1f, "
-                "\"samples\": %lld",
-                s.p50, s.p90, s.p99, s.p999, s.max, s.mean, s.samples);
-  return b;
-}
 
 /// A sampled reference: joint i follows a_i sin(2π f t + φ_i).
 template <class T, int N>
@@ -313,19 +219,6 @@ SimResult bench_sim(const Setup<Model>& s, int reps) {
   return r;
 }
 
-Stats bench_timer(long long samples, double per_ns) {
-  std::vector<unsigned> cycles;
-  cycles.reserve(size_t(samples));
-  int dummy = 0;
-  for (long long k = 0; k < samples; ++k) {
-    const unsigned long long t0 = stamp_begin();
-    clobber(dummy);
-    const unsigned long long t1 = stamp_end();
-    cycles.push_back(unsigned(t1 - t0));
-  }
-  return stats_of(cycles, per_ns);
-}
-
 std::string out_tick(const char* name, const TickResult& r) {
   char b[200];
   std::snprintf(b, sizeof b, ", \"batch_mean_ns\": %.1f, \"closed_loop_max_error_deg\": %.5f}", r.batch_mean_ns,
@@ -357,23 +250,7 @@ int main(int argc, char** argv) {
       steps = std::atoll(argv[++i]);
   }
   if (reps <= 0) reps = quick ? 2 : 10;
-  int cpu = -1;
-#if defined(__linux__)
-  {  // Pin to the last CPU we may run on: no migrations inside the timed loops.
-    cpu_set_t set;
-    if (sched_getaffinity(0, sizeof set, &set) == 0) {
-      for (int i = CPU_SETSIZE - 1; i >= 0; --i)
-        if (CPU_ISSET(i, &set)) {
-          cpu = i;
-          break;
-        }
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(cpu, &one);
-      if (sched_setaffinity(0, sizeof one, &one) != 0) cpu = -1;
-    }
-  }
-#endif
+  const int cpu = pin_to_last_cpu();
   const double per_ns = calibrate();
   const long long K = steps > 0 ? steps : 200000;  // 20 s at 10 kHz
   const double dt = 1e-4;
