@@ -56,14 +56,12 @@ class Problem:
     qd0: float
 
 
-def problem_from_scenario(sc, steps: int | None = None) -> Problem:
-    """The pendulum FTC(PD+) scenario as plain numbers (steps: a shorter horizon if given)."""
+def observer_matrices(lambdas, dt: float):
+    """Φ, Γ_u, Γ_y of one joint's GPI observer (coefficients λ), discretized by ZOH: the exponential
+    of the augmented matrix [[A, e₂, λ], [0, 0, 0], [0, 0, 0]] dt."""
     from scipy.linalg import expm
 
-    p = sc.plant
-    nom = sc.design_model
-    assert p.kind == "pendulum" and sc.ftc is not None and sc.nominal.kind == "pd_plus"
-    lam = np.array(sc.ftc.observer.lambdas[0], float)
+    lam = np.array(lambdas, float)
     m = len(lam)
     A = np.diag(np.ones(m - 1), 1)
     A[:, 0] -= lam
@@ -71,7 +69,16 @@ def problem_from_scenario(sc, steps: int | None = None) -> Problem:
     aug[:m, :m] = A
     aug[1, m] = 1.0
     aug[:m, m + 1] = lam
-    E = expm(aug * sc.dt)
+    E = expm(aug * dt)
+    return E[:m, :m].copy(), E[:m, m].copy(), E[:m, m + 1].copy()
+
+
+def problem_from_scenario(sc, steps: int | None = None) -> Problem:
+    """The pendulum FTC(PD+) scenario as plain numbers (steps: a shorter horizon if given)."""
+    p = sc.plant
+    nom = sc.design_model
+    assert p.kind == "pendulum" and sc.ftc is not None and sc.nominal.kind == "pd_plus"
+    phi, gu, gy = observer_matrices(sc.ftc.observer.lambdas[0], sc.dt)
     q_d, qd_d, qdd_d = sc.reference()
     K = sc.steps if steps is None else int(steps)
     a = sc.actuator_fault
@@ -93,9 +100,9 @@ def problem_from_scenario(sc, steps: int | None = None) -> Problem:
         onset=math.inf if a is None else a.onset,
         dist_amp=0.0 if d is None else d.amplitude[0],
         dist_freq=1.0 if d is None else d.frequency,
-        phi=E[:m, :m].copy(),
-        gu=E[:m, m].copy(),
-        gy=E[:m, m + 1].copy(),
+        phi=phi,
+        gu=gu,
+        gy=gy,
         q_d=q_d[:K, 0].copy(),
         qd_d=qd_d[:K, 0].copy(),
         qdd_d=qdd_d[:K, 0].copy(),
