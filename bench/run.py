@@ -15,7 +15,17 @@
    and timed per step. ratio = peer time per step / gpiftc time per step (gpiftc.simulate from
    Python, same scenario, same run); ratio_vs_kernel uses the C++ simulate() figure instead.
 
---quick: fewer repetitions and the peers over 0.5 s instead of 20 s (scaled per step).
+5. URDF robots (with the robots extra; skipped with the reason otherwise, or with --no-robots): the
+   Franka Panda (n = 7, fingers locked) and the UR5 (n = 6) of example-robot-data, FTC around PD+
+   and around computed torque, 2 s with a 5 N m step on the 4th joint at 1 s. bench/robot_tick_bench.cpp,
+   built through bench/CMakeLists.txt against Pinocchio from the venv's cmeel.prefix, times
+   FtcController::step (p50/p99/p99.9/max) and C++ simulate(); its trajectory is checked against
+   gpiftc.simulate() of the same Scenario. The peer bench/robot_peer.py runs the Panda's FTC(PD+)
+   loop with Pinocchio's Python API and numpy, checked against gpiftc's trajectory;
+   ratio_vs_kernel = its time per step / C++ simulate()'s.
+
+--quick: fewer repetitions, the peers over 0.5 s instead of 20 s (the robot peer over 0.5 s
+instead of 2 s), scaled per step.
 Numbers are medians/percentiles of many samples; nothing here asserts a time.
 """
 
@@ -262,9 +272,214 @@ def run_floor(cc: str, cxx_flags: list[str], build_dir: Path, quick: bool) -> di
     return out
 
 
+# ----------------------------------------------------------------------------- URDF robots
+ROBOTS = ("panda", "ur5")
+ROBOT_DURATION = 2.0  # [s]: the README example's run, a 5 N m step on the 4th joint at 1 s
+ROBOT_PEER = "panda"
+
+
+def robot_scenario(name: str, nominal=None):
+    """The robot's FTC scenario: its URDF defaults (effort limits, reference about the middle of
+    each joint's range), the default gains, dt = 1e-4 s, RK4 plant, 5 N m on the 4th joint at 1 s."""
+    import gpiftc
+    from gpiftc.robots import EXAMPLE_ROBOTS, example_robot_urdf
+
+    plant = gpiftc.Urdf(example_robot_urdf(name), joints=EXAMPLE_ROBOTS[name][1] or None)
+    magnitude = [0.0] * plant.dof
+    magnitude[3] = 5.0
+    return gpiftc.Scenario(
+        plant=plant,
+        nominal=nominal if nominal is not None else gpiftc.PdPlus(),
+        duration=ROBOT_DURATION,
+        actuator_fault=gpiftc.ActuatorFault(magnitude=tuple(magnitude), onset=1.0),
+    )
+
+
+def robots_missing() -> str | None:
+    """Why the robot rows cannot run here (None: they can)."""
+    try:
+        from gpiftc.robots import example_robot_urdf, robots_module
+
+        robots_module()
+        for name in ROBOTS:
+            example_robot_urdf(name)
+        import pinocchio  # noqa: F401  (the peer)
+    except ImportError as e:
+        return str(e)
+    return None
+
+
+def cmeel_prefix() -> str | None:
+    for key in ("purelib", "platlib"):
+        p = os.path.join(sysconfig.get_paths()[key], "cmeel.prefix")
+        if os.path.isdir(os.path.join(p, "lib", "cmake", "pinocchio")):
+            return p
+    return None
+
+
+def compile_robot_bench(flags: list[str], build_dir: Path) -> tuple[Path | None, str]:
+    """bench/robot_tick_bench.cpp through bench/CMakeLists.txt, against Pinocchio from the venv's
+    cmeel.prefix: (the program, "") or (None, why not)."""
+    prefix = cmeel_prefix()
+    if prefix is None:
+        return None, "no Pinocchio CMake config under site-packages/cmeel.prefix (pip install '.[robots,bench]')"
+    out = build_dir / "robots"
+    cxx_flags = [f for f in flags if not f.startswith("-std=")]
+    configure = [
+        "cmake",
+        "-S",
+        str(HERE),
+        "-B",
+        str(out),
+        f"-DCMAKE_PREFIX_PATH={prefix}",
+        "-DCMAKE_BUILD_TYPE=",
+        f"-DBENCH_CXX_FLAGS={' '.join(cxx_flags)}",
+    ]
+    t0 = time.perf_counter()
+    for cmd in (configure, ["cmake", "--build", str(out)]):
+        try:
+            r = subprocess.run(cmd, capture_output=True, text=True)
+        except OSError as e:
+            return None, f"{shlex.join(cmd)}: {e}"
+        if r.returncode != 0:
+            return None, f"{shlex.join(cmd)} failed:\n{(r.stdout + r.stderr)[-3000:]}"
+    print(f"[bench] robot bench program ready in {time.perf_counter() - t0:.1f} s ({out})", file=sys.stderr)
+    return out / "robot_tick_bench", ""
+
+
+def spec_lines(sc, ct, reference: Path) -> str:
+    """The fields of Scenario.to_spec() that robot_tick_bench reads (PD+ from sc, computed torque's
+    gains from ct, the same scenario otherwise)."""
+    import gpiftc._core as core
+
+    spec, ct_spec = sc.to_spec(), ct.to_spec()
+    n, u, p = spec.nominal, spec.nominal.model.urdf, spec.plant
+    # the fields the program leaves at the kernel's defaults must be the defaults here
+    default = core.RunConfig()
+    assert list(spec.ftc.lambdas) == list(default.ftc.lambdas) and spec.ftc.enabled
+    assert not any(spec.plant.noise_std) and not spec.plant.parameter_fault.name
+
+    def line(key, values):
+        values = values if isinstance(values, (list, tuple)) else [values]
+        return " ".join([key, *(v if isinstance(v, str) else repr(float(v)) for v in values)])
+
+    c = ct_spec.nominal.controller.computed_torque
+    rows = [
+        line("urdf.path", u.path),
+        line("urdf.joints", list(u.joints)),
+        line("urdf.locked_joints", list(u.locked_joints)),
+        line("urdf.locked_values", list(u.locked_values)),
+        line("urdf.gravity", list(u.gravity)),
+        line("nominal.model.parameters", list(n.model.parameters)),
+        line("pd_plus.kp", list(n.controller.pd_plus.kp)),
+        line("pd_plus.kv", list(n.controller.pd_plus.kv)),
+        line("computed_torque.kp", list(c.kp)),
+        line("computed_torque.kv", list(c.kv)),
+        line("nominal.tau_max", list(n.tau_max)),
+        line("nominal.dt", n.dt),
+        line("nominal.steps", n.steps),
+        line("nominal.q0", list(n.q0)),
+        line("nominal.dq0", list(n.dq0)),
+        line("ftc.zeta", list(spec.ftc.zeta)),
+        line("ftc.omega_n", list(spec.ftc.omega_n)),
+        line("ftc.threshold", list(spec.ftc.threshold)),
+        line("plant.parameters", list(p.parameters)),
+        line("plant.actuator_fault.shape", int(p.actuator_fault.shape)),
+        line("plant.actuator_fault.magnitude", list(p.actuator_fault.magnitude)),
+        line("plant.actuator_fault.onset", p.actuator_fault.onset),
+        line("plant.disturbance.offset", list(p.disturbance.offset)),
+        line("plant.disturbance.amplitude", list(p.disturbance.amplitude)),
+        line("plant.disturbance.frequency", p.disturbance.frequency),
+        line("plant.disturbance.phase", p.disturbance.phase),
+        line("monitor.error_limit_deg", spec.monitor.error_limit_deg),
+        line("monitor.torque_limit", list(spec.monitor.torque_limit)),
+        line("reference", str(reference)),
+    ]
+    assert " " not in u.path and " " not in str(reference), "robot_tick_bench reads paths without spaces"
+    return "\n".join(rows) + "\n"
+
+
+def run_robots(exe: Path, build_dir: Path, quick: bool) -> dict:
+    """Each robot: robot_tick_bench's tick and simulate() figures, its PD+ trajectory checked
+    against gpiftc.simulate() of the same Scenario, and gpiftc.simulate()'s own time per step."""
+    import warnings
+
+    import gpiftc
+    import numpy as np
+
+    out = {}
+    for name in ROBOTS:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            sc = robot_scenario(name)
+            ct = robot_scenario(name, gpiftc.ComputedTorque())
+        d = build_dir / "robots" / name
+        d.mkdir(parents=True, exist_ok=True)
+        reference = d / "reference.bin"
+        np.concatenate([np.ravel(a) for a in sc.reference()]).tofile(reference)
+        (d / "spec.txt").write_text(spec_lines(sc, ct, reference))
+        trajectory = d / "q.bin"
+        args = [str(exe), "--spec", str(d / "spec.txt"), "--trajectory", str(trajectory)]
+        args += ["--quick"] if quick else []
+        print(f"[bench] {' '.join(args)}", file=sys.stderr)
+        r = subprocess.run(args, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"bench/run.py: {shlex.join(args)} failed: {r.stderr.strip()}")
+        res = json.loads(r.stdout)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            check = gpiftc.simulate(sc.replace(decimation=1))
+            walls = []
+            for _ in range(3 if quick else 5):
+                t0 = time.perf_counter()
+                gpiftc.simulate(sc)
+                walls.append(time.perf_counter() - t0)
+        q = np.fromfile(trajectory).reshape(check.q.shape)
+        res["dof"] = sc.plant.dof
+        res["joints"] = list(sc.plant.joint_names)
+        res["duration_s"] = sc.duration
+        res["max_abs_dev_from_gpiftc_rad"] = float(np.max(np.abs(q - check.q)))
+        res["gpiftc_python_ns_per_step"] = median(walls) / sc.steps * 1e9
+        res["warnings"] = sorted({f"{w.category.__name__}: {w.message}" for w in caught})
+        out[name] = res
+    return out
+
+
+def run_robot_peer(robots: dict, quick: bool, horizon: float | None) -> dict:
+    """bench/robot_peer.py on the Panda's PD+ scenario, checked against gpiftc.simulate()."""
+    import gpiftc
+    import numpy as np
+
+    sys.path.insert(0, str(HERE))
+    import robot_peer  # noqa: E402
+
+    if horizon is None:
+        horizon = 0.5 if quick else ROBOT_DURATION
+    sc = robot_scenario(ROBOT_PEER)
+    fault = sc.actuator_fault if horizon > sc.actuator_fault.onset else None
+    check = gpiftc.simulate(sc.replace(duration=horizon, decimation=1, actuator_fault=fault))
+    prob = robot_peer.problem_from_scenario(sc, steps=int(round(horizon / sc.dt)))
+    print(f"[bench] robot peer pinocchio_loop ({ROBOT_PEER}) over {horizon:g} s", file=sys.stderr)
+    t0 = time.perf_counter()
+    q = robot_peer.pinocchio_loop(prob)
+    wall = time.perf_counter() - t0
+    g = robots[ROBOT_PEER]
+    ns = wall / prob.steps * 1e9
+    return {
+        "robot": ROBOT_PEER,
+        "ns_per_step": ns,
+        "horizon_s": horizon,
+        "steps": prob.steps,
+        "wall_s": wall,
+        "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - check.q))),
+        "ratio": ns / g["gpiftc_python_ns_per_step"],
+        "ratio_vs_kernel": ns / g["tick_ns"]["pd_plus"]["sim_ns_per_step"],
+    }
+
+
 def versions() -> dict:
     v = {"python": platform.python_version()}
-    for mod in ("numpy", "scipy", "control", "gpiftc"):
+    for mod in ("numpy", "scipy", "control", "pinocchio", "gpiftc"):
         try:
             v[mod] = __import__(mod).__version__
         except Exception:  # noqa: BLE001
@@ -352,6 +567,57 @@ def table(res: dict) -> str:
             f"{p['ratio_vs_kernel']:.0f} | {p['max_abs_dev_from_gpiftc_rad']:.1e} |"
         )
     lines.append("\n".join(rows))
+    if res.get("robots"):
+        lines += ["", robot_table(res)]
+    return "\n".join(lines)
+
+
+PANDA_TICK_P50_GOAL_NS = 5000.0  # FtcController::step around PD+ on the Panda, p50
+ROBOT_PEER_RATIO_GOAL = 20.0  # the Pinocchio-Python peer's time per step / C++ simulate()'s
+
+
+def verdict(ok: bool) -> str:
+    return "met" if ok else "**missed**"
+
+
+def robot_table(res: dict) -> str:
+    robots = res["robots"]
+    if "skipped" in robots:
+        return f"URDF robots skipped: {robots['skipped']}"
+    rows = [
+        "| robot (URDF, Pinocchio), FtcController::step | p50 | p99 | p99.9 | max | closed-loop simulate() [ns/step] | target |",  # noqa: E501
+        "|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for name, r in robots.items():
+        for inner in ("pd_plus", "computed_torque"):
+            s = r["tick_ns"][inner]
+            target = ""
+            if name == "panda" and inner == "pd_plus":
+                target = f"p50 ≤ 5 µs: {verdict(s['p50'] <= PANDA_TICK_P50_GOAL_NS)}"
+            rows.append(
+                f"| tick {name} (n = {r['dof']}) around {inner} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | "
+                f"{s['p999']:.0f} | {s['max']:.0f} | {s['sim_ns_per_step']:.0f} | {target} |"
+            )
+    lines = ["\n".join(rows), ""]
+    for name, r in robots.items():
+        lines.append(
+            f"{name}: C++ tick loop's trajectory around PD+ against gpiftc.simulate(): max |dq| "
+            f"{r['max_abs_dev_from_gpiftc_rad']:.1e} rad over {r['duration_s']:g} s; gpiftc.simulate() from Python "
+            f"{r['gpiftc_python_ns_per_step']:.0f} ns/step"
+        )
+        for w in r["warnings"]:
+            lines.append(f"{name}: {w}")
+    peer = res.get("robot_peer")
+    if peer:
+        rows = [
+            "| peer (same loop on the Panda, FTC around PD+) | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] | target |",  # noqa: E501
+            "|---|---:|---:|---:|---:|---:|---|",
+            f"| Pinocchio Python API + numpy (bench/robot_peer.py) | {peer['ns_per_step'] / 1e3:.1f} | "
+            f"{peer['horizon_s']:g} s | {peer['ratio']:.0f} | {peer['ratio_vs_kernel']:.0f} | "
+            f"{peer['max_abs_dev_from_gpiftc_rad']:.1e} | ≥ 20× faster: "
+            f"{verdict(peer['ratio_vs_kernel'] >= ROBOT_PEER_RATIO_GOAL)} |",
+        ]
+        lines += ["", "\n".join(rows)]
     return "\n".join(lines)
 
 
@@ -371,6 +637,8 @@ def main(argv=None) -> int:
     ap.add_argument("--peer-horizon", type=float, default=None, help="seconds simulated by each peer")
     ap.add_argument("--peers", default=None, help="comma-separated subset of peers")
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--no-robots", action="store_true", help="skip the URDF robots (Panda, UR5)")
+    ap.add_argument("--robot-peer-horizon", type=float, default=None, help="seconds simulated by the robot peer")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -417,6 +685,19 @@ def main(argv=None) -> int:
                 continue
             p["ratio"] = p["ns_per_step"] / res["gpiftc_python_ns_per_step"]
             p["ratio_vs_kernel"] = p["ns_per_step"] / res["sim_ns_per_step"]
+    res["robots"] = {}
+    if not args.no_robots:
+        why = robots_missing()
+        exe = None
+        if why is None:
+            exe, why = compile_robot_bench(flags, Path(args.build_dir))
+        if exe is None:
+            print(f"[bench] URDF robots skipped: {why}", file=sys.stderr)
+            res["robots"] = {"skipped": why.splitlines()[0]}
+        else:
+            res["robots"] = run_robots(exe, Path(args.build_dir), args.quick)
+            if not args.no_peers:
+                res["robot_peer"] = run_robot_peer(res["robots"], args.quick, args.robot_peer_horizon)
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["bench_wall_s"] = time.perf_counter() - t_start
 

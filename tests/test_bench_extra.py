@@ -15,7 +15,15 @@ tomllib = pytest.importorskip("tomllib")
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "bench"
 # import name -> distribution name on PyPI
-DISTRIBUTION = {"numpy": "numpy", "scipy": "scipy", "control": "control", "matplotlib": "matplotlib"}
+DISTRIBUTION = {
+    "numpy": "numpy",
+    "scipy": "scipy",
+    "control": "control",
+    "matplotlib": "matplotlib",
+    "pinocchio": "pin",
+}
+# the URDF robot rows' imports: in the robots extra (without it, bench/run.py skips those rows)
+ROBOTS_ONLY = {"pinocchio"}
 LOCAL = {"gpiftc"} | {p.stem for p in BENCH.glob("*.py")}  # gpiftc itself and bench/ modules
 
 
@@ -44,11 +52,15 @@ def test_bench_extra_covers_every_import_and_eigen():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     provided = {_name(r) for r in project["dependencies"]}
     bench = {_name(r) for r in project["optional-dependencies"]["bench"]}
+    robots = {_name(r) for r in project["optional-dependencies"]["robots"]}
     imports = _third_party_imports()
     assert {"scipy", "control"} <= set(imports), imports  # the peers (a check on this test's scan)
     for module, files in imports.items():
         assert module in DISTRIBUTION, (
             f"{module} (imported by {sorted(files)}): add its distribution here and to [bench]"
         )
-        assert DISTRIBUTION[module] in provided | bench, f"{module} (imported by {sorted(files)}) is not in [bench]"
+        extra = robots if module in ROBOTS_ONLY else bench
+        assert DISTRIBUTION[module] in provided | extra, f"{module} (imported by {sorted(files)}) is not in its extra"
     assert "cmeel-eigen" in bench  # bench/run.py compiles bench/*.cpp against Eigen from the venv
+    # ... and bench/robot_tick_bench.cpp against Pinocchio, whose CMake config wants urdfdom's headers
+    assert "cmeel-urdfdom-headers" in bench
