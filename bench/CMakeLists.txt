@@ -9,7 +9,8 @@ project(gpiftc_robot_bench LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(BENCH_CXX_FLAGS "-O2 -march=native -DNDEBUG" CACHE STRING "compiler flags of the bench program")
+# No -march=native: Eigen's alignment is part of libpinocchio's ABI (bench/run.py, compile_robot_bench).
+set(BENCH_CXX_FLAGS "-O2 -DNDEBUG" CACHE STRING "compiler flags of the bench program")
 
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(pinocchio 4.1 CONFIG REQUIRED)

@@ -246,7 +246,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--trajectory") && i + 1 < argc)
       trajectory_path = argv[++i];
     else
-      fail(std::string("unknown argument '") + argv[i] + "' (robot_tick_bench --spec FILE [--quick] [--reps R] "
+      fail(std::string("unknown argument '") + argv[i] +
+           "' (robot_tick_bench --spec FILE [--quick] [--reps R] "
            "[--trajectory FILE])");
   }
   if (spec_path.empty()) fail("--spec FILE is required");
@@ -282,8 +283,9 @@ int main(int argc, char** argv) {
     t.write(reinterpret_cast<const char*>(trajectory.data()), std::streamsize(trajectory.size() * sizeof(double)));
   }
   const Stats timer = bench_timer(steps * reps / 2, per_ns);
-  std::printf("{\n  \"timer\": \"%s\", \"stamps_per_ns\": %.6f, \"cpu\": %d, \"reps\": %d, \"steps\": %lld, \"dof\": %d,\n",
-              BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, steps, dof);
+  std::printf(
+      "{\n  \"timer\": \"%s\", \"stamps_per_ns\": %.6f, \"cpu\": %d, \"reps\": %d, \"steps\": %lld, \"dof\": %d,\n",
+      BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, steps, dof);
   std::printf("  \"timer_overhead_ns\": %s},\n", json_stats(timer).c_str());
   std::printf("  \"tick_ns\": {\n%s,\n%s\n  }\n}\n", rows[0].c_str(), rows[1].c_str());
   return 0;

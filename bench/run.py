@@ -324,7 +324,10 @@ def compile_robot_bench(flags: list[str], build_dir: Path) -> tuple[Path | None,
     if prefix is None:
         return None, "no Pinocchio CMake config under site-packages/cmeel.prefix (pip install '.[robots,bench]')"
     out = build_dir / "robots"
-    cxx_flags = [f for f in flags if not f.startswith("-std=")]
+    # No -march/-mtune: libpinocchio was compiled for the baseline ISA, and Eigen's alignment
+    # (EIGEN_MAX_ALIGN_BYTES, 32 with AVX, 16 without) is part of Pinocchio's ABI: a Model built
+    # with AVX and copied by the library's code crashes.
+    cxx_flags = [f for f in flags if not f.startswith(("-std=", "-march", "-mtune"))]
     configure = [
         "cmake",
         "-S",
