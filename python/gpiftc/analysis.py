@@ -890,7 +890,7 @@ def check_ftc_reading(scenario: Scenario, stacklevel: int = 2) -> Optional[LoopS
     ftc.injection='torque' or ftc.observer_input='applied_torque' — gives a loop the linear
     analysis predicts unstable, in continuous time or sampled at the scenario's dt."""
     ftc = scenario.ftc
-    if ftc is None or (ftc.injection == "reference" and ftc.observer_input == "ftc_output"):
+    if ftc is None or ftc.literal_reading:
         return None
     st = _analysable(scenario)
     if st is None or (st.continuous_stable and st.sampled_stable):

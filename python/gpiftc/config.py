@@ -846,6 +846,11 @@ class Ftc:
         if self.observer_input is not None:
             _choice("ftc.observer_input", self.observer_input, ("ftc_output", "applied_torque"))
 
+    @property
+    def literal_reading(self) -> bool:
+        """Eqs. (12)–(13) read literally: τ_FTC into the reference, the observer told H⁻¹τ_FTC."""
+        return self.injection == "reference" and self.observer_input == "ftc_output"
+
     def around(self, nominal: "Nominal") -> "Ftc":
         """This loop with its fields left at None that depend on the nominal controller
         (observer, injection, observer_input) taken from ``nominal.ftc_defaults``."""
@@ -1200,10 +1205,9 @@ class Scenario:
         if ftc is not None and (ftc.detection is None or ftc.threshold is None or ftc.around(self.nominal) is not ftc):
             given["ftc"] = ftc
             filled = ftc.around(self.nominal)
-            literal = filled.injection == "reference" and filled.observer_input == "ftc_output"
             detection = filled.detection
             if detection is None:
-                detection = d.detection if literal else "fault_estimate"
+                detection = d.detection if filled.literal_reading else "fault_estimate"
             threshold = filled.threshold
             if threshold is None:
                 threshold = _ZHAT1_THRESHOLD if detection == "zhat1" else d.fault_threshold

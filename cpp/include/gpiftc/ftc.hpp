@@ -322,8 +322,7 @@ class FtcController {
     detail::validate_plausibility(status_, plausibility_, n_);
     detail::require_size(status_, "ftc.threshold", detector_.threshold(), n_);
     if constexpr (!detail::has_reference_stiffness<Inner>::value)
-      if (detection_ == Detection::fault_estimate && injection_ == Injection::reference &&
-          law_.gains().observer_input != ObserverInput::applied)
+      if (detection_ == Detection::fault_estimate && literal_reading())
         status_.fail(
             "ftc.detection = fault_estimate needs the torque of a reference shift (the inner "
             "controller's reference_stiffness()), or injection = torque, or observer_input = applied");
@@ -334,6 +333,12 @@ class FtcController {
     reset(zeros<VecN>(n_), zeros<VecN>(n_));
   }
 
+  /// Eqs. (12)–(13) read literally: τ_FTC into the reference, and the observer told H⁻¹τ_FTC, so
+  /// that ẑ₁ is in the units of a reference shift.
+  bool literal_reading() const {
+    return injection_ == Injection::reference && law_.gains().observer_input == ObserverInput::law_output;
+  }
+
   /// f̂ [N·m] from this tick's ẑ₁ and H(q) (law_.output() just formed it). The observer models
   /// ë = u + ẑ₁: with u the torque input H⁻¹τ (observer_input applied, or torque injection) the
   /// fault torque is H ẑ₁. Eq. (12) read literally (reference injection, u = H⁻¹τ_FTC) feeds a
@@ -342,7 +347,7 @@ class FtcController {
   /// tell ∂τ/∂q_d (no reference_stiffness()).
   VecN fault_estimate(const VecN& zhat1) const {
     const VecN torque = law_.inertia() * zhat1;
-    if (injection_ != Injection::reference || law_.gains().observer_input == ObserverInput::applied) return torque;
+    if (!literal_reading()) return torque;
     if constexpr (detail::has_reference_stiffness<Inner>::value)
       return inner_.reference_stiffness(law_.inertia(), torque);
     else
