@@ -224,12 +224,17 @@ def _edge(kw, a, b, rel=1e-3):
 
 # ============================================================================ the operating point
 def test_at_picks_the_reference_and_none_picks_the_worst_point():
-    sc = _quiet(Scenario, trajectory=Sinusoid(amplitude=1.2, offset=0.3), duration=4.0)
-    points = [linearize(sc, at=t) for t in np.linspace(0.0, 4.0, analysis.REST_POINTS)]
+    """On the arm the loop at rest depends on q (H(q₂), the gravity stiffness): at=None is the
+    largest spectral radius of the 9 points t = 0, T/8, …, T, the earliest on a tie."""
+    sc = _quiet(Scenario, plant=ARM, trajectory=Sinusoid(amplitude=(1.0, 1.5), offset=(0.3, 0.2)), duration=5.0)
+    points = [linearize(sc, at=t) for t in np.linspace(0.0, 5.0, analysis.REST_POINTS)]
+    radii = [p.spectral_radius for p in points]
+    assert max(radii) - min(radii) > 1e-6  # the points differ
     worst = linearize(sc)
-    assert worst.spectral_radius == max(p.spectral_radius for p in points)
-    assert worst.at in {p.at for p in points if p.spectral_radius == worst.spectral_radius}
-    assert linearize(sc, at=1.0).q == pytest.approx(sc.trajectory.sample(np.array([1.0]), 1)[0][0])
+    assert worst.spectral_radius == max(radii) and worst.at == points[int(np.argmax(radii))].at
+    np.testing.assert_array_equal(worst.A, linearize(sc, at=worst.at).A)
+    q_d = sc.trajectory.sample(np.array([1.3]), 2)[0][0]
+    np.testing.assert_allclose(linearize(sc, at=1.3).q, q_d, rtol=0, atol=0)
 
 
 def test_a_parameter_fault_is_in_the_plant_from_its_onset():
@@ -283,6 +288,8 @@ def test_to_control_gives_a_sampled_state_space():
     np.testing.assert_allclose(resp.outputs[:, 0, :].T, y, rtol=1e-9, atol=1e-12)
     bode = control.frequency_response(sys[0, 0], np.logspace(-1, 2, 20))  # the data of control.bode_plot
     assert np.all(np.isfinite(bode.magnitude)) and np.all(bode.magnitude > 0)
+    gain_margin, phase_margin, *_ = _quiet(control.stability_margins, sys[0, 0])  # 'frd' fallback: a warning
+    assert np.isfinite(gain_margin) and np.isfinite(phase_margin)
 
 
 def test_to_control_names_the_package_when_it_is_missing(monkeypatch):
