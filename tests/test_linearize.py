@@ -350,7 +350,8 @@ def test_any_time_in_the_run_is_accepted(at):
 
 def test_step_response_refuses_a_bad_magnitude_or_duration():
     lin = linearize(_probe(1e-4))
-    with pytest.raises(ValueError, match="magnitude"):
-        lin.step_response(math.nan, 0.1)
+    for magnitude in (math.nan, (1.0, 2.0), "a", None):
+        with pytest.raises(ValueError, match="^magnitude must"):
+            lin.step_response(magnitude, 0.1)
     with pytest.raises(ValueError, match="duration"):
         lin.step_response(1.0, -1.0)

@@ -1052,7 +1052,10 @@ class Linearization:
         t = 0 on the loop at rest: t (k,) and y (k, outputs), y_k = C X_k + D f at t_k = k dt,
         what ``simulate`` records at tick k (tracking_error, tau_plant)."""
         n = self.B.shape[1]
-        f = np.broadcast_to(np.asarray(magnitude, dtype=float).ravel(), (n,))
+        try:
+            f = np.broadcast_to(np.asarray(magnitude, dtype=float).ravel(), (n,))
+        except (TypeError, ValueError):
+            raise ValueError(f"magnitude must be one number or {n} (one per joint), got {magnitude!r}") from None
         if not np.all(np.isfinite(f)):
             raise ValueError(f"magnitude must be finite, got {magnitude!r}")
         if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not 0 < duration < math.inf:
