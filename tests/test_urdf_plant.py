@@ -271,6 +271,71 @@ def test_a_link_mass_parameter_is_the_urdf_with_that_mass(tmp_path, panda_path):
     assert not np.allclose(h_par, dynamics.inertia(gpiftc.Urdf(panda_path, joints=PANDA_ARM), q))
 
 
+def _rewritten_link7(tmp_path, panda_path, mass=None, com=None):
+    """The Panda's URDF with panda_link7's <mass> (its <inertia> scaled with it) and/or its
+    <inertial><origin xyz> replaced, written to tmp_path."""
+    import xml.etree.ElementTree as ET
+
+    tree = ET.parse(panda_path)
+    inertial = next(link for link in tree.getroot().iter("link") if link.get("name") == "panda_link7").find("inertial")
+    if mass is not None:
+        old = float(inertial.find("mass").get("value"))
+        inertial.find("mass").set("value", repr(mass))
+        tensor = inertial.find("inertia")
+        for k, v in tensor.attrib.items():
+            tensor.set(k, repr(float(v) * mass / old))
+    if com is not None:
+        inertial.find("origin").set("xyz", " ".join(repr(float(c)) for c in com))
+    rewritten = tmp_path / "panda_rewritten_link7.urdf"
+    tree.write(rewritten)
+    return str(rewritten)
+
+
+def _same_dynamics(a, b, seed=3):
+    rng = np.random.default_rng(seed)
+    for _ in range(5):
+        q, dq = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
+        np.testing.assert_allclose(dynamics.inertia(a, q), dynamics.inertia(b, q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(dynamics.bias(a, q, dq), dynamics.bias(b, q, dq), rtol=0, atol=1e-11)
+
+
+def test_a_link_com_parameter_is_the_urdf_with_that_centre_of_mass(tmp_path, panda_path):
+    """panda_link7.com.{x,y,z} are the URDF's <inertial><origin xyz>; moving them, alone and
+    together with the link's mass, gives the H(q), C q̇ + g of the URDF rewritten that way."""
+    import xml.etree.ElementTree as ET
+
+    base = gpiftc.Urdf(panda_path, joints=PANDA_ARM)
+    inertial = next(link for link in ET.parse(panda_path).getroot().iter("link") if link.get("name") == "panda_link7")
+    urdf_com = [float(c) for c in inertial.find("inertial").find("origin").get("xyz").split()]
+    assert [base.parameter(f"panda_link7.com.{a}") for a in "xyz"] == pytest.approx(urdf_com, abs=1e-15)
+    com = (urdf_com[0] + 0.05, urdf_com[1] - 0.02, urdf_com[2] + 0.1)
+    moved = base
+    for axis, value in zip("xyz", com):
+        moved = moved.with_parameter(f"panda_link7.com.{axis}", value)
+    _same_dynamics(moved, gpiftc.Urdf(_rewritten_link7(tmp_path, panda_path, com=com), joints=PANDA_ARM))
+    heavier_and_moved = moved.with_parameter("panda_link7.mass", 2.5)
+    by_file = gpiftc.Urdf(_rewritten_link7(tmp_path, panda_path, mass=2.5, com=com), joints=PANDA_ARM)
+    _same_dynamics(heavier_and_moved, by_file, seed=4)
+    q = np.full(7, 0.3)
+    assert not np.allclose(dynamics.gravity(moved, q), dynamics.gravity(base, q))
+    with pytest.raises(ValueError, match=r"panda_link7\.com\.y must be finite"):
+        base.with_parameter("panda_link7.com.y", float("inf"))
+
+
+def test_a_com_fault_runs_and_moves_the_gravity_load(panda_path):
+    """ParameterFault on a centre of mass: the true plant switches at the onset, the run stays
+    finite, and the tracking error grows after the onset only."""
+    plant = gpiftc.Urdf(panda_path, joints=PANDA_ARM)
+    fault = gpiftc.ParameterFault(name="panda_link5.com.y", delta=0.1, onset=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = gpiftc.simulate(gpiftc.Scenario(plant=plant, duration=1.0, parameter_fault=fault, ftc=None))
+    t = r.t
+    err = np.max(np.abs(r.tracking_error), axis=1)
+    assert np.all(np.isfinite(err))
+    assert err[t > 0.6].max() > 2 * err[(t > 0.2) & (t < 0.5)].max()
+
+
 def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
     """The largest tolerated payload (Definition 1 with the Panda's defaults, FTC around PD+): a
     finite mass in kg with its binding limit; the runs on either side agree with the verdict."""

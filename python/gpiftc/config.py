@@ -368,8 +368,9 @@ class Urdf:
     ``joints`` are the actuated joints, parent before child (None: every movable joint); the others
     are locked at ``locked`` (joint name → position [rad or m]; unlisted: 0). ``parameters``
     overrides the URDF's values by name (``parameter_names()``: ``<link>.mass``,
-    ``payload.mass``, ``<joint>.damping``, ``<joint>.friction``). A relative ``path`` is taken
-    from the working directory here, and from the TOML file's directory in a TOML scenario."""
+    ``<link>.com.x`` / ``.y`` / ``.z`` [m, link frame], ``payload.mass``, ``<joint>.damping``,
+    ``<joint>.friction``). A relative ``path`` is taken from the working directory here, and from
+    the TOML file's directory in a TOML scenario."""
 
     path: str
     joints: Optional[Sequence[str]] = None

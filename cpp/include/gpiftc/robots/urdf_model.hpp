@@ -9,12 +9,16 @@
 //
 // Parameters, by name, for parameter faults (eq. 10) and the tolerance search:
 //   <link>.mass       the mass of a link that moves with an actuated joint [kg] (its rotational
-//                     inertia scales with it: the same shape, denser)
+//                     inertia about its centre of mass scales with it: the same shape, denser)
+//   <link>.com.x, .com.y, .com.z
+//                     that link's centre of mass in the link frame [m] (the URDF's <inertial>
+//                     <origin xyz>); its rotational inertia about the centre of mass moves with it
 //   payload.mass      a point mass at the origin of the last actuated joint's child link [kg] (0)
 //   <joint>.damping   viscous friction of an actuated joint [N m s/rad]
 //   <joint>.friction  Coulomb friction of an actuated joint [N m]
-// A mass must stay positive (a payload non-negative), friction non-negative; the inertia matrix
-// must stay positive definite at the neutral configuration. Each refusal names the parameter.
+// A mass must stay positive (a payload non-negative), friction non-negative, every value finite;
+// the inertia matrix must stay positive definite at the neutral configuration. Each refusal names
+// the parameter. A link whose mass or centre of mass changed is rebuilt once from its URDF inertia.
 #pragma once
 
 #include "../model/euler_lagrange.hpp"
@@ -33,8 +37,9 @@ namespace gpiftc {
 
 /// What a parameter of a UrdfModel acts on.
 struct UrdfParameter {
-  enum class Kind { link_mass, payload_mass, damping, friction } kind;
-  int index;  // the link (UrdfRobot::links) or the actuated joint
+  enum class Kind { link_mass, link_com, payload_mass, damping, friction } kind;
+  int index;     // the link (UrdfRobot::links) or the actuated joint
+  int axis = 0;  // link_com: x, y or z of the centre of mass in the link frame
 };
 
 /// The parameters of a UrdfModel: the robot they belong to, and one value per named parameter.
@@ -57,7 +62,7 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
 
   /// The robot with its URDF values (no refusal possible beyond the loader's: a robot of more
   /// than kMaxDof joints is refused here).
-  explicit UrdfModel(std::shared_ptr<const UrdfRobot> robot) : UrdfModel(Parameters{robot, defaults(*robot)}) {}
+  explicit UrdfModel(std::shared_ptr<const UrdfRobot> robot) : UrdfModel(Parameters{robot, Catalogue(*robot).values}) {}
   explicit UrdfModel(const Parameters& p) : p_(p) {
     build();
     detail::raise_if_failed(status_);
@@ -129,37 +134,39 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     Workspace& operator=(Workspace&&) = default;
   };
 
-  static std::vector<double> defaults(const UrdfRobot& robot) {
-    std::vector<double> out;
-    for (const auto& l : robot.links)
-      if (l.mass > 0 && l.joint != "universe" && l.frame >= 0) out.push_back(l.mass);
-    out.push_back(0.0);  // payload.mass
-    for (const auto& j : robot.joints) out.push_back(j.damping);
-    for (const auto& j : robot.joints) out.push_back(j.friction);
-    return out;
-  }
+  /// Every parameter of a robot, in order: its name, what it acts on and its URDF value.
+  struct Catalogue {
+    std::vector<std::string> names;
+    std::vector<UrdfParameter> meaning;
+    std::vector<double> values;
+    explicit Catalogue(const UrdfRobot& r) {
+      const auto moves = [](const UrdfLink& l) { return l.mass > 0 && l.joint != "universe" && l.frame >= 0; };
+      for (size_t i = 0; i < r.links.size(); ++i)
+        if (moves(r.links[i]))
+          add(r.links[i].name + ".mass", {UrdfParameter::Kind::link_mass, int(i)}, r.links[i].mass);
+      for (size_t i = 0; i < r.links.size(); ++i)
+        if (moves(r.links[i]))
+          for (int a = 0; a < 3; ++a)
+            add(
+                r.links[i].name + ".com." + "xyz" [a], { UrdfParameter::Kind::link_com, int(i), a },
+                r.links[i].inertia.lever()(a));
+      add("payload.mass", {UrdfParameter::Kind::payload_mass, -1}, 0.0);
+      for (size_t i = 0; i < r.joints.size(); ++i)
+        add(r.joints[i].name + ".damping", {UrdfParameter::Kind::damping, int(i)}, r.joints[i].damping);
+      for (size_t i = 0; i < r.joints.size(); ++i)
+        add(r.joints[i].name + ".friction", {UrdfParameter::Kind::friction, int(i)}, r.joints[i].friction);
+    }
+    void add(std::string name, UrdfParameter what, double value) {
+      names.push_back(std::move(name));
+      meaning.push_back(what);
+      values.push_back(value);
+    }
+  };
 
   void describe() {
-    auto names = std::make_shared<std::vector<std::string>>();
-    auto meaning = std::make_shared<std::vector<UrdfParameter>>();
-    const UrdfRobot& r = *p_.robot;
-    for (size_t i = 0; i < r.links.size(); ++i)
-      if (r.links[i].mass > 0 && r.links[i].joint != "universe" && r.links[i].frame >= 0) {
-        names->push_back(r.links[i].name + ".mass");
-        meaning->push_back({UrdfParameter::Kind::link_mass, int(i)});
-      }
-    names->push_back("payload.mass");
-    meaning->push_back({UrdfParameter::Kind::payload_mass, -1});
-    for (size_t i = 0; i < r.joints.size(); ++i) {
-      names->push_back(r.joints[i].name + ".damping");
-      meaning->push_back({UrdfParameter::Kind::damping, int(i)});
-    }
-    for (size_t i = 0; i < r.joints.size(); ++i) {
-      names->push_back(r.joints[i].name + ".friction");
-      meaning->push_back({UrdfParameter::Kind::friction, int(i)});
-    }
-    names_ = names;
-    meaning_ = meaning;
+    Catalogue c(*p_.robot);
+    names_ = std::make_shared<std::vector<std::string>>(std::move(c.names));
+    meaning_ = std::make_shared<std::vector<UrdfParameter>>(std::move(c.meaning));
   }
 
   void fail(const std::string& what) { status_.fail("%s", what.c_str()); }
@@ -185,17 +192,29 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     auto model = std::make_shared<pinocchio::Model>(r.model);
     damping_ = VecN::Zero(n_);
     coulomb_ = VecN::Zero(n_);
-    for (size_t k = 0; k < p_.values.size() && status_.ok; ++k) apply(k, *model);
+    std::vector<LinkValues> links(r.links.size());
+    for (size_t i = 0; i < r.links.size(); ++i) links[i] = {r.links[i].mass, r.links[i].inertia.lever(), false};
+    for (size_t k = 0; k < p_.values.size() && status_.ok; ++k) apply(k, *model, links);
+    for (size_t i = 0; i < links.size() && status_.ok; ++i)
+      if (links[i].changed) rebuild_link(r.links[i], links[i], *model);
     model_ = model;
     allocate_workspace();
     if (status_.ok) check_inertia();
   }
 
-  void apply(size_t k, pinocchio::Model& model) {
+  /// A link's mass and centre of mass (link frame) as the parameters set them.
+  struct LinkValues {
+    double mass;
+    Eigen::Vector3d com;
+    bool changed;
+  };
+
+  /// Checks parameter k; friction and the payload go to the model at once, a link's mass and
+  /// centre of mass to `links` (rebuilt once each, rebuild_link).
+  void apply(size_t k, pinocchio::Model& model, std::vector<LinkValues>& links) {
     const double value = p_.values[k];
     const std::string& name = (*names_)[k];
     const UrdfParameter& what = (*meaning_)[k];
-    const UrdfRobot& r = *p_.robot;
     if (!is_finite(value)) return fail(name + " must be finite, got " + std::to_string(value));
     switch (what.kind) {
       case UrdfParameter::Kind::damping:
@@ -204,20 +223,22 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
         (what.kind == UrdfParameter::Kind::damping ? damping_ : coulomb_)(what.index) = value;
         return;
       case UrdfParameter::Kind::link_mass: {
-        const UrdfLink& link = r.links[size_t(what.index)];
         if (!(value > 0)) return fail(name + " must be positive (a physical mass), got " + std::to_string(value));
-        if (value == link.mass) return;
-        const pinocchio::Frame& f = model.frames[size_t(link.frame)];
-        const pinocchio::Inertia& old = link.inertia;
-        const Eigen::Matrix3d rotational = old.inertia().matrix() * (value / old.mass());
-        const pinocchio::Inertia scaled(value, old.lever(), pinocchio::Symmetric3(rotational));
-        model.inertias[f.parentJoint] += f.placement.act(scaled) - f.placement.act(old);
+        LinkValues& link = links[size_t(what.index)];
+        link.changed = link.changed || value != link.mass;
+        link.mass = value;
+        return;
+      }
+      case UrdfParameter::Kind::link_com: {
+        LinkValues& link = links[size_t(what.index)];
+        link.changed = link.changed || value != link.com(what.axis);
+        link.com(what.axis) = value;
         return;
       }
       case UrdfParameter::Kind::payload_mass: {
         if (!(value >= 0)) return fail(name + " must be >= 0, got " + std::to_string(value));
         if (value == 0) return;
-        const int frame = r.payload_frame;
+        const int frame = p_.robot->payload_frame;
         if (frame < 0) return fail(name + ": the last actuated joint's child link has no frame");
         const pinocchio::Frame& f = model.frames[size_t(frame)];
         model.inertias[f.parentJoint] +=
@@ -225,6 +246,22 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
         return;
       }
     }
+  }
+
+  /// Replaces a link's URDF inertia in its joint's body by the one with the new mass (rotational
+  /// inertia about the centre of mass scaled with it) at the new centre of mass. The exchange is
+  /// made on the dynamic parameters (m, m c, I), which are linear in the body's inertia: Pinocchio's
+  /// Inertia difference divides by the mass difference, 0 when only the centre of mass moved.
+  static void rebuild_link(const UrdfLink& link, const LinkValues& v, pinocchio::Model& model) {
+    const pinocchio::Frame& f = model.frames[size_t(link.frame)];
+    const pinocchio::Inertia& old = link.inertia;
+    const Eigen::Matrix3d rotational = old.inertia().matrix() * (v.mass / old.mass());
+    const pinocchio::Inertia rebuilt(v.mass, v.com, pinocchio::Symmetric3(rotational));
+    pinocchio::Inertia& body = model.inertias[f.parentJoint];
+    const Eigen::Matrix<double, 10, 1> exchanged = body.toDynamicParameters() -
+                                                   f.placement.act(old).toDynamicParameters() +
+                                                   f.placement.act(rebuilt).toDynamicParameters();
+    body = pinocchio::Inertia::FromDynamicParameters(exchanged);
   }
 
   /// H(q) at the neutral configuration must be positive definite (a valid set of inertias).
