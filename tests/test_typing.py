@@ -91,6 +91,10 @@ def test_the_stub_and_the_marker_are_installed_in_the_package():
         gpiftc.Controller.step,
         gpiftc.Controller.reset,
         gpiftc.Result.plot,
+        gpiftc.tune,
+        gpiftc.TuneResult.plot,
+        gpiftc.TuneResult.raise_if_infeasible,
+        gpiftc.SearchSpace.logspace,
     ],
     ids=lambda f: f.__qualname__,
 )

@@ -28,6 +28,8 @@ from .simulate import DivergenceWarning, ImplausibleMeasurementWarning, Result, 
 from .controller import Controller
 from . import search, sweep
 from .search import tolerance_limit
+from . import tune as tuning
+from .tune import SearchSpace, TuneResult, tune
 
 __version__ = "0.1.0"
 __all__ = [
@@ -54,13 +56,17 @@ __all__ = [
     "Result",
     "SampledInstabilityWarning",
     "Scenario",
+    "SearchSpace",
     "SensorFault",
     "Sinusoid",
     "Summary",
+    "TuneResult",
     "UnstableReadingWarning",
     "nominal_trajectory",
     "search",
     "simulate",
     "sweep",
     "tolerance_limit",
+    "tune",
+    "tuning",
 ]

@@ -1,6 +1,7 @@
-"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep, export-firmware.
+"""The `gpiftc` command line: reproduce, simulate, tolerance, sweep, tune, export-firmware.
 
-Exit status: 0 done, 2 a bad input (one line naming it), 130 interrupted (Ctrl-C; a second
+Exit status: 0 done (`gpiftc tune`: gains found), 1 `gpiftc tune` found no feasible gains, 2 a bad
+input (one line naming it), 130 interrupted (Ctrl-C; a second
 Ctrl-C exits at once), 141 when stdout is closed early (`gpiftc … | head`), as a tool killed by
 SIGPIPE would.
 """
@@ -15,6 +16,8 @@ import sys
 import threading
 from types import FrameType
 from typing import TYPE_CHECKING, Any, Optional, Sequence
+
+from . import outputs
 
 if TYPE_CHECKING:
     from .config import Scenario
@@ -109,6 +112,19 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument(
         "--overwrite", action="store_true", help="discard a different sweep's chunks in the output directory"
     )
+    tun = sub.add_parser("tune", help="search the FTC gains against a fault and noise (docs/tuning.md)")
+    tun.add_argument(
+        "config", help="scenario TOML file (as simulate), or [scenario] and [tune] tables (docs/tuning.md)"
+    )
+    tun.add_argument("--objective", help="peak_error (default) | tolerance | detection")
+    tun.add_argument(
+        "--noise", type=float, nargs="+", help="noise stds [rad] of the trade-off curve (positive; overrides [tune])"
+    )
+    tun.add_argument("--json", help="write the result (as TuneResult.as_dict()) to this JSON file")
+    tun.add_argument("--csv", help="write the table of candidates to this CSV file")
+    tun.add_argument("--plot", help="write the trade-off figure to this file (needs noise levels)")
+    tun.add_argument("--threads", type=int, help="C++ threads of the batches (default: all cores)")
+    tun.add_argument("--no-progress", action="store_true", help="no progress bar")
     exp = sub.add_parser("export-firmware", help="a C header with every constant of a scenario's controller (C API)")
     exp.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
     exp.add_argument("--out", required=True, help="header to write, e.g. gains.h")
@@ -203,7 +219,6 @@ def _check_tol(value: float) -> None:
 def _run(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from . import outputs
     from .config import Limits, Scenario
 
     if args.command == "reproduce":
@@ -262,6 +277,8 @@ def _run(args: argparse.Namespace) -> int:
         return 0
     if args.command == "export-firmware":
         return _export_firmware(args)
+    if args.command == "tune":
+        return _tune(args)
     if args.command == "sweep":
         from .cli_config import run_config
 
@@ -293,6 +310,49 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(report, indent=2))
         return 0
     return 2
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .cli_config import tune_config
+    from .sweep.store import save_csv
+
+    for option in ("json", "csv"):
+        if getattr(args, option):
+            outputs.writable_file(f"--{option}", getattr(args, option))
+    if args.plot:
+        outputs.figure_file("--plot", args.plot)
+    data = _load_toml(args.config)
+    scenario, kw = tune_config(data, where=args.config, directory=os.path.dirname(os.path.abspath(args.config)))
+    if args.objective is not None:
+        kw["objective"] = args.objective
+    if args.noise is not None:
+        import math
+
+        for v in args.noise:
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"--noise must be positive, finite noise stds [rad], got {v!r}")
+        kw["noise_levels"] = args.noise
+    if args.threads is not None:
+        kw["threads"] = args.threads
+    if args.plot and not kw.get("noise_levels"):
+        raise ValueError("--plot draws the trade-off curve: give noise levels (--noise, or [tune] noise_levels)")
+    from .tune import tune
+
+    result = tune(scenario, progress=not args.no_progress, **kw)
+    report = result.as_dict()
+    text = json.dumps(report, indent=2, ensure_ascii=False, allow_nan=False)
+    print(text)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            f.write(text + "\n")
+    if args.csv:
+        save_csv(args.csv, result.candidates)
+    if args.plot:
+        result.plot(args.plot)
+    if not result.feasible:
+        print(f"gpiftc tune: no feasible gains: {result.binding_detail}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def _export_firmware(args: argparse.Namespace) -> int:

@@ -5,6 +5,7 @@ key checked by name before anything runs (docs/sweeps.md), then the sweep and it
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 import os
@@ -224,3 +225,73 @@ def run_config(
             function(res, path=f, **p)
             report["files"].append(f)
     return report
+
+
+_TUNE_KEYS = (
+    "objective",
+    "noise_levels",
+    "stability_margin",
+    "max_torque_noise_rms",
+    "family",
+    "tol",
+    "threads",
+    "space",
+)
+
+
+def tune_config(
+    data: Mapping, where: str = "config", directory: Optional[str] = None
+) -> Tuple[Scenario, Dict[str, Any]]:
+    """A parsed ``gpiftc tune`` TOML: a scenario file (keys of Scenario.from_dict), or ``[scenario]``
+    and ``[tune]`` tables. ``[tune]``: objective, noise_levels, stability_margin,
+    max_torque_noise_rms, family, tol, threads, and ``[tune.space]`` with the fields of
+    :class:`gpiftc.tune.SearchSpace` (observers: a list of observer tables as ``ftc.observer``;
+    prefilter: a list of [order, cutoff] pairs; "default" in detection or threshold: the
+    scenario's own). Returns (scenario, keyword arguments of tune()); every key checked by name."""
+    from .config import _observer
+    from .tune import SearchSpace
+
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where} must be a table")
+    if "tune" not in data:
+        try:
+            return Scenario.from_dict(dict(data), directory=directory), {}
+        except ValueError as e:
+            raise ValueError(f"{where}: {e}") from None
+    unknown = sorted(map(str, set(data) - {"scenario", "tune"}))
+    if unknown:
+        raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, tune)")
+    try:
+        table = data.get("scenario", {})
+        if not isinstance(table, Mapping):
+            raise ValueError(f"must be a table, got {table!r}")
+        scenario = Scenario.from_dict(dict(table), directory=directory)
+    except ValueError as e:
+        raise ValueError(f"{where}: [scenario] {e}") from None
+    tune = data["tune"]
+    if not isinstance(tune, Mapping):
+        raise ValueError(f"{where}: tune must be a table, got {tune!r}")
+    unknown = sorted(map(str, set(tune) - set(_TUNE_KEYS)))
+    if unknown:
+        raise ValueError(f"{where}: [tune] unknown key {unknown[0]!r} (known: {', '.join(sorted(_TUNE_KEYS))})")
+    kw = {k: v for k, v in tune.items() if k != "space"}
+    space = tune.get("space", {})
+    if not isinstance(space, Mapping):
+        raise ValueError(f"{where}: [tune] space must be a table, got {space!r}")
+    names = [f.name for f in dataclasses.fields(SearchSpace)]
+    unknown = sorted(map(str, set(space) - set(names)))
+    if unknown:
+        raise ValueError(f"{where}: [tune.space] unknown key {unknown[0]!r} (known: {', '.join(names)})")
+    fields = dict(space)
+    try:
+        for name in ("detection", "threshold"):
+            if name in fields and isinstance(fields[name], list):
+                fields[name] = [None if v == "default" else v for v in fields[name]]
+        if "observers" in fields:
+            if not isinstance(fields["observers"], list):
+                raise ValueError(f"space.observers must be a list of observer tables, got {fields['observers']!r}")
+            fields["observers"] = [_observer(v, f"space.observers[{i}]") for i, v in enumerate(fields["observers"])]
+        kw["space"] = SearchSpace(**fields)
+    except ValueError as e:
+        raise ValueError(f"{where}: [tune] {e}") from None
+    return scenario, kw

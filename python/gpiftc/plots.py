@@ -474,3 +474,44 @@ def plot_tolerated_histogram(
     ax.set_title(title or f"largest tolerated {name}: {drawn}")
     _save_sweep_figure(fig, path, own)
     return fig
+
+
+def plot_tradeoff(result: Any, path: Optional[str] = None, title: Optional[str] = None) -> "Figure":
+    """A :class:`gpiftc.tune.TuneResult`'s trade-off curve: the post-fault peak error [°] against
+    the measurement noise std [rad], for the gains tuned at each σ (a cross where nothing is
+    feasible, at the bottom) and for the gains tuned at the scenario's own noise (hollow where they
+    break a constraint at that σ)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    points = sorted(result.tradeoff, key=lambda p: p.noise_std)
+    if not points:
+        raise ValueError("this result has no trade-off curve: give tune(..., noise_levels=[...])")
+    sigma = np.array([p.noise_std for p in points])
+    tuned = np.array([p.peak_error_deg if p.best is not None else math.nan for p in points])
+    fixed = np.array([p.fixed_peak_error_deg for p in points])
+    ok = np.array([p.fixed_feasible for p in points])
+    ax.plot(sigma, tuned, "o-", color="tab:blue", label="gains tuned at each σ")
+    if np.any(np.isfinite(fixed)):
+        ax.plot(sigma, fixed, "--", color="tab:orange", lw=1)
+        ax.plot(sigma[ok], fixed[ok], "s", color="tab:orange", label="gains tuned at the scenario's σ")
+        ax.plot(sigma[~ok], fixed[~ok], "s", mfc="none", color="tab:orange", label="… breaking a constraint")
+    infeasible = [p for p in points if p.best is None]
+    if infeasible:
+        low = np.nanmin(np.concatenate([tuned, fixed])) if np.any(np.isfinite(np.concatenate([tuned, fixed]))) else 1.0
+        ax.plot(
+            [p.noise_std for p in infeasible],
+            [low] * len(infeasible),
+            "x",
+            color="tab:red",
+            ms=9,
+            label="nothing feasible (" + ", ".join(sorted({str(p.binding) for p in infeasible})) + ")",
+        )
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("measurement noise std σ [rad]")
+    ax.set_ylabel("post-fault peak |q − q_d| [°]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(title or f"tuned FTC gains: peak error after the fault against noise ({result.objective})")
+    _legend_outside(ax)
+    _save(fig, path)
+    return fig
