@@ -253,3 +253,19 @@ def test_a_plain_scenario_file_is_tuned_with_the_default_space(tmp_path):
     sc, kw = tune_config({"duration": 3.0, "actuator_fault": {"onset": 1.5}})
     assert kw == {} and sc == Scenario(duration=3.0, actuator_fault=ActuatorFault(onset=1.5))
     assert isinstance(Ftc(), Ftc)
+
+
+def test_a_store_resumes_the_search_without_running_the_finished_batches(tmp_path, monkeypatch):
+    store = tmp_path / "store"
+    first = gpiftc.tune(SHORT, space=SMALL, store=str(store), progress=False)
+    files = sorted(p.name for p in store.iterdir())
+    assert len(files) == 2  # one batch of faulty runs, one of fault-free runs
+
+    def no_batches(*args, **kwargs):
+        raise AssertionError("a stored batch ran again")
+
+    monkeypatch.setattr(gpiftc.tuning, "simulate_batch", no_batches)
+    again = gpiftc.tune(SHORT, space=SMALL, store=str(store), progress=False)
+    a, b = first.as_dict(), again.as_dict()
+    a.pop("wall_time"), b.pop("wall_time")
+    assert a == b and sorted(p.name for p in store.iterdir()) == files

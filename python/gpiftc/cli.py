@@ -125,6 +125,7 @@ def _parser() -> argparse.ArgumentParser:
     tun.add_argument("--plot", help="write the trade-off figure to this file (needs noise levels)")
     tun.add_argument("--threads", type=int, help="C++ threads of the batches (default: all cores)")
     tun.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tun.add_argument("--store", help="directory of the finished batches: rerun the same command to resume")
     exp = sub.add_parser("export-firmware", help="a C header with every constant of a scenario's controller (C API)")
     exp.add_argument("config", help="scenario TOML file (keys as gpiftc.Scenario.from_dict)")
     exp.add_argument("--out", required=True, help="header to write, e.g. gains.h")
@@ -139,6 +140,7 @@ _INTERRUPTED = {
     "sweep": "interrupted; the finished chunks are kept in the output directory: rerun the same command to resume",
     "reproduce": "interrupted; tables.json was not written (figures may be partial): rerun to start again",
     "sensitivity": "interrupted; sensitivity.json was not written: rerun to start again",
+    "tune": "interrupted; with --store the finished batches are kept: rerun the same command to resume",
 }
 
 
@@ -334,6 +336,8 @@ def _tune(args: argparse.Namespace) -> int:
         kw["noise_levels"] = args.noise
     if args.threads is not None:
         kw["threads"] = args.threads
+    if args.store is not None:
+        kw["store"] = outputs.writable_dir("--store", args.store)
     if args.plot and not kw.get("noise_levels"):
         raise ValueError("--plot draws the trade-off curve: give noise levels (--noise, or [tune] noise_levels)")
     from .tune import tune

@@ -244,7 +244,7 @@ def tune_config(
 ) -> Tuple[Scenario, Dict[str, Any]]:
     """A parsed ``gpiftc tune`` TOML: a scenario file (keys of Scenario.from_dict), or ``[scenario]``
     and ``[tune]`` tables. ``[tune]``: objective, noise_levels, stability_margin,
-    max_torque_noise_rms, family, tol, threads, and ``[tune.space]`` with the fields of
+    max_torque_noise_rms, family, tol, threads, store, and ``[tune.space]`` with the fields of
     :class:`gpiftc.tune.SearchSpace` (observers: a list of observer tables as ``ftc.observer``;
     prefilter: a list of [order, cutoff] pairs; "default" in detection or threshold: the
     scenario's own). Returns (scenario, keyword arguments of tune()); every key checked by name."""

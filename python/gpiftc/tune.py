@@ -24,8 +24,10 @@ Constraints, in the order they are applied (``CONSTRAINTS``):
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import itertools
 import math
+import os
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -36,8 +38,10 @@ import numpy as np
 from .analysis import linearize
 from .config import Ftc, ObserverDesign, Scenario, _integer, _positive
 from .search import ToleranceResult, fault_family, tolerance_limit
+from .outputs import writable_dir
 from .simulate import Summary, simulate, simulate_batch
 from .sweep.runner import _progress_bar
+from .sweep.store import _directory, _load_npz, save_npz
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -163,6 +167,7 @@ class TradeoffPoint:
 
     noise_std: float
     best: Optional[Ftc]
+    best_index: Optional[int]  # its row in TuneResult.candidates
     peak_error_deg: float
     binding: Optional[str]
     fixed_peak_error_deg: float
@@ -183,7 +188,8 @@ class TuneResult:
     noise-induced torque RMS [N m] (see the module docstring), ``tolerance`` the tolerance search
     at the best gains (:func:`gpiftc.search.tolerance_limit`, for the scenario's fault family).
 
-    ``candidates``: one row per candidate (a numpy structured array; :meth:`to_pandas`).
+    ``candidates``: one row per candidate (a numpy structured array; :meth:`to_pandas`), the
+    best's row at ``best_index``.
     ``violations``: per constraint, how many candidates break it (a candidate may break several;
     the pruned ones are counted under stability only). ``pruned``, ``simulated``, ``n_feasible``
     count the candidates (``counts`` has them all); ``runs`` the batched constraint runs (two per
@@ -194,6 +200,7 @@ class TuneResult:
 
     objective: str
     best: Optional[Ftc]
+    best_index: Optional[int]
     scenario: Scenario
     objective_value: float
     peak_error_deg: float
@@ -257,6 +264,7 @@ class TuneResult:
             "objective": self.objective,
             "feasible": self.feasible,
             "best": ftc(self.best),
+            "best_index": self.best_index,
             "objective_value": finite(self.objective_value),
             "peak_error_deg": finite(self.peak_error_deg),
             "alarm_latency": self.alarm_latency,
@@ -273,6 +281,7 @@ class TuneResult:
                 {
                     "noise_std": p.noise_std,
                     "best": ftc(p.best),
+                    "best_index": p.best_index,
                     "peak_error_deg": finite(p.peak_error_deg),
                     "binding": p.binding,
                     "fixed_peak_error_deg": finite(p.fixed_peak_error_deg),
@@ -363,20 +372,54 @@ class _Evaluation:
     tolerated: np.ndarray  # NaN unless the objective is "tolerance"
 
 
-def _batched(scenarios: List[Scenario], threads: int, bar: Any) -> Dict[str, np.ndarray]:
+@dataclass(frozen=True)
+class _Runner:
+    """How the batches run: C++ threads, and the directory of finished batches (None: no cache)."""
+
+    threads: int
+    store: Optional[str]
+
+
+def _chunk_file(store: str, chunk: List[Scenario]) -> str:
+    """The cache file of one batch: named by a hash of its scenarios (every field, to the last
+    digit of every float, and the package's version)."""
+    from . import __version__
+
+    digest = hashlib.sha256(repr((__version__, chunk)).encode("utf-8")).hexdigest()
+    return os.path.join(store, f"tune-{digest[:32]}.npz")
+
+
+def _run_chunk(chunk: List[Scenario], runner: _Runner) -> Dict[str, np.ndarray]:
+    path = _chunk_file(runner.store, chunk) if runner.store is not None else None
+    if path is not None and os.path.exists(path):
+        arr = _load_npz(path)
+        return {name: arr[name] for name in arr.dtype.names}
+    out = {k: np.asarray(v) for k, v in simulate_batch(chunk, threads=runner.threads).items() if k != "fault_estimate"}
+    if path is not None:
+        arr = np.zeros(len(chunk), dtype=[(k, v.dtype) for k, v in out.items()])
+        for k, v in out.items():
+            arr[k] = v
+        save_npz(path, arr)
+    return out
+
+
+def _batched(scenarios: List[Scenario], runner: _Runner, bar: Any) -> Dict[str, np.ndarray]:
     parts = []
     for k in range(0, len(scenarios), _BATCH):
         chunk = scenarios[k : k + _BATCH]
-        parts.append(simulate_batch(chunk, threads=threads))
+        parts.append(_run_chunk(chunk, runner))
         if bar is not None:
             bar.update(len(chunk))
     if not parts:
         return {}
-    return {key: np.concatenate([np.asarray(p[key]) for p in parts]) for key in parts[0] if key != "fault_estimate"}
+    return {key: np.concatenate([np.asarray(p[key]) for p in parts]) for key in parts[0]}
 
 
-def _post_fault_peak(scenario: Scenario, onset: float) -> float:
-    """max |q − q_d| [°] from `onset` on, from a run recorded at every tick."""
+def post_fault_peak(scenario: Scenario, onset: Optional[float] = None) -> float:
+    """max |q − q_d| [°] from `onset` (default: the scenario's earliest fault onset, else 0) on,
+    from a run recorded at every tick."""
+    if onset is None:
+        onset = _onset(scenario) or 0.0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = simulate(scenario.replace(decimation=1))
@@ -384,8 +427,10 @@ def _post_fault_peak(scenario: Scenario, onset: float) -> float:
     return float(np.degrees(np.abs(r.tracking_error[after]).max())) if np.any(after) else 0.0
 
 
-def _torque_noise_rms(scenario: Scenario) -> float:
-    """RMS over the fault-free run of τ_cmd minus the same run's τ_cmd without noise (worst joint)."""
+def torque_noise_rms(scenario: Scenario) -> float:
+    """The noise-induced torque RMS [N m]: over the fault-free run of `scenario` (its faults
+    removed, its noise and seed kept), the RMS of τ_cmd minus the τ_cmd of the same run without
+    noise, on the worst joint (0 for a scenario without noise)."""
     free = _fault_free(scenario).replace(decimation=1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -401,15 +446,15 @@ def _fault_free(scenario: Scenario) -> Scenario:
 def _evaluate(
     scenarios: List[Scenario],
     onset: float,
-    threads: int,
+    runner: _Runner,
     bar: Any,
     max_torque_noise_rms: Optional[float],
     objective: str,
     family: Optional[str],
     tol: float,
 ) -> _Evaluation:
-    faulty = _batched(scenarios, threads, bar)
-    free = _batched([_fault_free(s) for s in scenarios], threads, bar)
+    faulty = _batched(scenarios, runner, bar)
+    free = _batched([_fault_free(s) for s in scenarios], runner, bar)
     n = len(scenarios)
     if n == 0:
         empty = np.zeros(0)
@@ -422,17 +467,17 @@ def _evaluate(
     peak = np.asarray(faulty["max_error_deg"], float).copy()
     unclear = np.flatnonzero(~(peak > np.asarray(free["max_error_deg"], float)) & definition1 & ~false_alarm)
     for j in unclear:
-        peak[j] = _post_fault_peak(scenarios[j], onset)
+        peak[j] = post_fault_peak(scenarios[j], onset)
     torque_noise = np.full(n, math.nan)
     torque_ok = np.ones(n, bool)
     if max_torque_noise_rms is not None:
         for j in np.flatnonzero(definition1 & ~false_alarm):
-            torque_noise[j] = _torque_noise_rms(scenarios[j])
+            torque_noise[j] = torque_noise_rms(scenarios[j])
         torque_ok = ~(torque_noise > max_torque_noise_rms)
     tolerated = np.full(n, math.nan)
     if objective == "tolerance":
         ok = np.flatnonzero(definition1 & ~false_alarm & torque_ok)
-        tolerated[ok] = _tolerated([scenarios[j] for j in ok], family, threads, tol)
+        tolerated[ok] = _tolerated([scenarios[j] for j in ok], family, runner.threads, tol)
     return _Evaluation(faulty, free, peak, definition1, false_alarm, torque_noise, torque_ok, tolerated)
 
 
@@ -619,7 +664,7 @@ def _search(
     cands: List[_Candidate],
     kept: np.ndarray,
     onset: float,
-    threads: int,
+    runner: _Runner,
     bar: Any,
     max_rms: Optional[float],
     objective: str,
@@ -627,7 +672,7 @@ def _search(
     tol: float,
 ) -> Tuple[_Evaluation, List[Scenario]]:
     scenarios = [scenario.replace(ftc=cands[i].ftc, decimation=0) for i in np.flatnonzero(kept)]
-    return _evaluate(scenarios, onset, threads, bar, max_rms, objective, family, tol), scenarios
+    return _evaluate(scenarios, onset, runner, bar, max_rms, objective, family, tol), scenarios
 
 
 def _verify(
@@ -645,7 +690,7 @@ def _verify(
         runs += 2
         after = faulty.t >= onset - 0.5 * sc.dt
         peak = float(np.degrees(np.abs(faulty.tracking_error[after]).max()))
-        rms = _torque_noise_rms(sc)
+        rms = torque_noise_rms(sc)
         runs += 2
         s = faulty.summary
         if (
@@ -670,6 +715,7 @@ def tune(
     tol: float = 1e-2,
     threads: int = 0,
     progress: bool = True,
+    store: Optional[str] = None,
 ) -> TuneResult:
     """Search the FTC gains of `scenario` (its plant, nominal controller, fault, noise, limits and
     seed as they are) over `space` (:class:`SearchSpace`, default ``SearchSpace()``).
@@ -691,6 +737,10 @@ def tune(
     verified, and the gains tuned at the scenario's own noise are run there too.
 
     threads: C++ threads of the batches (0: all cores); the result does not depend on it.
+    store: a directory (created if missing) where every finished batch of runs is written
+    atomically, named by a hash of its scenarios; a rerun of the same search (after an
+    interruption, or with more noise levels) reads them back instead of running them again. The
+    recorded verifying runs and the tolerance bisections are not stored.
     Deterministic: the noise is the scenario's seeded noise. It never returns an infeasible
     design: when no candidate keeps every constraint, ``best`` is None (``raise_if_infeasible``).
     """
@@ -717,6 +767,9 @@ def tune(
         max_torque_noise_rms = _positive("max_torque_noise_rms", max_torque_noise_rms)
     tol = _positive("tol", tol)
     threads = _integer("threads", threads, 0, 4096)
+    if store is not None:
+        store = writable_dir("store", _directory("store", store))
+    runner = _Runner(threads, store)
     if objective == "tolerance":
         family = family if family is not None else _family(scenario)
         fault_family(scenario, family)  # names a bad family
@@ -744,7 +797,7 @@ def tune(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             ev, scenarios = _search(
-                scenario, cands, kept, onset, threads, bar, max_torque_noise_rms, objective, family, tol
+                scenario, cands, kept, onset, runner, bar, max_torque_noise_rms, objective, family, tol
             )
             feasible = _feasible(ev) if n_kept else np.zeros(0, bool)
             ranked = _rank(objective, ev, feasible) if n_kept else []
@@ -763,7 +816,7 @@ def tune(
             for sigma in levels:
                 noisy = scenario.replace(noise_std=sigma)
                 ev_s, scs_s = _search(
-                    noisy, cands, kept, onset, threads, bar, max_torque_noise_rms, objective, family, tol
+                    noisy, cands, kept, onset, runner, bar, max_torque_noise_rms, objective, family, tol
                 )
                 feas_s = _feasible(ev_s) if n_kept else np.zeros(0, bool)
                 js, _, _, peak_s, _, runs_s = _verify(
@@ -778,7 +831,7 @@ def tune(
                     verified += runs_f
                     fixed_ok = fs is not None
                     if not fixed_ok:  # _verify reports no peak for a run that breaks a constraint
-                        fixed_peak = _post_fault_peak(noisy.replace(ftc=best), onset)
+                        fixed_peak = post_fault_peak(noisy.replace(ftc=best), onset)
                         verified += 1
                 b_s = None
                 if js is None:
@@ -787,6 +840,7 @@ def tune(
                     TradeoffPoint(
                         noise_std=sigma,
                         best=cands[kept_idx[js]].ftc if js is not None else None,
+                        best_index=int(kept_idx[js]) if js is not None else None,
                         peak_error_deg=peak_s,
                         binding=b_s,
                         fixed_peak_error_deg=fixed_peak,
@@ -804,6 +858,7 @@ def tune(
     return TuneResult(
         objective=objective,
         best=best,
+        best_index=int(kept_idx[j]) if j is not None else None,
         scenario=scenario.replace(ftc=best) if best is not None else scenario,
         objective_value=value,
         peak_error_deg=peak,
