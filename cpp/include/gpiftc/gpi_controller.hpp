@@ -8,6 +8,8 @@
 #include "model/euler_lagrange.hpp"
 #include "observer.hpp"
 
+#include <limits>
+
 namespace gpiftc {
 
 /// What a GPI law's observer is told its input u was.
@@ -76,6 +78,7 @@ class GpiLaw {
     v_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
          gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
     inertia_ = model_.inertia(q);
+    inertia_q_ = q;
     return inertia_ * v_;
   }
   /// H(q) of the last output() (zero before the first).
@@ -86,12 +89,14 @@ class GpiLaw {
     if (gains_.observer_input == ObserverInput::law_output)
       observer_.update(e, VecN(share * v_));
     else
-      observer_.update(e, solve_inertia(model_, q, torque));
+      observer_.update(e, q == inertia_q_ ? solve_with_inertia<T, N>(inertia_, torque)  // H(q) of output()
+                                          : solve_inertia(model_, q, torque));
   }
   void reset() {
     observer_.reset();
     v_.setZero();
     inertia_.setZero();
+    inertia_q_.setConstant(std::numeric_limits<T>::quiet_NaN());  // no H(q) computed yet
   }
 
  private:
@@ -99,6 +104,7 @@ class GpiLaw {
     const int n = model_.size();
     v_ = zeros<VecN>(n);
     inertia_ = Mat<T, N>::Zero(n, n);
+    inertia_q_ = VecN::Constant(n, std::numeric_limits<T>::quiet_NaN());
     if constexpr (N == Eigen::Dynamic) {
       const int nz = int(gains_.zeta.size()), nw = int(gains_.omega_n.size()), no = gains_.observer.channels();
       if (nz != n || nw != n || no != n) {
@@ -126,6 +132,7 @@ class GpiLaw {
   ConfigStatus status_;
   VecN v_;
   Mat<T, N> inertia_;
+  VecN inertia_q_;  // the q of inertia_ (NaN before the first output(): never equal)
 };
 
 /// The nominal GPI tracking controller, eq. (3): GpiLaw on e = q − q_d.

@@ -22,19 +22,25 @@
 
 namespace gpiftc {
 
-/// H(q)⁻¹ rhs without forming a heap object (closed-form inverse up to 4×4, LDLT beyond).
+/// H⁻¹ rhs for a given inertia matrix H, without forming a heap object (closed-form inverse up
+/// to 4×4, LDLT beyond).
+template <class T, int N>
+Vec<T, N> solve_with_inertia(const Mat<T, N>& inertia, const Vec<T, N>& rhs) {
+  if constexpr (N == 1) {
+    return rhs / inertia(0, 0);
+  } else if constexpr (N != Eigen::Dynamic && N <= 4) {
+    return inertia.inverse() * rhs;
+  } else {
+    return inertia.ldlt().solve(rhs);
+  }
+}
+
+/// H(q)⁻¹ rhs.
 template <class Model>
 Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
                                                       const Vec<typename Model::Scalar, Model::dof>& q,
                                                       const Vec<typename Model::Scalar, Model::dof>& rhs) {
-  constexpr int n = Model::dof;
-  if constexpr (n == 1) {
-    return rhs / model.inertia(q)(0, 0);
-  } else if constexpr (n != Eigen::Dynamic && n <= 4) {
-    return model.inertia(q).inverse() * rhs;
-  } else {
-    return model.inertia(q).ldlt().solve(rhs);
-  }
+  return solve_with_inertia<typename Model::Scalar, Model::dof>(model.inertia(q), rhs);
 }
 
 /// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)).
