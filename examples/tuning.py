@@ -16,7 +16,7 @@ import os
 import warnings
 
 import gpiftc
-from gpiftc.tune import SearchSpace, TuneResult, post_fault_peak, torque_noise_rms
+from gpiftc.tuning import SearchSpace, TuneResult, post_fault_peak, torque_noise_rms
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_OUT = os.path.join(HERE, os.pardir, "docs", "figures")

@@ -28,8 +28,8 @@ from .simulate import DivergenceWarning, ImplausibleMeasurementWarning, Result, 
 from .controller import Controller
 from . import search, sweep
 from .search import tolerance_limit
-from . import tune as tuning
-from .tune import SearchSpace, TuneResult, tune
+from . import tuning
+from .tuning import SearchSpace, TuneResult, tune
 
 __version__ = "0.1.0"
 __all__ = [

@@ -340,7 +340,7 @@ def _tune(args: argparse.Namespace) -> int:
         kw["store"] = outputs.writable_dir("--store", args.store)
     if args.plot and not kw.get("noise_levels"):
         raise ValueError("--plot draws the trade-off curve: give noise levels (--noise, or [tune] noise_levels)")
-    from .tune import tune
+    from .tuning import tune
 
     result = tune(scenario, progress=not args.no_progress, **kw)
     report = result.as_dict()

@@ -245,11 +245,11 @@ def tune_config(
     """A parsed ``gpiftc tune`` TOML: a scenario file (keys of Scenario.from_dict), or ``[scenario]``
     and ``[tune]`` tables. ``[tune]``: objective, noise_levels, stability_margin,
     max_torque_noise_rms, family, tol, threads, store, and ``[tune.space]`` with the fields of
-    :class:`gpiftc.tune.SearchSpace` (observers: a list of observer tables as ``ftc.observer``;
+    :class:`gpiftc.tuning.SearchSpace` (observers: a list of observer tables as ``ftc.observer``;
     prefilter: a list of [order, cutoff] pairs; "default" in detection or threshold: the
     scenario's own). Returns (scenario, keyword arguments of tune()); every key checked by name."""
     from .config import _observer
-    from .tune import SearchSpace
+    from .tuning import SearchSpace
 
     if not isinstance(data, Mapping):
         raise ValueError(f"{where} must be a table")

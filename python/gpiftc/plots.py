@@ -477,7 +477,7 @@ def plot_tolerated_histogram(
 
 
 def plot_tradeoff(result: Any, path: Optional[str] = None, title: Optional[str] = None) -> "Figure":
-    """A :class:`gpiftc.tune.TuneResult`'s trade-off curve: the post-fault peak error [°] against
+    """A :class:`gpiftc.tuning.TuneResult`'s trade-off curve: the post-fault peak error [°] against
     the measurement noise std [rad], for the gains tuned at each σ (a cross where nothing is
     feasible, at the bottom) and for the gains tuned at the scenario's own noise (hollow where they
     break a constraint at that σ)."""

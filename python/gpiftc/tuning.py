@@ -757,7 +757,7 @@ def tune(
         )
     space = SearchSpace() if space is None else space
     if not isinstance(space, SearchSpace):
-        raise ValueError(f"space must be a gpiftc.tune.SearchSpace, got {space!r}")
+        raise ValueError(f"space must be a gpiftc.tuning.SearchSpace, got {space!r}")
     levels = () if noise_levels is None else noise_levels
     if isinstance(levels, (str, bytes)) or not isinstance(levels, Iterable):
         levels = (levels,)
