@@ -5,6 +5,9 @@
 #include "python_controller.hpp"
 
 #include <initializer_list>
+#include <limits>
+#include <map>
+#include <string>
 #include <utility>
 
 namespace py = pybind11;
@@ -26,6 +29,11 @@ X strict_cast(const py::handle& value, const char* where, const char* field) {
     if (!is_bool) wrong_type(where, field, "True or False", value);
   } else if constexpr (std::is_integral_v<X>) {
     if (is_bool || !py::isinstance<py::int_>(value)) wrong_type(where, field, "an integer", value);
+    const py::int_ low(std::numeric_limits<X>::min()), high(std::numeric_limits<X>::max());
+    if (value < low || value > high)  // the field's C++ type holds no such value
+      throw py::value_error(std::string(where) + "." + field + " must be an integer in " +
+                            py::str(low).cast<std::string>() + ".." + py::str(high).cast<std::string>() + ", got " +
+                            py::repr(value).cast<std::string>());
   } else if constexpr (std::is_floating_point_v<X>) {
     if (is_bool) wrong_type(where, field, "a number", value);
   } else if constexpr (std::is_same_v<X, Values> || std::is_same_v<X, Polynomials>) {
@@ -63,6 +71,15 @@ void bind_config_struct(py::module_& m, const char* name, const char* doc) {
     names.append(field);
   });
   c.attr("fields") = py::tuple(names);
+  if constexpr (has_check_values<S>::value)
+    c.def(
+        "validate",
+        [](const S& s, const std::string& where, const FieldCheck::Names& spelled) {
+          check_config(s, where, &spelled);
+        },
+        py::arg("where"), py::arg("names") = FieldCheck::Names{},
+        "Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` "
+        "gives the field, and the value).");
   c.def("__copy__", [](const S& s) { return S(s); });
   c.def("__deepcopy__", [](const S& s, py::dict) { return S(s); }, py::arg("memo"));
 }
@@ -120,6 +137,7 @@ void bind_config(py::module_& m) {
   bind_config_struct<DisturbanceConfig>(m, "DisturbanceConfig", "The external disturbance torque.");
   bind_config_struct<FaultyPlantConfig>(m, "FaultyPlantConfig", "The true plant, its faults and noise.");
   bind_config_struct<MonitorConfig>(m, "MonitorConfig", "Definition 1's limits.");
+  m.attr("MonitorConfig").attr("python_names") = monitor_names();
   bind_config_struct<RecordConfig>(m, "RecordConfig", "The recorded trace.");
   bind_config_struct<RunConfig>(m, "RunConfig", "One closed-loop run (gpiftc/run_config.hpp).");
   py::list summary;

@@ -207,10 +207,10 @@ def test_a_non_positive_or_non_finite_gain_is_refused_by_name(field, bad, index)
     gains[index] = bad
     with pytest.raises(ValueError) as e:
         ComputedTorque(**{field: gains})
-    assert f"computed_torque.{field}[{index}]" in str(e.value) and repr(bad) in str(e.value)
+    assert f"computed_torque.{field}[{index}]" in str(e.value) and repr(float(bad)) in str(e.value)
     with pytest.raises(ValueError) as e:
         ComputedTorque(**{field: bad})
-    assert f"computed_torque.{field}" in str(e.value) and repr(bad) in str(e.value)
+    assert f"computed_torque.{field}" in str(e.value) and repr(float(bad)) in str(e.value)
 
 
 @settings(max_examples=60, deadline=None)
@@ -238,5 +238,5 @@ def test_a_gain_of_the_wrong_length_is_refused(n):
     with pytest.raises(ValueError, match=f"computed_torque.kv must have 1 entry, got {n}"):
         _core.simulate(c, *Scenario(duration=0.01).reference())
     c.nominal.controller.computed_torque.kv = [-2.0]
-    with pytest.raises(ValueError, match="computed_torque.kv\\[0\\] must be positive and finite, got -2"):
+    with pytest.raises(ValueError, match="computed_torque.kv must be positive and finite, got -2.0"):
         _core.simulate(c, *Scenario(duration=0.01).reference())

@@ -158,7 +158,7 @@ void test_cascade_through_the_schema() {
   c.nominal.controller.computed_torque.kv = {1.0, 2.0};
   CHECK_THROWS(run_simulation(c, table), ConfigError, "computed_torque.kv must have 1 entry, got 2");
   c.nominal.controller.computed_torque.kv = {-3.0};
-  CHECK_THROWS(run_simulation(c, table), ConfigError, "computed_torque.kv[0] must be positive and finite, got -3");
+  CHECK_THROWS(run_simulation(c, table), ConfigError, "computed_torque.kv must be positive and finite, got -3.0");
 }
 
 }  // namespace

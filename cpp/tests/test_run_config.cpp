@@ -78,6 +78,31 @@ TEST_CASE("the conversions name the field and the value") {
   CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "dt must be positive and finite, got -1");
 }
 
+TEST_CASE("the value checks name the field as the Python layer does, and the value as repr does") {
+  PdPlusConfig pd;
+  pd.kp = {-1.0};
+  CHECK_THROWS(check_config(pd, "nominal"), ConfigError, "nominal.kp must be positive and finite, got -1.0");
+  pd.kp = {100.0, -0.2};
+  CHECK_THROWS(check_config(pd, "nominal"), ConfigError, "nominal.kp[1] must be positive and finite, got -0.2");
+  MonitorConfig m;
+  m.torque_limit = {infinity<double>(), -2.0};  // inf: no limit
+  CHECK_THROWS(check_config(m, "", &monitor_names()), ConfigError, "limits.torque[1] must be positive, got -2.0");
+  FtcConfig f;
+  f.prefilter_order = 3;
+  CHECK_THROWS(check_config(f, "ftc"), ConfigError, "ftc.prefilter_order must be an integer in 0..2, got 3");
+  RecordConfig r;
+  r.decimation = -1;
+  CHECK_THROWS(check_config(r, ""), ConfigError, "decimation must be an integer >= 0, got -1");
+  CHECK(show(1e-5) == "1e-05" && show(1e16) == "1e+16" && show(1e15) == "1000000000000000.0" && show(0.1) == "0.1");
+  CHECK(show(std::nan("")) == "nan" && show(-infinity<double>()) == "-inf" && show(-0.0) == "-0.0");
+  // the kernel refuses the same value with the same message before it builds a block
+  RunConfig c = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  c.plant.actuator_fault.onset = -1.0;
+  const Reference ref(c.nominal.steps, 1, c.nominal.dt);
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError,
+               "actuator_fault.onset must be >= 0, got -1.0");
+}
+
 TEST_CASE("dispatch builds every plant with every nominal controller") {
   for (PlantKind plant : {PlantKind::pendulum, PlantKind::planar_arm})
     for (NominalKind nominal : {NominalKind::pd_plus, NominalKind::gpi, NominalKind::computed_torque}) {

@@ -455,6 +455,10 @@ class PdPlusConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def kp(self) -> list[float]:
         ...
@@ -480,6 +484,10 @@ class GpiConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def lambdas(self) -> list[list[float]]:
         ...
@@ -509,6 +517,10 @@ class ComputedTorqueConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def compensate_friction(self) -> bool:
         ...
@@ -566,6 +578,10 @@ class NominalConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def dq0(self) -> list[float]:
         ...
@@ -611,6 +627,10 @@ class FtcConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def enabled(self) -> bool:
         ...
@@ -670,6 +690,10 @@ class PlausibilityConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def max_error(self) -> list[float]:
         ...
@@ -694,6 +718,10 @@ class ActuatorFaultConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def frequency(self) -> float:
         ...
@@ -723,6 +751,10 @@ class SensorFaultConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def bias(self) -> list[float]:
         ...
@@ -752,6 +784,10 @@ class ParameterFaultConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def delta(self) -> float:
         ...
@@ -781,6 +817,10 @@ class DisturbanceConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def amplitude(self) -> list[float]:
         ...
@@ -820,6 +860,10 @@ class FaultyPlantConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def noise_std(self) -> list[float]:
         ...
@@ -843,12 +887,17 @@ class MonitorConfig:
     Definition 1's limits.
     """
     fields: typing.ClassVar[tuple] = ('error_limit_deg', 'torque_limit', 'divergence_bound', 'stop_on_violation')
+    python_names: typing.ClassVar[dict] = {'error_limit_deg': 'limits.error_deg', 'torque_limit': 'limits.torque'}
     def __copy__(self) -> MonitorConfig:
         ...
     def __deepcopy__(self, memo: dict) -> MonitorConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def divergence_bound(self) -> float:
         ...
@@ -884,6 +933,10 @@ class RecordConfig:
         ...
     def __init__(self) -> None:
         ...
+    def validate(self, where: str, names: collections.abc.Mapping[str, str] = {}) -> None:
+        """
+        Checks the values of this struct's own fields (ValueError naming `where.field`, or the name `names` gives the field, and the value).
+        """
     @property
     def decimation(self) -> int:
         ...

@@ -2,6 +2,12 @@
 trajectory and scenario. Every value is checked on construction; a bad one raises ValueError that
 names the field and the value. ``Scenario.from_dict`` rejects unknown keys by name.
 
+The checks are split by what they need: the types here (the kernel's conversions would turn True
+into 1.0 or 1.5 into 1), the values in the kernel (gpiftc/run_config.hpp's check_values, called
+through each bound struct's ``validate``, and by the kernel itself before every run), so a value's
+rule and message are stated once. What stays here needs Python's objects: the trajectories (sampled
+here), the observer designs, and the checks across fields (durations, onsets, joint counts).
+
 Defaults are the paper's (§4.3-4.4) where it gives a value, and this project's documented choice
 where it does not (docs/reproduction.md lists every one).
 """
@@ -36,8 +42,8 @@ Reference = Tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 # ----------------------------------------------------------------------------- helpers
-# Every field goes through one of these: a number is an int or a float (numpy scalars too), never
-# a bool, a string or bytes; an integer is an integral number; a flag is a bool.
+# Every field's type goes through one of these: a number is an int or a float (numpy scalars too),
+# never a bool, a string or bytes; an integer is an integral number; a flag is a bool.
 def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
 
@@ -58,10 +64,10 @@ def _finite(name: str, value: Any) -> float:
     return v
 
 
-def _positive(name: str, value: Any, allow_inf: bool = False) -> float:
+def _positive(name: str, value: Any) -> float:
     v = _number(name, value)
-    if math.isnan(v) or v <= 0 or (math.isinf(v) and not allow_inf):
-        raise ValueError(f"{name} must be positive{'' if allow_inf else ' and finite'}, got {value!r}")
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
     return v
 
 
@@ -101,8 +107,8 @@ def _string(name: str, value: Any) -> str:
     return value
 
 
-def _vector(name: str, value: VectorLike, check: Callable[[str, Any], float] = _finite) -> Tuple[float, ...]:
-    """A scalar (same on every joint) or a flat list/tuple/1-D array, each entry checked."""
+def _vector(name: str, value: VectorLike, check: Callable[[str, Any], float] = _number) -> Tuple[float, ...]:
+    """A scalar (same on every joint) or a flat list/tuple/1-D array of numbers, each entry checked."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value.item()
     if not isinstance(value, (list, tuple, np.ndarray)):
@@ -136,6 +142,69 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
+@functools.lru_cache(maxsize=None)
+def _field_kinds(config_class: type) -> tuple:
+    """(name, type check or None, enum or None) of each field of a bound configuration struct: the
+    type check by the kernel field's type (a text: a non-empty string, since the kernel's empty
+    name means none, which is None here); None for a nested struct (or a list of lists)."""
+    default = config_class()
+    out = []
+    for name in config_class.fields:
+        value = getattr(default, name)
+        kind = type(value)
+        if hasattr(kind, "__members__"):
+            out.append((name, None, kind))
+        elif kind is list and not any(isinstance(v, list) for v in value):
+            out.append((name, _vector, None))
+        else:
+            checks = {float: _number, bool: _bool, int: _integer, str: _string}
+            out.append((name, checks.get(kind), None))
+    return tuple(out)
+
+
+def _checked(
+    obj: Any,
+    config_class: type,
+    where: str,
+    choices: Optional[Mapping[str, Sequence[str]]] = None,
+    attrs: Optional[Mapping[str, str]] = None,
+    names: Optional[Mapping[str, str]] = None,
+) -> None:
+    """Checks the frozen dataclass `obj` against the kernel's `config_class` (a bound run_config.hpp
+    struct): each of its fields that the struct has by the same name (or the name `attrs` maps the
+    kernel's to) gets the kernel field's type check here and is stored normalized (a per-joint
+    field as a tuple of floats); an enumerator is one of the enum's names (or of `choices`). Then
+    the kernel checks the values (validate: ValueError naming `where.field`, or the name `names`
+    gives it, and the value). A field whose default is None may be None: it keeps the kernel's
+    default here (and is filled in later, by the Scenario)."""
+    config = config_class()
+    own = _dataclass_fields(type(obj))
+    for name, check, enum in _field_kinds(config_class):
+        attr = (attrs or {}).get(name, name)
+        if attr not in own or (check is None and enum is None):
+            continue
+        value = getattr(obj, attr)
+        if value is None and own[attr]:
+            continue
+        label = (names or {}).get(name) or (f"{where}.{name}" if where else name)
+        if enum is not None:
+            _choice(label, value, (choices or {}).get(name) or tuple(enum.__members__))
+            continue
+        value = check(label, value)
+        object.__setattr__(obj, attr, value)
+        try:
+            setattr(config, name, list(value) if isinstance(value, tuple) else value)
+        except ValueError as e:  # beyond the range of the field's C++ type
+            raise ValueError(f"{label} {str(e).split(' ', 1)[1]}") from None
+    config.validate(where, dict(names or {}))
+
+
+@functools.lru_cache(maxsize=None)
+def _dataclass_fields(cls: type) -> Mapping[str, bool]:
+    """Each field of a dataclass: whether it may be None (its default is None)."""
+    return types.MappingProxyType({f.name: f.default is None for f in dataclasses.fields(cls)})
+
+
 # The Python spellings of the kernel's one ObserverInput enum, per block (GpiController: the
 # commanded torque or the applied one; Ftc: eq. (13)'s H⁻¹τ_FTC or the applied torque − τ_n).
 _OBSERVER_INPUTS = {
@@ -156,21 +225,10 @@ def _default(config_class: type, name: str, spellings: Optional[Mapping[str, str
 def _fill(config: Any, source: Any, **given: Any) -> Any:
     """Copy the fields of the kernel's `config` (a bound run_config.hpp struct) from the attributes
     of the same names of `source`, or from `given`; enumerators from their names."""
-    for name, enum in _fields_of(type(config)):
+    for name, _, enum in _field_kinds(type(config)):
         value = given[name] if name in given else getattr(source, name)
         setattr(config, name, enum.__members__[value] if enum is not None else value)
     return config
-
-
-@functools.lru_cache(maxsize=None)
-def _fields_of(config_class: type) -> tuple:
-    """(name, enum type or None) of each field of a bound configuration struct."""
-    default = config_class()
-    out = []
-    for name in config_class.fields:
-        kind = type(getattr(default, name))
-        out.append((name, kind if hasattr(kind, "__members__") else None))
-    return tuple(out)
 
 
 def _keys(data: Iterable[Any]) -> str:
@@ -234,6 +292,14 @@ def _detection_threshold(torque_limit: Sequence[float]) -> Tuple[float, ...]:
     return tuple(DETECTION_SHARE * t if math.isfinite(t) else DETECTION_FALLBACK_NM for t in torque_limit)
 
 
+def _plant_checked(plant: Union["Pendulum", "PlanarArm"]) -> None:
+    """Every parameter a number here; the kernel's model checks the values (each parameter's
+    sign, H(q) positive definite, the gravity terms finite), naming `kind.parameter`."""
+    for name in parameter_names(plant.kind):
+        object.__setattr__(plant, name, _number(f"{plant.kind}.{name}", getattr(plant, name)))
+    _core.check_plant(_plant_config(plant))
+
+
 @dataclass(frozen=True)
 class Pendulum:
     """The paper's geared pendulum, eq. (19). B and Fc are not given in the paper (our defaults)."""
@@ -251,12 +317,7 @@ class Pendulum:
     dof = 1
 
     def __post_init__(self) -> None:
-        for name in ("L", "N", "J"):
-            object.__setattr__(self, name, _positive(f"pendulum.{name}", getattr(self, name)))
-        for name in ("M", "m", "B", "Fc"):
-            object.__setattr__(self, name, _nonnegative(f"pendulum.{name}", getattr(self, name)))
-        object.__setattr__(self, "g", _finite("pendulum.g", self.g))
-        _core.check_plant(_plant_config(self))  # H_n, G_n finite (no overflow), as in the kernel
+        _plant_checked(self)
 
     @classmethod
     def defaults(cls) -> PlantDefaults:
@@ -337,12 +398,7 @@ class PlanarArm:
         )
 
     def __post_init__(self) -> None:
-        for name in ("m1", "m2", "l1"):
-            object.__setattr__(self, name, _positive(f"planar_arm.{name}", getattr(self, name)))
-        for name in ("lc1", "lc2", "I1", "I2", "B1", "B2", "Fc1", "Fc2"):
-            object.__setattr__(self, name, _nonnegative(f"planar_arm.{name}", getattr(self, name)))
-        object.__setattr__(self, "g", _finite("planar_arm.g", self.g))
-        _core.check_plant(_plant_config(self))  # H(q) finite and positive definite, as in the kernel
+        _plant_checked(self)
 
     def values(self) -> List[float]:
         return [getattr(self, n) for n in parameter_names(self.kind)]
@@ -395,7 +451,7 @@ class Urdf:
             raise ValueError(f"urdf.locked must map joint names to positions, got {self.locked!r}")
         locked = _FrozenMap((k, _finite(f"urdf.locked.{k}", v)) for k, v in self.locked.items())
         object.__setattr__(self, "locked", locked)
-        gravity = _vector("urdf.gravity", self.gravity)
+        gravity = _vector("urdf.gravity", self.gravity, _finite)
         if len(gravity) != 3:
             raise ValueError(f"urdf.gravity must have 3 entries, got {self.gravity!r}")
         object.__setattr__(self, "gravity", gravity)
@@ -693,8 +749,7 @@ class PdPlus:
     ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", _vector("nominal.kp", self.kp, _positive))
-        object.__setattr__(self, "kv", _vector("nominal.kv", self.kv, _positive))
+        _checked(self, _core.PdPlusConfig, self.label)
 
 
 @dataclass(frozen=True)
@@ -711,11 +766,8 @@ class GpiController:
     ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "zeta", _vector("nominal.zeta", self.zeta, _positive))
-        object.__setattr__(self, "omega_n", _vector("nominal.omega_n", self.omega_n, _positive))
+        _checked(self, _core.GpiConfig, self.label, choices={"observer_input": tuple(_OBSERVER_INPUTS["nominal"])})
         object.__setattr__(self, "observer", _observer(self.observer, "nominal.observer"))
-        _choice("nominal.discretization", self.discretization, ("zoh", "euler"))
-        _choice("nominal.observer_input", self.observer_input, ("commanded", "applied"))
 
 
 @dataclass(frozen=True)
@@ -742,11 +794,7 @@ class ComputedTorque:
     ftc_defaults = _ADRC_FTC
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kp", _vector(f"{self.label}.kp", self.kp, _positive))
-        object.__setattr__(self, "kv", _vector(f"{self.label}.kv", self.kv, _positive))
-        object.__setattr__(
-            self, "compensate_friction", _bool(f"{self.label}.compensate_friction", self.compensate_friction)
-        )
+        _checked(self, _core.ComputedTorqueConfig, self.label)
 
 
 @dataclass(frozen=True)
@@ -829,22 +877,9 @@ class Ftc:
     prefilter_damping: float = _default(_core.FtcConfig, "prefilter_damping")  # ζ of the 2nd-order prefilter
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "prefilter_order", _integer("ftc.prefilter_order", self.prefilter_order, 0, 2))
-        object.__setattr__(self, "prefilter_cutoff", _positive("ftc.prefilter_cutoff", self.prefilter_cutoff))
-        object.__setattr__(self, "prefilter_damping", _positive("ftc.prefilter_damping", self.prefilter_damping))
-        object.__setattr__(self, "zeta", _vector("ftc.zeta", self.zeta, _positive))
-        object.__setattr__(self, "omega_n", _vector("ftc.omega_n", self.omega_n, _positive))
+        _checked(self, _core.FtcConfig, "ftc", choices={"observer_input": tuple(_OBSERVER_INPUTS["ftc"])})
         if self.observer is not None:
             object.__setattr__(self, "observer", _observer(self.observer, "ftc.observer"))
-        if self.threshold is not None:
-            object.__setattr__(self, "threshold", _vector("ftc.threshold", self.threshold, _positive))
-        if self.detection is not None:
-            _choice("ftc.detection", self.detection, ("zhat1", "fault_estimate"))
-        _choice("ftc.discretization", self.discretization, ("zoh", "euler"))
-        if self.injection is not None:
-            _choice("ftc.injection", self.injection, ("reference", "torque"))
-        if self.observer_input is not None:
-            _choice("ftc.observer_input", self.observer_input, ("ftc_output", "applied_torque"))
 
     @property
     def literal_reading(self) -> bool:
@@ -868,11 +903,9 @@ class ActuatorFault:
     shape: FaultShape = "step"
     frequency: float = 1.0
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "magnitude", _vector("actuator_fault.magnitude", self.magnitude))
-        object.__setattr__(self, "onset", _nonnegative("actuator_fault.onset", self.onset))
-        object.__setattr__(self, "frequency", _positive("actuator_fault.frequency", self.frequency))
-        _choice("actuator_fault.shape", self.shape, ("step", "ramp", "sinusoid"))
+    def __post_init__(self) -> None:  # its shapes: the kernel's but 'none' (no fault is None here)
+        shapes = tuple(s for s in _core.FaultShape.__members__ if s != "none")
+        _checked(self, _core.ActuatorFaultConfig, "actuator_fault", choices={"shape": shapes})
 
 
 @dataclass(frozen=True)
@@ -884,9 +917,7 @@ class SensorFault:
     onset: float = 10.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "bias", _vector("sensor_fault.bias", self.bias))
-        object.__setattr__(self, "drift", _vector("sensor_fault.drift", self.drift))
-        object.__setattr__(self, "onset", _nonnegative("sensor_fault.onset", self.onset))
+        _checked(self, _core.SensorFaultConfig, "sensor_fault")
 
 
 @dataclass(frozen=True)
@@ -898,9 +929,7 @@ class ParameterFault:
     onset: float = 10.0
 
     def __post_init__(self) -> None:
-        _string("parameter_fault.name", self.name)
-        object.__setattr__(self, "delta", _finite("parameter_fault.delta", self.delta))
-        object.__setattr__(self, "onset", _nonnegative("parameter_fault.onset", self.onset))
+        _checked(self, _core.ParameterFaultConfig, "parameter_fault")
 
 
 @dataclass(frozen=True)
@@ -913,10 +942,7 @@ class Disturbance:
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "offset", _vector("disturbance.offset", self.offset))
-        object.__setattr__(self, "amplitude", _vector("disturbance.amplitude", self.amplitude))
-        object.__setattr__(self, "frequency", _positive("disturbance.frequency", self.frequency))
-        object.__setattr__(self, "phase", _finite("disturbance.phase", self.phase))
+        _checked(self, _core.DisturbanceConfig, "disturbance")
 
 
 # ----------------------------------------------------------------------------- trajectories
@@ -931,10 +957,10 @@ class Sinusoid:
     phase: VectorLike = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude))
-        object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset))
+        object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude, _finite))
+        object.__setattr__(self, "offset", _vector("trajectory.offset", self.offset, _finite))
         object.__setattr__(self, "frequency", _vector("trajectory.frequency", self.frequency, _positive))
-        object.__setattr__(self, "phase", _vector("trajectory.phase", self.phase))
+        object.__setattr__(self, "phase", _vector("trajectory.phase", self.phase, _finite))
         w = 2 * math.pi * max(self.frequency)  # the joint counts are checked by the Scenario
         _check_peak("trajectory.amplitude", self.amplitude, w * w)
 
@@ -957,8 +983,8 @@ class RestToRest:
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "start", _vector("trajectory.start", self.start))
-        object.__setattr__(self, "goal", _vector("trajectory.goal", self.goal))
+        object.__setattr__(self, "start", _vector("trajectory.start", self.start, _finite))
+        object.__setattr__(self, "goal", _vector("trajectory.goal", self.goal, _finite))
         object.__setattr__(self, "duration", _positive("trajectory.duration", self.duration))
         object.__setattr__(self, "t0", _nonnegative("trajectory.t0", self.t0))
         if not math.isfinite(self.t0 + self.duration):
@@ -986,7 +1012,7 @@ class Constant:
     value: VectorLike = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "value", _vector("trajectory.value", self.value))
+        object.__setattr__(self, "value", _vector("trajectory.value", self.value, _finite))
 
     def sample(self, t: np.ndarray, n: int) -> Reference:
         q = np.broadcast_to(np.asarray(self.value, dtype=float), (len(t), n)).copy()
@@ -1045,12 +1071,8 @@ class Limits:
     torque: Optional[VectorLike] = None
 
     def __post_init__(self) -> None:
-        if self.error_deg is not None:
-            object.__setattr__(self, "error_deg", _positive("limits.error_deg", self.error_deg))
-        if self.torque is not None:
-            object.__setattr__(
-                self, "torque", _vector("limits.torque", self.torque, lambda n, v: _positive(n, v, True))
-            )
+        attrs = {"error_limit_deg": "error_deg", "torque_limit": "torque"}
+        _checked(self, _core.MonitorConfig, "limits", attrs=attrs, names=_core.MonitorConfig.python_names)
 
 
 MAX_STEPS = 10**8  # the most steps one run may take (10⁴ s at dt = 1e-4 s)
@@ -1069,10 +1091,7 @@ class Plausibility:
     max_velocity: VectorLike = _default(_core.PlausibilityConfig, "max_velocity")
 
     def __post_init__(self) -> None:
-        for name in ("max_error", "max_velocity"):
-            object.__setattr__(
-                self, name, _vector(f"plausibility.{name}", getattr(self, name), lambda n, v: _positive(n, v, True))
-            )
+        _checked(self, _core.PlausibilityConfig, "plausibility")
 
 
 @dataclass(frozen=True)
@@ -1131,7 +1150,9 @@ class Scenario:
             _instance(name, getattr(self, name), (cls,), optional=True)
         self._fill_plant_defaults()
         n = self.plant.dof
-        object.__setattr__(self, "dt", _positive("dt", self.dt))
+        # dt, tau_max, integrator, q0, dq0; noise_std, seed; divergence_bound; decimation
+        for config_class in (_core.NominalConfig, _core.FaultyPlantConfig, _core.MonitorConfig, _core.RecordConfig):
+            _checked(self, config_class, "")
         object.__setattr__(self, "duration", _positive("duration", self.duration))
         if self.duration < self.dt:
             raise ValueError(f"duration ({self.duration}) must be at least one step dt ({self.dt})")
@@ -1140,16 +1161,6 @@ class Scenario:
                 f"duration / dt = {self.duration:g} / {self.dt:g} = {self.duration / self.dt:.3g} steps; "
                 f"a run takes at most {MAX_STEPS:.0e} (raise dt or shorten duration)"
             )
-        _choice("integrator", self.integrator, ("rk4", "semi_implicit_euler"))
-        object.__setattr__(self, "tau_max", _vector("tau_max", self.tau_max, lambda a, v: _positive(a, v, True)))
-        object.__setattr__(self, "noise_std", _vector("noise_std", self.noise_std, _nonnegative))
-        object.__setattr__(self, "divergence_bound", _positive("divergence_bound", self.divergence_bound))
-        object.__setattr__(self, "decimation", _integer("decimation", self.decimation, 0, 2**62))
-        object.__setattr__(self, "seed", _integer("seed", self.seed, 0, 2**64 - 1))
-        for name in ("q0", "dq0"):
-            v = getattr(self, name)
-            if v is not None:
-                object.__setattr__(self, name, _vector(name, v))
         for name in ("actuator_fault", "sensor_fault", "parameter_fault"):
             fault = getattr(self, name)
             if fault is not None and fault.onset >= self.duration:

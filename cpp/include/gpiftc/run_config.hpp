@@ -17,9 +17,14 @@
 #include "pd_plus.hpp"
 #include "simulate.hpp"
 
+#include <charconv>
+#include <cstdlib>
+#include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace gpiftc {
@@ -443,10 +448,170 @@ inline bool operator==(const NominalConfig& a, const NominalConfig& b) { return 
 // ---- conversion to the blocks' fixed-size types ---------------------------------------------------
 [[noreturn]] inline void config_error(const std::string& message) { throw ConfigError(message); }
 
+/// v as Python's repr of a float writes it (the shortest text that reads back as v: 0.1, -2.0,
+/// 1e-05, 1e+16, inf, nan), so that a message reads the same from Python and from C++.
 inline std::string show(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  if (v != v) return "nan";
+  if (!is_finite(v)) return v > 0 ? "inf" : "-inf";
+  char buf[400];
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
+  const std::string scientific(buf, r.ptr);
+  const int exponent = std::atoi(scientific.c_str() + scientific.find('e') + 1);
+  if (exponent < -4 || exponent >= 16) return scientific;  // as repr: 1e-05, 1.5e+16
+  r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+  std::string fixed(buf, r.ptr);
+  if (fixed.find('.') == std::string::npos) fixed += ".0";
+  return fixed;
+}
+
+// ---- the values' checks ---------------------------------------------------------------------------
+// The one statement of which values each configuration field takes. The Python configuration
+// classes call it on construction (the bound validate(where)) after their own type checks, and the
+// conversions below call it before building the blocks, so a bad value is refused with the same
+// message either way. A field is named as the Python layer spells it: `where.field` (or the name
+// `names` gives the field), a per-joint entry as `where.field[i]` when there are several.
+
+/// Checks one struct's fields, throwing ConfigError at the first bad value.
+class FieldCheck {
+ public:
+  using Names = std::map<std::string, std::string>;
+  explicit FieldCheck(std::string where, const Names* names = nullptr) : where_(std::move(where)), names_(names) {}
+
+  std::string name(const char* field) const {
+    if (names_) {
+      const auto it = names_->find(field);
+      if (it != names_->end()) return it->second;
+    }
+    return where_.empty() ? std::string(field) : where_ + "." + field;
+  }
+  /// > 0 and finite.
+  void positive(const std::string& f, double v) const {
+    if (!(v > 0) || !is_finite(v)) fail(f, "must be positive and finite", v);
+  }
+  /// > 0, infinity allowed (no bound).
+  void positive_or_inf(const std::string& f, double v) const {
+    if (!(v > 0)) fail(f, "must be positive", v);
+  }
+  /// >= 0 and finite.
+  void nonnegative(const std::string& f, double v) const {
+    finite(f, v);
+    if (v < 0) fail(f, "must be >= 0", v);
+  }
+  void finite(const std::string& f, double v) const {
+    if (!is_finite(v)) fail(f, "must be finite", v);
+  }
+  /// An integer in low..high (a short range is named whole, a long one by its violated end).
+  void integer(const char* field, long long v, long long low, long long high) const {
+    const std::string f = name(field);
+    if (high - low <= 100 && (v < low || v > high))
+      config_error(f + " must be an integer in " + std::to_string(low) + ".." + std::to_string(high) + ", got " +
+                   std::to_string(v));
+    if (v < low) config_error(f + " must be an integer >= " + std::to_string(low) + ", got " + std::to_string(v));
+    if (v > high) config_error(f + " must be an integer <= " + std::to_string(high) + ", got " + std::to_string(v));
+  }
+  /// One rule (a member function above) on a scalar field.
+  void scalar(const char* field, double v, void (FieldCheck::*rule)(const std::string&, double) const) const {
+    (this->*rule)(name(field), v);
+  }
+  /// One rule on every entry of a per-joint field, which must have at least one.
+  void each(const char* field, const Values& v, void (FieldCheck::*rule)(const std::string&, double) const) const {
+    const std::string f = name(field);
+    if (v.empty()) config_error(f + " must not be empty");
+    for (size_t i = 0; i < v.size(); ++i) (this->*rule)(v.size() == 1 ? f : f + "[" + std::to_string(i) + "]", v[i]);
+  }
+
+ private:
+  [[noreturn]] static void fail(const std::string& f, const char* what, double v) {
+    config_error(f + " " + what + ", got " + show(v));
+  }
+  std::string where_;
+  const Names* names_;
+};
+
+// check_values(c, k): the rules of one struct's own fields (not of the structs it holds).
+inline void check_values(const PdPlusConfig& c, const FieldCheck& k) {
+  k.each("kp", c.kp, &FieldCheck::positive);
+  k.each("kv", c.kv, &FieldCheck::positive);
+}
+inline void check_values(const GpiConfig& c, const FieldCheck& k) {
+  k.each("zeta", c.zeta, &FieldCheck::positive);
+  k.each("omega_n", c.omega_n, &FieldCheck::positive);
+}
+inline void check_values(const ComputedTorqueConfig& c, const FieldCheck& k) {
+  k.each("kp", c.kp, &FieldCheck::positive);
+  k.each("kv", c.kv, &FieldCheck::positive);
+}
+/// dt and steps, which the FTC loop's discretization needs before anything else.
+inline void check_timing(const NominalConfig& c, const FieldCheck& k = FieldCheck("")) {
+  k.scalar("dt", c.dt, &FieldCheck::positive);
+  k.integer("steps", c.steps, 1, std::numeric_limits<long long>::max());
+}
+inline void check_values(const NominalConfig& c, const FieldCheck& k) {
+  k.each("tau_max", c.tau_max, &FieldCheck::positive_or_inf);
+  check_timing(c, k);
+  k.each("q0", c.q0, &FieldCheck::finite);
+  k.each("dq0", c.dq0, &FieldCheck::finite);
+}
+inline void check_values(const FtcConfig& c, const FieldCheck& k) {
+  k.integer("prefilter_order", c.prefilter_order, 0, 2);
+  k.scalar("prefilter_cutoff", c.prefilter_cutoff, &FieldCheck::positive);
+  k.scalar("prefilter_damping", c.prefilter_damping, &FieldCheck::positive);
+  k.each("zeta", c.zeta, &FieldCheck::positive);
+  k.each("omega_n", c.omega_n, &FieldCheck::positive);
+  k.each("threshold", c.threshold, &FieldCheck::positive);
+}
+inline void check_values(const PlausibilityConfig& c, const FieldCheck& k) {
+  k.each("max_error", c.max_error, &FieldCheck::positive_or_inf);
+  k.each("max_velocity", c.max_velocity, &FieldCheck::positive_or_inf);
+}
+inline void check_values(const ActuatorFaultConfig& c, const FieldCheck& k) {
+  k.each("magnitude", c.magnitude, &FieldCheck::finite);
+  k.scalar("onset", c.onset, &FieldCheck::nonnegative);
+  k.scalar("frequency", c.frequency, &FieldCheck::positive);
+}
+inline void check_values(const SensorFaultConfig& c, const FieldCheck& k) {
+  k.each("bias", c.bias, &FieldCheck::finite);
+  k.each("drift", c.drift, &FieldCheck::finite);
+  k.scalar("onset", c.onset, &FieldCheck::nonnegative);
+}
+inline void check_values(const ParameterFaultConfig& c, const FieldCheck& k) {
+  k.scalar("delta", c.delta, &FieldCheck::finite);
+  k.scalar("onset", c.onset, &FieldCheck::nonnegative);
+}
+inline void check_values(const DisturbanceConfig& c, const FieldCheck& k) {
+  k.each("offset", c.offset, &FieldCheck::finite);
+  k.each("amplitude", c.amplitude, &FieldCheck::finite);
+  k.scalar("frequency", c.frequency, &FieldCheck::positive);
+  k.scalar("phase", c.phase, &FieldCheck::finite);
+}
+inline void check_values(const FaultyPlantConfig& c, const FieldCheck& k) {
+  k.each("noise_std", c.noise_std, &FieldCheck::nonnegative);
+}
+inline void check_values(const MonitorConfig& c, const FieldCheck& k) {
+  k.scalar("error_limit_deg", c.error_limit_deg, &FieldCheck::positive);
+  k.each("torque_limit", c.torque_limit, &FieldCheck::positive_or_inf);
+  k.scalar("divergence_bound", c.divergence_bound, &FieldCheck::positive);
+}
+inline void check_values(const RecordConfig& c, const FieldCheck& k) {
+  k.integer("decimation", c.decimation, 0, 1LL << 62);
+}
+
+/// The Python layer's names of the monitor's fields (Scenario.limits; the others are its own).
+inline const FieldCheck::Names& monitor_names() {
+  static const FieldCheck::Names names{{"error_limit_deg", "limits.error_deg"}, {"torque_limit", "limits.torque"}};
+  return names;
+}
+
+template <class S, class = void>
+struct has_check_values : std::false_type {};
+template <class S>
+struct has_check_values<S, std::void_t<decltype(check_values(std::declval<const S&>(), std::declval<FieldCheck&>()))>>
+    : std::true_type {};
+
+/// Checks the values of `c`'s own fields, naming them `where.field` (or as `names` says).
+template <class S>
+void check_config(const S& c, const std::string& where, const FieldCheck::Names* names = nullptr) {
+  if constexpr (has_check_values<S>::value) check_values(c, FieldCheck(where, names));
 }
 
 /// `field` (one entry, or one per joint) as a vector of the model's n joints (n = N when fixed).
@@ -500,6 +665,7 @@ template <class Model>
 PdPlus<Model> make_inner(const PdPlusConfig& c, const Model& model, double) {
   constexpr int N = Model::dof;
   const int n = model.size();
+  check_config(c, "nominal");
   PdPlusGains<double, N> g;
   g.kp = per_joint<N>(c.kp, "nominal.kp", n);
   g.kv = per_joint<N>(c.kv, "nominal.kv", n);
@@ -510,6 +676,7 @@ template <class Model>
 GpiController<Model> make_inner(const GpiConfig& c, const Model& model, double dt) {
   constexpr int N = Model::dof;
   const int n = model.size();
+  check_config(c, "nominal");
   GpiControllerGains<double, N> g;
   g.zeta = per_joint<N>(c.zeta, "nominal.zeta", n);
   g.omega_n = per_joint<N>(c.omega_n, "nominal.omega_n", n);
@@ -523,6 +690,7 @@ template <class Model>
 ComputedTorque<Model> make_inner(const ComputedTorqueConfig& c, const Model& model, double) {
   constexpr int N = Model::dof;
   const int n = model.size();
+  check_config(c, "computed_torque");
   ComputedTorqueGains<double, N> g;
   g.kp = per_joint<N>(c.kp, "computed_torque.kp", n);
   g.kv = per_joint<N>(c.kv, "computed_torque.kv", n);
@@ -537,6 +705,7 @@ CallbackController<Model> make_inner(const CallbackConfig& c, const Model& model
 
 template <int N>
 FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = initial_size<N>) {
+  check_config(c, "ftc");
   FtcGains<double, N> f;
   f.zeta = per_joint<N>(c.zeta, "ftc.zeta", n);
   f.omega_n = per_joint<N>(c.omega_n, "ftc.omega_n", n);
@@ -554,15 +723,11 @@ FtcGains<double, N> to_ftc_gains(const FtcConfig& c, int n = initial_size<N>) {
 
 template <int N>
 Plausibility<double, N> to_plausibility(const PlausibilityConfig& c, int n = initial_size<N>) {
+  check_config(c, "plausibility");
   Plausibility<double, N> p;
   p.max_error = per_joint<N>(c.max_error, "plausibility.max_error", n);
   p.max_velocity = per_joint<N>(c.max_velocity, "plausibility.max_velocity", n);
   return p;
-}
-
-inline void check_timing(const NominalConfig& c) {
-  if (!(c.dt > 0) || !is_finite(c.dt)) config_error("dt must be positive and finite, got " + show(c.dt));
-  if (c.steps < 1) config_error("steps must be >= 1, got " + std::to_string(c.steps));
 }
 
 /// The simulator's scenario of a run (the model's parameter index for a parameter fault).
@@ -570,14 +735,21 @@ template <class Model>
 Scenario<double, Model::dof> to_scenario(const RunConfig& c, const Model& model) {
   constexpr int N = Model::dof;
   const int n = model.size();
-  check_timing(c.nominal);
+  check_config(c.nominal, "");
+  const FaultyPlantConfig& p = c.plant;
+  check_config(p, "");
+  check_config(p.actuator_fault, "actuator_fault");
+  check_config(p.sensor_fault, "sensor_fault");
+  if (!p.parameter_fault.name.empty()) check_config(p.parameter_fault, "parameter_fault");
+  check_config(p.disturbance, "disturbance");
+  check_config(c.monitor, "", &monitor_names());
+  check_config(c.record, "");
   Scenario<double, N> sc;
   sc.dt = c.nominal.dt;
   sc.steps = c.nominal.steps;
   sc.integrator = c.nominal.integrator;
   sc.q0 = per_joint<N>(c.nominal.q0, "q0", n);
   sc.dq0 = per_joint<N>(c.nominal.dq0, "dq0", n);
-  const FaultyPlantConfig& p = c.plant;
   sc.actuator_fault.shape = p.actuator_fault.shape;
   sc.actuator_fault.magnitude = per_joint<N>(p.actuator_fault.magnitude, "actuator_fault.magnitude", n);
   sc.actuator_fault.onset = p.actuator_fault.onset;
