@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 import os
 import types
@@ -672,7 +673,8 @@ class ObserverDesign:
 
 
 _OBSERVER_DESIGNS = ("lambdas", "roots", "paper", "bandwidth")
-_PAPER_KEYS = ("zeta_o", "omega_o", "p_o")
+_OBSERVER_KEYS = tuple(sorted((*_OBSERVER_DESIGNS, "order")))  # an observer table's keys
+_PAPER_KEYS = tuple(inspect.signature(ObserverDesign.paper).parameters)  # zeta_o, omega_o, p_o
 
 
 def _observer(value: Any, where: str) -> ObserverDesign:
@@ -686,9 +688,9 @@ def _observer(value: Any, where: str) -> ObserverDesign:
         return _named(where, lambda: ObserverDesign(tuple(value)))
     if not isinstance(value, Mapping):
         raise ValueError(f"{where} must be an ObserverDesign, a coefficient list or a table, got {value!r}")
-    unknown = sorted(map(str, set(value) - {*_OBSERVER_DESIGNS, "order"}))
+    unknown = sorted(map(str, set(value) - set(_OBSERVER_KEYS)))
     if unknown:
-        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: bandwidth, lambdas, order, paper, roots)")
+        raise ValueError(f"{where}: unknown key {unknown[0]!r} (known: {', '.join(_OBSERVER_KEYS)})")
     given = [k for k in _OBSERVER_DESIGNS if k in value]
     if len(given) > 1:
         raise ValueError(f"{where}: {given[0]!r} and {given[1]!r} conflict; give one")
