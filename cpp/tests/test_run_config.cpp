@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -101,6 +102,47 @@ TEST_CASE("the value checks name the field as the Python layer does, and the val
   const Reference ref(c.nominal.steps, 1, c.nominal.dt);
   CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError,
                "actuator_fault.onset must be >= 0, got -1.0");
+}
+
+/// x changed to another value of its type.
+template <class X>
+void perturb(X& x) {
+  if constexpr (std::is_same_v<X, bool>)
+    x = !x;
+  else if constexpr (std::is_enum_v<X>)
+    x = X(int(x) == 0 ? 1 : 0);
+  else if constexpr (std::is_arithmetic_v<X>)
+    x = X(x + 1);
+  else
+    x.emplace_back();  // a vector
+}
+
+TEST_CASE("the FTC discretization key holds every FtcConfig field but those it names, dt and the robot") {
+  const RunConfig a = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  int keyed = 0;
+  FtcConfig::fields([&](const char* name, auto member) {
+    RunConfig b = a;
+    perturb(b.ftc.*member);
+    const bool changed = ftc_discretization_key(a) != ftc_discretization_key(b);
+    DOCTEST_INFO(name);
+    CHECK(changed == !ftc_discretization_ignores(name));
+    keyed += changed;
+  });
+  CHECK(keyed == 5);  // lambdas, discretization and the three prefilter fields
+  RunConfig b = a;
+  b.nominal.dt *= 2;
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.kind = PlantKind::planar_arm;
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.urdf.joints = {"elbow"};  // another robot's joints: another channel count
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.parameters = {0.3};  // the parameters, the steps and the faults are not read
+  b.nominal.steps += 1;
+  b.plant.actuator_fault.magnitude = {2.0};
+  CHECK(ftc_discretization_key(a) == ftc_discretization_key(b));
 }
 
 TEST_CASE("dispatch builds every plant with every nominal controller") {

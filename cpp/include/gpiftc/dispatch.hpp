@@ -180,7 +180,7 @@ FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<
 
 /// The FTC loop's discretization (the outer observer's and the prefilter's matrices, with expm) of
 /// a run, held type-erased so that a batch computes it once for all runs that share it
-/// (FtcDiscretizationConfig) and passes it to run_simulation.
+/// (ftc_discretization_key) and passes it to run_simulation.
 inline std::any discretize_ftc(const RunConfig& c) {
   check_timing(c.nominal);
   return dispatch_plant(c.nominal.model, [&](const auto& prototype) {
@@ -221,7 +221,7 @@ inline void check_trace_budget(const RunConfig& c, double bytes = -1.0,
 
 /// One closed-loop run (the trace when `trace` is given and decimation > 0; the shared nominal
 /// trajectory when `nominal` is given).
-/// `discretization`: from discretize_ftc of a run with the same FtcDiscretizationConfig (or null).
+/// `discretization`: from discretize_ftc of a run with the same ftc_discretization_key (or null).
 inline Summary run_simulation(const RunConfig& c, const ReferenceTable& ref, Trace* trace = nullptr,
                               const NominalTable* nominal = nullptr, const std::any* discretization = nullptr) {
   return dispatch(c, [&](const auto& blocks, const auto& inner) {

@@ -26,7 +26,7 @@ struct BatchOptions {
   bool traces = false;               // record each run's trace (decimation > 0)
   bool share_nominal = true;         // share nominal trajectories between equal NominalConfigs
   double nominal_memory_mb = 512.0;  // budget of the shared nominal trajectories
-  bool share_discretization = true;  // one FTC discretization (expm) per FtcDiscretizationConfig
+  bool share_discretization = true;  // one FTC discretization (expm) per ftc_discretization_key
 };
 
 struct BatchResult {
@@ -132,12 +132,12 @@ inline BatchResult run_batch(const std::vector<RunConfig>& runs, const std::vect
     });
     nominal[size_t(g)] = NominalTable{nominal_q[size_t(g)].data(), nominal_tau[size_t(g)].data(), c.nominal.steps};
   });
-  // Shared FTC discretizations: one per group of >= 2 runs with equal FtcDiscretizationConfigs. A
+  // Shared FTC discretizations: one per group of >= 2 runs with equal ftc_discretization_keys. A
   // design that cannot be discretized is left to its runs, which then report it in index order.
   std::vector<long long> dgroup(size_t(n), -1), dreps;
   if (options.share_discretization && n > 1) {
     std::vector<std::string> keys(static_cast<size_t>(n));
-    for (long long i = 0; i < n; ++i) keys[size_t(i)] = ConfigKey::of(FtcDiscretizationConfig(runs[size_t(i)]));
+    for (long long i = 0; i < n; ++i) keys[size_t(i)] = ftc_discretization_key(runs[size_t(i)]);
     const std::vector<long long> rep = group_by_key(keys);
     std::vector<long long> count(size_t(n), 0), slot(size_t(n), -1);
     for (long long i = 0; i < n; ++i) ++count[size_t(rep[size_t(i)])];

@@ -19,6 +19,7 @@
 
 #include <charconv>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -387,6 +388,15 @@ class ConfigKey {
     k.add(s);
     return k.bytes_;
   }
+  /// The bytes of the fields of `s` whose names `keep` accepts, in fields() order.
+  template <class S, class Keep>
+  static std::string of_fields(const S& s, Keep keep) {
+    ConfigKey k;
+    S::fields([&](const char* name, auto member) {
+      if (keep(name)) k.add(s.*member);
+    });
+    return k.bytes_;
+  }
 
  private:
   template <class X>
@@ -412,35 +422,24 @@ class ConfigKey {
   std::string bytes_;
 };
 
-/// What the FTC loop's discretization (expm of the outer observer and the prefilter) depends on:
-/// runs with equal ones share one discretization in a batch.
-struct FtcDiscretizationConfig {
-  PlantKind kind = PlantKind::pendulum;
-  double dt = 0.0;
-  Polynomials lambdas;
-  Discretization discretization = Discretization::zoh;
-  int prefilter_order = 0;
-  double prefilter_cutoff = 0.0, prefilter_damping = 0.0;
-  FtcDiscretizationConfig() = default;
-  explicit FtcDiscretizationConfig(const RunConfig& c)
-      : kind(c.nominal.model.kind),
-        dt(c.nominal.dt),
-        lambdas(c.ftc.lambdas),
-        discretization(c.ftc.discretization),
-        prefilter_order(c.ftc.prefilter_order),
-        prefilter_cutoff(c.ftc.prefilter_cutoff),
-        prefilter_damping(c.ftc.prefilter_damping) {}
-  template <class V>
-  static void fields(V&& v) {
-    v("kind", &FtcDiscretizationConfig::kind);
-    v("dt", &FtcDiscretizationConfig::dt);
-    v("lambdas", &FtcDiscretizationConfig::lambdas);
-    v("discretization", &FtcDiscretizationConfig::discretization);
-    v("prefilter_order", &FtcDiscretizationConfig::prefilter_order);
-    v("prefilter_cutoff", &FtcDiscretizationConfig::prefilter_cutoff);
-    v("prefilter_damping", &FtcDiscretizationConfig::prefilter_damping);
-  }
-};
+/// The FtcConfig fields that the FTC loop's discretization (expm of the outer observer and the
+/// prefilter) does not read: the law's gains, the detector, where τ_FTC goes and what the observer
+/// is told. Every other field is part of its key, so a field added to FtcConfig is in the key
+/// unless it is named here (at worst, runs that could share a discretization compute their own).
+inline bool ftc_discretization_ignores(const char* field) {
+  for (const char* f : {"enabled", "zeta", "omega_n", "injection", "observer_input", "detection", "threshold"})
+    if (std::strcmp(f, field) == 0) return true;
+  return false;
+}
+
+/// What the FTC loop's discretization depends on, as key bytes: the design model's kind and
+/// robot (its joints; not its parameters), dt, and the FtcConfig fields it reads. Runs with equal
+/// keys share one discretization in a batch.
+inline std::string ftc_discretization_key(const RunConfig& c) {
+  return ConfigKey::of_fields(c.nominal.model, [](const char* f) { return std::strcmp(f, "parameters") != 0; }) +
+         ConfigKey::of_fields(c.nominal, [](const char* f) { return std::strcmp(f, "dt") == 0; }) +
+         ConfigKey::of_fields(c.ftc, [](const char* f) { return !ftc_discretization_ignores(f); });
+}
 
 inline bool operator<(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) < ConfigKey::of(b); }
 inline bool operator==(const NominalConfig& a, const NominalConfig& b) { return ConfigKey::of(a) == ConfigKey::of(b); }
