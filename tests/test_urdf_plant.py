@@ -291,3 +291,20 @@ def test_the_tolerance_search_on_the_panda_payload_finds_its_limit(panda_path):
     at, over = run(r.magnitude), run(r.first_failing)
     assert at.summary.tolerant and not over.summary.tolerant
     assert over.summary.first_violation == r.limited_by
+
+
+def test_a_batch_of_robots_with_other_joints_shares_no_ftc_discretization(tmp_path):
+    """The same URDF with two and with one actuated joint, at the same dt and observer: the FTC
+    discretization's key holds the robot, so each keeps its own channel count (a shared one was
+    refused: 'the precomputed matrices have 2 channels, the design 1')."""
+    from gpiftc.simulate import simulate_batch
+
+    arm = gpiftc.PlanarArm()
+    two = arm_as_urdf(tmp_path, arm)
+    one = gpiftc.Urdf(two.path, joints=["shoulder"], gravity=two.gravity)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenarios = [gpiftc.Scenario(plant=p, duration=0.01) for p in (two, two, one, one)]
+        batch = simulate_batch(scenarios)
+        alone = [gpiftc.simulate(sc, record=False).summary.max_error_deg for sc in scenarios]
+    assert np.array_equal(batch["max_error_deg"], alone)
