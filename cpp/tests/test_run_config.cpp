@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -76,6 +77,72 @@ TEST_CASE("the conversions name the field and the value") {
   c.plant.parameter_fault.name.clear();
   c.nominal.dt = -1.0;
   CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError, "dt must be positive and finite, got -1");
+}
+
+TEST_CASE("the value checks name the field as the Python layer does, and the value as repr does") {
+  PdPlusConfig pd;
+  pd.kp = {-1.0};
+  CHECK_THROWS(check_config(pd, "nominal"), ConfigError, "nominal.kp must be positive and finite, got -1.0");
+  pd.kp = {100.0, -0.2};
+  CHECK_THROWS(check_config(pd, "nominal"), ConfigError, "nominal.kp[1] must be positive and finite, got -0.2");
+  MonitorConfig m;
+  m.torque_limit = {infinity<double>(), -2.0};  // inf: no limit
+  CHECK_THROWS(check_config(m, "", &monitor_names()), ConfigError, "limits.torque[1] must be positive, got -2.0");
+  FtcConfig f;
+  f.prefilter_order = 3;
+  CHECK_THROWS(check_config(f, "ftc"), ConfigError, "ftc.prefilter_order must be an integer in 0..2, got 3");
+  RecordConfig r;
+  r.decimation = -1;
+  CHECK_THROWS(check_config(r, ""), ConfigError, "decimation must be an integer >= 0, got -1");
+  CHECK(show(1e-5) == "1e-05" && show(1e16) == "1e+16" && show(1e15) == "1000000000000000.0" && show(0.1) == "0.1");
+  CHECK(show(std::nan("")) == "nan" && show(-infinity<double>()) == "-inf" && show(-0.0) == "-0.0");
+  // the kernel refuses the same value with the same message before it builds a block
+  RunConfig c = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  c.plant.actuator_fault.onset = -1.0;
+  const Reference ref(c.nominal.steps, 1, c.nominal.dt);
+  CHECK_THROWS(run_simulation(c, ref.table(c.nominal.steps)), ConfigError,
+               "actuator_fault.onset must be >= 0, got -1.0");
+}
+
+/// x changed to another value of its type.
+template <class X>
+void perturb(X& x) {
+  if constexpr (std::is_same_v<X, bool>)
+    x = !x;
+  else if constexpr (std::is_enum_v<X>)
+    x = X(int(x) == 0 ? 1 : 0);
+  else if constexpr (std::is_arithmetic_v<X>)
+    x = X(x + 1);
+  else
+    x.emplace_back();  // a vector
+}
+
+TEST_CASE("the FTC discretization key holds every FtcConfig field but those it names, dt and the robot") {
+  const RunConfig a = short_run(PlantKind::pendulum, NominalKind::pd_plus);
+  int keyed = 0;
+  FtcConfig::fields([&](const char* name, auto member) {
+    RunConfig b = a;
+    perturb(b.ftc.*member);
+    const bool changed = ftc_discretization_key(a) != ftc_discretization_key(b);
+    DOCTEST_INFO(name);
+    CHECK(changed == !ftc_discretization_ignores(name));
+    keyed += changed;
+  });
+  CHECK(keyed == 5);  // lambdas, discretization and the three prefilter fields
+  RunConfig b = a;
+  b.nominal.dt *= 2;
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.kind = PlantKind::planar_arm;
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.urdf.joints = {"elbow"};  // another robot's joints: another channel count
+  CHECK(ftc_discretization_key(a) != ftc_discretization_key(b));
+  b = a;
+  b.nominal.model.parameters = {0.3};  // the parameters, the steps and the faults are not read
+  b.nominal.steps += 1;
+  b.plant.actuator_fault.magnitude = {2.0};
+  CHECK(ftc_discretization_key(a) == ftc_discretization_key(b));
 }
 
 TEST_CASE("dispatch builds every plant with every nominal controller") {
