@@ -109,14 +109,12 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     for (int i = 0; i < n_; ++i) out(i) = damping_(i) * dq(i) + coulomb_(i) * sign(dq(i));
     return out;
   }
-  /// q̈ = H⁻¹(τ − C q̇ − g − friction) by the articulated-body algorithm, in Pinocchio's world
-  /// convention (the same q̈ to rounding as the local one, and about a fifth cheaper on the Panda).
+  /// q̈ = H⁻¹(τ − C q̇ − g − friction) by the articulated-body algorithm.
   VecN forward_dynamics(const VecN& q, const VecN& dq, const VecN& tau) const {
     configure(q);
     w_.v = dq;
     w_.tau = tau - friction(dq);
-    return pinocchio::aba(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v), PinocchioVector(w_.tau),
-                          pinocchio::Convention::WORLD);
+    return pinocchio::aba(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v), PinocchioVector(w_.tau));
   }
 
  private:
