@@ -144,14 +144,14 @@ def _peak_errors(sc, magnitude, duration):
 
 
 def _panda():
-    pytest.importorskip("gpiftc._robots", reason="the robots extra (Pinocchio) is not installed")
     from gpiftc import Urdf
-    from gpiftc.robots import EXAMPLE_ROBOTS, RobotsExtraMissing, example_robot_urdf
+    from gpiftc.robots import EXAMPLE_ROBOTS, RobotsExtraMissing, example_robot_urdf, robots_module
 
-    try:
+    try:  # gpiftc._robots is built always, and loads only where the robots extra put Pinocchio
+        robots_module()
         path = example_robot_urdf("panda")
     except RobotsExtraMissing as e:
-        pytest.skip(f"example-robot-data is not installed ({e})")
+        pytest.skip(f"the robots extra is not installed ({e})")
     return Urdf(path, joints=EXAMPLE_ROBOTS["panda"][1])
 
 
