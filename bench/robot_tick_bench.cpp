@@ -8,7 +8,8 @@
 // each) and the sampled reference (q_d, q̇_d, q̈_d, steps × n each, row-major doubles), and this
 // program builds the blocks with gpiftc::dispatch, as run_simulation does.
 //
-// Tick = FtcController::step around PD+ and around computed torque. The true plant (FaultyPlant:
+// Tick = FtcController::step around PD+ and around computed torque. model_calls_ns: the p50 of each
+// of the model's dynamics calls at the PD+ run's states, where a tick's time goes. The true plant (FaultyPlant:
 // RK4, friction, the disturbance and the actuator fault) runs in the same loop outside the timed
 // region. --trajectory FILE writes the true q of the first timed repetition around PD+ (steps × n),
 // so that bench/run.py can check it against gpiftc.simulate().
@@ -139,7 +140,36 @@ struct Result {
   double sim_ns_per_step = 0, sim_wall_s = 0;
   double sim_max_error_deg = 0;
   bool tolerant = false;
+  std::string model_calls_ns;  // model_calls() at this run's states
 };
+
+/// p50 [ns] of each of the model's dynamics calls (Pinocchio's algorithms behind UrdfModel) at the
+/// states of the first timed repetition: where a tick's time goes.
+template <class Model, class V>
+std::string model_calls(const Model& model, const std::vector<V>& q, const std::vector<V>& dq, double per_ns) {
+  const size_t count = std::min<size_t>(q.size(), 20000);
+  auto time = [&](const char* name, auto call) {
+    std::vector<unsigned> cycles;
+    cycles.reserve(count);
+    for (size_t k = 0; k < count; ++k) {
+      V a = q[k], b = dq[k];
+      const unsigned long long t0 = stamp_begin();
+      clobber(a);
+      clobber(b);
+      use(call(a, b));
+      cycles.push_back(unsigned(stamp_end() - t0));
+    }
+    char line[96];
+    std::snprintf(line, sizeof line, "\"%s\": %.1f", name, stats_of(cycles, per_ns).p50);
+    return std::string(line);
+  };
+  return "{" + time("inertia (crba)", [&](const V& a, const V&) { return model.inertia(a); }) + ", " +
+         time("coriolis (computeCoriolisMatrix, times a vector)",
+              [&](const V& a, const V& b) { return model.coriolis(a, b, b); }) +
+         ", " + time("gravity (computeGeneralizedGravity)", [&](const V& a, const V&) { return model.gravity(a); }) +
+         ", " + time("bias (nonLinearEffects)", [&](const V& a, const V& b) { return model.bias(a, b); }) + ", " +
+         time("forward_dynamics (aba)", [&](const V& a, const V& b) { return model.forward_dynamics(a, b, b); }) + "}";
+}
 
 /// reps × steps timed ticks in closed loop with the true plant, a timer-free replay, then
 /// sim_reps runs of simulate() without a trace.
@@ -189,6 +219,7 @@ Result bench(const gpiftc::RunConfig& c, const Blocks& b, const Inner& inner, co
     }
   }
   res.tick = stats_of(cycles, per_ns);
+  res.model_calls_ns = model_calls(b.true_plant, rec_q, rec_dq, per_ns);
   std::vector<double> means;
   for (int rep = 0; rep < std::max(3, reps); ++rep) {
     ctl.reset(sc.q0, sc.dq0);
@@ -258,6 +289,7 @@ int main(int argc, char** argv) {
   const double per_ns = calibrate();
 
   std::vector<std::string> rows;
+  std::string calls;
   std::vector<double> trajectory;
   long long steps = 0;
   int dof = 0;
@@ -272,6 +304,7 @@ int main(int argc, char** argv) {
         const Result r = bench(c, blocks, inner, ref, reps, sim_reps, per_ns,
                                pd && !trajectory_path.empty() ? &trajectory : nullptr);
         rows.push_back(out(pd ? "pd_plus" : "computed_torque", r));
+        if (pd) calls = r.model_calls_ns;
         return 0;
       });
     }
@@ -287,6 +320,7 @@ int main(int argc, char** argv) {
       "{\n  \"timer\": \"%s\", \"stamps_per_ns\": %.6f, \"cpu\": %d, \"reps\": %d, \"steps\": %lld, \"dof\": %d,\n",
       BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, steps, dof);
   std::printf("  \"timer_overhead_ns\": %s},\n", json_stats(timer).c_str());
+  std::printf("  \"model_calls_ns\": %s,\n", calls.c_str());
   std::printf("  \"tick_ns\": {\n%s,\n%s\n  }\n}\n", rows[0].c_str(), rows[1].c_str());
   return 0;
 }
