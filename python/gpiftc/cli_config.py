@@ -38,6 +38,18 @@ def _flatten(table: Mapping, leaf: Callable[[Any], bool], prefix: str = "") -> D
     return out
 
 
+def _scenario_table(data: Mapping, where: str, directory: Optional[str]) -> Scenario:
+    """The ``[scenario]`` table of a sweep or tune file (empty: the default Scenario), its errors
+    prefixed with where it is."""
+    try:
+        table = data.get("scenario", {})
+        if not isinstance(table, Mapping):
+            raise ValueError(f"must be a table, got {table!r}")
+        return Scenario.from_dict(dict(table), directory=directory)
+    except ValueError as e:
+        raise ValueError(f"{where}: [scenario] {e}") from None
+
+
 def from_config(
     data: Mapping, where: str = "config", directory: Optional[str] = None
 ) -> Tuple[Scenario, Dict[str, Any]]:
@@ -51,13 +63,7 @@ def from_config(
         raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, sweep)")
     if "sweep" not in data:
         raise ValueError(f"{where}: a [sweep] table is required")
-    try:
-        scenario = data.get("scenario", {})
-        if not isinstance(scenario, Mapping):
-            raise ValueError(f"must be a table, got {scenario!r}")
-        base = Scenario.from_dict(dict(scenario), directory=directory)
-    except ValueError as e:
-        raise ValueError(f"{where}: [scenario] {e}") from None
+    base = _scenario_table(data, where, directory)
     sw = data["sweep"]
     if not isinstance(sw, Mapping):
         raise ValueError(f"{where}: sweep must be a table")
@@ -261,13 +267,7 @@ def tune_config(
     unknown = sorted(map(str, set(data) - {"scenario", "tune"}))
     if unknown:
         raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, tune)")
-    try:
-        table = data.get("scenario", {})
-        if not isinstance(table, Mapping):
-            raise ValueError(f"must be a table, got {table!r}")
-        scenario = Scenario.from_dict(dict(table), directory=directory)
-    except ValueError as e:
-        raise ValueError(f"{where}: [scenario] {e}") from None
+    scenario = _scenario_table(data, where, directory)
     tune = data["tune"]
     if not isinstance(tune, Mapping):
         raise ValueError(f"{where}: tune must be a table, got {tune!r}")
