@@ -94,6 +94,14 @@ def test_parameter_fault_that_makes_a_parameter_invalid():
     )
 
 
+def test_parameter_fault_faulty_moves_only_its_parameter():
+    plant = Pendulum()
+    faulty = ParameterFault("m", 26.0).faulty(plant)
+    assert faulty.m == plant.m + 26.0 and faulty.J == plant.J
+    with pytest.raises(ValueError, match="pendulum.J"):
+        ParameterFault("J", -1.0).faulty(plant)
+
+
 # ----------------------------------------------------------------------------- observer gains
 @pytest.mark.parametrize(
     "lam,shown",

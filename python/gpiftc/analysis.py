@@ -802,8 +802,7 @@ def _rest_configurations(trajectory: Any, duration: float, dof: int) -> List[np.
 def _plants(plant: Plant, parameter_fault: Optional[ParameterFault], duration: float) -> Iterator[Plant]:
     yield plant
     if parameter_fault is not None and parameter_fault.onset < duration:
-        name = parameter_fault.name  # by the plant's own parameter API (a URDF robot's are named, not fields)
-        yield plant.with_parameter(name, plant.parameter(name) + parameter_fault.delta)
+        yield parameter_fault.faulty(plant)  # by the plant's own parameter API (a URDF robot's are named)
 
 
 def _finite_linearization(model: Plant, q: np.ndarray) -> RestLinearization:
@@ -1164,7 +1163,7 @@ def _candidate_times(scenario: Scenario) -> List[float]:
 def _plant_at(scenario: Scenario, t: float) -> Plant:
     pf = scenario.parameter_fault
     if pf is not None and t >= pf.onset:
-        return scenario.plant.with_parameter(pf.name, scenario.plant.parameter(pf.name) + pf.delta)
+        return pf.faulty(scenario.plant)
     return scenario.plant
 
 

@@ -934,6 +934,11 @@ class ParameterFault:
     def __post_init__(self) -> None:
         _checked(self, _core.ParameterFaultConfig, "parameter_fault")
 
+    def faulty(self, plant: Any) -> Any:
+        """The plant after the fault: its parameter `name` moved by `delta` (ValueError if that
+        is not a valid plant)."""
+        return plant.with_parameter(self.name, plant.parameter(self.name) + self.delta)
+
 
 @dataclass(frozen=True)
 class Disturbance:
@@ -1180,7 +1185,7 @@ class Scenario:
         if self.parameter_fault is not None:  # α₀ + Δα must still be a valid plant (eq. 10)
             pf = self.parameter_fault
             try:
-                self.plant.with_parameter(pf.name, self.plant.parameter(pf.name) + pf.delta)
+                pf.faulty(self.plant)
             except ValueError as e:
                 raise ValueError(
                     f"parameter_fault: {pf.name} + delta = {self.plant.parameter(pf.name) + pf.delta!r} "
