@@ -94,6 +94,11 @@ def test_parameter_fault_that_makes_a_parameter_invalid():
     )
 
 
+def test_an_observer_root_beyond_the_float_range_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"observer\.roots\[1\] must be finite"):
+        gpiftc.ObserverDesign.from_roots([-1.0, 10**400, -2.0])
+
+
 def test_parameter_fault_faulty_moves_only_its_parameter():
     plant = Pendulum()
     faulty = ParameterFault("m", 26.0).faulty(plant)

@@ -643,7 +643,10 @@ class ObserverDesign:
         for i, r in enumerate(roots):
             if not (_is_number(r) or isinstance(r, (complex, np.complexfloating))):
                 raise ValueError(f"observer.roots[{i}] must be a number, got {r!r}")
-            r = complex(r)
+            try:
+                r = complex(r)
+            except OverflowError:  # an int beyond the float range, as _number
+                raise ValueError(f"observer.roots[{i}] must be finite, got {r!r}") from None
             if not (math.isfinite(r.real) and math.isfinite(r.imag)):
                 raise ValueError(f"observer.roots[{i}] must be finite, got {r!r}")
             if r.real >= 0:
