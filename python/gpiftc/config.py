@@ -22,14 +22,31 @@ import os
 import types
 import warnings
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Iterator, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    Callable,
+    Dict,
+    Iterable,
+    Iterator,
+    List,
+    Literal,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+)
 
 import numpy as np
 
 from . import _core
 
 Number = Union[float, int]
-VectorLike = Union[Number, Sequence[Number]]
+#: What a per-joint field takes (one value for every joint, or one per joint) ...
+VectorLike = Union[Number, Sequence[Number], np.ndarray]
+#: ... and what it holds once checked: a tuple of floats (one entry: the same on every joint).
+Vector = Tuple[float, ...]
 #: The string choices of the configuration fields (each checked on construction).
 Integrator = Literal["rk4", "semi_implicit_euler"]
 Discretization = Literal["zoh", "euler"]
@@ -143,13 +160,17 @@ def _check_dof(name: str, vec: Tuple[float, ...], n: int) -> None:
         raise ValueError(f"{name} has {len(vec)} entries, the plant has {n} degrees of freedom")
 
 
+#: A field's type check: (name for the message, value) -> the value as stored.
+_Check = Callable[[str, Any], Any]
+
+
 @functools.lru_cache(maxsize=None)
-def _field_kinds(config_class: type) -> tuple:
+def _field_kinds(config_class: Any) -> Tuple[Tuple[str, Optional[_Check], Any], ...]:
     """(name, type check or None, enum or None) of each field of a bound configuration struct: the
     type check by the kernel field's type (a text: a non-empty string, since the kernel's empty
     name means none, which is None here); None for a nested struct (or a list of lists)."""
     default = config_class()
-    out = []
+    out: List[Tuple[str, Optional[_Check], Any]] = []
     for name in config_class.fields:
         value = getattr(default, name)
         kind = type(value)
@@ -158,14 +179,14 @@ def _field_kinds(config_class: type) -> tuple:
         elif kind is list and not any(isinstance(v, list) for v in value):
             out.append((name, _vector, None))
         else:
-            checks = {float: _number, bool: _bool, int: _integer, str: _string}
+            checks: Dict[type, _Check] = {float: _number, bool: _bool, int: _integer, str: _string}
             out.append((name, checks.get(kind), None))
     return tuple(out)
 
 
 def _checked(
     obj: Any,
-    config_class: type,
+    config_class: Any,
     where: str,
     choices: Optional[Mapping[str, Sequence[str]]] = None,
     attrs: Optional[Mapping[str, str]] = None,
@@ -179,7 +200,7 @@ def _checked(
     gives it, and the value). A field whose default is None may be None: it keeps the kernel's
     default here (and is filled in later, by the Scenario)."""
     config = config_class()
-    own = _dataclass_fields(type(obj))
+    own = _dataclass_fields(type(obj))  # type: ignore[arg-type]  # a class is hashable (mypy reads its unbound __hash__)
     for name, check, enum in _field_kinds(config_class):
         attr = (attrs or {}).get(name, name)
         if attr not in own or (check is None and enum is None):
@@ -191,6 +212,7 @@ def _checked(
         if enum is not None:
             _choice(label, value, (choices or {}).get(name) or tuple(enum.__members__))
             continue
+        assert check is not None  # a field with neither is skipped above
         value = check(label, value)
         object.__setattr__(obj, attr, value)
         try:
@@ -214,7 +236,7 @@ _OBSERVER_INPUTS = {
 }
 
 
-def _default(config_class: type, name: str, spellings: Optional[Mapping[str, str]] = None) -> Any:
+def _default(config_class: Any, name: str, spellings: Optional[Mapping[str, str]] = None) -> Any:
     """The default of a field, from the kernel's configuration schema (gpiftc/run_config.hpp): a
     per-joint default as its one value, an enumerator as its name (or its Python spelling)."""
     value = getattr(config_class(), name)
@@ -226,7 +248,7 @@ def _default(config_class: type, name: str, spellings: Optional[Mapping[str, str
 def _fill(config: Any, source: Any, **given: Any) -> Any:
     """Copy the fields of the kernel's `config` (a bound run_config.hpp struct) from the attributes
     of the same names of `source`, or from `given`; enumerators from their names."""
-    for name, _, enum in _field_kinds(type(config)):
+    for name, _, enum in _field_kinds(type(config)):  # type: ignore[arg-type]  # as in _checked
         value = given[name] if name in given else getattr(source, name)
         setattr(config, name, enum.__members__[value] if enum is not None else value)
     return config
@@ -274,7 +296,7 @@ class PlantDefaults:
     # The FTC detector: its signal under eqs. (12)–(13) read literally, 'zhat1' (§4.4, ±1) or
     # 'fault_estimate' (f̂ [N m]); under any other reading ẑ₁ has other units, and it is f̂. The
     # threshold on |f̂| per joint [N m].
-    detection: str
+    detection: Detection
     fault_threshold: Tuple[float, ...]
 
 
@@ -429,13 +451,28 @@ class Urdf:
     ``<joint>.friction``). A relative ``path`` is taken from the working directory here, and from
     the TOML file's directory in a TOML scenario."""
 
-    path: str
-    joints: Optional[Sequence[str]] = None
+    path: str  # absolute
+    joints: Optional[Tuple[str, ...]] = None
     locked: Mapping[str, float] = field(default_factory=dict)
-    gravity: Sequence[float] = (0.0, 0.0, -9.81)
+    gravity: Vector = (0.0, 0.0, -9.81)
     parameters: Mapping[str, float] = field(default_factory=dict)
 
     kind = "urdf"
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self,
+            path: Union[str, "os.PathLike[str]"],
+            joints: Optional[Sequence[str]] = ...,
+            locked: Mapping[str, float] = ...,
+            gravity: Sequence[float] = ...,
+            parameters: Mapping[str, float] = ...,
+        ) -> None: ...
+
+        # What __post_init__ reads from the robot (attributes, not fields).
+        _info: Mapping[str, Tuple[Any, ...]] = field(init=False)
+        _names: Tuple[str, ...] = field(init=False)
+        _defaults: Tuple[float, ...] = field(init=False)
 
     def __post_init__(self) -> None:
         from .robots import load_robot, robots_module
@@ -590,10 +627,15 @@ class ObserverDesign:
     Non-Hurwitz coefficients are rejected.
     """
 
-    lambdas: Optional[Tuple[Tuple[float, ...], ...]] = None
+    lambdas: Tuple[Tuple[float, ...], ...] = None  # type: ignore[assignment]  # None: the paper's, filled in
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self, lambdas: Union[None, Sequence[Number], Sequence[Sequence[Number]], np.ndarray] = ...
+        ) -> None: ...
 
     def __post_init__(self) -> None:
-        lam = self.lambdas
+        lam: Any = self.lambdas
         if lam is None:
             lam = tuple(tuple(ch) for ch in _core.FtcConfig().lambdas)  # the kernel's default: the paper's
         if not isinstance(lam, (list, tuple, np.ndarray)) or len(lam) == 0:
@@ -676,6 +718,8 @@ class ObserverDesign:
         return np.array([np.roots([1.0, *ch]) for ch in self.lambdas])
 
 
+#: What an ``observer`` field takes: a design, its coefficient list(s), or a table (``_observer``).
+ObserverLike = Union[ObserverDesign, Sequence[Any], Mapping[str, Any]]
 _OBSERVER_DESIGNS = ("lambdas", "roots", "paper", "bandwidth")
 _OBSERVER_KEYS = tuple(sorted((*_OBSERVER_DESIGNS, "order")))  # an observer table's keys
 _PAPER_KEYS = tuple(inspect.signature(ObserverDesign.paper).parameters)  # zeta_o, omega_o, p_o
@@ -736,10 +780,10 @@ def _named(where: str, build: Callable[[], ObserverDesign]) -> ObserverDesign:
 #: The Ftc fields a nominal controller fills when they are left at None (its ``ftc_defaults``):
 #: eq. (12)–(13) read literally with the §4.3 observer (PD+, GPI), and the ADRC arrangement
 #: (computed torque: torque injection, the applied torque in the observer, a 100 rad/s observer).
-_PAPER_FTC = types.MappingProxyType(
+_PAPER_FTC: Mapping[str, Any] = types.MappingProxyType(
     {"injection": "reference", "observer_input": "ftc_output", "observer": ObserverDesign.paper()}
 )
-_ADRC_FTC = types.MappingProxyType(
+_ADRC_FTC: Mapping[str, Any] = types.MappingProxyType(
     {"injection": "torque", "observer_input": "applied_torque", "observer": ObserverDesign.bandwidth(100.0, order=3)}
 )
 
@@ -748,11 +792,14 @@ _ADRC_FTC = types.MappingProxyType(
 class PdPlus:
     """PD+ nominal controller, eqs. (20)–(21). K_p, K_v from §4.4."""
 
-    kp: VectorLike = _default(_core.PdPlusConfig, "kp")
-    kv: VectorLike = _default(_core.PdPlusConfig, "kv")
+    kp: Vector = _default(_core.PdPlusConfig, "kp")
+    kv: Vector = _default(_core.PdPlusConfig, "kv")
     kind = "pd_plus"
     label = "nominal"  # the name its messages give its fields by
     ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, kp: VectorLike = ..., kv: VectorLike = ...) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.PdPlusConfig, self.label)
@@ -762,14 +809,24 @@ class PdPlus:
 class GpiController:
     """GPI observer-based nominal controller, eq. (3). ζ, ωₙ and the observer of §4.3."""
 
-    zeta: VectorLike = _default(_core.GpiConfig, "zeta")
-    omega_n: VectorLike = _default(_core.GpiConfig, "omega_n")
+    zeta: Vector = _default(_core.GpiConfig, "zeta")
+    omega_n: Vector = _default(_core.GpiConfig, "omega_n")
     observer: ObserverDesign = field(default_factory=ObserverDesign.paper)
     discretization: Discretization = _default(_core.GpiConfig, "discretization")
     observer_input: NominalObserverInput = _default(_core.GpiConfig, "observer_input", _OBSERVER_INPUTS["nominal"])
     kind = "gpi"
     label = "nominal"  # the name its messages give its fields by
     ftc_defaults = _PAPER_FTC  # the Ftc fields left at None around it: the paper's reading
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self,
+            zeta: VectorLike = ...,
+            omega_n: VectorLike = ...,
+            observer: ObserverLike = ...,
+            discretization: Discretization = ...,
+            observer_input: NominalObserverInput = ...,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.GpiConfig, self.label, choices={"observer_input": tuple(_OBSERVER_INPUTS["nominal"])})
@@ -784,8 +841,8 @@ class ComputedTorque:
     critically damped at 60 rad/s. ``compensate_friction`` adds the model's friction to τ; off by
     default, as PD+ (eq. 21): friction is part of the uncertainty the FTC loop absorbs."""
 
-    kp: VectorLike = _default(_core.ComputedTorqueConfig, "kp")
-    kv: VectorLike = _default(_core.ComputedTorqueConfig, "kv")
+    kp: Vector = _default(_core.ComputedTorqueConfig, "kp")
+    kv: Vector = _default(_core.ComputedTorqueConfig, "kv")
     compensate_friction: bool = _default(_core.ComputedTorqueConfig, "compensate_friction")
     kind = "computed_torque"
     label = "computed_torque"  # the name its messages give its fields by, as the kernel's
@@ -798,6 +855,9 @@ class ComputedTorque:
     # follow a step (all five roots at −100 rad/s, p = 3; the paper's slowest root, −2.68 rad/s,
     # leaves the fault to computed torque for seconds).
     ftc_defaults = _ADRC_FTC
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, kp: VectorLike = ..., kv: VectorLike = ..., compensate_friction: bool = ...) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.ComputedTorqueConfig, self.label)
@@ -870,17 +930,33 @@ class Ftc:
     threshold left at None is the default of the detection's signal: 1 on ẑ₁, the plant's on f̂.
     """
 
-    zeta: VectorLike = _default(_core.FtcConfig, "zeta")
-    omega_n: VectorLike = _default(_core.FtcConfig, "omega_n")
+    zeta: Vector = _default(_core.FtcConfig, "zeta")
+    omega_n: Vector = _default(_core.FtcConfig, "omega_n")
     observer: Optional[ObserverDesign] = None  # None: the nominal controller's (ftc_defaults)
     discretization: Discretization = _default(_core.FtcConfig, "discretization")
     injection: Optional[Injection] = None  # None: the nominal controller's (ftc_defaults)
     observer_input: Optional[FtcObserverInput] = None  # None: the nominal controller's (ftc_defaults)
     detection: Optional[Detection] = None  # None: the plant's default (PlantDefaults.detection)
-    threshold: Optional[VectorLike] = None  # None: the plant's default for that detection
+    threshold: Optional[Vector] = None  # None: the plant's default for that detection
     prefilter_order: int = _default(_core.FtcConfig, "prefilter_order")  # low-pass on e: 0 (none), 1 or 2
     prefilter_cutoff: float = _default(_core.FtcConfig, "prefilter_cutoff")  # ω_c [rad/s]
     prefilter_damping: float = _default(_core.FtcConfig, "prefilter_damping")  # ζ of the 2nd-order prefilter
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self,
+            zeta: VectorLike = ...,
+            omega_n: VectorLike = ...,
+            observer: Optional[ObserverLike] = ...,
+            discretization: Discretization = ...,
+            injection: Optional[Injection] = ...,
+            observer_input: Optional[FtcObserverInput] = ...,
+            detection: Optional[Detection] = ...,
+            threshold: Optional[VectorLike] = ...,
+            prefilter_order: int = ...,
+            prefilter_cutoff: float = ...,
+            prefilter_damping: float = ...,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.FtcConfig, "ftc", choices={"observer_input": tuple(_OBSERVER_INPUTS["ftc"])})
@@ -904,10 +980,15 @@ class Ftc:
 class ActuatorFault:
     """f_a: the actuator delivers τ + f_a(t). shape: step (a), ramp (a (t − t_f)), sinusoid."""
 
-    magnitude: VectorLike = 3.4
+    magnitude: Vector = 3.4  # type: ignore[assignment]  # the input form; kept as a tuple
     onset: float = 10.0
     shape: FaultShape = "step"
     frequency: float = 1.0
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self, magnitude: VectorLike = ..., onset: float = ..., shape: FaultShape = ..., frequency: float = ...
+        ) -> None: ...
 
     def __post_init__(self) -> None:  # its shapes: the kernel's but 'none' (no fault is None here)
         shapes = tuple(s for s in _core.FaultShape.__members__ if s != "none")
@@ -918,9 +999,12 @@ class ActuatorFault:
 class SensorFault:
     """f_s: from t_f the measured position is q + bias + drift (t − t_f)."""
 
-    bias: VectorLike = 0.0
-    drift: VectorLike = 0.0
+    bias: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    drift: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
     onset: float = 10.0
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, bias: VectorLike = ..., drift: VectorLike = ..., onset: float = ...) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.SensorFaultConfig, "sensor_fault")
@@ -947,10 +1031,15 @@ class ParameterFault:
 class Disturbance:
     """Δd(t) = offset + amplitude sin(2π f t + φ), an external torque on the true plant."""
 
-    offset: VectorLike = 0.0
-    amplitude: VectorLike = 0.0
+    offset: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    amplitude: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
     frequency: float = 1.0
     phase: float = 0.0
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self, offset: VectorLike = ..., amplitude: VectorLike = ..., frequency: float = ..., phase: float = ...
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.DisturbanceConfig, "disturbance")
@@ -962,10 +1051,19 @@ class Sinusoid:
     """q_d,i(t) = offset_i + amplitude_i sin(2π f_i t + phase_i) [rad] on joint i. Each field is
     one value for every joint or one per joint (frequency [Hz] positive, phase [rad])."""
 
-    amplitude: VectorLike = math.pi / 2
-    frequency: VectorLike = 0.2
-    offset: VectorLike = 0.0
-    phase: VectorLike = 0.0
+    amplitude: Vector = math.pi / 2  # type: ignore[assignment]  # the input form; kept as a tuple
+    frequency: Vector = 0.2  # type: ignore[assignment]  # the input form; kept as a tuple
+    offset: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    phase: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self,
+            amplitude: VectorLike = ...,
+            frequency: VectorLike = ...,
+            offset: VectorLike = ...,
+            phase: VectorLike = ...,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "amplitude", _vector("trajectory.amplitude", self.amplitude, _finite))
@@ -988,10 +1086,15 @@ class RestToRest:
     """Smooth rest-to-rest motion (quintic: zero velocity and acceleration at both ends),
     from `start` to `goal` over [t0, t0 + duration], holding before and after."""
 
-    start: VectorLike = 0.0
-    goal: VectorLike = math.pi / 2
+    start: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    goal: Vector = math.pi / 2  # type: ignore[assignment]  # the input form; kept as a tuple
     duration: float = 5.0
     t0: float = 0.0
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self, start: VectorLike = ..., goal: VectorLike = ..., duration: float = ..., t0: float = ...
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _vector("trajectory.start", self.start, _finite))
@@ -1020,7 +1123,10 @@ class RestToRest:
 class Constant:
     """q_d(t) = value (regulation)."""
 
-    value: VectorLike = 0.0
+    value: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, value: VectorLike = ...) -> None: ...
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "value", _vector("trajectory.value", self.value, _finite))
@@ -1079,7 +1185,10 @@ class Limits:
     the Scenario."""
 
     error_deg: Optional[float] = None
-    torque: Optional[VectorLike] = None
+    torque: Optional[Vector] = None
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, error_deg: Optional[float] = ..., torque: Optional[VectorLike] = ...) -> None: ...
 
     def __post_init__(self) -> None:
         attrs = {"error_limit_deg": "error_deg", "torque_limit": "torque"}
@@ -1098,8 +1207,11 @@ class Plausibility:
     observers untouched) and counted in ``Summary.implausible_ticks``. The defaults (the kernel's)
     are far beyond any sane run; ``math.inf`` disables a bound."""
 
-    max_error: VectorLike = _default(_core.PlausibilityConfig, "max_error")
-    max_velocity: VectorLike = _default(_core.PlausibilityConfig, "max_velocity")
+    max_error: Vector = _default(_core.PlausibilityConfig, "max_error")
+    max_velocity: Vector = _default(_core.PlausibilityConfig, "max_velocity")
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(self, max_error: VectorLike = ..., max_velocity: VectorLike = ...) -> None: ...
 
     def __post_init__(self) -> None:
         _checked(self, _core.PlausibilityConfig, "plausibility")
@@ -1124,24 +1236,53 @@ class Scenario:
     plant: Union[Pendulum, PlanarArm, Urdf] = field(default_factory=Pendulum)
     nominal: Nominal = field(default_factory=PdPlus)
     ftc: Optional[Ftc] = field(default_factory=Ftc)
-    trajectory: Optional[Union[Sinusoid, RestToRest, Constant]] = None  # None: the plant's default
+    trajectory: Union[Sinusoid, RestToRest, Constant] = None  # type: ignore[assignment]  # None: the plant's
     actuator_fault: Optional[ActuatorFault] = None
     sensor_fault: Optional[SensorFault] = None
     parameter_fault: Optional[ParameterFault] = None
     disturbance: Optional[Disturbance] = field(default_factory=lambda: Disturbance(amplitude=0.02, frequency=1.0))
     model: Optional[Union[Pendulum, PlanarArm, Urdf]] = None  # the designer's model; None: plant without friction
-    tau_max: Optional[VectorLike] = None  # actuator saturation (math.inf disables it); None: the plant's default
-    limits: Optional[Limits] = None  # None (or a None field): the plant's default
+    tau_max: Vector = None  # type: ignore[assignment]  # actuator saturation (math.inf: none); None: the plant's
+    limits: Limits = None  # type: ignore[assignment]  # None (or a None field): the plant's default
     dt: float = 1e-4
     duration: float = 20.0
     integrator: Integrator = "rk4"
-    q0: Optional[VectorLike] = None  # None: q_d(0)
-    dq0: Optional[VectorLike] = None  # None: q̇_d(0)
-    noise_std: VectorLike = 0.0
+    q0: Optional[Vector] = None  # None: q_d(0)
+    dq0: Optional[Vector] = None  # None: q̇_d(0)
+    noise_std: Vector = 0.0  # type: ignore[assignment]  # the input form; kept as a tuple
     seed: int = 0
     decimation: int = 10
     divergence_bound: float = 1e4
     plausibility: Plausibility = field(default_factory=Plausibility)
+    if TYPE_CHECKING:  # the constructor takes each field's input form (the defaults are the fields')
+
+        def __init__(
+            self,
+            plant: Union[Pendulum, PlanarArm, Urdf] = ...,
+            nominal: Nominal = ...,
+            ftc: Optional[Ftc] = ...,
+            trajectory: Optional[Union[Sinusoid, RestToRest, Constant]] = ...,
+            actuator_fault: Optional[ActuatorFault] = ...,
+            sensor_fault: Optional[SensorFault] = ...,
+            parameter_fault: Optional[ParameterFault] = ...,
+            disturbance: Optional[Disturbance] = ...,
+            model: Optional[Union[Pendulum, PlanarArm, Urdf]] = ...,
+            tau_max: Optional[VectorLike] = ...,
+            limits: Optional[Limits] = ...,
+            dt: float = ...,
+            duration: float = ...,
+            integrator: Integrator = ...,
+            q0: Optional[VectorLike] = ...,
+            dq0: Optional[VectorLike] = ...,
+            noise_std: VectorLike = ...,
+            seed: int = ...,
+            decimation: int = ...,
+            divergence_bound: float = ...,
+            plausibility: Plausibility = ...,
+        ) -> None: ...
+
+        # The fields that were None, by name (``replace`` keeps them None): an attribute, not a field.
+        _plant_defaulted: Dict[str, Any] = field(init=False)
 
     def __post_init__(self) -> None:
         _instance("plant", self.plant, _PLANT_CLASSES)
@@ -1265,14 +1406,14 @@ class Scenario:
                 yield f"{label}.lambdas (channels)", tuple(range(len(obs.lambdas)))
 
     @property
-    def design_model(self) -> Union[Pendulum, PlanarArm]:
+    def design_model(self) -> Union[Pendulum, PlanarArm, Urdf]:
         """The model the controllers and the nominal closed loop use (α₀). By default the plant
         without its friction terms: eq. (21) compensates none, and friction is part of the
         uncertainty Δd the FTC must absorb."""
         return self.model if self.model is not None else self.plant.without_friction()
 
     @property
-    def nominal_model(self) -> Union[Pendulum, PlanarArm]:
+    def nominal_model(self) -> Union[Pendulum, PlanarArm, Urdf]:
         """Deprecated name of :attr:`design_model` ("nominal" is the nominal controller)."""
         warnings.warn(
             "Scenario.nominal_model is deprecated: use Scenario.design_model (Scenario.nominal is the "
@@ -1397,8 +1538,10 @@ class Scenario:
                 _fill(getattr(p, name), getattr(self, name))
         p.noise_std = list(self.noise_std)
         p.seed = int(self.seed)
-        c.monitor.error_limit_deg = self.limits.error_deg
-        c.monitor.torque_limit = list(self.limits.torque)
+        limits = self.limits
+        assert limits.error_deg is not None and limits.torque is not None  # filled in on construction
+        c.monitor.error_limit_deg = limits.error_deg
+        c.monitor.torque_limit = list(limits.torque)
         c.monitor.divergence_bound = self.divergence_bound
         c.record.decimation = int(self.decimation)
         return c
