@@ -9,7 +9,7 @@ import json
 import os
 import warnings
 import zipfile
-from typing import TYPE_CHECKING, Any, Callable, List, Mapping, Optional, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -30,7 +30,8 @@ _TMP = ".tmp-"  # a file being written is PATH.tmp-PID until os.replace moves it
 def _write_atomic(path: str, write: Callable[[Any], None], mode: str = "wb") -> None:
     tmp = f"{path}{_TMP}{os.getpid()}"
     try:
-        with open(tmp, mode, **({} if "b" in mode else {"newline": "", "encoding": "utf-8"})) as f:
+        text: Dict[str, Any] = {} if "b" in mode else {"newline": "", "encoding": "utf-8"}
+        with open(tmp, mode, **text) as f:
             write(f)
             f.flush()
             os.fsync(f.fileno())
@@ -92,7 +93,7 @@ def save_csv(path: str, results: Results) -> None:
 
     def write(f: Any) -> None:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(arr.dtype.names)
+        w.writerow(_columns(arr))
         for row in arr.tolist():
             w.writerow([_fmt(v) for v in row])
 
@@ -116,6 +117,13 @@ def load(path: str, as_frame: Optional[bool] = None) -> Results:
         df = pd.read_csv(path, keep_default_na=False, na_values=["nan"])
         return df if as_frame is not False else df.to_records(index=False)
     return _finish(_load_npz(path), as_frame)
+
+
+def _columns(arr: np.ndarray) -> Tuple[str, ...]:
+    """The field names of a structured array."""
+    if arr.dtype.names is None:
+        raise ValueError(f"results must be a structured array or a DataFrame, got an array of dtype {arr.dtype}")
+    return arr.dtype.names
 
 
 def _as_array(results: Results) -> np.ndarray:
@@ -148,7 +156,7 @@ def _finish(arr: np.ndarray, as_frame: Optional[bool]) -> Results:
         if as_frame:
             raise ValueError("as_frame=True needs pandas (pip install pandas)") from None
         return arr
-    return pd.DataFrame({n: arr[n] for n in arr.dtype.names})
+    return pd.DataFrame({n: arr[n] for n in _columns(arr)})
 
 
 def _directory(name: str, value: Any) -> str:
@@ -181,6 +189,7 @@ def _prepare_dir(
         old = _read_manifest(manifest_path, overwrite)
         if old is None or old["hash"] != digest:
             if not overwrite:
+                assert old is not None  # _read_manifest gives None only with overwrite
                 raise ValueError(
                     f"{out!r} holds a different sweep (manifest hash {str(old['hash'])[:12]}…, this "
                     f"sweep {digest[:12]}…); use another directory or overwrite=True (gpiftc sweep "

@@ -15,7 +15,7 @@ from ..simulate import simulate_batch
 from .definition import SweepDefinition
 from .paths import _validated, check_path
 from .runner import _SUMMARY_FIELDS, _VIOLATIONS, _progress_bar, _validate_with_progress
-from .store import _as_array, _finish
+from .store import _as_array, _columns, _finish
 
 if TYPE_CHECKING:
     from .store import Results
@@ -143,7 +143,7 @@ def tolerance_limit_per_point(
 # ----------------------------------------------------------------------------- analysis and plots
 def _cols(results: "Results") -> Dict[str, np.ndarray]:
     arr = _as_array(results)
-    return {n: arr[n] for n in arr.dtype.names}
+    return {n: arr[n] for n in _columns(arr)}
 
 
 def tolerated_magnitudes(
