@@ -8,15 +8,15 @@ from __future__ import annotations
 
 import math
 import re
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure, SubFigure
 
-    from .config import Scenario
+    from .config import Ftc, Scenario
     from .simulate import Result
     from .sweep.store import Results
 
@@ -32,8 +32,8 @@ _NOMINAL_NAMES = {
     "computed_torque": "computed torque",
     "python": "Python controller",
 }
-_FAULT_LINE = dict(color="gray", ls=":", lw=1.2)
-_ALARM_LINE = dict(color="tab:red", ls=":", lw=1.2)
+_FAULT_LINE: Dict[str, Any] = dict(color="gray", ls=":", lw=1.2)
+_ALARM_LINE: Dict[str, Any] = dict(color="tab:red", ls=":", lw=1.2)
 
 
 def _pyplot() -> Any:
@@ -70,7 +70,7 @@ def _joint(vec: Sequence[float], i: int) -> float:
     return float(vec[i] if len(vec) > 1 else vec[0])
 
 
-def _time_marks(ax: "Axes", onset: Optional[float], alarm: Optional[float], label: bool = True):
+def _time_marks(ax: "Axes", onset: Optional[float], alarm: Optional[float], label: bool = True) -> None:
     if onset is not None:
         ax.axvline(onset, **_FAULT_LINE, label=f"fault at t_f = {onset:g} s" if label else None)
     if alarm is not None:
@@ -95,9 +95,16 @@ def control_name(scenario: "Scenario") -> str:
     return f"{plant}, FTC around {nominal}" if scenario.ftc is not None else f"{plant}, {nominal} alone"
 
 
+def _ftc(scenario: "Scenario") -> "Ftc":
+    """The scenario's FTC loop (a ẑ₁ plot needs one)."""
+    if scenario.ftc is None:
+        raise ValueError("scenario.ftc is None: the nominal loop alone has no FTC observer (no ẑ₁)")
+    return scenario.ftc
+
+
 def zhat_legend(scenario: "Scenario") -> str:
     """The legend entry of ẑ₁: what it estimates, from the observer input in use."""
-    model = _OBSERVER_MODEL.get(scenario.ftc.observer_input, "the error dynamics")
+    model = _OBSERVER_MODEL.get(_ftc(scenario).observer_input or "", "the error dynamics")
     return f"ẑ₁, the estimate of z₁ in {model}"
 
 
@@ -109,6 +116,8 @@ def plot_result(result: "Result", path: Optional[str] = None, title: Optional[st
     first alarm are marked on every panel."""
     plt = _pyplot()
     sc, s = result.scenario, result.summary
+    limits = sc.limits
+    assert limits.error_deg is not None and limits.torque is not None  # a Scenario fills them in
     n = result.q.shape[1] if result.q.ndim == 2 else 1
     rows = 1 + n * (2 if sc.ftc is not None else 1)
     fig, axes = plt.subplots(
@@ -119,7 +128,7 @@ def plot_result(result: "Result", path: Optional[str] = None, title: Optional[st
     ax = axes[0]
     for i in range(n):
         ax.plot(result.t, np.degrees(result.tracking_error[:, i]), lw=1, label=f"q − q_d{joint(i)}")
-    _pm_lines(ax, sc.limits.error_deg, f"±{sc.limits.error_deg:g}° limit", color="k", ls="--", lw=0.8)
+    _pm_lines(ax, limits.error_deg, f"±{limits.error_deg:g}° limit", color="k", ls="--", lw=0.8)
     ax.set_ylabel("tracking error [°]")
     for i in range(n):
         ax = axes[1 + i]
@@ -127,18 +136,20 @@ def plot_result(result: "Result", path: Optional[str] = None, title: Optional[st
         if np.any(result.tau_applied[:, i] != result.tau_cmd[:, i]):
             ax.plot(result.t, result.tau_applied[:, i], lw=1, ls="--", label="τ after saturation")
         ax.plot(result.t, result.tau_plant[:, i], lw=1, alpha=0.8, label="τ the plant receives\n(sat(τ) + f_a + Δd)")
-        limit, sat = _joint(sc.limits.torque, i), _joint(sc.tau_max, i)
+        limit, sat = _joint(limits.torque, i), _joint(sc.tau_max, i)
         _pm_lines(ax, limit, f"±{limit:g} N·m limit", color="k", ls="--", lw=0.8)
         if sat != limit:
             _pm_lines(ax, sat, f"±{sat:g} N·m saturation", color="gray", ls="-.", lw=0.8)
         ax.set_ylabel(f"torque{joint(i)} [N·m]")
     if sc.ftc is not None:
+        threshold = sc.ftc.threshold
+        assert threshold is not None  # a Scenario fills it in
         on_zhat = sc.ftc.detection == "zhat1"
         signal, unit = (result.zhat1, ZHAT_UNIT) if on_zhat else (result.fault_estimate, "N·m")
         for i in range(n):
             ax = axes[1 + n + i]
             ax.plot(result.t, signal[:, i], lw=1, label=zhat_legend(sc) if on_zhat else FAULT_ESTIMATE_LEGEND)
-            th = _joint(sc.ftc.threshold, i)
+            th = _joint(threshold, i)
             _pm_lines(ax, th, f"threshold ±{th:g} {unit}", color="tab:red", ls="--", lw=0.8)
             ax.set_ylabel(f"{'ẑ₁' if on_zhat else 'f̂'}{joint(i)} [{unit}]")
     for k, ax in enumerate(axes):
@@ -151,7 +162,7 @@ def plot_result(result: "Result", path: Optional[str] = None, title: Optional[st
     return fig
 
 
-def _error_axis(ax: "Axes", runs: Sequence, limit_deg: Optional[float], onset: Optional[float]):
+def _error_axis(ax: "Axes", runs: Sequence, limit_deg: Optional[float], onset: Optional[float]) -> None:
     """runs: (label, result, colour or None). Each legend entry gives the run's max |e|; the axis
     spans the largest of them and, with a limit, at least ±1.6 × the limit."""
     peak = 0.0
@@ -210,7 +221,9 @@ def plot_zhat(result: "Result", path: Optional[str], title: str) -> "Figure":
     sc, s = result.scenario, result.summary
     onset, alarm = s.fault_onset, s.first_alarm_time
     fig, (full, zoom) = plt.subplots(1, 2, figsize=(12, 4), width_ratios=(2.2, 1), constrained_layout=True)
-    th = max(sc.ftc.threshold)
+    threshold = _ftc(sc).threshold
+    assert threshold is not None  # a Scenario fills it in
+    th = max(threshold)
     for ax in (full, zoom):
         ax.plot(result.t, result.zhat1[:, 0], lw=1, label=zhat_legend(sc))
         _pm_lines(ax, th, f"threshold ±{th:g} {ZHAT_UNIT}", color="tab:red", ls="--", lw=0.8)
@@ -357,8 +370,9 @@ def quantity_label(column: str) -> str:
 # ----------------------------------------------------------------------------- sweep results (gpiftc.sweep)
 def _sweep_axes(
     ax: Optional["Axes"], path: Optional[str], figsize: Tuple[float, float]
-) -> Tuple["Figure", "Axes", bool]:
-    """(fig, ax, own): the given axes' figure, or a new figure (own), headless when it is only saved."""
+) -> Tuple[Union["Figure", "SubFigure"], "Axes", bool]:
+    """(fig, ax, own): the given axes' figure (or subfigure), or a new figure (own), headless when it
+    is only saved."""
     import matplotlib
 
     if path is not None and ax is None:
@@ -371,14 +385,17 @@ def _sweep_axes(
     return fig, ax, True
 
 
-def _save_sweep_figure(fig: "Figure", path: Optional[str], own: bool) -> None:
-    """Write the figure to `path` (if given); a figure of our own is then closed."""
+def _save_sweep_figure(fig: Union["Figure", "SubFigure"], path: Optional[str], own: bool) -> None:
+    """Write the figure to `path` (if given; a subfigure: the figure it is in); a figure of our own
+    is then closed."""
     if path is not None:
         import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure
 
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        if own:
-            plt.close(fig)
+        root = fig if isinstance(fig, Figure) else fig.figure
+        root.savefig(path, dpi=120, bbox_inches="tight")
+        if own:  # then fig is root
+            plt.close(root)
 
 
 def plot_tolerance_map(
@@ -390,7 +407,7 @@ def plot_tolerance_map(
     path: Optional[str] = None,
     ax: Optional["Axes"] = None,
     title: Optional[str] = None,
-) -> "Figure":
+) -> Union["Figure", "SubFigure"]:
     """max |e| (or `value`) over the x × y grid, worst case over every other column, with the
     Definition 1 boundary (value = limit, default the error limit: 2°) drawn as a contour."""
     from .sweep.tolerance import _cols
@@ -445,7 +462,7 @@ def plot_tolerated_histogram(
     path: Optional[str] = None,
     ax: Optional["Axes"] = None,
     title: Optional[str] = None,
-) -> "Figure":
+) -> Union["Figure", "SubFigure"]:
     """Histogram of the tolerated magnitude over Monte Carlo samples: from a tolerance_limit_per_point
     table (its 'tolerated' column, bisection precision) or from sweep results
     (tolerated_magnitudes: grid resolution)."""
