@@ -15,16 +15,17 @@ import math
 import os
 import sys
 import time
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
-from .config import ActuatorFault, Ftc, GpiController, ParameterFault, PdPlus, Scenario
+from .config import ActuatorFault, Ftc, GpiController, ParameterFault, PdPlus, Pendulum, Scenario
 from .search import NotToleratedError, tolerance_limit
 from .simulate import Summary, simulate
 
 CONTROLS = ("Cn GPI", "Cn PD+", "FTC(Cn PD+)", "FTC(Cn GPI)")
 
 # The paper's Tables 1–3 (max |T| [N m], max |e| [°], tolerated |f|); FTC(Cn GPI) is not in the paper.
-PAPER = {
+#: The paper's (max |T| [N m], max |e| [°], fault magnitude or None) per table and control.
+PAPER: Dict[int, Dict[str, Tuple[float, float, Optional[float]]]] = {
     1: {"Cn GPI": (0.082, 0.912, None), "Cn PD+": (0.059, 0.031, None), "FTC(Cn PD+)": (0.060, 0.005, None)},
     2: {"Cn GPI": (4.480, 0.911, 4.412), "Cn PD+": (3.496, 2.000, 3.436), "FTC(Cn PD+)": (4.480, 0.005, 4.419)},
     3: {"Cn GPI": (0.332, 2.000, 3.339), "Cn PD+": (3.879, 2.000, 26.220), "FTC(Cn PD+)": (4.480, 0.247, 49.230)},
@@ -69,6 +70,8 @@ def control_scenario(base: Scenario, control: str) -> Scenario:
 def assumptions(base: Scenario) -> dict:
     """Every value the paper does not give, as used."""
     p, d, tr = base.plant, base.disturbance, base.trajectory
+    if not isinstance(p, Pendulum):
+        raise ValueError(f"plant: the paper's assumptions are the pendulum's, got plant.kind = {p.kind!r}")
     return {
         "viscous_friction_B": p.B,
         "coulomb_friction_Fc": p.Fc,
@@ -203,7 +206,7 @@ def format_tables(rows: List[dict], markdown: bool = False, out_dir: Optional[st
             lines.append(cells)
         title = f"Table {table}. {TITLES[table]}."
         legend = []
-        for anchor in sorted(set(used), key=notes.get):
+        for anchor in sorted(set(used), key=notes.__getitem__):
             where = f"{REPRODUCTION_DOC}#{anchor}"
             if anchor is None:
                 text = f"not explained in {REPRODUCTION_DOC}"
@@ -261,6 +264,7 @@ def make_figures(
     )
     for table, (fig_e, fig_z) in ((2, ("fig10_error_f1", "fig11_zhat_f1")), (3, ("fig12_error_f2", "fig13_zhat_f2"))):
         progress(f"figures: case {table}")
+        fault: Dict[str, Any]
         if table == 2:
             fault = dict(actuator_fault=ActuatorFault(magnitude=ILLUSTRATION[2], onset=10.0))
             what = f"f₁ = {ILLUSTRATION[2]:g} N·m"
@@ -302,12 +306,17 @@ def reproduce(
         raise OSError(f"--out {out_dir!r} is not a writable directory: {e.strerror or e}") from None
     t0 = time.perf_counter()
 
-    def progress(msg: str):
+    def progress(msg: str) -> None:
         if not quiet:
             print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
 
     rows = compute_tables(base, tol=tol, progress=progress)
-    data = {"rows": rows, "assumptions": assumptions(base), "command": "gpiftc reproduce", "elapsed_s": None}
+    data: Dict[str, Any] = {
+        "rows": rows,
+        "assumptions": assumptions(base),
+        "command": "gpiftc reproduce",
+        "elapsed_s": None,
+    }
     files = make_figures(base, out_dir, progress, fmt) if figures else []
     data["elapsed_s"] = time.perf_counter() - t0
     data["figures"] = files
