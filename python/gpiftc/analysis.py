@@ -102,7 +102,7 @@ def _kernel_observer(lambdas: tuple, dt: float, discretization: Discretization) 
     return _core.observer_matrices(list(lambdas), dt, discretization)
 
 
-def observer_error_matrix(lambdas: Sequence[float]) -> np.ndarray:
+def observer_error_matrix(lambdas: Union[Sequence[float], np.ndarray]) -> np.ndarray:
     """A_L = S − L cᵀ of one observer channel (x̂' = A_L x̂ + b u + L y), the kernel's error_matrix.
     It is the same for every dt and discretization: read at dt = 1 with forward Euler (no matrix
     exponential)."""
@@ -388,11 +388,15 @@ def observer_increment(
 
 
 @functools.lru_cache(maxsize=256)
-def _observer_increment_cached(lambdas: tuple, dt: Optional[float], discretization: Discretization):
+def _observer_increment_cached(
+    lambdas: Tuple[float, ...], dt: Optional[float], discretization: Discretization
+) -> Tuple[np.ndarray, np.ndarray]:
     return observer_increment(lambdas, dt, discretization)  # the same for every rest configuration
 
 
-def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discretization: Discretization):
+def _observer_blocks(
+    design: ObserverDesign, n: int, dt: Optional[float], discretization: Discretization
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Block-diagonal (Δ, Γ̄_u, Γ̄_y) over the channels (continuous A_L, b, L when dt is None)."""
     lam = design.lambdas
     m = len(lam[0])
@@ -404,7 +408,7 @@ def _observer_blocks(design: ObserverDesign, n: int, dt: Optional[float], discre
     return F, Gu, Gy, m
 
 
-def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
+def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The FTC prefilter per channel: continuous (A, B) or ZOH (Δ, Γ̄) (prefilter.hpp), output C."""
     w, order = ftc.prefilter_cutoff, ftc.prefilter_order
     if order == 1:
@@ -419,7 +423,7 @@ def _prefilter_blocks(ftc: Ftc, n: int, dt: Optional[float]):
     return np.kron(k, A), np.kron(k, B), np.kron(k, C)
 
 
-def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: Integrator):
+def _mechanical(lin: RestLinearization, dt: Optional[float], integrator: Integrator) -> Tuple[np.ndarray, np.ndarray]:
     """The plant at rest, x = (δq, δq̇), input δτ: continuous (A, B) or one held-input step (Δ, Γ̄)."""
     n = lin.dof
     Hinv = np.linalg.inv(lin.inertia)
@@ -481,13 +485,14 @@ def _loop_parts(
     ftc = ftc.around(nominal) if ftc is not None else None  # its fields left at None: the nominal's
     loop = _Loop(n)
     loop.add("x", 2 * n)
-    if gpi:
+    if isinstance(nominal, GpiController):  # gpi
         Fg, Gug, Gyg, mg = _observer_blocks(nominal.observer, n, dt, nominal.discretization)
         loop.add("inner_obs", n * mg)
     if ftc is not None:
         loop.add("x_n", 2 * n)
         if gpi:
             loop.add("nominal_obs", n * mg)
+        assert ftc.observer is not None  # around() fills it in
         Ff, Guf, Gyf, mf = _observer_blocks(ftc.observer, n, dt, ftc.discretization)
         loop.add("ftc_obs", n * mf)
         if ftc.prefilter_order:
@@ -853,7 +858,8 @@ def _stability(
     stable_dt = largest_stable_dt(lambda step: sampled(step)[0] < 0.0, dt, lowest=dt * STABLE_DT_SEARCH)
     radii = []
     for where, block in (("nominal", nominal), ("ftc", ftc)):
-        if block is not None and getattr(block, "discretization", "zoh") == "euler":
+        if isinstance(block, (GpiController, Ftc)) and block.discretization == "euler":  # the observers
+            assert block.observer is not None  # the Ftc around() the nominal
             for ch in block.observer.lambdas:  # ρ(Φ) of the kernel's Euler observer, Φ = I + dt A_L
                 radii.append((where, spectral_radius(np.array(_kernel_observer(tuple(ch), dt, "euler")["phi"]))))
     radius = max(math.exp(dt * g), 1.0 if neutral else 0.0)

@@ -88,6 +88,7 @@ def config_values(scenario: Scenario) -> dict:
         )
     n = scenario.plant.dof
     ftc = scenario.ftc if scenario.ftc is not None else scenario.replace(ftc=Ftc()).ftc  # filled, disabled
+    assert ftc is not None and ftc.observer is not None and ftc.threshold is not None  # a Scenario fills them in
     lambdas = [list(ch) for ch in ftc.observer.lambdas]
     lambdas = lambdas * n if len(lambdas) == 1 else lambdas
     order = len(lambdas[0]) - 2

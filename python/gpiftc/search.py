@@ -11,7 +11,7 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union
 
 from .config import ActuatorFault, ParameterFault, Scenario, SensorFault
 from .simulate import Summary, nominal_trajectory, simulate
@@ -182,24 +182,29 @@ def fault_family(
     if not isinstance(family, str):
         raise ValueError(f"family must be a string, got {family!r}")
 
-    def on_joint(j: int, value: float):
+    def on_joint(j: int, value: float) -> Tuple[float, ...]:
         v = [0.0] * n
         v[j] = value
-        return v
+        return tuple(v)
 
+    j: Optional[int]
     if family == "actuator":
-        own = scenario.actuator_fault
-        j = _joint_of(own and own.magnitude, n, joint, "actuator_fault.magnitude")
-        fault = own or ActuatorFault(magnitude=0.0)
-        unit = "N·m/s" if fault.shape == "ramp" else "N·m"
-        at = fault.onset if onset is None else onset
-        make = lambda f: scenario.replace(actuator_fault=dataclasses.replace(fault, magnitude=on_joint(j, f), onset=at))
+        own_actuator = scenario.actuator_fault
+        has_own = own_actuator is not None
+        j = ja = _joint_of(own_actuator.magnitude if own_actuator else None, n, joint, "actuator_fault.magnitude")
+        actuator = own_actuator or ActuatorFault(magnitude=0.0)
+        unit = "N·m/s" if actuator.shape == "ramp" else "N·m"
+        at = actuator.onset if onset is None else onset
+        make: Callable[[float], Scenario] = lambda f: scenario.replace(
+            actuator_fault=dataclasses.replace(actuator, magnitude=on_joint(ja, f), onset=at)
+        )
     elif family == "sensor_bias":
-        own = scenario.sensor_fault
-        j = _joint_of(own and own.bias, n, joint, "sensor_fault.bias")
-        fault = own or SensorFault()
-        unit, at = "rad", fault.onset if onset is None else onset
-        make = lambda f: scenario.replace(sensor_fault=dataclasses.replace(fault, bias=on_joint(j, f), onset=at))
+        own_sensor = scenario.sensor_fault
+        has_own = own_sensor is not None
+        j = js = _joint_of(own_sensor.bias if own_sensor else None, n, joint, "sensor_fault.bias")
+        sensor = own_sensor or SensorFault()
+        unit, at = "rad", sensor.onset if onset is None else onset
+        make = lambda f: scenario.replace(sensor_fault=dataclasses.replace(sensor, bias=on_joint(js, f), onset=at))
     elif family == "mass" or family.startswith("parameter:"):
         name = "m" if family == "mass" else family.split(":", 1)[1]
         names = scenario.plant.parameter_names()
@@ -209,6 +214,7 @@ def fault_family(
                 f"(it has {', '.join(names)})"
             )
         own = scenario.parameter_fault
+        has_own = own is not None
         if own is not None and own.name != name:
             raise ValueError(
                 f"fault family {family!r}: the scenario's parameter_fault is on {own.name!r}, which "
@@ -225,7 +231,9 @@ def fault_family(
         raise ValueError(f"unknown fault family {family!r} (known: {', '.join(FAMILIES)})")
     make(0.0)  # validates the onset like the fault itself (finite, >= 0)
     slot = SLOT[family.split(":")[0]]
-    source = "onset" if onset is not None else f"the scenario's {slot}.onset" if own else f"the default {slot}.onset"
+    source = (
+        "onset" if onset is not None else f"the scenario's {slot}.onset" if has_own else f"the default {slot}.onset"
+    )
     check_onset_within_run(at, scenario.duration, source)
     return FaultFamily(family, unit, at, j, make)
 
@@ -289,7 +297,6 @@ def tolerance_limit(
         if hi >= max_magnitude:
             break
         hi = min(2 * hi, float(max_magnitude))
-    common = dict(onset=at, joint=j, unit=unit)
     if hi_summary is None:
         at_lo = simulate(make(lo), nominal=nominal, reference=reference, record=False).summary
         return ToleranceResult(
@@ -303,7 +310,9 @@ def tolerance_limit(
             limit_found=False,
             searched_up_to=lo,
             largest_tolerated=lo,
-            **common,
+            onset=at,
+            joint=j,
+            unit=unit,
         )
     searched = hi
     while hi - lo > tol:  # bisect
@@ -327,5 +336,7 @@ def tolerance_limit(
         limit_found=True,
         searched_up_to=searched,
         largest_tolerated=lo,
-        **common,
+        onset=at,
+        joint=j,
+        unit=unit,
     )

@@ -11,7 +11,7 @@ import math
 import os
 import sys
 import time
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -46,7 +46,7 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
 
 
 # variation → the GpiController of every GPI row (its observer's input or discretization)
-_GPI_NOMINAL = {
+_GPI_NOMINAL: Dict[str, Dict[str, Any]] = {
     "GPI observer fed applied torque": {"observer_input": "applied"},
     "Euler observers": {"discretization": "euler"},
 }
@@ -111,6 +111,7 @@ def run(out_dir: str, tol: float = 1e-2) -> dict:
     for name, sc in variations(base).items():
         print(f"[{time.perf_counter() - t0:6.1f} s] {name}", file=sys.stderr, flush=True)
         results[name] = _tables_for(name, sc, tol)
+    assert isinstance(base.plant, Pendulum)  # Scenario()'s
     H = base.plant.inertia
     analysis = gpi_step_disturbance_peak()
     analysis["pendulum_inertia"] = H

@@ -249,7 +249,9 @@ class TuneResult:
             import pandas as pd
         except ImportError:
             raise ImportError("TuneResult.to_pandas() needs pandas (pip install pandas)") from None
-        return pd.DataFrame({n: self.candidates[n] for n in self.candidates.dtype.names})
+        names = self.candidates.dtype.names
+        assert names is not None  # a structured array
+        return pd.DataFrame({n: self.candidates[n] for n in names})
 
     def as_dict(self) -> Dict[str, Any]:
         """The result as JSON-ready values (the candidates' table left out)."""
@@ -337,15 +339,16 @@ def _onset(scenario: Scenario) -> Optional[float]:
     return min(onsets) if onsets else None
 
 
-def _family(scenario: Scenario) -> Optional[str]:
-    """The fault family of the scenario's fault, for a tolerance search."""
+def _family(scenario: Scenario) -> str:
+    """The fault family of the scenario's fault, for a tolerance search (tune() refuses a scenario
+    without a fault before it asks)."""
     if scenario.actuator_fault is not None:
         return "actuator"
     if scenario.parameter_fault is not None:
         return f"parameter:{scenario.parameter_fault.name}"
     if scenario.sensor_fault is not None:
         return "sensor_bias"
-    return None
+    raise ValueError("the scenario has no fault (no actuator_fault, sensor_fault or parameter_fault)")
 
 
 def _noise_level(name: str, v: Any) -> float:
@@ -393,7 +396,9 @@ def _run_chunk(chunk: List[Scenario], runner: _Runner) -> Dict[str, np.ndarray]:
     path = _chunk_file(runner.store, chunk) if runner.store is not None else None
     if path is not None and os.path.exists(path):
         arr = _load_npz(path)
-        return {name: arr[name] for name in arr.dtype.names}
+        names = arr.dtype.names
+        assert names is not None  # a chunk file holds a structured array
+        return {name: arr[name] for name in names}
     out = {k: np.asarray(v) for k, v in simulate_batch(chunk, threads=runner.threads).items() if k != "fault_estimate"}
     if path is not None:
         arr = np.zeros(len(chunk), dtype=[(k, v.dtype) for k, v in out.items()])
@@ -487,6 +492,7 @@ def _tolerated(scenarios: List[Scenario], family: Optional[str], threads: int, t
     n = len(scenarios)
     if n == 0:
         return np.zeros(0)
+    assert family is not None  # tune() gives the 'tolerance' objective its family
     makers = [fault_family(s, family) for s in scenarios]
 
     def tolerant(mags: np.ndarray, which: np.ndarray) -> np.ndarray:
@@ -617,6 +623,7 @@ def _table(
         f = c.ftc
         out[i]["index"] = i
         out[i]["observer"] = c.label
+        assert f.observer is not None  # every candidate has its observer
         out[i]["order"] = f.observer.order
         out[i]["omega_o"] = c.omega_o
         out[i]["zeta"] = max(f.zeta)
@@ -758,7 +765,7 @@ def tune(
     space = SearchSpace() if space is None else space
     if not isinstance(space, SearchSpace):
         raise ValueError(f"space must be a gpiftc.tuning.SearchSpace, got {space!r}")
-    levels = () if noise_levels is None else noise_levels
+    levels: Any = () if noise_levels is None else noise_levels
     if isinstance(levels, (str, bytes)) or not isinstance(levels, Iterable):
         levels = (levels,)
     levels = tuple(_noise_level(f"noise_levels[{i}]", v) for i, v in enumerate(list(levels)))

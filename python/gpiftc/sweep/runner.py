@@ -81,8 +81,10 @@ def _run_chunk(
         sc = _validated(base, point, f" run {start + j}", check=j == 0)
         check_sampled_stability(sc)  # cached per configuration
         scenarios.append(sc)
-        err_limit[j] = sc.limits.error_deg
-        tq_limit[j] = min(sc.limits.torque)
+        limits = sc.limits
+        assert limits.error_deg is not None and limits.torque is not None  # a Scenario fills them in
+        err_limit[j] = limits.error_deg
+        tq_limit[j] = min(limits.torque)
     s = simulate_batch(scenarios, threads=threads, stop_on_violation=stop_on_violation, share_nominal=share_nominal)
     out = np.zeros(count, dtype=dtype)
     out["index"] = np.arange(start, stop)
