@@ -21,7 +21,7 @@ repos:
         language: python
         additional_dependencies: ["mypy==2.4.1", "numpy>=1.23", "matplotlib>=3.6"]
         types_or: [python, pyi]
-        files: ^python/gpiftc/
+        files: ^(python/gpiftc/|tests/typing_snippet\.py$)
         pass_filenames: false
       - id: clang-format
         name: clang-format

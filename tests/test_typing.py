@@ -1,5 +1,6 @@
 """The package's typing: the committed stub of the compiled module matches the built module, the
-``py.typed`` marker is installed, and the public signatures are annotated.
+``py.typed`` marker is installed, the public signatures are annotated, the constructors stated
+for the type checker are the dataclasses', and the user's snippet that mypy checks runs.
 
 The stub python/gpiftc/_core.pyi is generated from the built module; after a change to bindings/,
 reinstall the package and regenerate it from the repository root with
@@ -133,3 +134,51 @@ def test_the_string_choices_are_typed_as_the_values_the_field_accepts(cls, field
         cls(**{field: choice})
     with pytest.raises(ValueError, match=field):
         cls(**{field: "not-a-choice"})
+
+
+def _checker_inits():
+    """{class name: the parameters of the __init__ that config.py states under TYPE_CHECKING}."""
+    import gpiftc.config
+
+    tree = ast.parse(pathlib.Path(gpiftc.config.__file__).read_text(encoding="utf-8"))
+    out = {}
+    for cls in (node for node in tree.body if isinstance(node, ast.ClassDef)):
+        for block in cls.body:
+            if isinstance(block, ast.If) and isinstance(block.test, ast.Name) and block.test.id == "TYPE_CHECKING":
+                for f in block.body:
+                    if isinstance(f, ast.FunctionDef) and f.name == "__init__":
+                        args = f.args.args[1:]
+                        first_default = len(args) - len(f.args.defaults)
+                        out[cls.name] = [(a.arg, i >= first_default) for i, a in enumerate(args)]
+    return out
+
+
+def test_the_checkers_constructors_are_the_dataclasses():
+    """Each __init__ stated for the type checker (the input types of a normalised field) has the
+    dataclass constructor's parameters: the same names in the same order, the same ones optional."""
+    import dataclasses
+
+    import gpiftc.config
+
+    inits = _checker_inits()
+    assert {"Ftc", "Scenario", "Sinusoid", "Limits", "Urdf", "ObserverDesign"} <= set(inits)
+    for name, params in inits.items():
+        fields = [f for f in dataclasses.fields(getattr(gpiftc.config, name)) if f.init]
+        missing = dataclasses.MISSING
+        expected = [(f.name, f.default is not missing or f.default_factory is not missing) for f in fields]
+        assert params == expected, name
+
+
+def test_the_type_checked_snippet_runs():
+    """tests/typing_snippet.py (a user's code, type-checked by mypy in .ci/lint) runs, and its
+    fields hold what their types say."""
+    import importlib.util
+
+    path = pathlib.Path(__file__).with_name("typing_snippet.py")
+    spec = importlib.util.spec_from_file_location("typing_snippet", path)
+    snippet = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(snippet)
+    sc = snippet.arm_scenario()
+    assert snippet.stored(sc) == ((150.0, 15.0, 0.5), (150.0, 15.0), 2)
+    assert sc.ftc.threshold == (7.5, 0.75) and sc.nominal.kp == (100.0, 100.0) and sc.q0 == (0.0,)
+    assert snippet.paper().ftc.observer.lambdas == ((20.0, 150.0, 500.0, 625.0),)
