@@ -225,7 +225,40 @@ void test_monitor_alarm_verdict() {
   CHECK(std::isnan(s.first_alarm_time) && !s.false_alarm && std::isnan(s.alarm_latency));
 }
 
+/// max |q − q_d| apart before and from the fault onset (the onset tick counts as after); without
+/// a fault every tick is "before". The run's max_error_deg is the larger of the two.
+void test_monitor_error_around_onset() {
+  Monitor m = monitor(false, 0.2);
+  m.observe(0.0, V2(1.5 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));  // start-up transient
+  m.observe(0.1, V2(0.0, 0.25 * kDeg), V2::Zero(), output(0.0, 0.0));
+  m.observe(0.2, V2(0.0, -0.5 * kDeg), V2::Zero(), output(0.0, 0.0));  // the onset tick
+  m.observe(0.3, V2(0.75 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));
+  gpiftc::Summary s = m.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK_NEAR(s.max_error_deg_before_onset, 1.5, 1e-12);
+  CHECK_NEAR(s.max_error_deg_after_onset, 0.75, 1e-12);
+  CHECK_NEAR(s.max_error_deg, 1.5, 1e-12);
+
+  Monitor late = monitor(false, 0.2);  // the peak after the onset
+  late.observe(0.0, V2(0.5 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));
+  late.observe(0.2, V2(0.0, 1.75 * kDeg), V2::Zero(), output(0.0, 0.0));
+  s = late.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK_NEAR(s.max_error_deg_before_onset, 0.5, 1e-12);
+  CHECK_NEAR(s.max_error_deg_after_onset, 1.75, 1e-12);
+  CHECK_NEAR(s.max_error_deg, 1.75, 1e-12);
+  CHECK(s.error_ok);  // 1.75° is within the 2° limit
+
+  Monitor none = monitor();  // no fault
+  none.observe(0.0, V2(0.5 * kDeg, 0.0), V2::Zero(), output(0.0, 0.0));
+  none.observe(5.0, V2(0.0, 1.25 * kDeg), V2::Zero(), output(0.0, 0.0));
+  s = none.summary(gpiftc::FaultDetector<double, 2>());
+  CHECK_NEAR(s.max_error_deg_before_onset, 1.25, 1e-12);
+  CHECK(s.max_error_deg_after_onset == 0.0);
+  CHECK_NEAR(s.max_error_deg, 1.25, 1e-12);
+}
+
 }  // namespace
+
+TEST_CASE("test_monitor_error_around_onset()") { test_monitor_error_around_onset(); }
 
 TEST_CASE("test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, \"pendulum double, rk4\")") {
   test_faulty_plant_composes<Pendulum<double>>(2, Integrator::rk4, "pendulum double, rk4");

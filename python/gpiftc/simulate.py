@@ -27,6 +27,10 @@ class Summary:
     max_tau_commanded: float  # max |τ| before saturation [N m] (the one Definition 1 checks)
     max_tau_applied: float  # max |τ| after saturation [N m]
     max_error_deg: float  # max |q − q_d| [°]
+    # max |q − q_d| [°] before the earliest fault onset (the whole run without a fault) and from it
+    # on (0 without a fault): the post-fault peak apart from the start-up transient.
+    max_error_deg_before_onset: float
+    max_error_deg_after_onset: float
     max_nominal_error_deg: float  # max |q − q_n| [°]
     # The state stayed finite and below divergence_bound, and so did the controller's torque and
     # internal state. Only that: a bounded run can still miss every performance limit.

@@ -416,12 +416,14 @@ def _batched(scenarios: List[Scenario], runner: _Runner, bar: Any) -> Dict[str, 
 
 
 def post_fault_peak(scenario: Scenario, onset: Optional[float] = None) -> float:
-    """max |q − q_d| [°] from `onset` (default: the scenario's earliest fault onset, else 0) on,
-    from a run recorded at every tick."""
-    if onset is None:
-        onset = _onset(scenario) or 0.0
+    """max |q − q_d| [°] from `onset` on. By default from the scenario's earliest fault onset: the
+    summary's ``max_error_deg_after_onset`` (the whole run's ``max_error_deg`` without a fault),
+    from a run that records nothing. An explicit `onset` reads a run recorded at every tick."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        if onset is None:
+            s = simulate(scenario, record=False).summary
+            return s.max_error_deg_after_onset if _onset(scenario) is not None else s.max_error_deg
         r = simulate(scenario.replace(decimation=1))
     after = r.t >= onset - 0.5 * scenario.dt
     return float(np.degrees(np.abs(r.tracking_error[after]).max())) if np.any(after) else 0.0
@@ -445,7 +447,6 @@ def _fault_free(scenario: Scenario) -> Scenario:
 
 def _evaluate(
     scenarios: List[Scenario],
-    onset: float,
     runner: _Runner,
     bar: Any,
     max_torque_noise_rms: Optional[float],
@@ -461,13 +462,7 @@ def _evaluate(
         return _Evaluation({}, {}, empty, empty.astype(bool), empty.astype(bool), empty, empty.astype(bool), empty)
     definition1 = np.asarray(faulty["tolerant"], bool) & np.asarray(free["tolerant"], bool)
     false_alarm = np.asarray(faulty["false_alarm"], bool) | np.isfinite(np.asarray(free["first_alarm_time"], float))
-    # The faulty run's max |e| is its post-fault peak wherever it exceeds the fault-free run's
-    # max over the whole run (which bounds the faulty run's error before the onset, the same
-    # ticks); elsewhere the post-fault peak is read off a recorded run.
-    peak = np.asarray(faulty["max_error_deg"], float).copy()
-    unclear = np.flatnonzero(~(peak > np.asarray(free["max_error_deg"], float)) & definition1 & ~false_alarm)
-    for j in unclear:
-        peak[j] = post_fault_peak(scenarios[j], onset)
+    peak = np.asarray(faulty["max_error_deg_after_onset"], float)
     torque_noise = np.full(n, math.nan)
     torque_ok = np.ones(n, bool)
     if max_torque_noise_rms is not None:
@@ -663,7 +658,6 @@ def _search(
     scenario: Scenario,
     cands: List[_Candidate],
     kept: np.ndarray,
-    onset: float,
     runner: _Runner,
     bar: Any,
     max_rms: Optional[float],
@@ -672,27 +666,25 @@ def _search(
     tol: float,
 ) -> Tuple[_Evaluation, List[Scenario]]:
     scenarios = [scenario.replace(ftc=cands[i].ftc, decimation=0) for i in np.flatnonzero(kept)]
-    return _evaluate(scenarios, onset, runner, bar, max_rms, objective, family, tol), scenarios
+    return _evaluate(scenarios, runner, bar, max_rms, objective, family, tol), scenarios
 
 
 def _verify(
-    scenarios: List[Scenario], ranked: List[int], onset: float, max_rms: Optional[float]
+    scenarios: List[Scenario], ranked: List[int], max_rms: Optional[float]
 ) -> Tuple[Optional[int], Optional[Summary], Optional[Summary], float, float, int]:
-    """The first ranked candidate whose recorded runs keep every constraint: (index among the
+    """The first ranked candidate whose runs keep every constraint: (index among the
     simulated, faulty summary, fault-free summary, post-fault peak [°], torque noise RMS, runs)."""
     runs = 0
     for j in ranked:
-        sc = scenarios[j].replace(decimation=1)
+        sc = scenarios[j]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            faulty = simulate(sc)
+            s = simulate(sc, record=False).summary
             free = simulate(_fault_free(sc), record=False).summary
         runs += 2
-        after = faulty.t >= onset - 0.5 * sc.dt
-        peak = float(np.degrees(np.abs(faulty.tracking_error[after]).max()))
+        peak = s.max_error_deg_after_onset
         rms = torque_noise_rms(sc)
         runs += 2
-        s = faulty.summary
         if (
             s.tolerant
             and free.tolerant
@@ -796,12 +788,10 @@ def tune(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            ev, scenarios = _search(
-                scenario, cands, kept, onset, runner, bar, max_torque_noise_rms, objective, family, tol
-            )
+            ev, scenarios = _search(scenario, cands, kept, runner, bar, max_torque_noise_rms, objective, family, tol)
             feasible = _feasible(ev) if n_kept else np.zeros(0, bool)
             ranked = _rank(objective, ev, feasible) if n_kept else []
-            j, faulty, free, peak, rms, runs = _verify(scenarios, ranked, onset, max_torque_noise_rms)
+            j, faulty, free, peak, rms, runs = _verify(scenarios, ranked, max_torque_noise_rms)
             verified += runs
             kept_idx = np.flatnonzero(kept)
             best = cands[kept_idx[j]].ftc if j is not None else None
@@ -815,23 +805,21 @@ def tune(
             points = []
             for sigma in levels:
                 noisy = scenario.replace(noise_std=sigma)
-                ev_s, scs_s = _search(
-                    noisy, cands, kept, onset, runner, bar, max_torque_noise_rms, objective, family, tol
-                )
+                ev_s, scs_s = _search(noisy, cands, kept, runner, bar, max_torque_noise_rms, objective, family, tol)
                 feas_s = _feasible(ev_s) if n_kept else np.zeros(0, bool)
                 js, _, _, peak_s, _, runs_s = _verify(
-                    scs_s, _rank(objective, ev_s, feas_s) if n_kept else [], onset, max_torque_noise_rms
+                    scs_s, _rank(objective, ev_s, feas_s) if n_kept else [], max_torque_noise_rms
                 )
                 verified += runs_s
                 fixed_peak, fixed_ok = math.nan, False
                 if best is not None:
                     _, fs, ffs, fixed_peak, _, runs_f = _verify(
-                        [noisy.replace(ftc=best, decimation=0)], [0], onset, max_torque_noise_rms
+                        [noisy.replace(ftc=best, decimation=0)], [0], max_torque_noise_rms
                     )
                     verified += runs_f
                     fixed_ok = fs is not None
                     if not fixed_ok:  # _verify reports no peak for a run that breaks a constraint
-                        fixed_peak = post_fault_peak(noisy.replace(ftc=best), onset)
+                        fixed_peak = post_fault_peak(noisy.replace(ftc=best))
                         verified += 1
                 b_s = None
                 if js is None:

@@ -33,7 +33,10 @@ struct Summary {
   StopReason first_violation = StopReason::none;  // which Definition 1 limit broke first
   double first_violation_time = std::numeric_limits<double>::quiet_NaN();
   double max_tau_commanded = 0.0, max_tau_applied = 0.0;
-  double max_error_deg = 0.0;          // max |q − q_d| [°]
+  double max_error_deg = 0.0;  // max |q − q_d| [°] over the run
+  // max |q − q_d| [°] before the earliest fault onset (the whole run without a fault) and from it
+  // on (0 without a fault): the post-fault peak apart from the start-up transient.
+  double max_error_deg_before_onset = 0.0, max_error_deg_after_onset = 0.0;
   double max_nominal_error_deg = 0.0;  // max |q − q_n| [°]
   bool bounded = true;                 // the state stayed finite and within divergence_bound, and so did the
                                        // controller's torque and internal state (only that: not "performed well")
@@ -86,14 +89,16 @@ class Definition1Monitor {
     if (u.status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s_.non_finite_ticks;
     if (u.status & step_implausible_measurement) ++s_.implausible_ticks;
     const double err = double((q - q_d).cwiseAbs().maxCoeff()) * rad2deg;
-    s_.max_error_deg = std::max(s_.max_error_deg, err);
+    const bool after_onset = t >= s_.fault_onset;  // false for a NaN onset (no fault)
+    double& e_max = after_onset ? s_.max_error_deg_after_onset : s_.max_error_deg_before_onset;
+    e_max = std::max(e_max, err);
     s_.max_nominal_error_deg =
         std::max(s_.max_nominal_error_deg, double((q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
     s_.max_tau_commanded = std::max(s_.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
     s_.max_tau_applied = std::max(s_.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
     fault_estimate_ = u.fault_estimate;
     // Before the onset, or the whole run without a fault (NaN onset).
-    double& f_max = t >= s_.fault_onset ? s_.max_fault_estimate_after_onset : s_.max_fault_estimate_before_onset;
+    double& f_max = after_onset ? s_.max_fault_estimate_after_onset : s_.max_fault_estimate_before_onset;
     f_max = nan_max(f_max, double(u.fault_estimate.cwiseAbs().maxCoeff()));
     const bool torque_over = (u.tau_commanded.cwiseAbs().array() > torque_limit_.array()).any();
     torque_broken_ = torque_broken_ || torque_over;
@@ -128,6 +133,7 @@ class Definition1Monitor {
   /// The Summary so far, with the verdicts and the detector's first alarm against the fault onset.
   Summary summary(const FaultDetector<T, N>& detector) const {
     Summary s = s_;
+    s.max_error_deg = std::max(s.max_error_deg_before_onset, s.max_error_deg_after_onset);
     s.fault_estimate.size = int(fault_estimate_.size());
     for (int i = 0; i < s.fault_estimate.size; ++i) s.fault_estimate.value[i] = double(fault_estimate_(i));
     s.error_ok = s.bounded && !(s.max_error_deg > error_limit_deg_);

@@ -355,6 +355,8 @@ void summary_fields(V&& v) {
   v("max_tau_commanded", &Summary::max_tau_commanded);
   v("max_tau_applied", &Summary::max_tau_applied);
   v("max_error_deg", &Summary::max_error_deg);
+  v("max_error_deg_before_onset", &Summary::max_error_deg_before_onset);
+  v("max_error_deg_after_onset", &Summary::max_error_deg_after_onset);
   v("max_nominal_error_deg", &Summary::max_nominal_error_deg);
   v("bounded", &Summary::bounded);
   v("diverged_time", &Summary::diverged_time);

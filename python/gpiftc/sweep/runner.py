@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 _SUMMARY_FIELDS = [
     ("max_error_deg", "f8"),
+    ("max_error_deg_before_onset", "f8"),
+    ("max_error_deg_after_onset", "f8"),
     ("error_limit_deg", "f8"),
     ("error_margin_deg", "f8"),
     ("max_tau_commanded", "f8"),
