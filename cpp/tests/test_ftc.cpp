@@ -722,7 +722,72 @@ void test_user_inner() {
   CHECK(s_t.first_alarm_time >= 10.0 && s_t.first_alarm_time < 10.5);
 }
 
+/// An inner controller without output(q, q̇, ref, H): it evaluates H(q) itself, as every inner
+/// controller did before the FTC law's H(q) was shared.
+template <class Inner>
+struct OwnInertia {
+  using T = typename Inner::T;
+  static constexpr int N = Inner::N;
+  using V = Vec<T, N>;
+  Inner inner;
+  V output(const V& q, const V& dq, const gpiftc::Reference<T, N>& r) { return inner.output(q, dq, r); }
+  void update(const V& tau) { inner.update(tau); }
+  void reset() { inner.reset(); }
+  bool is_valid() const { return inner.is_valid(); }
+  bool state_finite() const { return gpiftc::state_finite(inner); }
+  V reference_stiffness(const gpiftc::Mat<T, N>& H, const V& x) const { return inner.reference_stiffness(H, x); }
+};
+
+/// The FTC law's H(q) handed to the inner controller gives the same run bit for bit as the inner
+/// controller's own H(q), around PD+, GPI and computed torque on the arm (H depends on q), with
+/// the nominal model on either integrator; an inner controller on another model keeps its own.
+template <class Inner>
+void check_shared_inertia(const Inner& inner, const PlanarArm<double>& ftc_model, const char* name) {
+  using Model = PlanarArm<double>;
+  const double dt = 1e-4;
+  const auto ref = scenarios::arm_reference(20000, dt);
+  auto sc = scenarios::paper_scenario<double, 2>(ref, 1.0, 1, 1e9);
+  sc.actuator_fault.onset = 1.0;            // 1 N m on joint 2 at 1 s
+  const gpiftc::Saturation<double, 2> sat;  // the Pelican's limits
+  for (const Integrator nominal : {Integrator::rk4, Integrator::semi_implicit_euler}) {
+    gpiftc::FtcController<Model, Inner> shared(ftc_model, inner, gpiftc::FtcGains<double, 2>(), sat, dt, nominal);
+    gpiftc::FtcController<Model, OwnInertia<Inner>> own(ftc_model, OwnInertia<Inner>{inner},
+                                                        gpiftc::FtcGains<double, 2>(), sat, dt, nominal);
+    gpiftc::Trace a, b;
+    const auto sa = gpiftc::simulate(shared, ftc_model, sc, ref.table(), &a);
+    const auto sb = gpiftc::simulate(own, ftc_model, sc, ref.table(), &b);
+    const auto same = [](const std::vector<double>& x, const std::vector<double>& y) {
+      return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+    };
+    std::printf("  %s, nominal %s: max error %.6f deg shared, %.6f own H(q)\n", name,
+                nominal == Integrator::rk4 ? "rk4" : "semi-implicit Euler", sa.max_error_deg, sb.max_error_deg);
+    CHECK(same(a.q, b.q));
+    CHECK(same(a.tau_applied, b.tau_applied));
+    CHECK(same(a.zhat1, b.zhat1));
+    CHECK(same(a.fault_estimate, b.fault_estimate));
+    CHECK(sa.max_error_deg == sb.max_error_deg);
+    CHECK(sa.bounded);
+    CHECK(sa.max_error_deg < 5.0);  // a loop that tracks (GPI at §4.3's gains: 2.3°), not a diverged one
+  }
+}
+
+void test_shared_inertia() {
+  using Model = PlanarArm<double>;
+  const Model arm;
+  gpiftc::GpiControllerGains<double, 2> gg;  // §4.3's gains
+  check_shared_inertia(gpiftc::PdPlus<Model>(arm, gpiftc::PdPlusGains<double, 2>()), arm, "arm, PD+");
+  check_shared_inertia(gpiftc::GpiController<Model>(arm, gg, 1e-4), arm, "arm, GPI");
+  check_shared_inertia(gpiftc::ComputedTorque<Model>(arm, gpiftc::ComputedTorqueGains<double, 2>()), arm,
+                       "arm, computed torque");
+  // an inner controller on another model than the FTC law's: not shared (still the same run)
+  const Model heavier = arm.with_parameter(0, arm.parameter(0) * 1.5);
+  check_shared_inertia(gpiftc::PdPlus<Model>(heavier, gpiftc::PdPlusGains<double, 2>()), arm,
+                       "arm, PD+ on another model");
+}
+
 }  // namespace
+
+TEST_CASE("test_shared_inertia()") { test_shared_inertia(); }
 
 TEST_CASE("test_fault_estimate()") { test_fault_estimate(); }
 

@@ -50,8 +50,13 @@ class ComputedTorque {
 
   /// Torque at this tick.
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref) {
+    return output(q, dq, ref, model_.inertia(q));
+  }
+  /// The same with H(q) of this model at this q already computed (the FTC law's, ftc.hpp): the
+  /// same torque, one inertia evaluation fewer.
+  VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const Mat<T, N>& inertia) {
     const VecN v = ref.ddq + gains_.kv.cwiseProduct(ref.dq - dq) + gains_.kp.cwiseProduct(ref.q - q);
-    VecN tau = model_.inertia(q) * v + bias(model_, q, dq);
+    VecN tau = inertia * v + bias(model_, q, dq);
     if (gains_.compensate_friction) tau += model_.friction(dq);
     return tau;
   }

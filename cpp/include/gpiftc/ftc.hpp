@@ -45,6 +45,32 @@ struct has_reference_stiffness<Inner, std::void_t<decltype(std::declval<const In
                                           std::declval<const Mat<typename Inner::T, Inner::N>&>(),
                                           std::declval<const Vec<typename Inner::T, Inner::N>&>()))>> : std::true_type {
 };
+/// Whether an inner controller takes this tick's H(q) (output(q, q̇, ref, H)) and tells its model.
+template <class Inner, class = void>
+struct takes_inertia : std::false_type {};
+template <class Inner>
+struct takes_inertia<Inner, std::void_t<decltype(std::declval<Inner&>().output(
+                                            std::declval<const Vec<typename Inner::T, Inner::N>&>(),
+                                            std::declval<const Vec<typename Inner::T, Inner::N>&>(),
+                                            std::declval<const Reference<typename Inner::T, Inner::N>&>(),
+                                            std::declval<const Mat<typename Inner::T, Inner::N>&>())),
+                                        decltype(std::declval<const Inner&>().model())>> : std::true_type {};
+template <class Model, class = void>
+struct has_robot : std::false_type {};
+template <class Model>
+struct has_robot<Model, std::void_t<decltype(&std::declval<const Model&>().robot())>> : std::true_type {};
+
+/// Whether two models compute the same H(q) bit for bit: the same joints and parameters (and,
+/// for a URDF model, the same loaded robot).
+template <class Model>
+bool same_model(const Model& a, const Model& b) {
+  if (a.size() != b.size() || a.parameter_count() != b.parameter_count()) return false;
+  if constexpr (has_robot<Model>::value)
+    if (&a.robot() != &b.robot()) return false;
+  for (int i = 0; i < a.parameter_count(); ++i)
+    if (!(a.parameter(i) == b.parameter(i))) return false;
+  return true;
+}
 }  // namespace detail
 
 /// Everything of an FTC controller that is discretized once for its dt (with expm): the outer
@@ -277,9 +303,9 @@ class FtcController {
     if (ftc_enabled_ && injection_ == Injection::reference) {
       Ref shifted = ref;
       shifted.q += out_.tau_ftc;  // eq. (12): the correction is added to the nominal reference
-      tau = inner_.output(q, dq, shifted);
+      tau = inner_output(q, dq, shifted);
     } else {
-      tau = inner_.output(q, dq, ref);
+      tau = inner_output(q, dq, ref);
       if (ftc_enabled_) tau += out_.tau_ftc;
     }
     if (!all_finite(tau)) {
@@ -328,6 +354,7 @@ class FtcController {
             "controller's reference_stiffness()), or injection = torque, or observer_input = applied");
     detail::require_size(status_, "saturation.tau_max", saturation_.limit(), n_);
     detail::raise_if_failed(status_);
+    if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
     reset(zeros<VecN>(n_), zeros<VecN>(n_));
@@ -354,6 +381,15 @@ class FtcController {
       return VecN::Constant(n_, std::numeric_limits<T>::quiet_NaN());
   }
 
+  /// The inner controller's torque. With the FTC law on, law_.output() has just formed H(q) at
+  /// this q; an inner controller on the same model that takes it (detail::takes_inertia) reuses it
+  /// instead of evaluating H(q) again: the same torque, bit for bit.
+  VecN inner_output(const VecN& q, const VecN& dq, const Ref& ref) {
+    if constexpr (detail::takes_inertia<Inner>::value)
+      if (ftc_enabled_ && share_inertia_) return inner_.output(q, dq, ref, law_.inertia());
+    return inner_.output(q, dq, ref);
+  }
+
   /// Safe output: the last applied torque, no correction, no alarm; observers untouched.
   void hold(unsigned status) {
     out_.tau_applied = last_applied_;
@@ -378,6 +414,7 @@ class FtcController {
   Plausibility<T, N> plausibility_;
   ConfigStatus status_, reset_status_;
   bool blocks_valid_ = true, valid_ = true;
+  bool share_inertia_ = false;  // the inner controller takes the FTC law's H(q) (inner_output)
   bool engaged_ = true;
   T blend_ = T(1), blend_step_ = T(1);
   Output out_;

@@ -74,10 +74,12 @@ class GpiLaw {
   bool state_finite() const { return observer_.state_finite(); }
 
   /// v = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ and τ = H(q) v, from the prior estimates and the current error.
-  VecN output(const VecN& q, const VecN& e) {
+  VecN output(const VecN& q, const VecN& e) { return output(q, e, model_.inertia(q)); }
+  /// The same with H(q) of this model at this q already computed.
+  VecN output(const VecN& q, const VecN& e, const Mat<T, N>& inertia) {
     v_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
          gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
-    inertia_ = model_.inertia(q);
+    inertia_ = inertia;
     inertia_q_ = q;
     return inertia_ * v_;
   }
@@ -167,6 +169,12 @@ class GpiController {
     q_ = q;
     e_ = q - ref.q;
     return law_.output(q_, e_);
+  }
+  /// The same with H(q) of this model at this q already computed (the FTC law's, ftc.hpp).
+  VecN output(const VecN& q, const VecN& /*dq*/, const Reference<T, N>& ref, const Mat<T, N>& inertia) {
+    q_ = q;
+    e_ = q - ref.q;
+    return law_.output(q_, e_, inertia);
   }
   /// ∂τ/∂q_d · x = H(q) ωₙ² x at once (the observer's ẑ₁ takes over a lasting shift), given the
   /// inertia H(q) at this tick.

@@ -41,7 +41,12 @@ class PdPlus {
 
   /// Torque at this tick.
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref) {
-    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + model_.inertia(q) * ref.ddq +
+    return output(q, dq, ref, model_.inertia(q));
+  }
+  /// The same with H(q) of this model at this q already computed (the FTC law's, ftc.hpp): the
+  /// same torque, one inertia evaluation fewer.
+  VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const Mat<T, N>& inertia) {
+    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + inertia * ref.ddq +
            model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
   }
   /// ∂τ/∂q_d · x: the torque a shift x of the reference position adds, K_p x (the fault estimate
