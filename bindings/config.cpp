@@ -103,6 +103,10 @@ void bind_config(py::module_& m) {
                           {"callback", NominalKind::callback}});
   bind_enum<Integrator>(m, "Integrator",
                         {{"rk4", Integrator::rk4}, {"semi_implicit_euler", Integrator::semi_implicit_euler}});
+  bind_enum<NominalIntegrator>(m, "NominalIntegrator",
+                               {{"same_as_plant", NominalIntegrator::same_as_plant},
+                                {"rk4", NominalIntegrator::rk4},
+                                {"semi_implicit_euler", NominalIntegrator::semi_implicit_euler}});
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
   bind_enum<Injection>(m, "Injection", {{"reference", Injection::reference}, {"torque", Injection::torque}});
   bind_enum<Detection>(m, "Detection", {{"zhat1", Detection::zhat1}, {"fault_estimate", Detection::fault_estimate}});

@@ -236,16 +236,19 @@ LoopResult run_loop(gpiftc::FtcController<Model, Inner>& ctl, const Model& plant
 template <class Model, class Inner>
 void check_no_alloc(const Model& model, const Inner& inner,
                     const gpiftc::FtcGains<typename Model::Scalar, Model::dof>& gains,
-                    const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, const char* name) {
+                    const gpiftc::Saturation<typename Model::Scalar, Model::dof>& sat, const char* name,
+                    Integrator nominal = Integrator::rk4) {
   constexpr int N = Model::dof;
   const int n = model.size();
   const auto ref = n == 1   ? scenarios::paper_reference(10000, 1e-4)
                    : n == 2 ? scenarios::arm_reference(10000, 1e-4)
                             : scenarios::chain_reference(n, 10000, 1e-4);
-  gpiftc::FtcController<Model, Inner> ctl(model, inner, gains, sat, 1e-4);
+  gpiftc::FtcController<Model, Inner> ctl(model, inner, gains, sat, 1e-4, nominal);
   std::vector<double> qn, taun;
   gpiftc::Scenario<typename Model::Scalar, N> sc;
   sc.steps = 10000;
+  sc.nominal_integrator =
+      nominal == Integrator::rk4 ? gpiftc::NominalIntegrator::rk4 : gpiftc::NominalIntegrator::semi_implicit_euler;
   sc.q0 = scenarios::reference_row<typename Model::Scalar, N>(ref, 0).q;
   sc.dq0 = scenarios::reference_row<typename Model::Scalar, N>(ref, 0).dq;
   gpiftc::run_nominal(model, inner, sat, sc, ref.table(), qn, taun);
@@ -398,6 +401,8 @@ TEST_CASE("check_no_alloc: a runtime-sized model (DynamicChain, 7 links: PD+, GP
   const gpiftc::Saturation<double, Eigen::Dynamic> sat(n);
   check_no_alloc(chain, gpiftc::PdPlus<M>(chain, pd), ftc, sat, "dynamic chain (7), PD+ inner");
   check_no_alloc(chain, gpiftc::GpiController<M>(chain, gg, 1e-4), ftc, sat, "dynamic chain (7), GPI inner");
+  check_no_alloc(chain, gpiftc::PdPlus<M>(chain, pd), ftc, sat, "dynamic chain (7), PD+, nominal SIE",
+                 Integrator::semi_implicit_euler);
 }
 
 TEST_CASE("check_no_alloc: pendulum float (PD+)") {

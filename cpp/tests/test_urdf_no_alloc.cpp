@@ -1,7 +1,7 @@
 // A URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, ABA behind the kernel's model interface) in the
-// real-time loop allocates nothing: FtcController::step() around PD+, GPI and computed torque, and
-// the plant's RK4 step, on a 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio
-// is found (GPIFTC_WITH_PINOCCHIO).
+// real-time loop allocates nothing: FtcController::step() around PD+, GPI and computed torque (its
+// nominal model on RK4 and on semi-implicit Euler), and the plant's RK4 step, on a 7-joint robot with a continuous
+// joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
 //
 // The trap is malloc itself, interposed in this executable: every heap allocation of the process
 // (operator new, Eigen's aligned_malloc, and Pinocchio's precompiled library code alike) goes
@@ -89,12 +89,13 @@ UrdfModel robot() {
 }
 
 template <class Inner>
-long long allocations_in_loop(const UrdfModel& model, const Inner& inner, const char* name) {
+long long allocations_in_loop(const UrdfModel& model, const Inner& inner, const char* name,
+                              Integrator nominal = Integrator::rk4) {
   const int n = model.size();
   FtcGains<double, D> g;
   g.zeta = V::Constant(n, 10.0), g.omega_n = V::Constant(n, 60.0), g.threshold = V::Constant(n, 1.0);
   g.observer = ObserverGains<D>::paper(n);
-  FtcController<UrdfModel, Inner> ctl(model, inner, g, Saturation<double, D>(V::Constant(n, 50.0)), 1e-4);
+  FtcController<UrdfModel, Inner> ctl(model, inner, g, Saturation<double, D>(V::Constant(n, 50.0)), 1e-4, nominal);
   const UrdfModel plant = model;
   MechanicalState<double, D> x;
   x.q = V::Constant(n, 0.2), x.dq = V::Zero(n);
@@ -140,6 +141,21 @@ TEST_CASE("a URDF robot's loop allocates nothing (PD+, GPI, computed torque)") {
   ComputedTorqueGains<double, D> ct;
   ct.kp = V::Constant(n, 400.0), ct.kv = V::Constant(n, 40.0);
   CHECK(allocations_in_loop(model, ComputedTorque<UrdfModel>(model, ct), "urdf (7), computed torque") == 0);
+}
+
+TEST_CASE("a URDF robot's loop with its nominal model on semi-implicit Euler allocates nothing") {
+  const UrdfModel model = robot();
+  const int n = model.size();
+  const Integrator sie = Integrator::semi_implicit_euler;
+  PdPlusGains<double, D> pd;
+  pd.kp = V::Constant(n, 100.0), pd.kv = V::Constant(n, 50.0);
+  CHECK(allocations_in_loop(model, PdPlus<UrdfModel>(model, pd), "urdf (7), PD+, nominal SIE", sie) == 0);
+  GpiControllerGains<double, D> gg;
+  gg.zeta = V::Constant(n, 2.0), gg.omega_n = V::Constant(n, 20.0), gg.observer = ObserverGains<D>::paper(n);
+  CHECK(allocations_in_loop(model, GpiController<UrdfModel>(model, gg, 1e-4), "urdf (7), GPI, nominal SIE", sie) == 0);
+  ComputedTorqueGains<double, D> ct;
+  ct.kp = V::Constant(n, 400.0), ct.kv = V::Constant(n, 40.0);
+  CHECK(allocations_in_loop(model, ComputedTorque<UrdfModel>(model, ct), "urdf (7), CT, nominal SIE", sie) == 0);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'CallbackConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'python_controller', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'CallbackConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalIntegrator', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'python_controller', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -137,6 +137,54 @@ class Integrator:
         ...
     @typing.overload
     def __ne__(self, other: Integrator) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class NominalIntegrator:
+    """
+    Members:
+    
+      same_as_plant
+    
+      rk4
+    
+      semi_implicit_euler
+    """
+    __members__: typing.ClassVar[dict[str, NominalIntegrator]]
+    rk4: typing.ClassVar[NominalIntegrator]
+    same_as_plant: typing.ClassVar[NominalIntegrator]
+    semi_implicit_euler: typing.ClassVar[NominalIntegrator]
+    @typing.overload
+    def __eq__(self, other: NominalIntegrator) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: NominalIntegrator) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
@@ -568,10 +616,11 @@ class NominalConfig:
     """
     Everything the nominal closed loop depends on.
     """
-    fields: typing.ClassVar[tuple] = ('model', 'controller', 'tau_max', 'integrator', 'dt', 'steps', 'q0', 'dq0')
+    fields: typing.ClassVar[tuple] = ('model', 'controller', 'tau_max', 'integrator', 'nominal_integrator', 'dt', 'steps', 'q0', 'dq0')
     controller: NominalControllerConfig
     integrator: Integrator
     model: PlantConfig
+    nominal_integrator: NominalIntegrator
     def __copy__(self) -> NominalConfig:
         ...
     def __deepcopy__(self, memo: dict) -> NominalConfig:

@@ -435,9 +435,10 @@ def _build_loop(
     ftc: Optional[Ftc],
     dt: Optional[float],
     integrator: Integrator = "rk4",
+    nominal_integrator: Optional[Integrator] = None,
 ) -> np.ndarray:
     with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows gives inf: unstable
-        return _loop_matrix(plant, model, nominal, ftc, dt, integrator)
+        return _loop_matrix(plant, model, nominal, ftc, dt, integrator, nominal_integrator)
 
 
 def _loop_matrix(
@@ -447,11 +448,13 @@ def _loop_matrix(
     ftc: Optional[Ftc],
     dt: Optional[float],
     integrator: Integrator,
+    nominal_integrator: Optional[Integrator] = None,
 ) -> np.ndarray:
     """D with X_{k+1} = X_k + dt D X_k (dt given) or Ẋ = D X (dt None) for the stacked state
     (q, q̇ | inner GPI observer | q_n, q̇_n | nominal GPI observer | FTC observer | prefilter),
-    each block present only where the configuration has it (docs/discrete-equations.md)."""
-    return _loop_parts(plant, model, nominal, ftc, dt, integrator).D
+    each block present only where the configuration has it (docs/discrete-equations.md). The
+    plant steps with `integrator`, the nominal model with `nominal_integrator` (None: the same)."""
+    return _loop_parts(plant, model, nominal, ftc, dt, integrator, nominal_integrator).D
 
 
 @dataclass(frozen=True)
@@ -472,6 +475,7 @@ def _loop_parts(
     ftc: Optional[Ftc],
     dt: Optional[float],
     integrator: Integrator,
+    nominal_integrator: Optional[Integrator] = None,
 ) -> _LoopParts:
     """The loop of :func:`_loop_matrix`, with the fault input G and the torque rows T."""
     n = plant.dof
@@ -525,7 +529,7 @@ def _loop_parts(
     G = np.zeros((loop.size, n))
 
     def advance(x_name: str, lin: RestLinearization, tau: np.ndarray) -> None:
-        A, B = _mechanical(lin, dt, integrator)
+        A, B = _mechanical(lin, dt, nominal_integrator if x_name == "x_n" and nominal_integrator else integrator)
         M[rows(x_name)] = A @ loop.pick(x_name) + B @ tau
         if x_name == "x":  # the plant receives τ + f_a (the nominal model no fault)
             G[rows(x_name)] = B
@@ -824,6 +828,7 @@ def _stability(
     trajectory: Any,
     duration: float,
     parameter_fault: Optional[ParameterFault],
+    nominal_integrator: Optional[Integrator] = None,
 ) -> LoopStability:
     configs = _rest_configurations(trajectory, duration, plant.dof)
     pairs = [
@@ -836,7 +841,7 @@ def _stability(
         """Growth rate of the modes that are not neutral, and the neutral ones, worst configuration."""
         g, neutral = -math.inf, 0
         for p, m in pairs:
-            D = _build_loop(p, m, nominal, ftc, step, integrator)
+            D = _build_loop(p, m, nominal, ftc, step, integrator, nominal_integrator)
             if not np.all(np.isfinite(D)):
                 return math.inf, 0
             mu, k = _split_neutral(D)
@@ -864,11 +869,20 @@ def sampled_stability(scenario: Scenario) -> LoopStability:
     """The linear analysis of a Scenario's loop at its dt: the sampled loop (as the kernel runs
     it) and the continuous-time loop, linearized at rest at REST_POINTS configurations of the
     reference, for the plant and (with a parameter fault before the end) the faulty plant; the
-    worst of them. Cached per configuration (plant, model, controllers, dt, integrator, trajectory,
+    worst of them. Cached per configuration (plant, model, controllers, dt, integrators, trajectory,
     duration, parameter fault). ValueError if the model is not finite."""
     s = scenario
     return _stability(
-        s.plant, s.design_model, s.nominal, s.ftc, s.dt, s.integrator, s.trajectory, s.duration, s.parameter_fault
+        s.plant,
+        s.design_model,
+        s.nominal,
+        s.ftc,
+        s.dt,
+        s.integrator,
+        s.trajectory,
+        s.duration,
+        s.parameter_fault,
+        s.nominal_model_integrator,
     )
 
 
@@ -1173,7 +1187,7 @@ def _linearization_at(s: Scenario, t: float) -> Linearization:
     q = np.asarray(s.trajectory.sample(np.array([t]), n)[0][0], dtype=float)
     plant, model = _finite_linearization(_plant_at(s, t), q), _finite_linearization(s.design_model, q)
     with np.errstate(over="ignore", invalid="ignore"):  # a step that overflows: refused below
-        parts = _loop_parts(plant, model, s.nominal, s.ftc, s.dt, s.integrator)
+        parts = _loop_parts(plant, model, s.nominal, s.ftc, s.dt, s.integrator, s.nominal_model_integrator)
     if not all(np.all(np.isfinite(a)) for a in (parts.D, parts.G, parts.T)):
         raise ValueError(f"dt: the linearized loop overflows at dt = {s.dt!r} s (no finite tick map)")
     eye = np.eye(n)

@@ -32,6 +32,7 @@ Number = Union[float, int]
 VectorLike = Union[Number, Sequence[Number]]
 #: The string choices of the configuration fields (each checked on construction).
 Integrator = Literal["rk4", "semi_implicit_euler"]
+NominalIntegrator = Literal["same_as_plant", "rk4", "semi_implicit_euler"]
 Discretization = Literal["zoh", "euler"]
 NominalObserverInput = Literal["commanded", "applied"]
 Injection = Literal["reference", "torque"]
@@ -1116,7 +1117,8 @@ class Scenario:
     plant's defaults (``Pendulum.defaults()``: the paper's 4.48 N m and 2°; ``PlanarArm.defaults()``:
     the Pelican's 150 / 15 N m motors). :meth:`replace` fills them in again from the new plant.
 
-    Defaults where the paper is silent (see docs/reproduction.md): 20 s at dt = 1e-4 s with RK4,
+    Defaults where the paper is silent (see docs/reproduction.md): 20 s at dt = 1e-4 s with RK4 (the
+    nominal model on the plant's integrator unless ``nominal_integrator`` says otherwise),
     disturbance 0.02 sin(2π·1 t) N m, the true plant starting on the reference. A fault must start
     before the end of the run, and a run takes at most MAX_STEPS steps.
     """
@@ -1135,6 +1137,8 @@ class Scenario:
     dt: float = 1e-4
     duration: float = 20.0
     integrator: Integrator = "rk4"
+    # the integrator of the nominal model that gives q_n (the FTC's, eq. 11); same_as_plant: integrator
+    nominal_integrator: NominalIntegrator = _default(_core.NominalConfig, "nominal_integrator")
     q0: Optional[VectorLike] = None  # None: q_d(0)
     dq0: Optional[VectorLike] = None  # None: q̇_d(0)
     noise_std: VectorLike = 0.0
@@ -1161,7 +1165,7 @@ class Scenario:
             _instance(name, getattr(self, name), (cls,), optional=True)
         self._fill_plant_defaults()
         n = self.plant.dof
-        # dt, tau_max, integrator, q0, dq0; noise_std, seed; divergence_bound; decimation
+        # dt, tau_max, integrator, nominal_integrator, q0, dq0; noise_std, seed; divergence_bound; decimation
         for config_class in (_core.NominalConfig, _core.FaultyPlantConfig, _core.MonitorConfig, _core.RecordConfig):
             _checked(self, config_class, "")
         object.__setattr__(self, "duration", _positive("duration", self.duration))
@@ -1283,6 +1287,12 @@ class Scenario:
         return self.design_model
 
     @property
+    def nominal_model_integrator(self) -> Integrator:
+        """The integrator the nominal model (q_n) runs with: ``nominal_integrator``, or the plant's
+        ``integrator`` when that is ``same_as_plant``."""
+        return self.integrator if self.nominal_integrator == "same_as_plant" else self.nominal_integrator
+
+    @property
     def steps(self) -> int:
         return int(round(self.duration / self.dt))
 
@@ -1385,6 +1395,7 @@ class Scenario:
         n.controller = _nominal_controller_config(self.nominal)
         n.tau_max = list(self.tau_max)
         n.integrator = _enum(_core.Integrator, self.integrator)
+        n.nominal_integrator = _enum(_core.NominalIntegrator, self.nominal_integrator)
         n.dt, n.steps = self.dt, self.steps
         q0, dq0 = self.initial_state()
         n.q0, n.dq0 = list(q0), list(dq0)

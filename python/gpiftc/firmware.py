@@ -115,7 +115,7 @@ def config_values(scenario: Scenario) -> dict:
         "detection": ftc.detection,
         "tau_max": _per_joint(scenario.tau_max, n),
         "dt": scenario.dt,
-        "integrator": scenario.integrator,
+        "integrator": scenario.nominal_model_integrator,  # the C API's integrator is its nominal model's
         "injection": ftc.injection,
         "observer_input": ftc.observer_input,
         "ftc_enabled": scenario.ftc is not None,

@@ -173,9 +173,9 @@ FtcController<Model, Inner> make_controller(const RunConfig& c, const RunBlocks<
   using Discrete = FtcDiscretization<double, Model::dof>;
   if (const Discrete* d = discretization ? std::any_cast<Discrete>(discretization) : nullptr)
     return FtcController<Model, Inner>(b.nominal_model, inner, b.ftc_gains, *d, b.saturation, c.nominal.dt,
-                                       b.scenario.integrator, c.ftc.enabled, b.plausibility);
+                                       b.scenario.nominal_model_integrator(), c.ftc.enabled, b.plausibility);
   return FtcController<Model, Inner>(b.nominal_model, inner, b.ftc_gains, b.saturation, c.nominal.dt,
-                                     b.scenario.integrator, c.ftc.enabled, b.plausibility);
+                                     b.scenario.nominal_model_integrator(), c.ftc.enabled, b.plausibility);
 }
 
 /// The FTC loop's discretization (the outer observer's and the prefilter's matrices, with expm) of

@@ -8,6 +8,25 @@
 
 namespace gpiftc {
 
+/// The integrator of the nominal model that gives q_n (NominalModel, run inside FtcController):
+/// the plant's (same_as_plant, the default: Scenario::integrator) or its own. The paper states no
+/// discretization of the nominal closed loop; semi_implicit_euler makes one forward-dynamics call
+/// per tick instead of RK4's four (docs/reproduction.md, "The nominal model's integrator").
+enum class NominalIntegrator { same_as_plant, rk4, semi_implicit_euler };
+
+/// The integrator a NominalIntegrator stands for, given the plant's.
+inline Integrator nominal_model_integrator(NominalIntegrator nominal, Integrator plant) {
+  switch (nominal) {
+    case NominalIntegrator::rk4:
+      return Integrator::rk4;
+    case NominalIntegrator::semi_implicit_euler:
+      return Integrator::semi_implicit_euler;
+    case NominalIntegrator::same_as_plant:
+      break;
+  }
+  return plant;
+}
+
 template <class T, int N>
 struct NominalOutput {
   Vec<T, N> q = filled<Vec<T, N>>(T(0));    // q_n,k

@@ -162,17 +162,19 @@ struct NominalControllerConfig {
 struct NominalConfig {
   PlantConfig model;  // the designer's model α₀
   NominalControllerConfig controller;
-  Values tau_max = Values{infinity<double>()};  // actuator saturation [N m] (inf: none)
-  Integrator integrator = defaults::scenario().integrator;
-  double dt = defaults::scenario().dt;           // [s]
-  long long steps = defaults::scenario().steps;  // ticks
-  Values q0 = Values{0.0}, dq0 = Values{0.0};    // initial state of the plant and the nominal model
+  Values tau_max = Values{infinity<double>()};              // actuator saturation [N m] (inf: none)
+  Integrator integrator = defaults::scenario().integrator;  // the true plant's
+  NominalIntegrator nominal_integrator = defaults::scenario().nominal_integrator;  // the nominal model's
+  double dt = defaults::scenario().dt;                                             // [s]
+  long long steps = defaults::scenario().steps;                                    // ticks
+  Values q0 = Values{0.0}, dq0 = Values{0.0};  // initial state of the plant and the nominal model
   template <class V>
   static void fields(V&& v) {
     v("model", &NominalConfig::model);
     v("controller", &NominalConfig::controller);
     v("tau_max", &NominalConfig::tau_max);
     v("integrator", &NominalConfig::integrator);
+    v("nominal_integrator", &NominalConfig::nominal_integrator);
     v("dt", &NominalConfig::dt);
     v("steps", &NominalConfig::steps);
     v("q0", &NominalConfig::q0);
@@ -747,6 +749,7 @@ Scenario<double, Model::dof> to_scenario(const RunConfig& c, const Model& model)
   sc.dt = c.nominal.dt;
   sc.steps = c.nominal.steps;
   sc.integrator = c.nominal.integrator;
+  sc.nominal_integrator = c.nominal.nominal_integrator;
   sc.q0 = per_joint<N>(c.nominal.q0, "q0", n);
   sc.dq0 = per_joint<N>(c.nominal.dq0, "dq0", n);
   sc.actuator_fault.shape = p.actuator_fault.shape;

@@ -30,8 +30,9 @@ struct NominalTable {
 template <class T, int N>
 struct Scenario {
   double dt = 1e-4;
-  long long steps = 200000;  // 20 s at 10 kHz
-  Integrator integrator = Integrator::rk4;
+  long long steps = 200000;                 // 20 s at 10 kHz
+  Integrator integrator = Integrator::rk4;  // the true plant's (and, by default, the nominal model's)
+  NominalIntegrator nominal_integrator = NominalIntegrator::same_as_plant;  // the nominal model's (q_n)
   Vec<T, N> q0 = filled<Vec<T, N>>(T(0)), dq0 = filled<Vec<T, N>>(T(0));
   ActuatorFault<T, N> actuator_fault;
   SensorFault<T, N> sensor_fault;
@@ -45,6 +46,10 @@ struct Scenario {
   double divergence_bound = 1e4;   // |q|, |q̇| beyond this (or NaN) is divergence
   bool stop_on_violation = false;  // stop at the first broken limit (tolerance searches)
   long long decimation = 1;        // record every k-th tick (0: no trace)
+  /// The integrator of the nominal model (FtcController's, run_nominal's).
+  Integrator nominal_model_integrator() const {
+    return gpiftc::nominal_model_integrator(nominal_integrator, integrator);
+  }
 };
 
 /// Recorded signals, row-major (rows × n), every `decimation`-th tick.
@@ -102,7 +107,7 @@ void run_nominal(const Model& model, const Inner& inner, const Saturation<typena
   using T = typename Model::Scalar;
   constexpr int N = Model::dof;
   const int n = model.size();
-  NominalModel<Model, Inner> nominal(model, inner, sat, T(sc.dt), sc.integrator);
+  NominalModel<Model, Inner> nominal(model, inner, sat, T(sc.dt), sc.nominal_model_integrator());
   nominal.reset(sc.q0, sc.dq0);
   q_n.assign(size_t(sc.steps * n), 0.0);
   tau_n.assign(size_t(sc.steps * n), 0.0);
@@ -118,7 +123,9 @@ void run_nominal(const Model& model, const Inner& inner, const Saturation<typena
 }
 
 /// One closed-loop run. `plant` is the true plant before any parameter fault (usually the nominal
-/// model itself). The controller is reset to the scenario's initial state first.
+/// model itself), integrated with sc.integrator; the controller's nominal model keeps the
+/// integrator it was built with (sc.nominal_model_integrator() by make_controller). The controller
+/// is reset to the scenario's initial state first.
 template <class Model, class Inner, int MaxOrder>
 Summary simulate(FtcController<Model, Inner, MaxOrder>& controller, const Model& plant,
                  const Scenario<typename Model::Scalar, Model::dof>& sc, const ReferenceTable& ref,
