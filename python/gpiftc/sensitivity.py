@@ -34,7 +34,8 @@ def variations(base: Scenario) -> Dict[str, Scenario]:
         "trajectory rest-to-rest 0→90°": base.replace(trajectory=RestToRest(0.0, math.pi / 2, 5.0, 2.0)),
         "nominal model with friction": base.replace(model=p),
         "dt = 2e-4 s": base.replace(dt=2e-4),
-        "semi-implicit Euler plant": base.replace(integrator="semi_implicit_euler"),
+        "semi-implicit Euler plant and nominal model": base.replace(integrator="semi_implicit_euler"),
+        "semi-implicit Euler nominal model": base.replace(nominal_integrator="semi_implicit_euler"),
         "Euler observers": base.replace(ftc=Ftc(discretization="euler")),
         "GPI observer fed applied torque": base,  # handled in compute (nominal option)
         "FTC reading: applied torque": base.replace(ftc=Ftc(observer_input="applied_torque")),
