@@ -6,8 +6,9 @@ pendulum and on the Panda. The numbers of docs/reproduction.md, "The nominal mod
 
 For each case: the largest gap between the two nominal trajectories q_n, and the FTC run's
 Definition 1 figures with each (max τ: the largest |τ| commanded; max e: the largest |q − q_d|
-over the run and after the fault's onset; the first alarm; Definition 1's verdict). The plant stays on RK4 throughout. --quick: shorter runs (for the tests).
-The Panda rows need the robots extra (pip install 'gpiftc[robots]') and are skipped without it.
+over the run and after the fault's onset; the first alarm; Definition 1's verdict). The plant
+stays on RK4 throughout. --quick: shorter runs (for the tests). The Panda rows need the robots
+extra (pip install 'gpiftc[robots]') and are skipped without it.
 """
 
 from __future__ import annotations
