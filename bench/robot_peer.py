@@ -5,8 +5,9 @@ Same scenario and same equations as gpiftc (docs/discrete-equations.md) on the r
 model, actuated joints as the Scenario's Urdf plant names them and the others locked
 (``pinocchio.buildReducedModel``):
 
-* nominal closed loop: PD+ on the design model (the plant without friction), saturation, one RK4
-  step with τ_n held, the accelerations by ``pinocchio.aba``;
+* nominal closed loop: PD+ on the design model (the plant without friction), saturation, one step
+  with τ_n held of the Scenario's nominal-model integrator (``Scenario.nominal_model_integrator``:
+  RK4, four ``pinocchio.aba`` calls, or semi-implicit Euler, one);
 * FTC law (eq. 13) τ_FTC = H(q) v, v = −2ζωₙ ê₂ − ωₙ² e − ẑ₁ from the prior estimates, injected
   into the reference (eq. 12) of the inner PD+ τ = K_p(q_d + τ_FTC − q) + K_v(q̇_d − q̇)
   + H(q) q̈_d + C(q, q̇) q̇_d + g(q), with H by ``pinocchio.crba`` (symmetrized), C by
@@ -60,6 +61,7 @@ class RobotProblem:
     qdd_d: np.ndarray
     q0: np.ndarray
     qd0: np.ndarray
+    nominal_integrator: str = "rk4"  # the nominal model's: rk4 or semi_implicit_euler
 
 
 def problem_from_scenario(sc, steps: int | None = None) -> RobotProblem:
@@ -108,6 +110,7 @@ def problem_from_scenario(sc, steps: int | None = None) -> RobotProblem:
         qdd_d=qdd_d[:K].copy(),
         q0=np.array(q0),
         qd0=np.array(qd0),
+        nominal_integrator=sc.nominal_model_integrator,
     )
 
 
@@ -167,6 +170,12 @@ def pinocchio_loop(P: RobotProblem) -> np.ndarray:
         k4v = acc(q + dt * k3q, k4q)
         return q + h6 * (v + 2.0 * k2q + 2.0 * k3q + k4q), v + h6 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
 
+    def semi_implicit_euler(q, v, tau):  # the design model: no friction
+        v = v + dt * pin.aba(model, data, q, v, tau)
+        return q + dt * v, v
+
+    sie_nominal = P.nominal_integrator == "semi_implicit_euler"
+
     q, dq = P.q0.copy(), P.qd0.copy()
     qn, dqn = q.copy(), dq.copy()
     x = np.zeros((len(q), len(gu)))  # one observer per joint: ê₁, ê₂, ẑ₁, ...
@@ -175,10 +184,10 @@ def pinocchio_loop(P: RobotProblem) -> np.ndarray:
         t = k * dt
         rq, rdq, rddq = P.q_d[k], P.qd_d[k], P.qdd_d[k]
         out[k] = q
-        # nominal model: output, then one RK4 step with τ_n held
+        # nominal model: output, then one step with τ_n held
         tau_n = np.clip(pd_plus(qn, dqn, rq, rdq, rddq), -tmax, tmax)
         qn_k = qn
-        qn, dqn = rk4(qn, dqn, tau_n, False)
+        qn, dqn = semi_implicit_euler(qn, dqn, tau_n) if sie_nominal else rk4(qn, dqn, tau_n, False)
         # FTC law (eq. 13) from the prior estimates, injected into the reference (eq. 12)
         e = q - qn_k
         v = -c2 * x[:, 1] - c1 * e - x[:, 2]

@@ -8,7 +8,10 @@
 // each) and the sampled reference (q_d, q̇_d, q̈_d, steps × n each, row-major doubles), and this
 // program builds the blocks with gpiftc::dispatch, as run_simulation does.
 //
-// Tick = FtcController::step around PD+ and around computed torque. model_calls_ns: the p50 of each
+// Tick = FtcController::step around PD+ and around computed torque, each with the nominal model on
+// the plant's RK4 (the default: rows pd_plus, computed_torque) and on semi-implicit Euler
+// (nominal_integrator = semi_implicit_euler: rows pd_plus_nominal_sie, computed_torque_nominal_sie),
+// in the same run. model_calls_ns: the p50 of each
 // of the model's dynamics calls at the PD+ run's states, where a tick's time goes. The true plant (FaultyPlant:
 // RK4, friction, the disturbance and the actuator fault) runs in the same loop outside the timed
 // region. --trajectory FILE writes the true q of the first timed repetition around PD+ (steps × n),
@@ -71,8 +74,8 @@ double number(const Spec& s, const std::string& key) {
   return v[0];
 }
 
-/// The RunConfig of the spec around the inner controller `kind`.
-gpiftc::RunConfig run_config(const Spec& s, gpiftc::NominalKind kind) {
+/// The RunConfig of the spec around the inner controller `kind`, its nominal model on `nominal`.
+gpiftc::RunConfig run_config(const Spec& s, gpiftc::NominalKind kind, gpiftc::NominalIntegrator nominal) {
   gpiftc::RunConfig c;
   auto& n = c.nominal;
   n.model.kind = gpiftc::PlantKind::urdf;
@@ -88,6 +91,7 @@ gpiftc::RunConfig run_config(const Spec& s, gpiftc::NominalKind kind) {
   n.controller.pd_plus.kv = numbers(s, "pd_plus.kv");
   n.controller.computed_torque.kp = numbers(s, "computed_torque.kp");
   n.controller.computed_torque.kv = numbers(s, "computed_torque.kv");
+  n.nominal_integrator = nominal;
   n.tau_max = numbers(s, "nominal.tau_max");
   n.dt = number(s, "nominal.dt");
   n.steps = (long long)number(s, "nominal.steps");
@@ -252,7 +256,7 @@ Result bench(const gpiftc::RunConfig& c, const Blocks& b, const Inner& inner, co
 }
 
 std::string out(const char* name, const Result& r) {
-  char b[400];
+  char b[512];
   std::snprintf(b, sizeof b,
                 ", \"batch_mean_ns\": %.1f, \"closed_loop_max_error_deg\": %.5f, \"sim_ns_per_step\": %.1f, "
                 "\"sim_wall_s\": %.5f, \"sim_max_error_deg\": %.5f, \"tolerant\": %s}",
@@ -294,20 +298,24 @@ int main(int argc, char** argv) {
   long long steps = 0;
   int dof = 0;
   try {
-    for (const auto kind : {gpiftc::NominalKind::pd_plus, gpiftc::NominalKind::computed_torque}) {
-      const gpiftc::RunConfig c = run_config(spec, kind);
-      const bool pd = kind == gpiftc::NominalKind::pd_plus;
-      gpiftc::dispatch(c, [&](const auto& blocks, const auto& inner) {
-        steps = blocks.scenario.steps;
-        dof = blocks.n;
-        const RefData ref = read_reference(words(spec, "reference").at(0), steps, dof);
-        const Result r = bench(c, blocks, inner, ref, reps, sim_reps, per_ns,
-                               pd && !trajectory_path.empty() ? &trajectory : nullptr);
-        rows.push_back(out(pd ? "pd_plus" : "computed_torque", r));
-        if (pd) calls = r.model_calls_ns;
-        return 0;
-      });
-    }
+    using NI = gpiftc::NominalIntegrator;
+    for (const auto nominal : {NI::same_as_plant, NI::semi_implicit_euler})
+      for (const auto kind : {gpiftc::NominalKind::pd_plus, gpiftc::NominalKind::computed_torque}) {
+        const gpiftc::RunConfig c = run_config(spec, kind, nominal);
+        const bool pd = kind == gpiftc::NominalKind::pd_plus, first = pd && nominal == NI::same_as_plant;
+        gpiftc::dispatch(c, [&](const auto& blocks, const auto& inner) {
+          steps = blocks.scenario.steps;
+          dof = blocks.n;
+          const RefData ref = read_reference(words(spec, "reference").at(0), steps, dof);
+          const Result r = bench(c, blocks, inner, ref, reps, sim_reps, per_ns,
+                                 first && !trajectory_path.empty() ? &trajectory : nullptr);
+          const std::string name =
+              std::string(pd ? "pd_plus" : "computed_torque") + (nominal == NI::same_as_plant ? "" : "_nominal_sie");
+          rows.push_back(out(name.c_str(), r));
+          if (first) calls = r.model_calls_ns;
+          return 0;
+        });
+      }
   } catch (const std::exception& e) {
     fail(e.what());
   }
@@ -321,6 +329,8 @@ int main(int argc, char** argv) {
       BENCH_TSC ? "tsc (lfence; rdtsc .. rdtscp; lfence)" : "steady_clock", per_ns, cpu, reps, steps, dof);
   std::printf("  \"timer_overhead_ns\": %s},\n", json_stats(timer).c_str());
   std::printf("  \"model_calls_ns\": %s,\n", calls.c_str());
-  std::printf("  \"tick_ns\": {\n%s,\n%s\n  }\n}\n", rows[0].c_str(), rows[1].c_str());
+  std::string joined;
+  for (size_t i = 0; i < rows.size(); ++i) joined += rows[i] + (i + 1 < rows.size() ? ",\n" : "\n");
+  std::printf("  \"tick_ns\": {\n%s  }\n}\n", joined.c_str());
   return 0;
 }

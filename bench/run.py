@@ -17,12 +17,14 @@
 
 5. URDF robots (with the robots extra; skipped with the reason otherwise, or with --no-robots): the
    Franka Panda (n = 7, fingers locked) and the UR5 (n = 6) of example-robot-data, FTC around PD+
-   and around computed torque, 2 s with a 5 N m step on the 4th joint at 1 s. bench/robot_tick_bench.cpp,
-   built through bench/CMakeLists.txt against Pinocchio from the venv's cmeel.prefix, times
-   FtcController::step (p50/p99/p99.9/max) and C++ simulate(); its trajectory is checked against
-   gpiftc.simulate() of the same Scenario. The peer bench/robot_peer.py runs the Panda's FTC(PD+)
-   loop with Pinocchio's Python API and numpy, checked against gpiftc's trajectory;
-   ratio_vs_kernel = its time per step / C++ simulate()'s.
+   and around computed torque, 2 s with a 5 N m step on the 4th joint at 1 s, each with the nominal
+   model on the plant's RK4 (the default) and on semi-implicit Euler (nominal_integrator, rows
+   *_nominal_sie), in the same run. bench/robot_tick_bench.cpp, built through bench/CMakeLists.txt
+   against Pinocchio from the venv's cmeel.prefix, times FtcController::step (p50/p99/p99.9/max)
+   and C++ simulate(); its trajectory is checked against gpiftc.simulate() of the same Scenario.
+   The peer bench/robot_peer.py runs the Panda's FTC(PD+) loop with Pinocchio's Python API and
+   numpy, with the same nominal-model integrator each time, checked against gpiftc's trajectory;
+   ratio_vs_kernel = its time per step / C++ simulate()'s of the same integrator choice.
 
 --quick: fewer repetitions, the peers over 0.5 s instead of 20 s (the robot peer over 0.5 s
 instead of 2 s), scaled per step.
@@ -448,8 +450,12 @@ def run_robots(exe: Path, build_dir: Path, quick: bool) -> dict:
     return out
 
 
-def run_robot_peer(robots: dict, quick: bool, horizon: float | None) -> dict:
-    """bench/robot_peer.py on the Panda's PD+ scenario, checked against gpiftc.simulate()."""
+ROBOT_PEER_NOMINAL = {"rk4": "pd_plus", "semi_implicit_euler": "pd_plus_nominal_sie"}  # → robot_tick_bench row
+
+
+def run_robot_peer(robots: dict, quick: bool, horizon: float | None, nominal_integrator: str = "rk4") -> dict:
+    """bench/robot_peer.py on the Panda's PD+ scenario with the nominal model on
+    `nominal_integrator`, checked against gpiftc.simulate() of the same scenario."""
     import gpiftc
     import numpy as np
 
@@ -458,26 +464,33 @@ def run_robot_peer(robots: dict, quick: bool, horizon: float | None) -> dict:
 
     if horizon is None:
         horizon = 0.5 if quick else ROBOT_DURATION
-    sc = robot_scenario(ROBOT_PEER)
+    sc = robot_scenario(ROBOT_PEER).replace(nominal_integrator=nominal_integrator)
     fault = sc.actuator_fault if horizon > sc.actuator_fault.onset else None
     check = gpiftc.simulate(sc.replace(duration=horizon, decimation=1, actuator_fault=fault))
     prob = robot_peer.problem_from_scenario(sc, steps=int(round(horizon / sc.dt)))
-    print(f"[bench] robot peer pinocchio_loop ({ROBOT_PEER}) over {horizon:g} s", file=sys.stderr)
+    print(
+        f"[bench] robot peer pinocchio_loop ({ROBOT_PEER}, nominal model on {nominal_integrator}) over {horizon:g} s",
+        file=sys.stderr,
+    )
     t0 = time.perf_counter()
     q = robot_peer.pinocchio_loop(prob)
     wall = time.perf_counter() - t0
     g = robots[ROBOT_PEER]
     ns = wall / prob.steps * 1e9
-    return {
+    row = ROBOT_PEER_NOMINAL[nominal_integrator]
+    out = {
         "robot": ROBOT_PEER,
+        "nominal_integrator": nominal_integrator,
         "ns_per_step": ns,
         "horizon_s": horizon,
         "steps": prob.steps,
         "wall_s": wall,
         "max_abs_dev_from_gpiftc_rad": float(np.max(np.abs(q - check.q))),
-        "ratio": ns / g["gpiftc_python_ns_per_step"],
-        "ratio_vs_kernel": ns / g["tick_ns"]["pd_plus"]["sim_ns_per_step"],
+        "ratio_vs_kernel": ns / g["tick_ns"][row]["sim_ns_per_step"],
     }
+    if nominal_integrator == "rk4":  # gpiftc.simulate() from Python is timed on the default scenario
+        out["ratio"] = ns / g["gpiftc_python_ns_per_step"]
+    return out
 
 
 def versions() -> dict:
@@ -592,13 +605,14 @@ def robot_table(res: dict) -> str:
         "|---|---:|---:|---:|---:|---:|---|",
     ]
     for name, r in robots.items():
-        for inner in ("pd_plus", "computed_torque"):
-            s = r["tick_ns"][inner]
+        for row, s in r["tick_ns"].items():
+            inner, _, option = row.partition("_nominal_")
             target = ""
             if name == "panda" and inner == "pd_plus":
                 target = f"p50 ≤ 5 µs: {verdict(s['p50'] <= PANDA_TICK_P50_GOAL_NS)}"
+            label = f"around {inner}" + (", nominal model on semi-implicit Euler" if option else "")
             rows.append(
-                f"| tick {name} (n = {r['dof']}) around {inner} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | "
+                f"| tick {name} (n = {r['dof']}) {label} [ns] | {s['p50']:.0f} | {s['p99']:.0f} | "
                 f"{s['p999']:.0f} | {s['max']:.0f} | {s['sim_ns_per_step']:.0f} | {target} |"
             )
     lines = ["\n".join(rows), ""]
@@ -610,16 +624,21 @@ def robot_table(res: dict) -> str:
         )
         for w in r["warnings"]:
             lines.append(f"{name}: {w}")
-    peer = res.get("robot_peer")
-    if peer:
+    peers = [p for p in (res.get("robot_peer"), res.get("robot_peer_nominal_sie")) if p]
+    if peers:
         rows = [
-            "| peer (same loop on the Panda, FTC around PD+) | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] | target |",  # noqa: E501
-            "|---|---:|---:|---:|---:|---:|---|",
-            f"| Pinocchio Python API + numpy (bench/robot_peer.py) | {peer['ns_per_step'] / 1e3:.1f} | "
-            f"{peer['horizon_s']:g} s | {peer['ratio']:.0f} | {peer['ratio_vs_kernel']:.0f} | "
-            f"{peer['max_abs_dev_from_gpiftc_rad']:.1e} | ≥ 20× faster: "
-            f"{verdict(peer['ratio_vs_kernel'] >= ROBOT_PEER_RATIO_GOAL)} |",
+            "| peer (same loop on the Panda, FTC around PD+) | nominal model | µs/step | horizon | ratio to gpiftc.simulate | ratio to C++ simulate() | max dev [rad] | target |",  # noqa: E501
+            "|---|---|---:|---:|---:|---:|---:|---|",
         ]
+        for peer in peers:
+            ratio = f"{peer['ratio']:.1f}" if "ratio" in peer else ""
+            rows.append(
+                f"| Pinocchio Python API + numpy (bench/robot_peer.py) | {peer.get('nominal_integrator', 'rk4')} | "
+                f"{peer['ns_per_step'] / 1e3:.1f} | {peer['horizon_s']:g} s | {ratio} | "
+                f"{peer['ratio_vs_kernel']:.1f} | "
+                f"{peer['max_abs_dev_from_gpiftc_rad']:.1e} | ≥ 20× faster: "
+                f"{verdict(peer['ratio_vs_kernel'] >= ROBOT_PEER_RATIO_GOAL)} |"
+            )
         lines += ["", "\n".join(rows)]
     return "\n".join(lines)
 
@@ -701,6 +720,9 @@ def main(argv=None) -> int:
             res["robots"] = run_robots(exe, Path(args.build_dir), args.quick)
             if not args.no_peers:
                 res["robot_peer"] = run_robot_peer(res["robots"], args.quick, args.robot_peer_horizon)
+                res["robot_peer_nominal_sie"] = run_robot_peer(
+                    res["robots"], args.quick, args.robot_peer_horizon, "semi_implicit_euler"
+                )
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["bench_wall_s"] = time.perf_counter() - t_start
 

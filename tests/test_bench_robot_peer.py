@@ -65,3 +65,14 @@ def test_robot_peer_sees_the_plant_friction(bench_modules):
     q = robot_peer.pinocchio_loop(prob)
     _, ref = _peer_and_gpiftc(bench_modules, sc, steps=300)
     assert np.max(np.abs(q - ref)) > 1e-9
+
+
+def test_robot_peer_follows_gpiftc_with_the_nominal_model_on_semi_implicit_euler(bench_modules):
+    # the peer's own semi-implicit Euler nominal step (one pinocchio.aba) against the kernel's
+    # nominal_integrator = semi_implicit_euler: an independent reference of the option on the Panda
+    run, robot_peer = bench_modules
+    sc = run.robot_scenario("panda").replace(nominal_integrator="semi_implicit_euler")
+    q, ref = _peer_and_gpiftc(bench_modules, sc, steps=300)
+    assert np.max(np.abs(q - ref)) < 1e-9
+    rk4 = robot_peer.pinocchio_loop(robot_peer.problem_from_scenario(run.robot_scenario("panda"), steps=300))
+    assert np.max(np.abs(rk4 - q)) > 1e-12  # the option changed the run
