@@ -17,6 +17,7 @@ set(GPIFTC_TEST_NAMES
     loop_blocks   # the blocks simulate() is made of: the faulty plant, the Definition 1 monitor
     run_config    # the typed run configuration, the dispatch and the batch
     dynamic_size  # a runtime joint count (DynamicChain) against the fixed-size kernel, bit for bit
+    trig          # the compact float sine and cosine against double-precision std::sin, std::cos
 )
 
 # The C++ tests are doctest programs (cpp/tests/check.hpp): found as a CMake package, else as the
@@ -69,6 +70,18 @@ if(TARGET gpiftc_pinocchio AND NOT GPIFTC_SANITIZE)
   add_test(NAME gpiftc.urdf_no_alloc COMMAND gpiftc_test_urdf_no_alloc WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(gpiftc.urdf_no_alloc PROPERTIES TIMEOUT 600)
 endif()
+
+# The same trig test with GPIFTC_COMPACT_TRIG (the bare-metal default) on the host: the models'
+# float sine and cosine are then the compact ones.
+add_executable(gpiftc_test_trig_compact test_trig.cpp)
+target_link_libraries(gpiftc_test_trig_compact PRIVATE gpiftc::gpiftc doctest::doctest)
+target_compile_definitions(gpiftc_test_trig_compact PRIVATE GPIFTC_COMPACT_TRIG)
+if(GPIFTC_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(gpiftc_test_trig_compact PRIVATE ${_gpiftc_san} -O1)
+  target_link_options(gpiftc_test_trig_compact PRIVATE ${_gpiftc_san})
+endif()
+add_test(NAME gpiftc.trig_compact COMMAND gpiftc_test_trig_compact)
+set_tests_properties(gpiftc.trig_compact PROPERTIES TIMEOUT 600)
 
 # The header-only kernel promises a -fno-exceptions build (blocks keep a ConfigStatus instead of
 # throwing ConfigError); this test is compiled that way.

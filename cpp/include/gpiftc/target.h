@@ -5,13 +5,21 @@
  *   values (a pointer into flash; no buffer, no printf, whose newlib version links the heap).
  *   The default on bare-metal targets (no __unix__, __APPLE__ or _WIN32); define GPIFTC_VSNPRINTF
  *   for formatted messages there too.
- * GPIFTC_STATUS_MESSAGE_SIZE: the bytes of each block's formatted message (default 256). */
+ * GPIFTC_STATUS_MESSAGE_SIZE: the bytes of each block's formatted message (default 256).
+ * GPIFTC_COMPACT_TRIG: the models' float sine and cosine are the kernel's compact ones
+ *   (gpiftc/trig.hpp: exact argument reduction for every float, at most 1.5 ulp) instead of libm's
+ *   sinf/cosf. The default on bare-metal targets (the same test as GPIFTC_NO_VSNPRINTF); define
+ *   GPIFTC_LIBM_TRIG for libm's there. double is std::sin/std::cos whatever the choice. */
 #ifndef GPIFTC_TARGET_H
 #define GPIFTC_TARGET_H
 
 #if !defined(GPIFTC_NO_VSNPRINTF) && !defined(GPIFTC_VSNPRINTF) && \
     !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
 #define GPIFTC_NO_VSNPRINTF 1
+#endif
+#if !defined(GPIFTC_COMPACT_TRIG) && !defined(GPIFTC_LIBM_TRIG) && \
+    !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
+#define GPIFTC_COMPACT_TRIG 1
 #endif
 #ifndef GPIFTC_STATUS_MESSAGE_SIZE
 #define GPIFTC_STATUS_MESSAGE_SIZE 256

@@ -117,7 +117,7 @@ class ChainDynamics {
     const int n = size();
     MatN H = MatN::Zero(n, n);
     H.diagonal() = p_.I;
-    for (int i = 0; i + 1 < n; ++i) H(i, i + 1) = H(i + 1, i) = p_.c(i) * std::cos(q(i) - q(i + 1));
+    for (int i = 0; i + 1 < n; ++i) H(i, i + 1) = H(i + 1, i) = p_.c(i) * gpiftc::cos(q(i) - q(i + 1));
     return H;
   }
   /// H(q)⁻¹ rhs in O(n): H is tridiagonal and diagonally dominant, so the Thomas algorithm (no
@@ -129,7 +129,7 @@ class ChainDynamics {
       x(0) = rhs(0) / p_.I(0);
     } else {
       T e[capacity<N>], cp[capacity<N>];
-      for (int i = 0; i + 1 < n; ++i) e[i] = p_.c(i) * std::cos(q(i) - q(i + 1));
+      for (int i = 0; i + 1 < n; ++i) e[i] = p_.c(i) * gpiftc::cos(q(i) - q(i + 1));
       T denom = p_.I(0);
       cp[0] = e[0] / denom;
       x(0) = rhs(0) / denom;
@@ -146,7 +146,7 @@ class ChainDynamics {
     const int n = size();
     VecN out = VecN::Zero(n);
     for (int i = 0; i + 1 < n; ++i) {
-      const T h = p_.c(i) * std::sin(q(i) - q(i + 1));
+      const T h = p_.c(i) * gpiftc::sin(q(i) - q(i + 1));
       out(i) += h * dq(i + 1) * v(i + 1);
       out(i + 1) -= h * dq(i) * v(i);
     }
@@ -154,7 +154,7 @@ class ChainDynamics {
   }
   VecN gravity(const VecN& q) const {
     VecN out = q;
-    for (int i = 0; i < size(); ++i) out(i) = p_.G(i) * std::sin(q(i));
+    for (int i = 0; i < size(); ++i) out(i) = p_.G(i) * gpiftc::sin(q(i));
     return out;
   }
   VecN friction(const VecN& dq) const {

@@ -17,6 +17,7 @@
 #pragma once
 
 #include "../core.hpp"
+#include "../trig.hpp"
 
 #include <cstring>
 

@@ -47,7 +47,7 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
   /// in each RK4 stage).
   VecN solve_inertia(const VecN&, const VecN& rhs) const { return rhs * inverse_inertia_; }
   VecN coriolis(const VecN&, const VecN&, const VecN&) const { return VecN::Zero(); }
-  VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * std::sin(q(0))); }
+  VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * gpiftc::sin(q(0))); }
   VecN friction(const VecN& dq) const { return VecN::Constant(p_.B * dq(0) + p_.Fc * sign(dq(0))); }
 
   static const char* parameter_name(int i) {

@@ -46,7 +46,7 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
   const Parameters& parameters() const { return p_; }
 
   MatN inertia(const VecN& q) const {
-    const T c2 = std::cos(q(1));
+    const T c2 = gpiftc::cos(q(1));
     MatN H;
     H(0, 0) = p_.m1 * p_.lc1 * p_.lc1 + p_.m2 * (p_.l1 * p_.l1 + p_.lc2 * p_.lc2 + T(2) * p_.l1 * p_.lc2 * c2) + p_.I1 +
               p_.I2;
@@ -57,12 +57,12 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
   }
   /// C(q, q̇) v with the Christoffel-symbol C of the textbook.
   VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
-    const T h = p_.m2 * p_.l1 * p_.lc2 * std::sin(q(1));
+    const T h = p_.m2 * p_.l1 * p_.lc2 * gpiftc::sin(q(1));
     return VecN(-h * dq(1) * v(0) - h * (dq(0) + dq(1)) * v(1), h * dq(0) * v(0));
   }
   VecN gravity(const VecN& q) const {
-    const T s12 = std::sin(q(0) + q(1));
-    return VecN((p_.m1 * p_.lc1 + p_.m2 * p_.l1) * p_.g * std::sin(q(0)) + p_.m2 * p_.lc2 * p_.g * s12,
+    const T s12 = gpiftc::sin(q(0) + q(1));
+    return VecN((p_.m1 * p_.lc1 + p_.m2 * p_.l1) * p_.g * gpiftc::sin(q(0)) + p_.m2 * p_.lc2 * p_.g * s12,
                 p_.m2 * p_.lc2 * p_.g * s12);
   }
   VecN friction(const VecN& dq) const {
