@@ -5,12 +5,14 @@
 // below, which keeps libm's sinf out of a firmware image (newlib's, with its table-driven
 // large-argument reduction, is about 4 KiB on a Cortex-M4F; this one is a few hundred bytes).
 //
-// The compact pair is correct for every float: the argument is reduced exactly (Payne–Hanek in
-// integer arithmetic, a 224-bit 2/pi), so that sin(1e30f) is the sine of that float, and the
-// result is a minimax polynomial on [-pi/4, pi/4] evaluated in float. Its error is at most 1.5 ulp
-// over every float argument (cpp/tests/test_trig.cpp measures it against double-precision std::sin
-// and std::cos: a dense grid, the floats next to multiples of pi/2, and, with GPIFTC_TRIG_EXHAUSTIVE=1,
-// all 2^32 floats); NaN gives NaN, +-inf gives NaN (as std::sin); sin(-0) = -0.
+// The compact pair is correct for every float: the argument is reduced exactly to r in
+// [-pi/4, pi/4] (carried as hi + lo) by Cody-Waite with fma for |x| < 128, and otherwise, or
+// when r would be within 2^-16 of 0, by Payne-Hanek in integer arithmetic (a 224-bit 2/pi), so
+// that sin(1e30f) is the sine of that float; the result is a minimax polynomial evaluated in
+// float. Its error is at most 1.5 ulp over every float argument (cpp/tests/test_trig.cpp measures
+// it against double-precision std::sin and std::cos: a dense grid, the floats next to multiples of
+// pi/2, and, with GPIFTC_TRIG_EXHAUSTIVE=1, every float); NaN gives NaN, +-inf gives NaN (as
+// std::sin); sin(-0) = -0.
 #pragma once
 
 #include "target.h"
@@ -52,6 +54,11 @@ inline float float_from_bits(std::uint32_t b) {
   float f;
   std::memcpy(&f, &b, sizeof f);
   return f;
+}
+inline std::uint32_t bits_of(float f) {
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
 }
 
 /// |x| from its bit pattern a (finite, |x| >= pi/4): the quadrant n (mod 4) and
@@ -111,9 +118,23 @@ inline float compact_sin_cos(float x, unsigned quarter) {
   const std::uint32_t a = bits & 0x7fffffffu;
   if (a >= 0x7f800000u) return x - x;  // NaN stays NaN, +-inf gives NaN
   unsigned n = 0;
-  float lo = 0.0f;
-  const float r = a < 0x3f490fdbu ? float_from_bits(a) : reduce_half_pi(a, n, lo);  // 0x3f490fdb: pi/4 rounded up
-  n += quarter;                                                                     // cos(|x|) = sin(|x| + pi/2)
+  float lo = 0.0f, r = float_from_bits(a);
+  if (a >= 0x3f490fdbu) {  // |x| >= pi/4 (0x3f490fdb: pi/4 rounded up)
+    bool reduced = false;
+    if (a < 0x43000000u) {                                     // |x| < 128, n <= 81: Cody-Waite
+      const float fn = float(int(r * 0x1.45f306p-1f + 0.5f));  // round(|x| 2/pi), perhaps off by one at a tie
+      const float r1 = std::fma(-fn, 0x1.921fb6p+0f, r);       // exact: both terms are multiples of 2^-24, |r1| < 1
+      const float hi = std::fma(-fn, -0x1.777a5cp-25f, r1);    // pi/2 in three floats (to 2^-76)
+      if ((bits_of(hi) & 0x7fffffffu) >= 0x37800000u) {        // |r| >= 2^-16: r1 - hi is exact (Sterbenz)
+        lo = std::fma(-fn, -0x1.ee59dap-50f, std::fma(-fn, -0x1.777a5cp-25f, r1 - hi));
+        r = hi;
+        n = unsigned(fn);
+        reduced = true;
+      }
+    }
+    if (!reduced) r = reduce_half_pi(a, n, lo);  // large |x|, or |x| within 2^-16 of a multiple of pi/2
+  }
+  n += quarter;  // cos(|x|) = sin(|x| + pi/2)
   float v = (n & 1u) ? cos_kernel(r, lo) : sin_kernel(r, lo);
   if ((n & 2u) != 0u) v = -v;
   return quarter == 0 && (bits >> 31) ? -v : v;  // sin is odd, cos even
