@@ -51,10 +51,17 @@ inline int refuse(ConfigStatus& status, int code, const char* message, bool last
   return code;
 }
 
+/// Whether s begins with prefix (a loop rather than strncmp, which firmware would link for it).
+inline bool starts_with(const char* s, const char* prefix) {
+  for (; *prefix; ++s, ++prefix)
+    if (*s != *prefix) return false;
+  return true;
+}
+
 /// The block a kernel message comes from, by the field it names first.
 inline int code_of_message(const char* message) {
-  if (std::strncmp(message, "detector.", 9) == 0) return GPIFTC_ERROR_DETECTOR;
-  if (std::strncmp(message, "prefilter", 9) == 0) return GPIFTC_ERROR_PREFILTER;
+  if (starts_with(message, "detector.")) return GPIFTC_ERROR_DETECTOR;
+  if (starts_with(message, "prefilter")) return GPIFTC_ERROR_PREFILTER;
   return GPIFTC_ERROR_FTC;  // "ftc.…" and "nominal_model.dt"
 }
 

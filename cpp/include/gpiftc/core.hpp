@@ -133,7 +133,12 @@ inline bool positive_finite_bits(double x) {
   std::memcpy(&bits, &x, sizeof bits);
   return is_finite(x) && !(bits >> 63) && bits != 0;
 }
-inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+inline bool same_bits(double a, double b) {
+  std::uint64_t x, y;  // a 64-bit compare, not memcmp (which a firmware image would link for this)
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  return x == y;
+}
 /// A per-joint vector of a block must have one entry per joint of its model (always true of a
 /// fixed size; checked for a runtime size).
 template <class V>
