@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The controller on an emulated Cortex-M4F, against the host float build of the same program.
 
-    python3 bench/mcu_run.py [--json FILE] [--build-dir DIR]
+    python3 bench/mcu_run.py [--trig compact|libm] [--json FILE] [--build-dir DIR]
       (Debian: qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi; Eigen from cmeel-eigen
        or EIGEN3_INCLUDE_DIR; gpiftc installed, for export-firmware)
 
@@ -10,7 +10,10 @@
    library firmware would link) for QEMU's mps2-an386 board (Cortex-M4 with FPU): own startup code
    and linker script (board_mps2.c, mps2_an386.ld), semihosting output, with
        -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -Os -fno-exceptions -fno-rtti;
-   and the same C source for the host (board_host.c), the float reference.
+   and the same C source for the host (board_host.c), the float reference. --trig: the models' float
+   sine and cosine in both builds (gpiftc/trig.hpp): compact (default: the firmware default,
+   GPIFTC_COMPACT_TRIG, also defined for the host build) or libm (GPIFTC_LIBM_TRIG on the MCU:
+   newlib's sinf; the host's libm sinf). main.c's plant and reference use libm's sinf, cosf either way.
 3. Runs the image under qemu-system-arm -M mps2-an386 -nographic -semihosting-config
    enable=on,target=native -icount shift=0, and the host program.
 4. Compares: max |e| before and after the fault to 1e-3 relative, the first alarm to one tick.
@@ -86,7 +89,13 @@ def tag_of(paths: list[Path], extra: str) -> str:
     return h.hexdigest()[:12]
 
 
-def build(bd: Path, gains_dir: Path, mcu: bool) -> Path:
+TRIG_DEFINES = {  # --trig: (MCU, host) definitions
+    "compact": ([], ["-DGPIFTC_COMPACT_TRIG"]),
+    "libm": (["-DGPIFTC_LIBM_TRIG"], []),
+}
+
+
+def build(bd: Path, gains_dir: Path, mcu: bool, trig: str = "compact") -> Path:
     """The program for the MCU (ELF image) or the host (executable), cached by a hash of its inputs."""
     cc, cxx, ar = (
         ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-ar")
@@ -96,7 +105,7 @@ def build(bd: Path, gains_dir: Path, mcu: bool) -> Path:
     eigen = arm_size.eigen_include()
     board = EXAMPLE / ("board_mps2.c" if mcu else "board_host.c")
     c_sources = [EXAMPLE / "main.c", EXAMPLE / "board_common.c", board]
-    flags = MCU_FLAGS if mcu else HOST_FLAGS
+    flags = (MCU_FLAGS if mcu else HOST_FLAGS) + TRIG_DEFINES[trig][0 if mcu else 1]
     headers = list(INCLUDE.rglob("*.h*")) + [
         ROOT / "cpp" / "src" / "c_api_impl.hpp",
         gains_dir / "gains.h",
@@ -194,6 +203,7 @@ def rel_diff(a: float, b: float) -> float:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--trig", default="compact", choices=sorted(TRIG_DEFINES), help="sin/cos (default %(default)s)")
     ap.add_argument("--build-dir", default=str(ROOT / "build" / "mcu"))
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds for the emulated run (default %(default)s)")
     args = ap.parse_args(argv)
@@ -212,7 +222,7 @@ def main(argv=None) -> int:
 
     t0 = time.perf_counter()
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:  # the two builds in parallel
-        image_f, host_f = (pool.submit(build, bd, gains_dir, mcu) for mcu in (True, False))
+        image_f, host_f = (pool.submit(build, bd, gains_dir, mcu, args.trig) for mcu in (True, False))
         image, host = image_f.result(), host_f.result()
     build_s = time.perf_counter() - t0
     print(f"[mcu] image {image}, host reference {host} (built in {build_s:.0f} s)", file=sys.stderr)
@@ -240,7 +250,8 @@ def main(argv=None) -> int:
         "qemu": QEMU + ["-kernel", "image.elf"],
         "qemu_version": run(["qemu-system-arm", "--version"]).stdout.splitlines()[0],
         "compiler": run(["arm-none-eabi-gcc", "--version"]).stdout.splitlines()[0],
-        "flags": MCU_FLAGS + MCU_CXX,
+        "flags": MCU_FLAGS + TRIG_DEFINES[args.trig][0] + MCU_CXX,
+        "trig": args.trig,
         "emulated_wall_s": qemu_s,
         "build_wall_s": build_s,
         "mcu_output": mcu,
@@ -274,7 +285,14 @@ def main(argv=None) -> int:
             mcu["calibration_counts"] > 0 and mcu["counter_p50"] > 0 and mcu["counter_overflow"] == 0
         )
 
-    sizes = arm_size.measure("c-api", "-Os", bd / "arm_size", gains=str(gains_dir / "gains.h"), prebuilt=image.parent)
+    sizes = arm_size.measure(
+        "c-api",
+        "-Os",
+        bd / "arm_size",
+        defines=[d[2:] for d in TRIG_DEFINES[args.trig][0]],
+        gains=str(gains_dir / "gains.h"),
+        prebuilt=image.parent,
+    )
     res["text_bytes"] = {
         "tick_path": sizes["tick_path_minus_baseline"]["text"],
         "whole_controller": sizes["full_minus_baseline"]["text"],
@@ -290,6 +308,7 @@ def main(argv=None) -> int:
             {
                 k: res.get(k)
                 for k in (
+                    "trig",
                     "instructions_per_tick",
                     "max_error_deg_before",
                     "max_error_deg_after",
