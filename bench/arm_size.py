@@ -64,6 +64,7 @@ GROUPS = [  # (group, regex on the demangled name), first match wins
         "libm double",
         r"__ieee754_(pow|sqrt|exp|log)|\bpow\b|\bsqrt\b|\brint\b|\bexp\b|__kernel_(sin|cos|tan)\b|\bfabs\b|copysign|finite|scalbn\b|ldexp|frexp|\bfloor\b",
     ),
+    ("compact sin/cos (gpiftc/trig.hpp)", r"compact_sin|reduce_half_pi|two_over_pi_bits|kTwoOverPiBits|_kernel\(float"),
     ("libm float (sinf/cosf)", r"sinf|cosf|rem_pio2f|two_over_pi|npio2|scalbnf|floorf|PIo2"),
     (
         "configuration checks",
