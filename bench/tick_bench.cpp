@@ -15,7 +15,11 @@
 // One program per model (-DBENCH_CASE=1: pendulum double/float, 2: planar arm, 7: 7-link chain), so
 // that bench/run.py compiles them in parallel.
 //
-//   tick_bench [--quick] [--reps R] [--steps K]
+// --count (BENCH_CASE=1): one simulate() of the n = 1 double case (MaxOrder 6, no trace) and nothing
+// else, for counting its instructions (bench/callgrind.py); --trajectory FILE then also writes q of
+// every tick (float64) of a traced run, to compare builds bit for bit.
+//
+//   tick_bench [--quick] [--reps R] [--steps K] [--count [--trajectory FILE]]
 #include <gpiftc/gpiftc.hpp>
 #include <gpiftc/model/chain.hpp>
 
@@ -235,21 +239,63 @@ std::string out_sim(const char* name, const SimResult& r) {
   return b;
 }
 
+#if BENCH_CASE == 1
+/// --count: simulate() of the paper's pendulum case (double, MaxOrder 6, no trace) once; with a
+/// trajectory file, a traced run's q per tick too. Prints the Summary's figures.
+int count_sim(long long steps, const char* trajectory) {
+  using gpiftc::Pendulum;
+  const double a1[1] = {kPi / 2}, ph1[1] = {0.0};
+  Pendulum<double> plant;
+  const Pendulum<double> nominal = plant.with_parameter(6, 0.0).with_parameter(7, 0.0);
+  const auto s = make_setup(plant, nominal, sinusoid<double, 1>(steps, 1e-4, a1, ph1, 0.2), 4.48, 3.4);
+  auto c = make_controller<Pendulum<double>, 6>(s);
+  const gpiftc::Summary sum = gpiftc::simulate(c, s.plant, s.scenario, s.ref.table());
+  if (trajectory) {
+    auto sc = s.scenario;
+    sc.decimation = 1;
+    gpiftc::Trace trace;
+    gpiftc::simulate(c, s.plant, sc, s.ref.table(), &trace);
+    std::FILE* f = std::fopen(trajectory, "wb");
+    if (!f || std::fwrite(trace.q.data(), sizeof(double), trace.q.size(), f) != trace.q.size() || std::fclose(f)) {
+      std::fprintf(stderr, "tick_bench: cannot write %s\n", trajectory);
+      return 1;
+    }
+  }
+  std::printf(
+      "{\"steps\": %lld, \"max_error_deg\": %.17g, \"max_tau_commanded\": %.17g, \"first_alarm_time\": %.17g}\n",
+      sum.steps_run, sum.max_error_deg, sum.max_tau_commanded, sum.first_alarm_time);
+  return 0;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
+  bool quick = false, count = false;
+  const char* trajectory = nullptr;
   int reps = 0;
   long long steps = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick"))
       quick = true;
+    else if (!std::strcmp(argv[i], "--count"))
+      count = true;
+    else if (!std::strcmp(argv[i], "--trajectory") && i + 1 < argc)
+      trajectory = argv[++i];
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
       reps = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
       steps = std::atoll(argv[++i]);
   }
   if (reps <= 0) reps = quick ? 2 : 10;
+#if BENCH_CASE == 1
+  if (count) return count_sim(steps > 0 ? steps : 200000, trajectory);
+#else
+  if (count) {
+    std::fprintf(stderr, "tick_bench: --count needs BENCH_CASE=1\n");
+    return 2;
+  }
+#endif
   const int cpu = pin_to_last_cpu();
   const double per_ns = calibrate();
   const long long K = steps > 0 ? steps : 200000;  // 20 s at 10 kHz
