@@ -16,8 +16,8 @@ struct MechanicalState {
 
 /// Classic four-stage Runge–Kutta on (q, q̇), τ held.
 template <class Model>
-void rk4_step(const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
-              const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
+inline void rk4_step(const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
+                     const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
   using T = typename Model::Scalar;
   using V = Vec<T, Model::dof>;
   const T h2 = dt / T(2);
@@ -35,15 +35,16 @@ void rk4_step(const Model& model, MechanicalState<typename Model::Scalar, Model:
 
 /// Semi-implicit (symplectic) Euler: q̇⁺ = q̇ + dt q̈(q, q̇), q⁺ = q + dt q̇⁺.
 template <class Model>
-void semi_implicit_euler_step(const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
-                              const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
+inline void semi_implicit_euler_step(const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
+                                     const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
   x.dq += dt * acceleration(model, x.q, x.dq, tau);
   x.q += dt * x.dq;
 }
 
 template <class Model>
-void integrate_step(Integrator method, const Model& model, MechanicalState<typename Model::Scalar, Model::dof>& x,
-                    const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
+inline void integrate_step(Integrator method, const Model& model,
+                           MechanicalState<typename Model::Scalar, Model::dof>& x,
+                           const Vec<typename Model::Scalar, Model::dof>& tau, typename Model::Scalar dt) {
   if (method == Integrator::rk4)
     rk4_step(model, x, tau, dt);
   else

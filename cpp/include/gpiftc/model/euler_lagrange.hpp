@@ -25,7 +25,7 @@ namespace gpiftc {
 /// H⁻¹ rhs for a given inertia matrix H, without forming a heap object (closed-form inverse up
 /// to 4×4, LDLT beyond).
 template <class T, int N>
-Vec<T, N> solve_with_inertia(const Mat<T, N>& inertia, const Vec<T, N>& rhs) {
+inline Vec<T, N> solve_with_inertia(const Mat<T, N>& inertia, const Vec<T, N>& rhs) {
   if constexpr (N == 1) {
     return rhs / inertia(0, 0);
   } else if constexpr (N != Eigen::Dynamic && N <= 4) {
@@ -37,18 +37,18 @@ Vec<T, N> solve_with_inertia(const Mat<T, N>& inertia, const Vec<T, N>& rhs) {
 
 /// H(q)⁻¹ rhs.
 template <class Model>
-Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
-                                                      const Vec<typename Model::Scalar, Model::dof>& q,
-                                                      const Vec<typename Model::Scalar, Model::dof>& rhs) {
+inline Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
+                                                             const Vec<typename Model::Scalar, Model::dof>& q,
+                                                             const Vec<typename Model::Scalar, Model::dof>& rhs) {
   return solve_with_inertia<typename Model::Scalar, Model::dof>(model.inertia(q), rhs);
 }
 
 /// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)).
 template <class Model>
-Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
-                                                     const Vec<typename Model::Scalar, Model::dof>& q,
-                                                     const Vec<typename Model::Scalar, Model::dof>& dq,
-                                                     const Vec<typename Model::Scalar, Model::dof>& tau) {
+inline Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
+                                                            const Vec<typename Model::Scalar, Model::dof>& q,
+                                                            const Vec<typename Model::Scalar, Model::dof>& dq,
+                                                            const Vec<typename Model::Scalar, Model::dof>& tau) {
   const Vec<typename Model::Scalar, Model::dof> rhs =
       tau - model.coriolis(q, dq, dq) - model.gravity(q) - model.friction(dq);
   return solve_inertia(model, q, rhs);
