@@ -67,6 +67,16 @@ struct DiscreteObserver {
 };
 
 namespace detail {
+/// a b + c as Eigen's packet multiply-add computes it: fused where Eigen's products use FMA.
+template <class T>
+T madd(T a, T b, T c) {
+#if defined(EIGEN_VECTORIZE_FMA)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
 template <int N, int MaxOrder>
 bool same_design(const ObserverGains<N, MaxOrder>& a, const ObserverGains<N, MaxOrder>& b) {
   if (a.order != b.order || a.channels() != b.channels()) return false;
@@ -148,12 +158,23 @@ class GpiObserver {
   /// ẑ_j, j = 1 … p (ẑ₁ is the estimate of the lumped perturbation, eq. 14).
   VecN z(int j) const { return x_.row(1 + j).transpose(); }
 
-  /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data.
+  /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data. A design of fewer
+  /// than max_states states is updated by the kernel of its exact size (chosen once per call by
+  /// the order, not by data): the (p+2)×(p+2) block only, the padding rows left at zero.
   void update(const VecN& y, const VecN& u) {
-    for (int i = 0; i < channels(); ++i) {
-      const Eigen::Matrix<T, max_states, 1> next =
-          m_.phi[i].lazyProduct(x_.col(i)) + m_.gamma_u.col(i) * u(i) + m_.gamma_y.col(i) * y(i);
-      x_.col(i) = next;
+    switch (states()) {
+      case 3:
+        return update_exact<3>(y, u);
+      case 4:
+        return update_exact<4>(y, u);
+      case 5:
+        return update_exact<5>(y, u);
+      case 6:
+        return update_exact<6>(y, u);
+      case 7:
+        return update_exact<7>(y, u);
+      default:
+        return update_exact<max_states>(y, u);
     }
   }
 
@@ -171,6 +192,50 @@ class GpiObserver {
   Eigen::Matrix<T, max_states, 1> gamma_y(int i) const { return m_.gamma_y.col(i); }
 
  private:
+  /// update() for M = p + 2 states. The padded size is Eigen's product as before. A smaller M forms
+  /// each row r as that product does in a vectorized build, so that the values are the same: Φ(r, 0) x̂₀,
+  /// then Φ(r, j) x̂_j added in column order with Eigen's multiply-add (one rounding where Eigen's
+  /// packets have FMA), then + Γ_u u + Γ_y y. The padding only added zero products.
+  template <int M>
+  void update_exact(const VecN& y, const VecN& u) {
+    if constexpr (M > max_states) {
+      return;  // not a valid design of this MaxOrder (refused at construction)
+    } else if constexpr (M == max_states) {
+      for (int i = 0; i < channels(); ++i) {
+        const Eigen::Matrix<T, max_states, 1> next =
+            m_.phi[i].lazyProduct(x_.col(i)) + m_.gamma_u.col(i) * u(i) + m_.gamma_y.col(i) * y(i);
+        x_.col(i) = next;
+      }
+    } else {
+      using Rows = std::make_integer_sequence<int, M>;
+      for (int i = 0; i < channels(); ++i) {
+        T acc[M];
+        first_column(acc, m_.phi[i], x_(0, i), Rows());
+        add_columns(acc, m_.phi[i], i, Rows());
+        finish(acc, i, u(i), y(i), Rows());
+      }
+    }
+  }
+  template <int M, int... R>
+  static void first_column(T (&acc)[M], const Eigen::Matrix<T, max_states, max_states>& phi, T x0,
+                           std::integer_sequence<int, R...>) {
+    ((acc[R] = phi(R, 0) * x0), ...);
+  }
+  template <int M, int... R>
+  static void add_column(T (&acc)[M], const Eigen::Matrix<T, max_states, max_states>& phi, int j, T xj,
+                         std::integer_sequence<int, R...>) {
+    ((acc[R] = detail::madd(phi(R, j), xj, acc[R])), ...);
+  }
+  template <int M, int... J>
+  void add_columns(T (&acc)[M], const Eigen::Matrix<T, max_states, max_states>& phi, int i,
+                   std::integer_sequence<int, J...>) const {
+    ((J > 0 ? add_column(acc, phi, J, x_(J, i), std::make_integer_sequence<int, M>()) : void()), ...);
+  }
+  template <int M, int... R>
+  void finish(const T (&acc)[M], int i, T u, T y, std::integer_sequence<int, R...>) {
+    ((x_(R, i) = acc[R] + m_.gamma_u(R, i) * u + m_.gamma_y(R, i) * y), ...);
+  }
+
   /// The design of the fixed part; its dt is set only once the matrices are known to be valid.
   void stamp(const Gains& gains, double dt, Discretization method) {
     m_.gains = gains;
