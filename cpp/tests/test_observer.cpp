@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <complex>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -214,6 +216,48 @@ void test_all_designs() {
   }
   CHECK(obs.discrete_stable());
   CHECK_NEAR(obs.spectral_radius(), std::exp(r1 * 1e-4), 1e-6);
+}
+
+// ------------------------------------------------------------------ sized kernels vs the padded product
+
+/// update() at the design's exact size gives the padded product's values bit for bit, in the
+/// design's rows, for every order of this MaxOrder, over many updates from a random state.
+template <class T, int N>
+void test_sized_update_equals_padded() {
+  std::uint64_t seed = 0x9e3779b97f4a7c15ull;
+  auto uniform = [&seed]() {  // splitmix64 → [-1, 1)
+    seed += 0x9e3779b97f4a7c15ull;
+    std::uint64_t z = seed;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return double(z ^ (z >> 31)) / 9223372036854775808.0 - 1.0;
+  };
+  for (int p = 1; p <= kMaxOrder; ++p) {
+    std::vector<std::vector<cplx>> roots;
+    for (int ch = 0; ch < N; ++ch) roots.push_back(real_roots(p + 2, 1.0 + ch));
+    const auto g = gains_from_roots<N>(p, roots);
+    using Obs = gpiftc::GpiObserver<T, N, kMaxOrder>;
+    Obs sized(g, 1e-3), padded(g, 1e-3);
+    typename Obs::State x0 = Obs::State::Zero();
+    for (int r = 0; r < p + 2; ++r)
+      for (int ch = 0; ch < N; ++ch) x0(r, ch) = T(uniform());
+    sized.reset(x0);
+    padded.reset(x0);
+    long long mismatches = 0;
+    for (int k = 0; k < 2000; ++k) {
+      gpiftc::Vec<T, N> y, u;
+      for (int ch = 0; ch < N; ++ch) {
+        y(ch) = T(uniform());
+        u(ch) = T(10.0 * uniform());
+      }
+      sized.update(y, u);
+      padded.update_padded(y, u);
+      for (int r = 0; r < p + 2; ++r)
+        for (int ch = 0; ch < N; ++ch)
+          if (std::memcmp(&sized.state()(r, ch), &padded.state()(r, ch), sizeof(T)) != 0) ++mismatches;
+    }
+    CHECK(mismatches == 0);
+  }
 }
 
 // ------------------------------------------------------------------ Euler vs ZOH stability
@@ -439,6 +483,12 @@ TEST_CASE("test_all_designs<double, 2>()") { test_all_designs<double, 2>(); }
 TEST_CASE("test_all_designs<float, 1>()") { test_all_designs<float, 1>(); }
 
 TEST_CASE("test_all_designs<float, 2>()") { test_all_designs<float, 2>(); }
+
+TEST_CASE("test_sized_update_equals_padded<double, 1>()") { test_sized_update_equals_padded<double, 1>(); }
+
+TEST_CASE("test_sized_update_equals_padded<double, 2>()") { test_sized_update_equals_padded<double, 2>(); }
+
+TEST_CASE("test_sized_update_equals_padded<float, 1>()") { test_sized_update_equals_padded<float, 1>(); }
 
 TEST_CASE("test_zoh_stable_where_euler_is_not<double>()") { test_zoh_stable_where_euler_is_not<double>(); }
 

@@ -160,8 +160,12 @@ class GpiObserver {
 
   /// x̂_{k+1} = Φ x̂_k + Γ_u u_k + Γ_y y_k. No allocation, no branches on data. A design of fewer
   /// than max_states states is updated by the kernel of its exact size (chosen once per call by
-  /// the order, not by data): the (p+2)×(p+2) block only, the padding rows left at zero.
+  /// the order, not by data): the (p+2)×(p+2) block only, the padding rows left at zero. With
+  /// GPIFTC_PADDED_OBSERVER (target.h) it is update_padded().
   void update(const VecN& y, const VecN& u) {
+#if defined(GPIFTC_PADDED_OBSERVER)
+    update_padded(y, u);
+#else
     switch (states()) {
       case 3:
         return update_exact<3>(y, u);
@@ -176,7 +180,11 @@ class GpiObserver {
       default:
         return update_exact<max_states>(y, u);
     }
+#endif
   }
+  /// The same update as one product over the whole padded matrices (the padding rows get ±0):
+  /// the same values as update() in the design's rows, bit for bit.
+  void update_padded(const VecN& y, const VecN& u) { update_exact<max_states>(y, u); }
 
   /// The continuous error matrix A_L of channel i (m×m block of the padded matrix).
   Eigen::Matrix<double, max_states, max_states> error_matrix(int i) const {

@@ -9,7 +9,11 @@
  * GPIFTC_COMPACT_TRIG: the models' float sine and cosine are the kernel's compact ones
  *   (gpiftc/trig.hpp: exact argument reduction for every float, at most 1.5 ulp) instead of libm's
  *   sinf/cosf. The default on bare-metal targets (the same test as GPIFTC_NO_VSNPRINTF); define
- *   GPIFTC_LIBM_TRIG for libm's there. double is std::sin/std::cos whatever the choice. */
+ *   GPIFTC_LIBM_TRIG for libm's there. double is std::sin/std::cos whatever the choice.
+ * GPIFTC_PADDED_OBSERVER: the observer update is always the one product over the MaxOrder padding
+ *   (less code) instead of one kernel per design size (fewer operations when p < MaxOrder; the
+ *   same values bit for bit). The default on bare-metal targets; define GPIFTC_SIZED_OBSERVER for
+ *   the sized kernels there too. */
 #ifndef GPIFTC_TARGET_H
 #define GPIFTC_TARGET_H
 
@@ -20,6 +24,10 @@
 #if !defined(GPIFTC_COMPACT_TRIG) && !defined(GPIFTC_LIBM_TRIG) && \
     !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
 #define GPIFTC_COMPACT_TRIG 1
+#endif
+#if !defined(GPIFTC_PADDED_OBSERVER) && !defined(GPIFTC_SIZED_OBSERVER) && \
+    !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
+#define GPIFTC_PADDED_OBSERVER 1
 #endif
 #ifndef GPIFTC_STATUS_MESSAGE_SIZE
 #define GPIFTC_STATUS_MESSAGE_SIZE 256
