@@ -17,7 +17,7 @@ using gpiftc::Vec;
 
 template <class T, int N>
 bool same_bits(const Vec<T, N>& a, const Vec<T, N>& b) {
-  return std::memcmp(a.data(), b.data(), sizeof(T) * N) == 0;
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(T) * size_t(a.size())) == 0;
 }
 
 template <class T, int N>
@@ -256,6 +256,66 @@ void test_monitor_error_around_onset() {
   CHECK_NEAR(s.max_error_deg, 1.25, 1e-12);
 }
 
+/// NominalModel around PD+ on its own model shares g(q_n) between PD+ and the integrator's first
+/// stage. Its states and torques equal, bit for bit, the blocks run one by one (PD+'s output,
+/// the saturation, then the integrator with its own g(q)), on each built-in model, in float and
+/// double, with either integrator; a PD+ on another model keeps its own g(q). (Bit for bit as
+/// the project builds: a compiler that fuses a·b + c into fma, e.g. -march=native with GCC's
+/// default -ffp-contract=fast, may fuse differently at each call site, in either path.)
+template <class Model>
+void check_nominal_model_blocks(const Model& model, const Model& controller_model, bool shared, const char* name) {
+  using T = typename Model::Scalar;
+  constexpr int N = Model::dof;
+  const int n = model.size();
+  const T dt = T(1e-3);
+  gpiftc::PdPlusGains<T, N> gains;
+  gains.kp.setConstant(n, T(100));
+  gains.kv.setConstant(n, T(50));
+  const gpiftc::PdPlus<Model> pd(controller_model, gains);
+  const gpiftc::Saturation<T, N> sat(Vec<T, N>::Constant(n, T(3)));
+  for (const Integrator integrator : {Integrator::rk4, Integrator::semi_implicit_euler}) {
+    gpiftc::NominalModel<Model, gpiftc::PdPlus<Model>> nominal(model, pd, sat, dt, integrator);
+    CHECK(nominal.shares_gravity_evaluation() == shared);
+    gpiftc::PdPlus<Model> by_hand = pd;
+    gpiftc::MechanicalState<T, N> x;
+    x.q = Vec<T, N>::Constant(n, T(0.3));
+    x.dq = gpiftc::zeros<Vec<T, N>>(n);
+    nominal.reset(x.q, x.dq);
+    bool same = true;
+    for (int k = 0; k < 3000; ++k) {
+      const T t = T(k) * dt;
+      gpiftc::Reference<T, N> ref;
+      ref.q = Vec<T, N>::Constant(n, T(std::sin(2.0 * double(t))));
+      ref.dq = Vec<T, N>::Constant(n, T(2.0 * std::cos(2.0 * double(t))));
+      ref.ddq = Vec<T, N>::Constant(n, T(-4.0 * std::sin(2.0 * double(t))));
+      const auto& out = nominal.step(ref);
+      const Vec<T, N> tau = sat.apply(by_hand.output(x.q, x.dq, ref));
+      same = same && same_bits(out.tau, tau);
+      gpiftc::integrate_step(integrator, model, x, tau, dt);
+      same = same && same_bits(nominal.state().q, x.q) && same_bits(nominal.state().dq, x.dq);
+    }
+    std::printf("  %s, %s: q_n %.9f, same as the blocks by hand: %d\n", name,
+                integrator == Integrator::rk4 ? "rk4" : "semi-implicit Euler", double(x.q(0)), int(same));
+    CHECK(same);
+    CHECK(std::abs(double(x.q(0)) - 0.3) > 1e-3);  // the reference moved it: not a loop at rest
+  }
+}
+
+void test_nominal_model_shares_gravity() {
+  const Pendulum<double> pend;
+  check_nominal_model_blocks(pend, pend, true, "pendulum double");
+  const Pendulum<float> pendf;
+  check_nominal_model_blocks(pendf, pendf, true, "pendulum float");
+  const PlanarArm<double> arm;
+  check_nominal_model_blocks(arm, arm, true, "planar arm");
+  const gpiftc::Chain<double, 4> chain;
+  check_nominal_model_blocks(chain, chain, true, "4-link chain");
+  const gpiftc::DynamicChain<double> dchain{gpiftc::ChainParameters<double, Eigen::Dynamic>(3)};
+  check_nominal_model_blocks(dchain, dchain, true, "3-link chain, runtime size");
+  check_nominal_model_blocks(arm, arm.with_parameter(0, arm.parameter(0) * 1.5), false,
+                             "planar arm, PD+ on another model");
+}
+
 }  // namespace
 
 TEST_CASE("test_monitor_error_around_onset()") { test_monitor_error_around_onset(); }
@@ -287,3 +347,5 @@ TEST_CASE("test_monitor_divergence()") { test_monitor_divergence(); }
 TEST_CASE("test_monitor_stop_on_violation()") { test_monitor_stop_on_violation(); }
 
 TEST_CASE("test_monitor_alarm_verdict()") { test_monitor_alarm_verdict(); }
+
+TEST_CASE("test_nominal_model_shares_gravity()") { test_nominal_model_shares_gravity(); }

@@ -55,22 +55,6 @@ struct takes_inertia<Inner, std::void_t<decltype(std::declval<Inner&>().output(
                                             std::declval<const Reference<typename Inner::T, Inner::N>&>(),
                                             std::declval<const Mat<typename Inner::T, Inner::N>&>())),
                                         decltype(std::declval<const Inner&>().model())>> : std::true_type {};
-template <class Model, class = void>
-struct has_robot : std::false_type {};
-template <class Model>
-struct has_robot<Model, std::void_t<decltype(&std::declval<const Model&>().robot())>> : std::true_type {};
-
-/// Whether two models compute the same H(q) bit for bit: the same joints and parameters (and,
-/// for a URDF model, the same loaded robot).
-template <class Model>
-bool same_model(const Model& a, const Model& b) {
-  if (a.size() != b.size() || a.parameter_count() != b.parameter_count()) return false;
-  if constexpr (has_robot<Model>::value)
-    if (&a.robot() != &b.robot()) return false;
-  for (int i = 0; i < a.parameter_count(); ++i)
-    if (!(a.parameter(i) == b.parameter(i))) return false;
-  return true;
-}
 }  // namespace detail
 
 /// Everything of an FTC controller that is discretized once for its dt (with expm): the outer

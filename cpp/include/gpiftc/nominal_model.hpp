@@ -27,6 +27,20 @@ inline Integrator nominal_model_integrator(NominalIntegrator nominal, Integrator
   return plant;
 }
 
+namespace detail {
+/// Whether a controller takes g(q) computed elsewhere (output_given_gravity) and tells its model.
+template <class Controller, class = void>
+struct takes_gravity : std::false_type {};
+template <class Controller>
+struct takes_gravity<Controller,
+                     std::void_t<decltype(std::declval<Controller&>().output_given_gravity(
+                                     std::declval<const Vec<typename Controller::T, Controller::N>&>(),
+                                     std::declval<const Vec<typename Controller::T, Controller::N>&>(),
+                                     std::declval<const Reference<typename Controller::T, Controller::N>&>(),
+                                     std::declval<const Vec<typename Controller::T, Controller::N>&>())),
+                                 decltype(std::declval<const Controller&>().model())>> : std::true_type {};
+}  // namespace detail
+
 template <class T, int N>
 struct NominalOutput {
   Vec<T, N> q = filled<Vec<T, N>>(T(0));    // q_n,k
@@ -50,6 +64,7 @@ class NominalModel {
     detail::raise_if_failed(status_);
     const int n = model.size();
     state_.q = state_.dq = out_.q = out_.dq = out_.tau = zeros<VecN>(n);
+    if constexpr (shares_gravity) share_gravity_ = detail::same_model(model_, controller_.model());
   }
 
   const ConfigStatus& status() const { return status_; }
@@ -62,18 +77,37 @@ class NominalModel {
   }
 
   /// Output at this tick (state before integrating), then one integration step with τ_n held.
+  /// A controller on the same model that takes g(q) (PD+) shares it with the integrator's first
+  /// stage, where the model's forward dynamics are built from g(q): the same result, bit for bit,
+  /// with one gravity evaluation fewer.
   const Output& step(const Reference<T, N>& ref) {
     out_.q = state_.q;
     out_.dq = state_.dq;
     gpiftc::set_tick(controller_, tick_++);
+    if constexpr (shares_gravity) {
+      if (share_gravity_) {
+        const VecN gravity = model_.gravity(state_.q);
+        out_.tau = saturation_.apply(controller_.output_given_gravity(state_.q, state_.dq, ref, gravity));
+        controller_.update(out_.tau);
+        integrate_step_from(integrator_, model_, state_, out_.tau, dt_,
+                            acceleration_given_gravity(model_, state_.q, state_.dq, out_.tau, gravity));
+        return out_;
+      }
+    }
     out_.tau = saturation_.apply(controller_.output(state_.q, state_.dq, ref));
     controller_.update(out_.tau);
     integrate_step(integrator_, model_, state_, out_.tau, dt_);
     return out_;
   }
+  /// Whether step() shares g(q) between the controller and the integrator (see step()).
+  bool shares_gravity_evaluation() const { return share_gravity_; }
   const MechanicalState<T, N>& state() const { return state_; }
 
  private:
+  // Models with their own forward dynamics (ABA) do not form q̈ from g(q): nothing to share.
+  static constexpr bool shares_gravity =
+      detail::takes_gravity<Controller>::value && !detail::has_forward_dynamics<Model>::value;
+
   Model model_;
   Controller controller_;
   Saturation<T, N> saturation_;
@@ -83,6 +117,7 @@ class NominalModel {
   MechanicalState<T, N> state_;
   Output out_;
   long long tick_ = 0;
+  bool share_gravity_ = false;
 };
 
 }  // namespace gpiftc

@@ -46,8 +46,12 @@ class PdPlus {
   /// The same with H(q) of this model at this q already computed (the FTC law's, ftc.hpp): the
   /// same torque, one inertia evaluation fewer.
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const Mat<T, N>& inertia) {
-    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + inertia * ref.ddq +
-           model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
+    return torque(q, dq, ref, inertia, model_.gravity(q));
+  }
+  /// The same with g(q) of this model at this q already computed (the nominal model's, for its
+  /// first integration stage, nominal_model.hpp): one gravity evaluation fewer.
+  VecN output_given_gravity(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const VecN& gravity) {
+    return torque(q, dq, ref, model_.inertia(q), gravity);
   }
   /// ∂τ/∂q_d · x: the torque a shift x of the reference position adds, K_p x (the fault estimate
   /// of an FTC loop that injects into the reference; H, the inertia at this tick, is not needed).
@@ -57,6 +61,12 @@ class PdPlus {
   void reset() {}
 
  private:
+  VecN torque(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const Mat<T, N>& inertia,
+              const VecN& gravity) const {
+    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + inertia * ref.ddq +
+           model_.coriolis(q, dq, ref.dq) + gravity;
+  }
+
   Model model_;
   Gains gains_;
   ConfigStatus status_;

@@ -44,18 +44,47 @@ inline Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
   return solve_with_inertia<typename Model::Scalar, Model::dof>(model.inertia(q), rhs);
 }
 
-/// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)).
+/// Forward dynamics with g(q) at this q already computed: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g − friction(q̇)).
+template <class Model>
+inline Vec<typename Model::Scalar, Model::dof> acceleration_given_gravity(
+    const Model& model, const Vec<typename Model::Scalar, Model::dof>& q,
+    const Vec<typename Model::Scalar, Model::dof>& dq, const Vec<typename Model::Scalar, Model::dof>& tau,
+    const Vec<typename Model::Scalar, Model::dof>& gravity) {
+  const Vec<typename Model::Scalar, Model::dof> rhs = tau - model.coriolis(q, dq, dq) - gravity - model.friction(dq);
+  return solve_inertia(model, q, rhs);
+}
+
+/// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)). A model with its own
+/// forward_dynamics() (a URDF robot: ABA) overloads this.
 template <class Model>
 inline Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
                                                             const Vec<typename Model::Scalar, Model::dof>& q,
                                                             const Vec<typename Model::Scalar, Model::dof>& dq,
                                                             const Vec<typename Model::Scalar, Model::dof>& tau) {
-  const Vec<typename Model::Scalar, Model::dof> rhs =
-      tau - model.coriolis(q, dq, dq) - model.gravity(q) - model.friction(dq);
-  return solve_inertia(model, q, rhs);
+  return acceleration_given_gravity(model, q, dq, tau, model.gravity(q));
 }
 
 namespace detail {
+template <class Model, class = void>
+struct has_robot : std::false_type {};
+template <class Model>
+struct has_robot<Model, std::void_t<decltype(&std::declval<const Model&>().robot())>> : std::true_type {};
+
+/// Whether two models compute the same dynamics bit for bit: the same joints and parameters (and,
+/// for a URDF model, the same loaded robot).
+template <class Model>
+bool same_model(const Model& a, const Model& b) {
+  if (a.size() != b.size() || a.parameter_count() != b.parameter_count()) return false;
+  if constexpr (has_robot<Model>::value)
+    if (&a.robot() != &b.robot()) return false;
+  for (int i = 0; i < a.parameter_count(); ++i)
+    if (!(a.parameter(i) == b.parameter(i))) return false;
+  return true;
+}
+template <class Model, class = void>
+struct has_forward_dynamics : std::false_type {};
+template <class Model>
+struct has_forward_dynamics<Model, std::void_t<decltype(&Model::forward_dynamics)>> : std::true_type {};
 template <class Model, class = void>
 struct has_bias : std::false_type {};
 template <class Model>
