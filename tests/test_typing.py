@@ -122,9 +122,7 @@ def test_the_string_choices_are_typed_as_the_values_the_field_accepts(cls, field
     """The Literal of a field lists exactly the strings its check accepts (and no other)."""
     import typing
 
-    import gpiftc.config
-
-    hint = typing.get_type_hints(cls, vars(gpiftc.config))[field]
+    hint = typing.get_type_hints(cls)[field]  # in the namespace of the module that defines cls
     if typing.get_origin(hint) is typing.Union:  # Optional[Literal[...]]: None is the nominal's or plant's default
         hint, none = typing.get_args(hint)
         assert none is type(None)
@@ -137,19 +135,24 @@ def test_the_string_choices_are_typed_as_the_values_the_field_accepts(cls, field
 
 
 def _checker_inits():
-    """{class name: the parameters of the __init__ that config.py states under TYPE_CHECKING}."""
+    """{(module, class name): the parameters of the __init__ that the modules of gpiftc.config state
+    under TYPE_CHECKING}."""
+    import importlib
+
     import gpiftc.config
 
-    tree = ast.parse(pathlib.Path(gpiftc.config.__file__).read_text(encoding="utf-8"))
     out = {}
-    for cls in (node for node in tree.body if isinstance(node, ast.ClassDef)):
-        for block in cls.body:
-            if isinstance(block, ast.If) and isinstance(block.test, ast.Name) and block.test.id == "TYPE_CHECKING":
-                for f in block.body:
-                    if isinstance(f, ast.FunctionDef) and f.name == "__init__":
-                        args = f.args.args[1:]
-                        first_default = len(args) - len(f.args.defaults)
-                        out[cls.name] = [(a.arg, i >= first_default) for i, a in enumerate(args)]
+    for path in sorted(pathlib.Path(gpiftc.config.__file__).parent.glob("*.py")):
+        module = importlib.import_module(f"gpiftc.config.{path.stem}" if path.stem != "__init__" else "gpiftc.config")
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for cls in (node for node in tree.body if isinstance(node, ast.ClassDef)):
+            for block in cls.body:
+                if isinstance(block, ast.If) and isinstance(block.test, ast.Name) and block.test.id == "TYPE_CHECKING":
+                    for f in block.body:
+                        if isinstance(f, ast.FunctionDef) and f.name == "__init__":
+                            args = f.args.args[1:]
+                            first_default = len(args) - len(f.args.defaults)
+                            out[module, cls.name] = [(a.arg, i >= first_default) for i, a in enumerate(args)]
     return out
 
 
@@ -158,12 +161,10 @@ def test_the_checkers_constructors_are_the_dataclasses():
     dataclass constructor's parameters: the same names in the same order, the same ones optional."""
     import dataclasses
 
-    import gpiftc.config
-
     inits = _checker_inits()
-    assert {"Ftc", "Scenario", "Sinusoid", "Limits", "Urdf", "ObserverDesign"} <= set(inits)
-    for name, params in inits.items():
-        fields = [f for f in dataclasses.fields(getattr(gpiftc.config, name)) if f.init]
+    assert {"Ftc", "Scenario", "Sinusoid", "Limits", "Urdf", "ObserverDesign"} <= {name for _, name in inits}
+    for (module, name), params in inits.items():
+        fields = [f for f in dataclasses.fields(getattr(module, name)) if f.init]
         missing = dataclasses.MISSING
         expected = [(f.name, f.default is not missing or f.default_factory is not missing) for f in fields]
         assert params == expected, name

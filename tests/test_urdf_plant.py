@@ -235,7 +235,7 @@ def test_the_readme_robot_example_prints_what_the_readme_says(tmp_path, monkeypa
 def test_a_reference_outside_the_joint_limits_is_refused_by_joint(panda_path):
     plant = gpiftc.Urdf(panda_path, joints=PANDA_ARM)
     lower, upper = plant.info["lower"], plant.info["upper"]
-    lo, hi = gpiftc.config._reference_range(plant.defaults().trajectory, 7)
+    lo, hi = gpiftc.config.trajectories._reference_range(plant.defaults().trajectory, 7)
     assert np.all(lo >= lower) and np.all(hi <= upper)  # the default motion stays inside
     with pytest.raises(ValueError, match=r"trajectory: joint panda_joint4 \(index 3\) goes over .* outside its URDF"):
         gpiftc.Scenario(plant=plant, trajectory=gpiftc.Constant(value=(0, 0, 0, 0.5, 0, 1.0, 0)))

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING, Any, Callable, Dict, Mapping, Optional, Tuple,
 
 import numpy as np
 
-from .config import Scenario, _bool, _integer, _is_number, _string
+from .config import Scenario
+from .config._checks import _bool, _integer, _is_number, _string
 from .plots import plot_tolerance_map, plot_tolerated_histogram
 from .sweep.definition import MAX_RUNS, _axis
 from .sweep.paths import check_path
@@ -254,7 +255,7 @@ def tune_config(
     :class:`gpiftc.tuning.SearchSpace` (observers: a list of observer tables as ``ftc.observer``;
     prefilter: a list of [order, cutoff] pairs; "default" in detection or threshold: the
     scenario's own). Returns (scenario, keyword arguments of tune()); every key checked by name."""
-    from .config import _observer
+    from .config.observer import _observer
     from .tuning import SearchSpace
 
     if not isinstance(data, Mapping):

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import PlanarArm, Pendulum, Urdf, _plant_config
+from .config.plants import PlanarArm, Pendulum, Urdf, _plant_config
 from .robots import kernel_for
 
 Plant = Any  # Pendulum, PlanarArm or Urdf
