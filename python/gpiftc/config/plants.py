@@ -7,8 +7,7 @@ import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, List, Mapping, Optional, Sequence, Tuple, Union
-
+from typing import TYPE_CHECKING, Any, ClassVar, List, Mapping, Optional, Sequence, Tuple, Union
 
 from .. import _core
 from ._checks import Detection, Vector, _FrozenMap, _default, _enum, _finite, _number, _vector
@@ -58,16 +57,35 @@ def _detection_threshold(torque_limit: Sequence[float]) -> Tuple[float, ...]:
     return tuple(DETECTION_SHARE * t if math.isfinite(t) else DETECTION_FALLBACK_NM for t in torque_limit)
 
 
-def _plant_checked(plant: Union["Pendulum", "PlanarArm"]) -> None:
-    """Every parameter a number here; the kernel's model checks the values (each parameter's
-    sign, H(q) positive definite, the gravity terms finite), naming `kind.parameter`."""
-    for name in parameter_names(plant.kind):
-        object.__setattr__(plant, name, _number(f"{plant.kind}.{name}", getattr(plant, name)))
-    _core.check_plant(_plant_config(plant))
+@dataclass(frozen=True)
+class _BuiltinPlant:
+    """What the kernel's own models (Pendulum, PlanarArm) share: their fields are the model's
+    parameters, by the kernel's names and in its order."""
+
+    kind: ClassVar[str]
+
+    def __post_init__(self) -> None:
+        """Every parameter a number here; the kernel's model checks the values (each parameter's
+        sign, H(q) positive definite, the gravity terms finite), naming `kind.parameter`."""
+        for name in parameter_names(self.kind):
+            object.__setattr__(self, name, _number(f"{self.kind}.{name}", getattr(self, name)))
+        _core.check_plant(_plant_config(self))
+
+    def values(self) -> List[float]:
+        return [getattr(self, n) for n in parameter_names(self.kind)]
+
+    def parameter_names(self) -> List[str]:
+        return parameter_names(self.kind)
+
+    def parameter(self, name: str) -> float:
+        return float(getattr(self, name))
+
+    def with_parameter(self, name: str, value: float) -> Any:
+        return dataclasses.replace(self, **{name: value})
 
 
 @dataclass(frozen=True)
-class Pendulum:
+class Pendulum(_BuiltinPlant):
     """The paper's geared pendulum, eq. (19). B and Fc are not given in the paper (our defaults)."""
 
     L: float = _parameter_default("pendulum", "L")
@@ -81,9 +99,6 @@ class Pendulum:
 
     kind = "pendulum"
     dof = 1
-
-    def __post_init__(self) -> None:
-        _plant_checked(self)
 
     @classmethod
     def defaults(cls) -> PlantDefaults:
@@ -109,24 +124,12 @@ class Pendulum:
         """G_n of eq. (19) [N m]."""
         return (self.M / 2 + self.m) * self.g * self.L / self.N
 
-    def values(self) -> List[float]:
-        return [getattr(self, n) for n in parameter_names(self.kind)]
-
-    def parameter_names(self) -> List[str]:
-        return parameter_names(self.kind)
-
-    def parameter(self, name: str) -> float:
-        return float(getattr(self, name))
-
-    def with_parameter(self, name: str, value: float) -> Any:
-        return dataclasses.replace(self, **{name: value})
-
     def without_friction(self) -> "Pendulum":
         return dataclasses.replace(self, B=0.0, Fc=0.0)
 
 
 @dataclass(frozen=True)
-class PlanarArm:
+class PlanarArm(_BuiltinPlant):
     """2-link planar arm of Kelly & Santibáñez (their Pelican prototype); friction is our choice."""
 
     m1: float = _parameter_default("planar_arm", "m1")
@@ -162,21 +165,6 @@ class PlanarArm:
             detection="fault_estimate",
             fault_threshold=_detection_threshold(rating),
         )
-
-    def __post_init__(self) -> None:
-        _plant_checked(self)
-
-    def values(self) -> List[float]:
-        return [getattr(self, n) for n in parameter_names(self.kind)]
-
-    def parameter_names(self) -> List[str]:
-        return parameter_names(self.kind)
-
-    def parameter(self, name: str) -> float:
-        return float(getattr(self, name))
-
-    def with_parameter(self, name: str, value: float) -> Any:
-        return dataclasses.replace(self, **{name: value})
 
     def without_friction(self) -> "PlanarArm":
         return dataclasses.replace(self, B1=0.0, B2=0.0, Fc1=0.0, Fc2=0.0)
@@ -336,7 +324,7 @@ PLANTS = {"pendulum": Pendulum, "planar_arm": PlanarArm, "urdf": Urdf}
 _PLANT_CLASSES = (Pendulum, PlanarArm, Urdf)
 
 
-def _plant_config(plant: Union[Pendulum, PlanarArm, Urdf]) -> "_core.PlantConfig":
+def _plant_config(plant: Union[_BuiltinPlant, Urdf]) -> "_core.PlantConfig":
     if isinstance(plant, Urdf):
         return plant._plant_config()
     c = _core.PlantConfig()
