@@ -117,3 +117,30 @@ def test_the_sweep_tomls_in_the_docs_run_small(tmp_path):
         assert report["runs"] >= 8
         for f in report["files"]:
             assert os.path.getsize(f) > 0, f
+
+
+@pytest.mark.parametrize("name", ["sweep", "tune"])
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        ({"{name}": 3}, "config: {name} must be a table, got 3"),
+        ({"{name}": {}, "scenari": {}}, "config: unknown top-level key 'scenari' (known: scenario, {name})"),
+        ({"{name}": {"seeed": 1}}, "config: [{name}] unknown key 'seeed' (known: "),
+        ({"{name}": {}, "scenario": {"duraton": 1.0}}, "config: [scenario] scenario: unknown key 'duraton'"),
+    ],
+)
+def test_a_sweep_and_a_tune_file_check_their_tables_alike(name, data, message):
+    """The [scenario] and the [sweep] or [tune] table of a file: the same checks, named alike."""
+    from gpiftc.cli_config import from_config, tune_config
+
+    read = from_config if name == "sweep" else tune_config
+    with pytest.raises(ValueError) as e:
+        read({k.format(name=name): v for k, v in data.items()})
+    assert str(e.value).startswith(message.format(name=name))
+
+
+def test_a_sweep_file_without_a_sweep_table_is_refused():
+    from gpiftc.cli_config import from_config
+
+    with pytest.raises(ValueError, match=re.escape("config: a [sweep] table is required")):
+        from_config({"scenario": {}})

@@ -9,7 +9,7 @@ import dataclasses
 import inspect
 import math
 import os
-from typing import TYPE_CHECKING, Any, Callable, Dict, Mapping, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -39,6 +39,31 @@ def _flatten(table: Mapping, leaf: Callable[[Any], bool], prefix: str = "") -> D
     return out
 
 
+def _known_keys(label: str, table: Mapping, known: Sequence[str]) -> None:
+    """Every key of `table` is one of `known`; else ValueError naming the first unknown one."""
+    unknown = sorted(map(str, set(table) - set(known)))
+    if unknown:
+        raise ValueError(f"{label} unknown key {unknown[0]!r} (known: {', '.join(known)})")
+
+
+def _file_tables(
+    data: Mapping, where: str, directory: Optional[str], name: str, keys: Sequence[str]
+) -> Tuple[Scenario, Mapping]:
+    """The ``[scenario]`` and ``[name]`` tables of a sweep or tune file (the only top-level keys;
+    ``[name]`` required), the keys of ``[name]`` checked by name."""
+    unknown = sorted(map(str, set(data) - {"scenario", name}))
+    if unknown:
+        raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, {name})")
+    if name not in data:
+        raise ValueError(f"{where}: a [{name}] table is required")
+    scenario = _scenario_table(data, where, directory)
+    table = data[name]
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: {name} must be a table, got {table!r}")
+    _known_keys(f"{where}: [{name}]", table, sorted(keys))
+    return scenario, table
+
+
 def _scenario_table(data: Mapping, where: str, directory: Optional[str]) -> Scenario:
     """The ``[scenario]`` table of a sweep or tune file (empty: the default Scenario), its errors
     prefixed with where it is."""
@@ -59,18 +84,7 @@ def from_config(
     (base scenario, keyword arguments of sweep() plus 'plot'). Every key is checked here, by name."""
     if not isinstance(data, Mapping):
         raise ValueError(f"{where} must be a table")
-    unknown = sorted(map(str, set(data) - {"scenario", "sweep"}))
-    if unknown:
-        raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, sweep)")
-    if "sweep" not in data:
-        raise ValueError(f"{where}: a [sweep] table is required")
-    base = _scenario_table(data, where, directory)
-    sw = data["sweep"]
-    if not isinstance(sw, Mapping):
-        raise ValueError(f"{where}: sweep must be a table")
-    unknown = sorted(map(str, set(sw) - set(_SWEEP_KEYS)))
-    if unknown:
-        raise ValueError(f"{where}: [sweep] unknown key {unknown[0]!r} (known: {', '.join(sorted(_SWEEP_KEYS))})")
+    base, sw = _file_tables(data, where, directory, "sweep", _SWEEP_KEYS)
     try:
         kw = _sweep_options(sw)
         for name in ("grid", "random", "plot"):
@@ -167,9 +181,7 @@ def _plot_options(base: Scenario, plot: Mapping, swept: set) -> Dict[str, Dict[s
             raise ValueError(f"[sweep.plot] unknown key {name!r} (known: {', '.join(_PLOT_KEYS)})")
         if not isinstance(table, Mapping):
             raise ValueError(f"{where} must be a table, got {table!r}")
-        bad = sorted(map(str, set(table) - set(_PLOT_KEYS[name])))
-        if bad:
-            raise ValueError(f"{where} unknown key {bad[0]!r} (known: {', '.join(_PLOT_KEYS[name])})")
+        _known_keys(where, table, _PLOT_KEYS[name])
         opts = dict(table)
         for key in ("x", "y", "magnitude"):
             if key in opts:
@@ -265,24 +277,12 @@ def tune_config(
             return Scenario.from_dict(dict(data), directory=directory), {}
         except ValueError as e:
             raise ValueError(f"{where}: {e}") from None
-    unknown = sorted(map(str, set(data) - {"scenario", "tune"}))
-    if unknown:
-        raise ValueError(f"{where}: unknown top-level key {unknown[0]!r} (known: scenario, tune)")
-    scenario = _scenario_table(data, where, directory)
-    tune = data["tune"]
-    if not isinstance(tune, Mapping):
-        raise ValueError(f"{where}: tune must be a table, got {tune!r}")
-    unknown = sorted(map(str, set(tune) - set(_TUNE_KEYS)))
-    if unknown:
-        raise ValueError(f"{where}: [tune] unknown key {unknown[0]!r} (known: {', '.join(sorted(_TUNE_KEYS))})")
+    scenario, tune = _file_tables(data, where, directory, "tune", _TUNE_KEYS)
     kw = {k: v for k, v in tune.items() if k != "space"}
     space = tune.get("space", {})
     if not isinstance(space, Mapping):
         raise ValueError(f"{where}: [tune] space must be a table, got {space!r}")
-    names = [f.name for f in dataclasses.fields(SearchSpace)]
-    unknown = sorted(map(str, set(space) - set(names)))
-    if unknown:
-        raise ValueError(f"{where}: [tune.space] unknown key {unknown[0]!r} (known: {', '.join(names)})")
+    _known_keys(f"{where}: [tune.space]", space, [f.name for f in dataclasses.fields(SearchSpace)])
     fields = dict(space)
     try:
         for name in ("detection", "threshold"):
