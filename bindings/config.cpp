@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace py = pybind11;
@@ -107,6 +108,8 @@ void bind_config(py::module_& m) {
                                {{"same_as_plant", NominalIntegrator::same_as_plant},
                                 {"rk4", NominalIntegrator::rk4},
                                 {"semi_implicit_euler", NominalIntegrator::semi_implicit_euler}});
+  m.def("nominal_model_integrator", &nominal_model_integrator, py::arg("nominal"), py::arg("plant"),
+        "The integrator a NominalIntegrator stands for, given the plant's (nominal_model.hpp).");
   bind_enum<Discretization>(m, "Discretization", {{"zoh", Discretization::zoh}, {"euler", Discretization::euler}});
   bind_enum<Injection>(m, "Injection", {{"reference", Injection::reference}, {"torque", Injection::torque}});
   bind_enum<Detection>(m, "Detection", {{"zhat1", Detection::zhat1}, {"fault_estimate", Detection::fault_estimate}});
@@ -145,6 +148,17 @@ void bind_config(py::module_& m) {
   bind_config_struct<RecordConfig>(m, "RecordConfig", "The recorded trace.");
   bind_config_struct<RunConfig>(m, "RunConfig", "One closed-loop run (gpiftc/run_config.hpp).");
   py::list summary;
-  summary_fields([&](const char* name, auto) { summary.append(name); });
+  py::dict dtypes;  // the numpy dtype of each scalar field; a per-joint field (fault_estimate) has none
+  summary_fields([&](const char* name, auto member) {
+    summary.append(name);
+    using Field = std::remove_reference_t<decltype(std::declval<Summary&>().*member)>;
+    if constexpr (std::is_same_v<Field, bool>)
+      dtypes[name] = "?";
+    else if constexpr (std::is_floating_point_v<Field>)
+      dtypes[name] = "f8";
+    else if constexpr (std::is_integral_v<Field> || std::is_enum_v<Field>)
+      dtypes[name] = "i8";
+  });
   m.attr("SUMMARY_FIELDS") = py::tuple(summary);
+  m.attr("SUMMARY_DTYPES") = dtypes;
 }

@@ -189,3 +189,25 @@ def test_the_batch_shares_one_ftc_discretization_and_stays_bit_identical():
     single = [_core.simulate(s, *ref)["summary"] for s in specs]
     for k in ("max_error_deg", "max_tau_commanded", "max_nominal_error_deg"):
         assert list(shared["summary"][k]) == [s[k] for s in single], k
+
+
+def test_the_sweep_columns_are_the_kernels_scalar_summary_fields():
+    from gpiftc.sweep.runner import _SUMMARY_FIELDS
+
+    from gpiftc.simulate import simulate_batch
+
+    batch = simulate_batch([gpiftc.Scenario(duration=0.01)])
+    scalar = [n for n in _core.SUMMARY_FIELDS if np.ndim(batch[n]) == 1]  # one value per run
+    added = {"error_limit_deg", "error_margin_deg", "torque_limit", "torque_margin"}
+    assert [n for n, _ in _SUMMARY_FIELDS if n not in added] == scalar
+    assert set(_core.SUMMARY_DTYPES) == set(scalar)
+    for name in scalar:  # the bound dtype is the batch's own (first_violation: its code)
+        assert np.dtype(_core.SUMMARY_DTYPES[name]).kind == np.asarray(batch[name]).dtype.kind, name
+
+
+@pytest.mark.parametrize("plant", ["rk4", "semi_implicit_euler"])
+@pytest.mark.parametrize("nominal", ["same_as_plant", "rk4", "semi_implicit_euler"])
+def test_the_nominal_model_integrator_is_the_kernels_rule(plant, nominal):
+    sc = gpiftc.Scenario(integrator=plant, nominal_integrator=nominal)
+    assert sc.nominal_model_integrator == (plant if nominal == "same_as_plant" else nominal)
+    assert sc.to_spec().nominal.integrator.name == plant

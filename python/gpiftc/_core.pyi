@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorFaultConfig', 'CallbackConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalIntegrator', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'python_controller', 'simulate', 'simulate_batch']
+__all__: list[str] = ['ActuatorFaultConfig', 'CallbackConfig', 'ComputedTorqueConfig', 'ConfigError', 'Detection', 'Discretization', 'DisturbanceConfig', 'FaultShape', 'FaultyPlantConfig', 'FtcConfig', 'GpiConfig', 'Injection', 'Integrator', 'MonitorConfig', 'NominalConfig', 'NominalControllerConfig', 'NominalIntegrator', 'NominalKind', 'ObserverInput', 'ParameterFaultConfig', 'PdPlusConfig', 'PlantConfig', 'PlantKind', 'PlausibilityConfig', 'RecordConfig', 'RunConfig', 'STEP_STATUS', 'SUMMARY_DTYPES', 'SUMMARY_FIELDS', 'SensorFaultConfig', 'StepController', 'UrdfConfig', 'batch_threads', 'bias', 'check_plant', 'check_trace_budget', 'dof', 'firmware_matrices', 'forward_dynamics', 'friction', 'gravity', 'inertia', 'integrate_plant', 'is_hurwitz', 'nominal_model_integrator', 'nominal_trajectory', 'observer_matrices', 'paper_observer_coefficients', 'parameter_defaults', 'parameter_names', 'polynomial_from_roots', 'prefilter_response', 'python_controller', 'simulate', 'simulate_batch']
 class ConfigError(ValueError):
     pass
 class PlantKind:
@@ -1089,6 +1089,10 @@ def is_hurwitz(arg0: collections.abc.Sequence[typing.SupportsFloat | typing.Supp
     """
     Routh test of s^m + c[0] s^(m-1) + ... + c[m-1].
     """
+def nominal_model_integrator(nominal: NominalIntegrator, plant: Integrator) -> Integrator:
+    """
+    The integrator a NominalIntegrator stands for, given the plant's (nominal_model.hpp).
+    """
 def nominal_trajectory(config: RunConfig, q_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dq_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ddq_d: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
     """
     Run the nominal closed loop alone; returns (q_n, tau_n), each (steps, n).
@@ -1134,4 +1138,5 @@ def simulate_batch(configs: collections.abc.Sequence[RunConfig], references: lis
     Run many scenarios on a thread pool (GIL released). configs: list of RunConfig; references: list of (q_d, dq_d, ddq_d) tuples; ref_index[i]: the reference of run i (default 0). Returns {'summary': column arrays (first_violation as codes 0 none, 1 error, 2 torque, 3 divergence), 'shared_nominals', 'shared_discretizations', 'threads', and 'traces' (per run, when traces=True and the run's decimation > 0)}.
     """
 STEP_STATUS: dict = {'non_finite_input': 1, 'diverged': 2, 'saturated': 4, 'invalid_controller': 8, 'non_finite_state': 16, 'implausible_measurement': 32}
+SUMMARY_DTYPES: dict = {'steps_run': 'i8', 'stopped_early': '?', 'first_violation': 'i8', 'first_violation_time': 'f8', 'max_tau_commanded': 'f8', 'max_tau_applied': 'f8', 'max_error_deg': 'f8', 'max_error_deg_before_onset': 'f8', 'max_error_deg_after_onset': 'f8', 'max_nominal_error_deg': 'f8', 'bounded': '?', 'diverged_time': 'f8', 'error_ok': '?', 'torque_ok': '?', 'tolerant': '?', 'first_alarm_time': 'f8', 'fault_onset': 'f8', 'alarm_latency': 'f8', 'false_alarm': '?', 'non_finite_ticks': 'i8', 'implausible_ticks': 'i8', 'max_fault_estimate_before_onset': 'f8', 'max_fault_estimate_after_onset': 'f8'}
 SUMMARY_FIELDS: tuple = ('steps_run', 'stopped_early', 'first_violation', 'first_violation_time', 'max_tau_commanded', 'max_tau_applied', 'max_error_deg', 'max_error_deg_before_onset', 'max_error_deg_after_onset', 'max_nominal_error_deg', 'bounded', 'diverged_time', 'error_ok', 'torque_ok', 'tolerant', 'first_alarm_time', 'fault_onset', 'alarm_latency', 'false_alarm', 'non_finite_ticks', 'implausible_ticks', 'max_fault_estimate_before_onset', 'max_fault_estimate_after_onset', 'fault_estimate')

@@ -7,7 +7,7 @@ import dataclasses
 import os
 import warnings
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Dict, Iterator, Mapping, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, Iterator, Mapping, Optional, Tuple, Union, cast
 
 import numpy as np
 
@@ -260,7 +260,10 @@ class Scenario:
     def nominal_model_integrator(self) -> Integrator:
         """The integrator the nominal model (q_n) runs with: ``nominal_integrator``, or the plant's
         ``integrator`` when that is ``same_as_plant``."""
-        return self.integrator if self.nominal_integrator == "same_as_plant" else self.nominal_integrator
+        chosen = _core.nominal_model_integrator(
+            _enum(_core.NominalIntegrator, self.nominal_integrator), _enum(_core.Integrator, self.integrator)
+        )
+        return cast(Integrator, chosen.name)
 
     @property
     def steps(self) -> int:
