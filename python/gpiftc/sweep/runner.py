@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, 
 
 import numpy as np
 
+from .. import _core
 from ..analysis import check_sampled_stability
 from ..config import Scenario, _bool
 from ..simulate import simulate_batch
@@ -20,35 +21,25 @@ from .store import _directory, _finish, _load_chunk, _prepare_dir, save_csv, sav
 if TYPE_CHECKING:
     from .store import Results
 
-_SUMMARY_FIELDS = [
-    ("max_error_deg", "f8"),
-    ("max_error_deg_before_onset", "f8"),
-    ("max_error_deg_after_onset", "f8"),
-    ("error_limit_deg", "f8"),
-    ("error_margin_deg", "f8"),
-    ("max_tau_commanded", "f8"),
-    ("torque_limit", "f8"),
-    ("torque_margin", "f8"),
-    ("max_tau_applied", "f8"),
-    ("max_nominal_error_deg", "f8"),
-    ("bounded", "?"),
-    ("error_ok", "?"),
-    ("torque_ok", "?"),
-    ("tolerant", "?"),
-    ("first_violation", "U10"),
-    ("first_violation_time", "f8"),
-    ("first_alarm_time", "f8"),
-    ("fault_onset", "f8"),
-    ("alarm_latency", "f8"),
-    ("false_alarm", "?"),
-    ("diverged_time", "f8"),
-    ("steps_run", "i8"),
-    ("stopped_early", "?"),
-    ("non_finite_ticks", "i8"),
-    ("implausible_ticks", "i8"),
-    ("max_fault_estimate_before_onset", "f8"),  # [N m], the detector's margin before t_f
-    ("max_fault_estimate_after_onset", "f8"),
-]
+# The added columns after the kernel field they refer to: its limit and the margin to it.
+_LIMIT_COLUMNS = {
+    "max_tau_commanded": [("torque_limit", "f8"), ("torque_margin", "f8")],
+    "max_error_deg": [("error_limit_deg", "f8"), ("error_margin_deg", "f8")],
+}
+
+
+def _summary_columns() -> List[Tuple[str, str]]:
+    """One column per scalar field of the kernel's run summary, in its order and with its dtype
+    (first_violation by name), each limit and margin after the field it bounds."""
+    columns: List[Tuple[str, str]] = []
+    for name in _core.SUMMARY_FIELDS:
+        if name in _core.SUMMARY_DTYPES:  # a per-joint field (f̂ at the last tick) has no column
+            columns.append((name, "U10" if name == "first_violation" else _core.SUMMARY_DTYPES[name]))
+            columns += _LIMIT_COLUMNS.get(name, [])
+    return columns
+
+
+_SUMMARY_FIELDS = _summary_columns()
 _VIOLATIONS = np.array(["", "error", "torque", "divergence"])
 
 
