@@ -2,6 +2,7 @@
 // its rigid-body dynamics evaluated by Pinocchio. Built against libpinocchio, imported only where the
 // robots extra installs it (python/gpiftc/robots.py). q, q̇, τ are the actuated joints' positions,
 // velocities and torques (dof values in joint order), never Pinocchio's configuration vector.
+#include <gpiftc/robots/bilinear_rnea.hpp>
 #include <gpiftc/robots/urdf_loader.hpp>
 
 #include <pinocchio/algorithm/aba.hpp>
@@ -76,6 +77,12 @@ class Robot {
     const Eigen::VectorXd v = vector_arg(dq, dof(), "dq");
     return pinocchio::computeCoriolisMatrix(robot_.model, data_, qf, PinocchioVector(v));
   }
+  Eigen::VectorXd coriolis_product(const py::handle& q, const py::handle& dq, const py::handle& v) {
+    return feedforward_terms(q, dq, v, nullptr, false);
+  }
+  Eigen::VectorXd feedforward(const py::handle& q, const py::handle& dq, const py::handle& v, const py::handle& ddq) {
+    return feedforward_terms(q, dq, v, &ddq, true);
+  }
   Eigen::VectorXd forward_dynamics(const py::handle& q, const py::handle& dq, const py::handle& tau) {
     const PinocchioVector qf = configuration(q);
     const Eigen::VectorXd v = vector_arg(dq, dof(), "dq"), t = vector_arg(tau, dof(), "tau");
@@ -91,6 +98,14 @@ class Robot {
   }
 
  private:
+  /// H(q) ddq + C(q, dq) v (+ g(q)) by gpiftc::bilinear_rnea (UrdfModel's coriolis and feedforward).
+  Eigen::VectorXd feedforward_terms(const py::handle& q, const py::handle& dq, const py::handle& v,
+                                    const py::handle* ddq, bool with_gravity) {
+    const Eigen::VectorXd& qf = configuration(q);
+    const Eigen::VectorXd a = vector_arg(dq, dof(), "dq"), w = vector_arg(v, dof(), "v"),
+                          acc = ddq ? vector_arg(*ddq, dof(), "ddq") : Eigen::VectorXd::Zero(dof());
+    return gpiftc::bilinear_rnea(robot_.model, data_, bilinear_, qf, a, w, acc, with_gravity);
+  }
   const Eigen::VectorXd& configuration(const py::handle& q) {
     gpiftc::to_pinocchio_configuration(robot_, vector_arg(q, dof(), "q"), q_full_);
     return q_full_;
@@ -98,6 +113,7 @@ class Robot {
 
   UrdfRobot robot_;
   pinocchio::Data data_;
+  gpiftc::BilinearRneaWorkspace bilinear_{robot_.model};
   Eigen::VectorXd q_full_;
 };
 
@@ -193,6 +209,11 @@ PYBIND11_MODULE(_robots, m) {
       .def("gravity", &Robot::gravity, py::arg("q"), "g(q).")
       .def("coriolis", &Robot::coriolis, py::arg("q"), py::arg("dq"),
            "Pinocchio's Coriolis matrix C(q, dq), with C(q, dq) dq the Coriolis and centrifugal torques.")
+      .def("coriolis_product", &Robot::coriolis_product, py::arg("q"), py::arg("dq"), py::arg("v"),
+           "C(q, dq) v without forming C (one bilinear RNEA pass, as the kernel's URDF model evaluates it).")
+      .def("feedforward", &Robot::feedforward, py::arg("q"), py::arg("dq"), py::arg("v"), py::arg("ddq"),
+           "H(q) ddq + C(q, dq) v + g(q) in one bilinear RNEA pass (PD+'s model terms, as the kernel's URDF "
+           "model evaluates them).")
       .def("forward_dynamics", &Robot::forward_dynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
            "ddq = H^-1 (tau - C dq - g) (ABA) of the rigid bodies alone: the URDF's damping and friction are "
            "not applied (they are the properties damping and friction).");

@@ -54,6 +54,27 @@ def _check_against_pinocchio(robot, full_model, to_full, seed):
         np.testing.assert_allclose(robot.coriolis(q, dq) @ dq, robot.bias(q, dq) - robot.gravity(q), atol=1e-10)
 
 
+def _check_bilinear_rnea_against_pinocchio(robot, full_model, to_full, seed):
+    """C(q, dq) v and H(q) a + C(q, dq) v + g(q) in one pass (coriolis_product, feedforward: the
+    kernel's bilinear RNEA) against the full model's computeCoriolisMatrix(q, dq) @ v, crba and
+    computeGeneralizedGravity, at v != dq; to 1e-12 of |C v| + |g| (+ |H a|)."""
+    data, n = full_model.createData(), robot.dof
+    rng = np.random.default_rng(seed + 100)
+    worst = 0.0
+    for q, dq in _random_states(robot, seed):
+        v, a = rng.uniform(-2.0, 2.0, n), rng.uniform(-2.0, 2.0, n)
+        qf, vf = to_full(q, dq)
+        Cv = pinocchio.computeCoriolisMatrix(full_model, data, qf, vf)[:n, :n] @ v
+        g = pinocchio.computeGeneralizedGravity(full_model, data, qf)[:n]
+        M = pinocchio.crba(full_model, data, qf)
+        Ha = (np.triu(M) + np.triu(M, 1).T)[:n, :n] @ a
+        scale = np.linalg.norm(Cv) + np.linalg.norm(g)
+        dev = np.max(np.abs(robot.coriolis_product(q, dq, v) - Cv)) / scale
+        dev_ff = np.max(np.abs(robot.feedforward(q, dq, v, a) - (Ha + Cv + g))) / (scale + np.linalg.norm(Ha))
+        worst = max(worst, dev, dev_ff)
+    assert worst < 1e-12
+
+
 # -- the Panda and the UR5 against Pinocchio's Python API ------------------------------------------
 
 
@@ -70,6 +91,7 @@ def test_panda_arm_matches_pinocchio_with_the_fingers_locked():
         return np.concatenate([q, [0.0, 0.0]]), np.concatenate([dq, [0.0, 0.0]])
 
     _check_against_pinocchio(robot, full, to_full, seed=1)
+    _check_bilinear_rnea_against_pinocchio(robot, full, to_full, seed=1)
     # The URDF's limits and <dynamics>, as Pinocchio parses them.
     np.testing.assert_array_equal(robot.lower, full.lowerPositionLimit[:7])
     np.testing.assert_array_equal(robot.upper, full.upperPositionLimit[:7])
@@ -109,6 +131,7 @@ def test_ur5_matches_pinocchio():
     assert full.nq == 6  # no continuous joints in this description
     assert robot.joint_kinds == ["revolute"] * 6
     _check_against_pinocchio(robot, full, lambda q, dq: (q, dq), seed=2)
+    _check_bilinear_rnea_against_pinocchio(robot, full, lambda q, dq: (q, dq), seed=2)
 
 
 def test_forward_dynamics_is_the_inverse_of_the_rigid_body_equation():
@@ -155,6 +178,10 @@ def test_planar_arm_urdf_matches_the_closed_form(tmp_path, arm_params, joint_typ
         np.testing.assert_allclose(robot.gravity(q), g, rtol=0, atol=1e-12)
         np.testing.assert_allclose(robot.bias(q, dq) - robot.gravity(q), Cdq, rtol=0, atol=1e-12)
         np.testing.assert_allclose(robot.coriolis(q, dq) @ dq, Cdq, rtol=0, atol=1e-12)
+        v, a = rng.uniform(-3.0, 3.0, 2), rng.uniform(-3.0, 3.0, 2)
+        Cv = np.array(ref.coriolis("arm", pd, list(q), list(dq))) @ v
+        np.testing.assert_allclose(robot.coriolis_product(q, dq, v), Cv, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(robot.feedforward(q, dq, v, a), H @ a + Cv + g, rtol=0, atol=1e-12)
         tau = rng.uniform(-10.0, 10.0, 2)
         np.testing.assert_allclose(robot.forward_dynamics(q, dq, tau), np.linalg.solve(H, tau - Cdq - g), atol=1e-10)
 

@@ -62,13 +62,18 @@ endforeach()
 # allocation hit eigen_assert, which that test redefines to count (so it works with NDEBUG too).
 target_compile_definitions(gpiftc_test_no_alloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
-# A URDF robot (Pinocchio) in the real-time loop, where Pinocchio is found (GPIFTC_WITH_PINOCCHIO):
-# it traps malloc itself, so it is not built with the sanitizers (which replace malloc).
+# A URDF robot (Pinocchio) in the real-time loop, and its dynamics against Pinocchio's matrices,
+# where Pinocchio is found (GPIFTC_WITH_PINOCCHIO): the loop test traps malloc itself, so neither
+# is built with the sanitizers (which replace malloc).
 if(TARGET gpiftc_pinocchio AND NOT GPIFTC_SANITIZE)
   add_executable(gpiftc_test_urdf_no_alloc test_urdf_no_alloc.cpp)
   target_link_libraries(gpiftc_test_urdf_no_alloc PRIVATE gpiftc::gpiftc gpiftc_pinocchio doctest::doctest)
   add_test(NAME gpiftc.urdf_no_alloc COMMAND gpiftc_test_urdf_no_alloc WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(gpiftc.urdf_no_alloc PROPERTIES TIMEOUT 600)
+  add_executable(gpiftc_test_urdf_dynamics test_urdf_dynamics.cpp)
+  target_link_libraries(gpiftc_test_urdf_dynamics PRIVATE gpiftc::gpiftc gpiftc_pinocchio doctest::doctest)
+  add_test(NAME gpiftc.urdf_dynamics COMMAND gpiftc_test_urdf_dynamics WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(gpiftc.urdf_dynamics PROPERTIES TIMEOUT 600)
 endif()
 
 # The same trig test with GPIFTC_COMPACT_TRIG (the bare-metal default) on the host: the models'

@@ -1,7 +1,8 @@
 // A URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, ABA behind the kernel's model interface) in the
-// real-time loop allocates nothing: FtcController::step() around PD+, GPI and computed torque (its
-// nominal model on RK4 and on semi-implicit Euler), and the plant's RK4 step, on a 7-joint robot with a continuous
-// joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
+// real-time loop allocates nothing: FtcController::step() around PD+ (its model terms by the
+// bilinear RNEA, UrdfModel::feedforward), GPI and computed torque (its nominal model on RK4 and on
+// semi-implicit Euler), the plant's RK4 step, and coriolis() and feedforward() called alone, on a
+// 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
 //
 // The trap is malloc itself, interposed in this executable: every heap allocation of the process
 // (operator new, Eigen's aligned_malloc, and Pinocchio's precompiled library code alike) goes
@@ -57,30 +58,13 @@ void* memalign(std::size_t alignment, std::size_t n) noexcept {
 #include <gpiftc/gpiftc.hpp>
 #include <gpiftc/robots/urdf_model.hpp>
 
+#include "seven_link_urdf.hpp"
+
 namespace {
 
 using namespace gpiftc;
 constexpr int D = Eigen::Dynamic;
 using V = Vec<double, D>;
-
-/// A 7-link serial arm, axes alternating z and y, joint 5 continuous.
-std::string seven_link_urdf() {
-  std::string s = "<?xml version=\"1.0\"?>\n<robot name=\"seven\">\n<link name=\"base\"/>\n";
-  for (int i = 1; i <= 7; ++i) {
-    const double m = 2.0 - 0.2 * i, l = 0.3 - 0.02 * i;
-    s += "<link name=\"l" + std::to_string(i) + "\"><inertial><origin xyz=\"0 0 " + std::to_string(l / 2) +
-         "\"/><mass value=\"" + std::to_string(m) + "\"/><inertia ixx=\"" + std::to_string(0.01 * m) + "\" iyy=\"" +
-         std::to_string(0.012 * m) + "\" izz=\"" + std::to_string(0.008 * m) +
-         "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n";
-    const std::string type = i == 5 ? "continuous" : "revolute";
-    const std::string limit = i == 5 ? "" : "<limit lower=\"-3\" upper=\"3\" effort=\"50\" velocity=\"5\"/>";
-    s += "<joint name=\"j" + std::to_string(i) + "\" type=\"" + type + "\"><parent link=\"" +
-         (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) + "\"/><child link=\"l" + std::to_string(i) +
-         "\"/><origin xyz=\"0 0 " + std::to_string(i == 1 ? 0.0 : 0.3 - 0.02 * (i - 1)) + "\"/><axis xyz=\"" +
-         (i % 2 ? "0 0 1" : "0 1 0") + "\"/>" + limit + "<dynamics damping=\"0.1\" friction=\"0.05\"/></joint>\n";
-  }
-  return s + "</robot>\n";
-}
 
 UrdfModel robot() {
   const std::string path = "gpiftc_test_seven_link.urdf";
@@ -141,6 +125,22 @@ TEST_CASE("a URDF robot's loop allocates nothing (PD+, GPI, computed torque)") {
   ComputedTorqueGains<double, D> ct;
   ct.kp = V::Constant(n, 400.0), ct.kv = V::Constant(n, 40.0);
   CHECK(allocations_in_loop(model, ComputedTorque<UrdfModel>(model, ct), "urdf (7), computed torque") == 0);
+}
+
+TEST_CASE("a URDF robot's coriolis() and feedforward() (the bilinear RNEA) allocate nothing") {
+  const UrdfModel model = robot();
+  const int n = model.size();
+  V q = V::Constant(n, 0.3), dq = V::LinSpaced(n, -1.0, 1.0), v = V::LinSpaced(n, 0.5, -0.7), a = V::Constant(n, 2.0);
+  double sum = 0;
+  trap::allocations = 0;
+  trap::active = true;
+  for (int k = 0; k < 100; ++k) {
+    q(2) = 0.01 * k;
+    sum += model.coriolis(q, dq, v)(0) + model.feedforward(q, dq, v, a)(0);
+  }
+  trap::active = false;
+  CHECK(std::isfinite(sum));
+  CHECK(trap::allocations == 0);
 }
 
 TEST_CASE("a URDF robot's loop with its nominal model on semi-implicit Euler allocates nothing") {

@@ -39,15 +39,23 @@ class PdPlus {
   const Gains& gains() const { return gains_; }
   const Model& model() const { return model_; }
 
-  /// Torque at this tick.
+  /// Torque at this tick. A model with feedforward() (one pass for H q̈_d + C q̇_d + g, a URDF
+  /// robot) evaluates the model terms with it, without forming H.
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref) {
-    return output(q, dq, ref, model_.inertia(q));
+    if constexpr (detail::has_feedforward<Model>::value)
+      return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) +
+             model_.feedforward(q, dq, ref.dq, ref.ddq);
+    else
+      return output(q, dq, ref, model_.inertia(q));
   }
   /// The same with H(q) of this model at this q already computed (the FTC law's, ftc.hpp): the
-  /// same torque, one inertia evaluation fewer.
+  /// same torque, one inertia evaluation fewer (unused with feedforward()).
   VecN output(const VecN& q, const VecN& dq, const Reference<T, N>& ref, const Mat<T, N>& inertia) {
-    return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + inertia * ref.ddq +
-           model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
+    if constexpr (detail::has_feedforward<Model>::value)
+      return output(q, dq, ref);
+    else
+      return gains_.kp.cwiseProduct(ref.q - q) + gains_.kv.cwiseProduct(ref.dq - dq) + inertia * ref.ddq +
+             model_.coriolis(q, dq, ref.dq) + model_.gravity(q);
   }
   /// ∂τ/∂q_d · x: the torque a shift x of the reference position adds, K_p x (the fault estimate
   /// of an FTC loop that injects into the reference; H, the inertia at this tick, is not needed).

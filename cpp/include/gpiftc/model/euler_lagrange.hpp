@@ -10,6 +10,9 @@
 //   static constexpr int num_parameters; static const char* parameter_name(int);
 //   using Parameters; const Parameters& parameters() const; explicit M(const Parameters&);
 //   static Scalar* parameter_field(Parameters&, int);        pointer to parameter i of a struct
+// and may provide (optional members, used where present)
+//   Vec bias(q, dq)                   C(q, q̇) q̇ + g(q) in one pass
+//   Vec feedforward(q, dq, v, a)      H(q) a + C(q, q̇) v + g(q) in one pass (PD+'s model terms)
 // and derives from ModelBase<M, Scalar>, which adds, written once for every model,
 //   Scalar parameter(int) const;  M with_parameter(int, Scalar) const;   (for parameter faults, eq. 10)
 //   const ConfigStatus& status() const;  bool is_valid() const;
@@ -62,6 +65,15 @@ template <class Model>
 struct has_bias<Model, std::void_t<decltype(std::declval<const Model&>().bias(
                            std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
                            std::declval<const Vec<typename Model::Scalar, Model::dof>&>()))>> : std::true_type {};
+template <class Model, class = void>
+struct has_feedforward : std::false_type {};
+template <class Model>
+struct has_feedforward<Model, std::void_t<decltype(std::declval<const Model&>().feedforward(
+                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
+                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
+                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
+                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>()))>>
+    : std::true_type {};
 }  // namespace detail
 
 /// C(q, q̇) q̇ + g(q): the model's own bias() where it has one (one RNEA pass for a URDF robot).

@@ -1,7 +1,8 @@
 // gpiftc/robots/urdf_model.hpp: a URDF robot (UrdfRobot, urdf_loader.hpp) as a kernel
 // Euler–Lagrange model, eq. (1), with its dynamics evaluated by Pinocchio:
-//   H(q)        crba (symmetrized)            C(q, q̇) v   computeCoriolisMatrix · v
+//   H(q)        crba (symmetrized)            C(q, q̇) v   bilinear RNEA (bilinear_rnea.hpp, O(n))
 //   g(q)        computeGeneralizedGravity     q̈           aba (forward dynamics, O(n))
+//   H(q) a + C(q, q̇) v + g(q)   feedforward(): one bilinear RNEA pass (PD+'s model terms)
 //   friction    B_i q̇_i + Fc_i sign(q̇_i) from each joint's <dynamics damping friction>.
 // The joint count is a run-time size (dof = Eigen::Dynamic, at most kMaxDof joints): vectors keep
 // their storage inline, and Pinocchio works in a Data workspace allocated with the model, so no
@@ -22,6 +23,7 @@
 #pragma once
 
 #include "../model/euler_lagrange.hpp"
+#include "bilinear_rnea.hpp"
 #include "urdf_loader.hpp"
 
 #include <pinocchio/algorithm/aba.hpp>
@@ -88,11 +90,21 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     H.triangularView<Eigen::StrictlyLower>() = H.transpose().triangularView<Eigen::StrictlyLower>();
     return H;
   }
+  /// C(q, q̇) v, Pinocchio's Christoffel-consistent Coriolis matrix times v, without forming it.
   VecN coriolis(const VecN& q, const VecN& dq, const VecN& v) const {
     configure(q);
     w_.v = dq;
-    pinocchio::computeCoriolisMatrix(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v));
-    return w_.data->C * v;
+    w_.w = v;
+    w_.a.setZero();
+    return bilinear_rnea(*model_, *w_.data, w_.bilinear, w_.q, w_.v, w_.w, w_.a, false);
+  }
+  /// H(q) a + C(q, q̇) v + g(q) in one pass (the model terms of PD+, eq. 21, with v = q̇_d, a = q̈_d).
+  VecN feedforward(const VecN& q, const VecN& dq, const VecN& v, const VecN& a) const {
+    configure(q);
+    w_.v = dq;
+    w_.w = v;
+    w_.a = a;
+    return bilinear_rnea(*model_, *w_.data, w_.bilinear, w_.q, w_.v, w_.w, w_.a, true);
   }
   VecN gravity(const VecN& q) const {
     configure(q);
@@ -118,14 +130,21 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
   }
 
  private:
-  /// The Pinocchio workspace of one model copy: its Data and the argument vectors in Pinocchio's
-  /// sizes (q: nq, with cos/sin for a continuous joint).
+  /// The Pinocchio workspace of one model copy: its Data, the bilinear RNEA's second velocities
+  /// and the argument vectors in Pinocchio's sizes (q: nq, with cos/sin for a continuous joint).
   struct Workspace {
     std::unique_ptr<pinocchio::Data> data;
-    Eigen::VectorXd q, v, tau;
+    BilinearRneaWorkspace bilinear;
+    Eigen::VectorXd q, v, w, a, tau;
     Workspace() = default;
     Workspace(const Workspace& o)  // a copy works in its own Data (copies may run on other threads)
-        : data(o.data ? std::make_unique<pinocchio::Data>(*o.data) : nullptr), q(o.q), v(o.v), tau(o.tau) {}
+        : data(o.data ? std::make_unique<pinocchio::Data>(*o.data) : nullptr),
+          bilinear(o.bilinear),
+          q(o.q),
+          v(o.v),
+          w(o.w),
+          a(o.a),
+          tau(o.tau) {}
     Workspace& operator=(const Workspace& o) {
       if (this != &o) *this = Workspace(o);
       return *this;
@@ -276,8 +295,8 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     if (!model_) return;
     w_.data = std::make_unique<pinocchio::Data>(*model_);
     w_.q = pinocchio::neutral(*model_);
-    w_.v = Eigen::VectorXd::Zero(model_->nv);
-    w_.tau = Eigen::VectorXd::Zero(model_->nv);
+    w_.bilinear = BilinearRneaWorkspace(*model_);
+    w_.v = w_.w = w_.a = w_.tau = Eigen::VectorXd::Zero(model_->nv);
     n_ = model_->nv;
   }
 
