@@ -148,7 +148,8 @@ struct Result {
 };
 
 /// p50 [ns] of each of the model's dynamics calls (Pinocchio's algorithms behind UrdfModel) at the
-/// states of the first timed repetition: where a tick's time goes.
+/// states of the first timed repetition: where a tick's time goes; and, for comparison, Pinocchio's
+/// computeCoriolisMatrix times a vector, which coriolis() and feedforward() do without.
 template <class Model, class V>
 std::string model_calls(const Model& model, const std::vector<V>& q, const std::vector<V>& dq, double per_ns) {
   const size_t count = std::min<size_t>(q.size(), 20000);
@@ -167,12 +168,22 @@ std::string model_calls(const Model& model, const std::vector<V>& q, const std::
     std::snprintf(line, sizeof line, "\"%s\": %.1f", name, stats_of(cycles, per_ns).p50);
     return std::string(line);
   };
+  pinocchio::Data data(model.pinocchio_model());
+  Eigen::VectorXd q_pinocchio = pinocchio::neutral(model.pinocchio_model()), v_pinocchio;
+  const auto coriolis_matrix_times = [&](const V& a, const V& b) {  // the C(q, q̇) v it replaces
+    gpiftc::to_pinocchio_configuration(model.robot(), a, q_pinocchio);
+    v_pinocchio = b;
+    pinocchio::computeCoriolisMatrix(model.pinocchio_model(), data, q_pinocchio, v_pinocchio);
+    return V(data.C * b);
+  };
   return "{" + time("inertia (crba)", [&](const V& a, const V&) { return model.inertia(a); }) + ", " +
-         time("coriolis (computeCoriolisMatrix, times a vector)",
-              [&](const V& a, const V& b) { return model.coriolis(a, b, b); }) +
+         time("coriolis (bilinear RNEA)", [&](const V& a, const V& b) { return model.coriolis(a, b, b); }) + ", " +
+         time("feedforward (bilinear RNEA: H a + C v + g)",
+              [&](const V& a, const V& b) { return model.feedforward(a, b, b, b); }) +
          ", " + time("gravity (computeGeneralizedGravity)", [&](const V& a, const V&) { return model.gravity(a); }) +
          ", " + time("bias (nonLinearEffects)", [&](const V& a, const V& b) { return model.bias(a, b); }) + ", " +
-         time("forward_dynamics (aba)", [&](const V& a, const V& b) { return model.forward_dynamics(a, b, b); }) + "}";
+         time("forward_dynamics (aba)", [&](const V& a, const V& b) { return model.forward_dynamics(a, b, b); }) +
+         ", " + time("computeCoriolisMatrix, times a vector (not called)", coriolis_matrix_times) + "}";
 }
 
 /// reps × steps timed ticks in closed loop with the true plant, a timer-free replay, then
