@@ -98,8 +98,8 @@ TEST_CASE("PD+ on a URDF robot is eq. (21) with Pinocchio's H, C and g, with or 
     const V q = s.next(n, true), dq = s.next(n, false);
     const Reference<double, Eigen::Dynamic> ref{s.next(n, true), s.next(n, false), s.next(n, false)};
     const PinocchioTerms p(model, q, dq);
-    const Eigen::VectorXd expected = gains.kp.cwiseProduct(ref.q - q) + gains.kv.cwiseProduct(ref.dq - dq) +
-                                     p.H * ref.ddq + p.C * ref.dq + p.g;
+    const Eigen::VectorXd expected =
+        gains.kp.cwiseProduct(ref.q - q) + gains.kv.cwiseProduct(ref.dq - dq) + p.H * ref.ddq + p.C * ref.dq + p.g;
     const V tau = pd.output(q, dq, ref);
     CHECK((tau - expected).cwiseAbs().maxCoeff() < 1e-12 * expected.norm());
     CHECK(pd.output(q, dq, ref, model.inertia(q)) == tau);

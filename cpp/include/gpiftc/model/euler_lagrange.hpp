@@ -72,8 +72,8 @@ struct has_feedforward<Model, std::void_t<decltype(std::declval<const Model&>().
                                   std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
                                   std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
                                   std::declval<const Vec<typename Model::Scalar, Model::dof>&>(),
-                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>()))>>
-    : std::true_type {};
+                                  std::declval<const Vec<typename Model::Scalar, Model::dof>&>()))>> : std::true_type {
+};
 }  // namespace detail
 
 /// C(q, q̇) q̇ + g(q): the model's own bias() where it has one (one RNEA pass for a URDF robot).

@@ -27,8 +27,7 @@ namespace gpiftc {
 struct BilinearRneaWorkspace {
   std::vector<pinocchio::Motion> u;
   BilinearRneaWorkspace() = default;
-  explicit BilinearRneaWorkspace(const pinocchio::Model& model)
-      : u(size_t(model.njoints), pinocchio::Motion::Zero()) {}
+  explicit BilinearRneaWorkspace(const pinocchio::Model& model) : u(size_t(model.njoints), pinocchio::Motion::Zero()) {}
 };
 
 namespace detail {
