@@ -65,6 +65,16 @@ inline int code_of_message(const char* message) {
   return GPIFTC_ERROR_FTC;  // "ftc.…" and "nominal_model.dt"
 }
 
+/// Why the FTC law refused. Without formatted messages the law's own is the template "%s.%s"
+/// (its name, then its observer's message): the observer's template names the field instead.
+template <class Law>
+const ConfigStatus& law_status(const Law& law) {
+#if defined(GPIFTC_NO_VSNPRINTF)
+  if (!law.observer().is_valid()) return law.observer().status();
+#endif
+  return law.status();
+}
+
 template <class T, int N>
 Vec<T, N> vec(const T* v) {
   Vec<T, N> out;
@@ -152,7 +162,7 @@ int build(Slot<Model>& s, const Config& cfg) {
       c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     }
     // Without exceptions every block was built; report the first that refused, in build order.
-    const ConfigStatus* refused = !c->law().is_valid()         ? &c->law().status()
+    const ConfigStatus* refused = !c->law().is_valid()         ? &law_status(c->law())
                                   : !c->detector().status().ok ? &c->detector().status()
                                   : !c->prefilter().is_valid() ? &c->prefilter().status()
                                                                : nullptr;

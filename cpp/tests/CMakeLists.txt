@@ -89,6 +89,21 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(gpiftc_test_no_exceptions PRIVATE -fno-exceptions)
 endif()
 
+# The bare-metal build of the kernel (GPIFTC_NO_VSNPRINTF: template messages; -fno-exceptions), as
+# the C API is built for a Cortex-M, on the host.
+add_executable(gpiftc_test_firmware_status test_firmware_status.cpp)
+target_link_libraries(gpiftc_test_firmware_status PRIVATE gpiftc::gpiftc doctest::doctest)
+target_compile_definitions(gpiftc_test_firmware_status PRIVATE GPIFTC_NO_VSNPRINTF)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(gpiftc_test_firmware_status PRIVATE -fno-exceptions -Wall -Wextra)
+  if(GPIFTC_SANITIZE)
+    target_compile_options(gpiftc_test_firmware_status PRIVATE ${_gpiftc_san} -O1)
+    target_link_options(gpiftc_test_firmware_status PRIVATE ${_gpiftc_san})
+  endif()
+endif()
+add_test(NAME gpiftc.firmware_status COMMAND gpiftc_test_firmware_status)
+set_tests_properties(gpiftc.firmware_status PROPERTIES TIMEOUT 600)
+
 # The C API from C (compiled as C99, not C++), with the generated header of examples/firmware_mcu.
 if(TARGET gpiftc_c_api)
   add_executable(gpiftc_test_c_api test_c_api.c)

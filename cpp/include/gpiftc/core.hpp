@@ -72,8 +72,14 @@ struct ConfigStatus {
 #if defined(GPIFTC_NO_VSNPRINTF)
   const char* message = "";
 
-  /// Records the first failure only: its template (the values are not kept).
-  void fail(const char* fmt, ...) {
+  /// Records the first failure only: its template. The values are not kept, so they are not even
+  /// passed: a call site costs one pointer (no double conversions, no variadic argument frame).
+  template <class... Values>
+  void fail(const char* fmt, const Values&...) {
+    fail_template(fmt);
+  }
+  /// Out of line: one copy of the test-and-store for all the call sites.
+  [[gnu::noinline, gnu::cold]] void fail_template(const char* fmt) {
     if (!ok) return;
     ok = false;
     message = fmt;

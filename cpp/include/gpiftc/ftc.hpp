@@ -175,7 +175,8 @@ class FtcController {
         injection_(gains.injection),
         detection_(gains.detection),
         ftc_enabled_(ftc_enabled),
-        plausibility_(plausibility) {
+        plausibility_(plausibility),
+        out_(model.size()) {
     finish_construction();
   }
   /// The same controller with its discretization computed elsewhere (discretization() of one
@@ -195,7 +196,8 @@ class FtcController {
         injection_(gains.injection),
         detection_(gains.detection),
         ftc_enabled_(ftc_enabled),
-        plausibility_(plausibility) {
+        plausibility_(plausibility),
+        out_(model.size()) {
     finish_construction();
   }
 
@@ -251,18 +253,9 @@ class FtcController {
       if (!is_finite(q0(i))) reset_status_.fail("reset: q0[%d] must be finite, got %g", i, double(q0(i)));
       if (!is_finite(dq0(i))) reset_status_.fail("reset: dq0[%d] must be finite, got %g", i, double(dq0(i)));
     }
-    valid_ = blocks_valid_ && reset_status_.ok;
-    inner_.reset();
-    law_.reset();
     const VecN zero = zeros<VecN>(n_);
-    nominal_.reset(reset_status_.ok ? q0 : zero, reset_status_.ok ? dq0 : zero);
-    detector_.reset();
-    prefilter_.reset(zero);
-    out_ = Output(n_);
-    last_applied_ = zero;
-    last_ref_ = Ref{zero, zero, zero};
-    tick_ = 0;
-    blend_ = engaged_ ? T(1) : T(0);
+    restart(reset_status_.ok ? q0 : zero, reset_status_.ok ? dq0 : zero);
+    valid_ = blocks_valid_ && reset_status_.ok;
     return reset_status_.ok;
   }
 
@@ -341,6 +334,21 @@ class FtcController {
     return bits;
   }
 
+  /// reset() once its q0, q̇0 are known to be finite (construction: at rest at zero).
+  void restart(const VecN& q0, const VecN& dq0) {
+    const VecN zero = zeros<VecN>(n_);
+    inner_.reset();
+    law_.reset();
+    nominal_.reset(q0, dq0);
+    detector_.reset();
+    prefilter_.reset(zero);
+    out_ = Output(n_);
+    last_applied_ = zero;
+    last_ref_ = Ref{zero, zero, zero};
+    tick_ = 0;
+    blend_ = engaged_ ? T(1) : T(0);
+  }
+
   void finish_construction() {
     n_ = model_.size();
     if (plausibility_.max_error.size() == 0 && plausibility_.max_velocity.size() == 0)
@@ -357,7 +365,8 @@ class FtcController {
     if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
-    reset(zeros<VecN>(n_), zeros<VecN>(n_));
+    restart(zeros<VecN>(n_), zeros<VecN>(n_));  // reset() to zero, which cannot be refused
+    valid_ = blocks_valid_;
   }
 
   /// Eqs. (12)–(13) read literally: τ_FTC into the reference, and the observer told H⁻¹τ_FTC, so

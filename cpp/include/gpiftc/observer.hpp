@@ -77,6 +77,13 @@ T madd(T a, T b, T c) {
 #endif
 }
 
+/// dst = src entry by entry, for matrices of one size (dst sized already): one short loop (an Eigen assignment of a
+/// fixed-size matrix is unrolled, a struct copy a call to memcpy).
+template <class M>
+void copy_entries(M& dst, const M& src) {
+  for (Eigen::Index k = 0; k < src.size(); ++k) dst.data()[k] = src.data()[k];
+}
+
 template <int N, int MaxOrder>
 bool same_design(const ObserverGains<N, MaxOrder>& a, const ObserverGains<N, MaxOrder>& b) {
   if (a.order != b.order || a.channels() != b.channels()) return false;
@@ -117,9 +124,14 @@ class GpiObserver {
   /// gains, dt and method, on a host): no discretization. Matrices made for another design or dt,
   /// non-finite entries or a non-zero padding beyond (p+2)×(p+2) are refused; the design itself is
   /// not re-checked (it was where the matrices were made).
-  GpiObserver(const Gains& gains, double dt, Discretization method, const Discrete& d, bool raise_on_error = true)
-      : m_(d) {
+  GpiObserver(const Gains& gains, double dt, Discretization method, const Discrete& d, bool raise_on_error = true) {
     stamp(gains, dt, method);
+    for (int i = 0; i < capacity<N>; ++i) detail::copy_entries(m_.phi[i], d.phi[i]);
+    m_.gamma_u.resize(max_states, d.gamma_u.cols());
+    m_.gamma_y.resize(max_states, d.gamma_y.cols());
+    detail::copy_entries(m_.gamma_u, d.gamma_u);
+    detail::copy_entries(m_.gamma_y, d.gamma_y);
+    m_.spectral_radius = d.spectral_radius;
     validate_matrices();
     if (status_.ok && !(detail::same_bits(d.dt, dt) && d.method == method && detail::same_design(d.gains, gains)))
       status_.fail("observer: the precomputed matrices are not those of this design and dt");

@@ -1,0 +1,113 @@
+// The bare-metal build of the kernel on the host: GPIFTC_NO_VSNPRINTF (a block's message is its
+// template, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the C API
+// build it for a Cortex-M. Construction there keeps every check: the first failure's template is
+// kept, later ones are ignored, and the observer built from host matrices holds them bit for bit
+// (fixed and runtime joint counts).
+#include "check.hpp"
+
+#include <gpiftc/gpiftc.hpp>
+
+#include <cstring>
+
+#if !defined(GPIFTC_NO_VSNPRINTF) || GPIFTC_HAS_EXCEPTIONS
+#error "this test must be compiled with -DGPIFTC_NO_VSNPRINTF and -fno-exceptions"
+#endif
+
+namespace {
+
+using namespace gpiftc;
+
+template <class A, class B>
+bool same_bits(const A& a, const B& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(*a.data()) * size_t(a.size())) == 0;
+}
+
+/// Every matrix of b's observer and prefilter equals a's, bit for bit (b built from a's discretization()).
+template <class C>
+void check_same_matrices(const C& a, const C& b) {
+  const auto &da = a.law().observer().discrete(), &db = b.law().observer().discrete();
+  for (int i = 0; i < a.law().observer().channels(); ++i) CHECK(same_bits(da.phi[i], db.phi[i]));
+  CHECK(same_bits(da.gamma_u, db.gamma_u));
+  CHECK(same_bits(da.gamma_y, db.gamma_y));
+  CHECK(same_bits(a.prefilter().discrete().phi, b.prefilter().discrete().phi));
+  CHECK(same_bits(a.prefilter().discrete().gamma, b.prefilter().discrete().gamma));
+}
+
+TEST_CASE("the first failure's template is kept, later failures are ignored") {
+  ConfigStatus s;
+  CHECK(s.ok);
+  CHECK(std::strcmp(s.message, "") == 0);
+  const char* first = "pd_plus.kp[%d] must be positive and finite, got %g";
+  s.fail(first, 0, -1.0);
+  s.fail("pd_plus.kv[%d] must be positive and finite, got %g", 0, -2.0);
+  CHECK(!s.ok);
+  CHECK(s.message == first);
+}
+
+TEST_CASE("each block's refusal names its field") {
+  using Model = Pendulum<float>;
+  const Model model;
+  const PdPlus<Model> pd(model, PdPlusGains<float, 1>());
+  const Saturation<float, 1> sat(Vec<float, 1>::Constant(4.48f));
+  FtcGains<float, 1, 3> g;
+  g.zeta(0) = -1.0f;
+  const FtcController<Model, PdPlus<Model>, 3> bad_zeta(model, pd, g, sat, 1e-4);
+  CHECK(!bad_zeta.is_valid());
+  CHECK_CONTAINS(bad_zeta.law().status().message, ".zeta[%d] must be positive");
+
+  FtcGains<float, 1, 3> ok;
+  const FtcController<Model, PdPlus<Model>, 3> host(model, pd, ok, sat, 1e-4);
+  CHECK(host.is_valid());
+  FtcDiscretization<float, 1, 3> d = host.discretization();
+  d.observer.phi[0](2, 3) = std::numeric_limits<float>::quiet_NaN();
+  const FtcController<Model, PdPlus<Model>, 3> not_finite(model, pd, ok, d, sat, 1e-4);
+  CHECK(!not_finite.is_valid());
+  CHECK_CONTAINS(not_finite.law().status().message, "%s.%s");  // the law's prefix of its observer's message
+  CHECK_CONTAINS(not_finite.law().observer().status().message, "observer matrices of channel %d, row %d");
+
+  FtcGains<float, 1, 3> bad_threshold;
+  bad_threshold.threshold(0) = 0.0f;
+  const FtcController<Model, PdPlus<Model>, 3> no_threshold(model, pd, bad_threshold, host.discretization(), sat, 1e-4);
+  CHECK(!no_threshold.is_valid());
+  CHECK_CONTAINS(no_threshold.detector().status().message, "detector.threshold[%d]");
+}
+
+TEST_CASE("a controller built from host matrices holds them bit for bit and starts at rest") {
+  using Model = Pendulum<float>;
+  const Model model;
+  const PdPlus<Model> pd(model, PdPlusGains<float, 1>());
+  const Saturation<float, 1> sat(Vec<float, 1>::Constant(4.48f));
+  FtcGains<float, 1, 3> g;
+  g.prefilter.order = 2;
+  g.prefilter.cutoff = 300.0;
+  const FtcController<Model, PdPlus<Model>, 3> host(model, pd, g, sat, 1e-4);
+  const FtcController<Model, PdPlus<Model>, 3> target(model, pd, g, host.discretization(), sat, 1e-4);
+  CHECK(host.is_valid());
+  CHECK(target.is_valid());
+  CHECK(target.reset_status().ok);
+  check_same_matrices(host, target);
+  CHECK(target.law().observer().state().isZero());
+  CHECK(target.time() == 0.0);
+}
+
+TEST_CASE("the same for a runtime joint count") {
+  using Model = DynamicChain<double>;
+  constexpr int n = 3;
+  using V = Vec<double, Eigen::Dynamic>;
+  const Model model(n);
+  PdPlusGains<double, Eigen::Dynamic> pg;
+  pg.kp = V::Constant(n, 100.0), pg.kv = V::Constant(n, 50.0);
+  const PdPlus<Model> pd(model, pg);
+  const Saturation<double, Eigen::Dynamic> sat(V::Constant(n, 5.0));
+  FtcGains<double, Eigen::Dynamic> g;
+  g.zeta = V::Constant(n, 10.0), g.omega_n = V::Constant(n, 60.0), g.threshold = V::Constant(n, 1.0);
+  g.observer = ObserverGains<Eigen::Dynamic>::paper(n);
+  const FtcController<Model, PdPlus<Model>> host(model, pd, g, sat, 1e-4);
+  const FtcController<Model, PdPlus<Model>> target(model, pd, g, host.discretization(), sat, 1e-4);
+  CHECK(host.is_valid());
+  CHECK(target.is_valid());
+  CHECK(target.law().observer().discrete().gamma_u.cols() == n);
+  check_same_matrices(host, target);
+}
+
+}  // namespace
