@@ -75,6 +75,21 @@ const ConfigStatus& law_status(const Law& law) {
   return law.status();
 }
 
+/// The model's parameters from config.model, in the order of parameter_name(): a model's
+/// Parameters are its num_parameters scalars in that order (parameter_field(p, i) is the i-th,
+/// cpp/tests/test_firmware_status.cpp), so one copy overwrites every default (no default values
+/// linked, which the compiler cannot drop under a loop of parameter_field() calls).
+template <class Model>
+typename Model::Parameters model_parameters(const typename Model::Scalar* values) {
+  using Parameters = typename Model::Parameters;
+  static_assert(std::is_trivially_copyable_v<Parameters> &&
+                    sizeof(Parameters) == Model::num_parameters * sizeof(typename Model::Scalar),
+                "c_api_impl.hpp: a model's parameters are its num_parameters scalars");
+  Parameters p;
+  std::memcpy(&p, values, sizeof p);
+  return p;
+}
+
 template <class T, int N>
 Vec<T, N> vec(const T* v) {
   Vec<T, N> out;
@@ -103,8 +118,7 @@ int build(Slot<Model>& s, const Config& cfg) {
   if (cfg.discretization != GPIFTC_ZOH && cfg.discretization != GPIFTC_EULER)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "discretization must be GPIFTC_ZOH or GPIFTC_EULER", true);
 
-  typename Model::Parameters parameters;
-  for (int i = 0; i < Model::num_parameters; ++i) *Model::parameter_field(parameters, i) = cfg.model[i];
+  const typename Model::Parameters parameters = model_parameters<Model>(cfg.model);
   PdPlusGains<T, N> pd_gains;
   pd_gains.kp = vec<T, N>(cfg.kp);
   pd_gains.kv = vec<T, N>(cfg.kv);

@@ -2,7 +2,7 @@
 // template, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the C API
 // build it for a Cortex-M. Construction there keeps every check: the first failure's template is
 // kept, later ones are ignored, and the observer built from host matrices holds them bit for bit
-// (fixed and runtime joint counts).
+// (fixed and runtime joint counts). Also the layout the C API's one-piece parameter copy relies on.
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
@@ -108,6 +108,23 @@ TEST_CASE("the same for a runtime joint count") {
   CHECK(target.is_valid());
   CHECK(target.law().observer().discrete().gamma_u.cols() == n);
   check_same_matrices(host, target);
+}
+
+/// The C API copies config.model over a model's Parameters in one piece (c_api_impl.hpp,
+/// model_parameters): the struct is its num_parameters scalars in the order of parameter_field().
+template <class Model>
+void check_parameter_layout() {
+  typename Model::Parameters p;
+  auto* first = reinterpret_cast<typename Model::Scalar*>(&p);
+  CHECK(sizeof p == Model::num_parameters * sizeof(typename Model::Scalar));
+  for (int i = 0; i < Model::num_parameters; ++i) CHECK(Model::parameter_field(p, i) == first + i);
+}
+
+TEST_CASE("the models' parameters are their scalars in the order of parameter_name()") {
+  check_parameter_layout<Pendulum<float>>();
+  check_parameter_layout<Pendulum<double>>();
+  check_parameter_layout<PlanarArm<float>>();
+  check_parameter_layout<PlanarArm<double>>();
 }
 
 }  // namespace
