@@ -86,7 +86,7 @@ typename Model::Parameters model_parameters(const typename Model::Scalar* values
                     sizeof(Parameters) == Model::num_parameters * sizeof(typename Model::Scalar),
                 "c_api_impl.hpp: a model's parameters are its num_parameters scalars");
   Parameters p;
-  std::memcpy(&p, values, sizeof p);
+  std::memcpy(static_cast<void*>(&p), values, sizeof p);  // a plain copy of trivially copyable scalars
   return p;
 }
 
