@@ -44,44 +44,49 @@ TEST_CASE("the first failure's template is kept, later failures are ignored") {
   CHECK(s.message == first);
 }
 
-TEST_CASE("each block's refusal names its field") {
+/// The firmware controller's blocks: the float pendulum, PD+ and a 4.48 N m saturation.
+struct PendulumBlocks {
   using Model = Pendulum<float>;
+  using Controller = FtcController<Model, PdPlus<Model>, 3>;
   const Model model;
-  const PdPlus<Model> pd(model, PdPlusGains<float, 1>());
-  const Saturation<float, 1> sat(Vec<float, 1>::Constant(4.48f));
+  const PdPlus<Model> pd{model, PdPlusGains<float, 1>()};
+  const Saturation<float, 1> sat{Vec<float, 1>::Constant(4.48f)};
+};
+
+TEST_CASE("each block's refusal names its field") {
+  const PendulumBlocks b;
+  using Controller = PendulumBlocks::Controller;
   FtcGains<float, 1, 3> g;
   g.zeta(0) = -1.0f;
-  const FtcController<Model, PdPlus<Model>, 3> bad_zeta(model, pd, g, sat, 1e-4);
+  const Controller bad_zeta(b.model, b.pd, g, b.sat, 1e-4);
   CHECK(!bad_zeta.is_valid());
   CHECK_CONTAINS(bad_zeta.law().status().message, ".zeta[%d] must be positive");
 
   FtcGains<float, 1, 3> ok;
-  const FtcController<Model, PdPlus<Model>, 3> host(model, pd, ok, sat, 1e-4);
+  const Controller host(b.model, b.pd, ok, b.sat, 1e-4);
   CHECK(host.is_valid());
   FtcDiscretization<float, 1, 3> d = host.discretization();
   d.observer.phi[0](2, 3) = std::numeric_limits<float>::quiet_NaN();
-  const FtcController<Model, PdPlus<Model>, 3> not_finite(model, pd, ok, d, sat, 1e-4);
+  const Controller not_finite(b.model, b.pd, ok, d, b.sat, 1e-4);
   CHECK(!not_finite.is_valid());
   CHECK_CONTAINS(not_finite.law().status().message, "%s.%s");  // the law's prefix of its observer's message
   CHECK_CONTAINS(not_finite.law().observer().status().message, "observer matrices of channel %d, row %d");
 
   FtcGains<float, 1, 3> bad_threshold;
   bad_threshold.threshold(0) = 0.0f;
-  const FtcController<Model, PdPlus<Model>, 3> no_threshold(model, pd, bad_threshold, host.discretization(), sat, 1e-4);
+  const Controller no_threshold(b.model, b.pd, bad_threshold, host.discretization(), b.sat, 1e-4);
   CHECK(!no_threshold.is_valid());
   CHECK_CONTAINS(no_threshold.detector().status().message, "detector.threshold[%d]");
 }
 
 TEST_CASE("a controller built from host matrices holds them bit for bit and starts at rest") {
-  using Model = Pendulum<float>;
-  const Model model;
-  const PdPlus<Model> pd(model, PdPlusGains<float, 1>());
-  const Saturation<float, 1> sat(Vec<float, 1>::Constant(4.48f));
+  const PendulumBlocks b;
+  using Controller = PendulumBlocks::Controller;
   FtcGains<float, 1, 3> g;
   g.prefilter.order = 2;
   g.prefilter.cutoff = 300.0;
-  const FtcController<Model, PdPlus<Model>, 3> host(model, pd, g, sat, 1e-4);
-  const FtcController<Model, PdPlus<Model>, 3> target(model, pd, g, host.discretization(), sat, 1e-4);
+  const Controller host(b.model, b.pd, g, b.sat, 1e-4);
+  const Controller target(b.model, b.pd, g, host.discretization(), b.sat, 1e-4);
   CHECK(host.is_valid());
   CHECK(target.is_valid());
   CHECK(target.reset_status().ok);
