@@ -84,19 +84,18 @@ class NominalModel {
     out_.q = state_.q;
     out_.dq = state_.dq;
     gpiftc::set_tick(controller_, tick_++);
-    if constexpr (shares_gravity) {
-      if (share_gravity_) {
-        const VecN gravity = model_.gravity(state_.q);
-        out_.tau = saturation_.apply(controller_.output_given_gravity(state_.q, state_.dq, ref, gravity));
-        controller_.update(out_.tau);
-        integrate_step_from(integrator_, model_, state_, out_.tau, dt_,
-                            acceleration_given_gravity(model_, state_.q, state_.dq, out_.tau, gravity));
-        return out_;
-      }
+    if constexpr (shares_gravity) {  // one code path (firmware size): only g's source differs
+      const VecN gravity = model_.gravity(state_.q);
+      const VecN controller_gravity = share_gravity_ ? gravity : controller_.model().gravity(state_.q);
+      out_.tau = saturation_.apply(controller_.output_given_gravity(state_.q, state_.dq, ref, controller_gravity));
+      controller_.update(out_.tau);
+      integrate_step_from(integrator_, model_, state_, out_.tau, dt_,
+                          acceleration_given_gravity(model_, state_.q, state_.dq, out_.tau, gravity));
+    } else {
+      out_.tau = saturation_.apply(controller_.output(state_.q, state_.dq, ref));
+      controller_.update(out_.tau);
+      integrate_step(integrator_, model_, state_, out_.tau, dt_);
     }
-    out_.tau = saturation_.apply(controller_.output(state_.q, state_.dq, ref));
-    controller_.update(out_.tau);
-    integrate_step(integrator_, model_, state_, out_.tau, dt_);
     return out_;
   }
   /// Whether step() shares g(q) between the controller and the integrator (see step()).
