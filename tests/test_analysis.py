@@ -41,6 +41,7 @@ from gpiftc.analysis import (
     sampled_spectral_radius,
     spectral_radius,
 )
+from gpiftc.analysis.sampled import _prefilter_blocks
 
 H = Scenario().plant.inertia
 PAPER_H = 0.0079068  # H of eq. (19) to 5 digits
@@ -180,7 +181,7 @@ def test_prefilter_discretization_is_the_kernels(order):
     """The prefilter block (ZOH, updated before it is read) reproduces _core.prefilter_response."""
     ftc = Ftc(prefilter_order=order, prefilter_cutoff=300.0, prefilter_damping=0.4)
     dt = 1e-3
-    A, B, C = analysis._prefilter_blocks(ftc, 1, dt)
+    A, B, C = _prefilter_blocks(ftc, 1, dt)
     u = np.random.default_rng(2).normal(size=50)
     x, ys = np.zeros(order), []
     for uk in u:

@@ -195,7 +195,7 @@ def test_a_file_cannot_name_a_python_controller():
 
 
 def test_the_stability_check_is_skipped_and_a_batch_runs_on_one_thread():
-    from gpiftc.analysis import _analysable
+    from gpiftc.analysis.stability import _analysable
     from gpiftc.simulate import simulate_batch
 
     sc = _scenario(PdPlus())

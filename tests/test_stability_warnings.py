@@ -21,6 +21,7 @@ from gpiftc import (
     analysis,
     simulate,
 )
+from gpiftc.analysis import stability
 from gpiftc.sweep import sweep
 
 GRID = {"plant.B": [0.0, 0.01]}
@@ -75,9 +76,9 @@ def test_warnings_point_at_the_callers_line():
 def test_sampled_check_is_cached_per_configuration():
     sc = Scenario(dt=7e-4, duration=0.01)
     analysis.sampled_stability(sc)
-    before = analysis._stability.cache_info()
+    before = stability._stability.cache_info()
     analysis.sampled_stability(sc.replace(actuator_fault=ActuatorFault(2.0, onset=0.005), seed=3))
-    after = analysis._stability.cache_info()
+    after = stability._stability.cache_info()
     assert after.hits == before.hits + 1 and after.misses == before.misses
 
 
