@@ -256,22 +256,11 @@ def plot_trajectory(
     deg = np.degrees
     ax.plot(result.t, deg(result.q_d[:, 0]), lw=3, color="0.75", label="desired q_d")
     dn = np.max(np.abs(deg(result.q_n[:, 0] - result.q_d[:, 0])))
-    ax.plot(
-        result.t,
-        deg(result.q_n[:, 0]),
-        lw=1.2,
-        ls="--",
-        color="tab:blue",
-        label=f"nominal output q_n (max |q_n − q_d| = {dn:.2g}°)",
-    )
-    ax.plot(
-        result.t,
-        deg(result.q[:, 0]),
-        lw=1.2,
-        ls=":",
-        color="tab:orange",
-        label=f"{label} (max |q − q_d| = {result.summary.max_error_deg:.2g}°)",
-    )
+    for q, ls, color, text in (
+        (result.q_n, "--", "tab:blue", f"nominal output q_n (max |q_n − q_d| = {dn:.2g}°)"),
+        (result.q, ":", "tab:orange", f"{label} (max |q − q_d| = {result.summary.max_error_deg:.2g}°)"),
+    ):
+        ax.plot(result.t, deg(q[:, 0]), lw=1.2, ls=ls, color=color, label=text)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle θ [°]")
     ax.set_title(title)

@@ -297,25 +297,8 @@ def tolerance_limit(
         if hi >= max_magnitude:
             break
         hi = min(2 * hi, float(max_magnitude))
-    if hi_summary is None:
-        at_lo = simulate(make(lo), nominal=nominal, reference=reference, record=False).summary
-        return ToleranceResult(
-            label,
-            None,
-            None,
-            tol,
-            runs + 1,
-            at_lo,
-            None,
-            limit_found=False,
-            searched_up_to=lo,
-            largest_tolerated=lo,
-            onset=at,
-            joint=j,
-            unit=unit,
-        )
-    searched = hi
-    while hi - lo > tol:  # bisect
+    searched = hi  # no limit found: lo = hi = max_magnitude, tolerated
+    while hi_summary is not None and hi - lo > tol:  # bisect
         mid = 0.5 * (lo + hi)
         s = verdict(mid)
         if s.tolerant:
@@ -325,15 +308,16 @@ def tolerance_limit(
         if progress:
             progress(f"{label}: [{lo:.6g}, {hi:.6g}]")
     at_lo = simulate(make(lo), nominal=nominal, reference=reference, record=False).summary
+    found = hi_summary is not None
     return ToleranceResult(
         label,
-        lo,
-        hi_summary.first_violation,
+        lo if found else None,
+        hi_summary.first_violation if hi_summary is not None else None,
         tol,
         runs + 1,
         at_lo,
-        hi,
-        limit_found=True,
+        hi if found else None,
+        limit_found=found,
         searched_up_to=searched,
         largest_tolerated=lo,
         onset=at,
