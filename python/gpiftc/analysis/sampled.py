@@ -302,6 +302,11 @@ def continuous_loop_matrix(
 
 
 # ============================================================================ 1-DOF, paper-style entry points
+def _observer_of(lambdas: Optional[Sequence[float]]) -> ObserverDesign:
+    """The observer of these gains, the paper's (§4.3) when None."""
+    return ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
+
+
 def _ftc_of(
     zeta: VectorLike,
     omega_n: VectorLike,
@@ -310,7 +315,7 @@ def _ftc_of(
     observer_input: FtcObserverInput,
     discretization: Discretization,
 ) -> Ftc:
-    observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
+    observer = _observer_of(lambdas)
     return Ftc(
         zeta=zeta,
         omega_n=omega_n,
@@ -378,6 +383,5 @@ def sampled_gpi_radius(
 ) -> float:
     """Spectral radius of the GPI loop alone (eq. 3) on H q̈ = τ as the kernel samples it."""
     lin = RestLinearization.double_integrator(inertia)
-    observer = ObserverDesign(tuple(lambdas)) if lambdas is not None else ObserverDesign.paper()
-    gpi = GpiController(zeta=zeta, omega_n=omega_n, observer=observer, discretization=discretization)
+    gpi = GpiController(zeta=zeta, omega_n=omega_n, observer=_observer_of(lambdas), discretization=discretization)
     return sampled_loop_radius(dt, lin, gpi, None, integrator=integrator)
