@@ -14,7 +14,6 @@ from scipy.linalg import expm
 
 from gpiftc import (
     ActuatorFault,
-    Constant,
     Disturbance,
     Ftc,
     GpiController,
@@ -42,6 +41,7 @@ from gpiftc.analysis import (
     spectral_radius,
 )
 from gpiftc.analysis.sampled import _prefilter_blocks
+from rest_probe import envelope_rate, rest_probe
 
 H = Scenario().plant.inertia
 PAPER_H = 0.0079068  # H of eq. (19) to 5 digits
@@ -276,29 +276,8 @@ def _probe(dt, ftc, nominal=PdPlus(), integrator="rk4", plant=Pendulum(Fc=0.0), 
     """A linear-regime run: at rest at q* = `at` + a small initial offset, a constant reference,
     no disturbance, no saturation, no Coulomb friction (viscous friction stays: it makes q − q_n
     non-zero). A GPI loop starts with ẑ₁ = 0 and must first learn g(q*): run it where g(q*) = 0."""
-    at = np.broadcast_to(np.asarray(at, dtype=float), (plant.dof,))
-    q0 = at + offset * (-1.0) ** np.arange(plant.dof)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", analysis.LoopInstabilityWarning)
-        return Scenario(
-            plant=plant,
-            nominal=nominal,
-            ftc=ftc,
-            integrator=integrator,
-            trajectory=Constant(tuple(at)),
-            disturbance=None,
-            tau_max=math.inf,
-            q0=tuple(q0),
-            dt=dt,
-            duration=1.0,
-            decimation=1,
-        )
-
-
-def _envelope_rate(x):
-    """Per-step growth rate of max|x| from the third to the last quarter of the run."""
-    k = len(x)
-    return math.log(np.abs(x[3 * k // 4 :]).max() / np.abs(x[k // 2 : 3 * k // 4]).max()) / (k / 4)
+    alternating = offset * (-1.0) ** np.arange(plant.dof)
+    return rest_probe(dt, plant, at, alternating, nominal=nominal, ftc=ftc, integrator=integrator)
 
 
 def _simulated_rates(sc, steps):
@@ -308,7 +287,7 @@ def _simulated_rates(sc, steps):
         r = simulate(sc.replace(duration=steps * sc.dt))
     if not r.summary.bounded:
         return math.inf, math.inf
-    return _envelope_rate(r.q - r.q_d), _envelope_rate(r.q - r.q_n)
+    return envelope_rate(r.q - r.q_d), envelope_rate(r.q - r.q_n)
 
 
 def _steps_for(rho):

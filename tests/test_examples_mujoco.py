@@ -4,8 +4,6 @@ Skipped when mujoco is not installed (pip install mujoco, or the robots extra)."
 import importlib.util
 import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -14,8 +12,8 @@ mujoco = pytest.importorskip("mujoco")
 
 import gpiftc  # noqa: E402
 from gpiftc import ActuatorFault, Pendulum, Scenario  # noqa: E402
+from example_run import ROOT, run_example  # noqa: E402
 
-ROOT = os.path.join(os.path.dirname(__file__), os.pardir)
 EXAMPLE = os.path.join(ROOT, "examples", "mujoco_plant.py")
 README = os.path.join(ROOT, "README.md")
 
@@ -29,7 +27,7 @@ def example():
 
 
 def _run(*args):
-    return subprocess.run([sys.executable, EXAMPLE, *args], capture_output=True, text=True, timeout=600)
+    return run_example("mujoco_plant.py", *args)
 
 
 def _readme_output():

@@ -14,7 +14,6 @@ from hypothesis import strategies as st
 from gpiftc import (
     ActuatorFault,
     ComputedTorque,
-    Constant,
     Ftc,
     GpiController,
     ParameterFault,
@@ -29,6 +28,7 @@ from gpiftc import (
 from gpiftc import analysis
 from gpiftc.analysis import Linearization, largest_stable_dt, linearize
 from gpiftc.dynamics import gravity
+from rest_probe import envelope_rate, rest_probe
 
 PENDULUM = Pendulum(Fc=0.0)  # no Coulomb friction: the linear regime (viscous friction stays)
 ARM = PlanarArm(Fc1=0.0, Fc2=0.0)
@@ -43,25 +43,7 @@ def _quiet(build, *args, **kwargs):
 def _probe(dt, plant=PENDULUM, at=0.3, offset=0.01, **kw):
     """At rest at q* = at (a constant reference) but for q(0) = q* + offset; no disturbance, no
     saturation. A GPI inner loop must first learn g(q*): those loops run at q* = 0."""
-    at = np.broadcast_to(np.asarray(at, dtype=float), (plant.dof,))
-    return _quiet(
-        Scenario,
-        plant=plant,
-        trajectory=Constant(tuple(at)),
-        disturbance=None,
-        tau_max=math.inf,
-        q0=tuple(at + offset),
-        dt=dt,
-        duration=1.0,
-        decimation=1,
-        **kw,
-    )
-
-
-def _envelope_rate(x):
-    """Per-tick growth rate of max|x| from the third to the last quarter of the run."""
-    k = len(x)
-    return math.log(np.abs(x[3 * k // 4 :]).max() / np.abs(x[k // 2 : 3 * k // 4]).max()) / (k / 4)
+    return rest_probe(dt, plant, at, offset, **kw)
 
 
 def _simulated_growth(sc, rho):
@@ -71,7 +53,7 @@ def _simulated_growth(sc, rho):
     r = _quiet(simulate, _quiet(sc.replace, duration=steps * sc.dt))
     if not r.summary.bounded:
         return math.inf
-    return max(_envelope_rate(r.q - r.q_d), _envelope_rate(r.q - r.q_n))
+    return max(envelope_rate(r.q - r.q_d), envelope_rate(r.q - r.q_n))
 
 
 # ============================================================================ stability around the boundary
