@@ -23,45 +23,27 @@ _cli, _one_line_error = run_cli, assert_one_line_error
 
 
 # ----------------------------------------------------------------------------- gpiftc tolerance
-PD = """
+# PD+ on a constant reference, no FTC: e settles to f/K_p under a constant actuator fault f.
+PD_TOML = """
 duration = {duration}
 tau_max = inf
 disturbance = false
 ftc = false
 [plant]
-B = 0.0
-Fc = 0.0
+{plant}
 [nominal]
 kind = "pd_plus"
 kp = 100.0
 kv = 20.0
 [trajectory]
 kind = "constant"
-value = 0.5
+value = {value}
 [limits]
 error_deg = 2.0
 torque = 1e6
 """
-ARM = """
-duration = 3.0
-tau_max = inf
-disturbance = false
-ftc = false
-[plant]
-kind = "planar_arm"
-B1 = 0.0
-B2 = 0.0
-[nominal]
-kind = "pd_plus"
-kp = 100.0
-kv = 20.0
-[trajectory]
-kind = "constant"
-value = [0.3, 0.5]
-[limits]
-error_deg = 2.0
-torque = 1e6
-"""
+PD = PD_TOML.format(duration=5.0, plant="B = 0.0\nFc = 0.0", value=0.5)
+ARM = PD_TOML.format(duration=3.0, plant='kind = "planar_arm"\nB1 = 0.0\nB2 = 0.0', value=[0.3, 0.5])
 EXACT = 100.0 * math.radians(2.0)  # K_p · 2°: PD+'s largest tolerated constant actuator fault [N·m]
 
 
@@ -72,7 +54,7 @@ def _toml(tmp_path, text, name="s.toml"):
 
 
 def test_tolerance_uses_the_scenarios_fault_onset(tmp_path):
-    cfg = _toml(tmp_path, PD.format(duration=5.0) + "[actuator_fault]\nmagnitude = 1.0\nonset = 1.0\n")
+    cfg = _toml(tmp_path, PD + "[actuator_fault]\nmagnitude = 1.0\nonset = 1.0\n")
     p = _cli("tolerance", cfg, "--tol", "1e-3")
     assert p.returncode == 0, p.stderr
     r = json.loads(p.stdout)
@@ -93,7 +75,7 @@ def test_tolerance_onset_and_joint_options_search_a_joint_2_fault(tmp_path):
 
 
 def test_tolerance_says_no_limit_found_up_to_x_with_the_unit(tmp_path):
-    cfg = _toml(tmp_path, PD.format(duration=5.0))
+    cfg = _toml(tmp_path, PD)
     p = _cli("tolerance", cfg, "--onset", 1.0, "--max-magnitude", 2.5)
     assert p.returncode == 0, p.stderr
     r = json.loads(p.stdout)
@@ -108,7 +90,7 @@ def test_tolerance_says_no_limit_found_up_to_x_with_the_unit(tmp_path):
 
 
 def test_tolerance_refuses_a_fault_after_the_end(tmp_path):
-    cfg = _toml(tmp_path, PD.format(duration=5.0))
+    cfg = _toml(tmp_path, PD)
     _one_line_error(
         _cli("tolerance", cfg), "actuator_fault.onset = 10 s is at or after the end of the run (duration = 5 s)"
     )

@@ -1,17 +1,13 @@
-"""gpiftc reproduce, the tolerance search and the command line."""
+"""gpiftc reproduce and the command line (the tolerance search: test_search_trust.py)."""
 
 import json
-import math
 import subprocess
 import sys
 
 import pytest
 
-import gpiftc
-from gpiftc import Constant, Pendulum, PdPlus, Scenario
 from gpiftc.cli import main
 from gpiftc.reproduce import CONTROLS, EXPLAINED, disagrees
-from gpiftc.search import tolerance_limit
 
 
 @pytest.fixture(scope="module")
@@ -104,44 +100,6 @@ def test_paper_claims_the_reproduction_supports(reproduction):
     # The FTC raises its alarm after the fault onset in the fault cases.
     for table in (2, 3):
         assert _row(data, table, "FTC(Cn PD+)")["alarm_time"] > 10.0
-
-
-def test_tolerance_search_finds_closed_form_limit():
-    """PD+ on a constant reference under a constant actuator fault settles to f/K_p: the largest
-    tolerated f is K_p * 2 deg (in rad)."""
-    kp = 100.0
-    sc = Scenario(
-        plant=Pendulum(B=0.0, Fc=0.0),
-        nominal=PdPlus(kp=kp, kv=50.0),
-        ftc=None,
-        trajectory=Constant(0.5),
-        disturbance=None,
-        duration=20.0,
-    )
-    r = tolerance_limit(sc, "actuator", tol=1e-3, onset=5.0)
-    exact = kp * math.radians(2.0)
-    assert r.limited_by == "error"
-    assert abs(r.magnitude - exact) <= 1e-3 + 1e-6, (r.magnitude, exact)
-    assert r.magnitude <= exact + 1e-9  # the search reports a tolerated magnitude
-    assert r.first_failing > exact - 1e-6
-
-
-def test_tolerance_search_torque_bound():
-    """With a tight torque limit the torque binds: the controller must cancel f, so f* ≈ limit."""
-    sc = Scenario(
-        plant=Pendulum(B=0.0, Fc=0.0),
-        nominal=PdPlus(),
-        ftc=None,
-        trajectory=Constant(0.0),
-        disturbance=None,
-        duration=10.0,
-        tau_max=math.inf,
-        limits=gpiftc.Limits(error_deg=10.0, torque=1.0),
-    )
-    r = tolerance_limit(sc, "actuator", tol=1e-4, onset=5.0)
-    assert r.limited_by == "torque"
-    # |τ| = f plus a small discrete-time overshoot of the overdamped PD+ loop: f* just below 1.
-    assert 0.99 < r.magnitude <= 1.0 + 1e-4
 
 
 def _cli(*args):

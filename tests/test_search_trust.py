@@ -57,6 +57,25 @@ def test_an_explicit_onset_overrides_the_scenarios():
     assert r.onset == 0.5 and abs(r.magnitude - EXACT) <= 1e-3 + 1e-6
 
 
+def test_an_overdamped_loop_brackets_the_closed_form():
+    """PD+ with K_v = 50 (overdamped): the reported magnitude is tolerated (at most K_p · 2°), the
+    first failing one is not."""
+    r = tolerance_limit(_pd(nominal=PdPlus(kp=KP, kv=50.0), duration=20.0), "actuator", tol=1e-3, onset=5.0)
+    assert r.limited_by == "error"
+    assert abs(r.magnitude - EXACT) <= 1e-3 + 1e-6, (r.magnitude, EXACT)
+    assert r.magnitude <= EXACT + 1e-9  # the search reports a tolerated magnitude
+    assert r.first_failing > EXACT - 1e-6
+
+
+def test_a_tight_torque_limit_binds():
+    """With a tight torque limit the torque binds: the controller must cancel f, so f* ≈ limit."""
+    sc = _pd(nominal=PdPlus(), trajectory=Constant(0.0), duration=10.0, limits=Limits(error_deg=10.0, torque=1.0))
+    r = tolerance_limit(sc, "actuator", tol=1e-4, onset=5.0)
+    assert r.limited_by == "torque"
+    # |τ| = f plus a small discrete-time overshoot of the overdamped PD+ loop: f* just below 1.
+    assert 0.99 < r.magnitude <= 1.0 + 1e-4
+
+
 @pytest.mark.parametrize(
     "kw, needle",
     [
