@@ -69,6 +69,12 @@ def _poly_from_roots(roots):
     return [float(x) for x in c[1:]]
 
 
+def _pendulum_step_fault(steps, nominal, magnitude, onset, **kw):
+    """The pendulum held at 0.5 rad (dt = 1 ms) with a step actuator fault from `onset`."""
+    fault = {"shape": "step", "magnitude": [magnitude], "onset": onset, "frequency": 0.0}
+    return _cfg("pendulum", PEND, 1, 1e-3, steps, [0.5], nominal, actuator_fault=fault, **kw)
+
+
 # ---------------------------------------------------------------------------------------------
 # plant / integrator
 # ---------------------------------------------------------------------------------------------
@@ -198,16 +204,7 @@ PDP_PEND = {"kind": "pdplus", "kp": [20.0], "kv": [2.0]}
 
 def test_pdplus_step_fault_pendulum():
     f, kp = 0.4, 20.0
-    cfg = _cfg(
-        "pendulum",
-        PEND,
-        1,
-        1e-3,
-        4000,
-        [0.5],
-        PDP_PEND,
-        actuator_fault={"shape": "step", "magnitude": [f], "onset": 0.5, "frequency": 0.0},
-    )
+    cfg = _pendulum_step_fault(4000, PDP_PEND, f, 0.5)
     out = ref.simulate_reference(cfg)
     assert len(out["t"]) == 4000
     # before the onset the plant sits exactly on the reference
@@ -267,29 +264,15 @@ def test_parameter_fault_only_true_plant():
     assert all(abs(qn[0] - 0.5) < 1e-12 for qn in out["q_n"])
 
 
-GPI_PEND = {
-    "kind": "gpi",
-    "zeta": [1.0],
-    "omega_n": [10.0],
-    "lambdas": [_poly_from_roots([-40.0] * 4)],
-    "discretization": "euler",
-    "observer_input": "commanded",
-}
+PEND_GAINS = {"zeta": [1.0], "omega_n": [10.0], "lambdas": [_poly_from_roots([-40.0] * 4)]}  # GPI and FTC
+GPI_PEND = {"kind": "gpi", **PEND_GAINS, "discretization": "euler", "observer_input": "commanded"}
+FTC_PEND_TORQUE = {**PEND_GAINS, "discretization": "zoh", "injection": "torque", "observer_input": "ftc_output"}
 
 
 @pytest.mark.parametrize("disc,obs_in", [("euler", "commanded"), ("zoh", "applied")])
 def test_gpi_rejects_step_fault(disc, obs_in):
     nominal = dict(GPI_PEND, discretization=disc, observer_input=obs_in)
-    cfg = _cfg(
-        "pendulum",
-        PEND,
-        1,
-        1e-3,
-        3000,
-        [0.5],
-        nominal,
-        actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0},
-    )
+    cfg = _pendulum_step_fault(3000, nominal, 0.4, 1.0)
     out = ref.simulate_reference(cfg)
     assert all(math.isfinite(x[0]) for x in out["q"])
     assert max(abs(e[0]) for e in out["error"][1000:]) > 1e-3  # the fault does kick the loop
@@ -311,27 +294,9 @@ def test_gpi_rejects_step_fault(disc, obs_in):
 )
 def test_ftc_detects_and_compensates_step_fault(injection, obs_in, kp, kv):
     f, onset = 0.4, 1.0
-    ftc = {
-        "zeta": [1.0],
-        "omega_n": [10.0],
-        "lambdas": [_poly_from_roots([-40.0] * 4)],
-        "discretization": "euler",
-        "injection": injection,
-        "observer_input": obs_in,
-        "threshold": 0.5,
-    }
+    ftc = {**PEND_GAINS, "discretization": "euler", "injection": injection, "observer_input": obs_in, "threshold": 0.5}
     pdp = {"kind": "pdplus", "kp": [kp], "kv": [kv]}
-    cfg = _cfg(
-        "pendulum",
-        PEND,
-        1,
-        1e-3,
-        3000,
-        [0.5],
-        pdp,
-        ftc=ftc,
-        actuator_fault={"shape": "step", "magnitude": [f], "onset": onset, "frequency": 0.0},
-    )
+    cfg = _pendulum_step_fault(3000, pdp, f, onset, ftc=ftc)
     out = ref.simulate_reference(cfg)
     k0 = int(round(onset / 1e-3))
     # before the fault q == q_n exactly, so the outer loop is silent
@@ -380,16 +345,8 @@ def test_saturation_and_non_finite_input():
 def test_outer_observer_is_predictor_form():
     """Rebuild the FTC observer from the records: zhat1 at tick k+1 = row 3 of Phi x_k + G_u u_k + G_y y_k."""
     dt = 1e-3
-    lam = _poly_from_roots([-40.0] * 4)
-    ftc = {
-        "zeta": [1.0],
-        "omega_n": [10.0],
-        "lambdas": [lam],
-        "discretization": "zoh",
-        "injection": "torque",
-        "observer_input": "ftc_output",
-        "threshold": INF,
-    }
+    lam = PEND_GAINS["lambdas"][0]
+    ftc = dict(FTC_PEND_TORQUE, threshold=INF)
     cfg = _cfg(
         "pendulum",
         PEND,
@@ -462,26 +419,8 @@ def test_nominal_model_params_differ_from_the_plant():
 
 
 def test_per_joint_threshold():
-    ftc = {
-        "zeta": [1.0],
-        "omega_n": [10.0],
-        "lambdas": [_poly_from_roots([-40.0] * 4)],
-        "discretization": "zoh",
-        "injection": "torque",
-        "observer_input": "ftc_output",
-        "threshold": [0.5],
-    }
-    cfg = _cfg(
-        "pendulum",
-        PEND,
-        1,
-        1e-3,
-        2000,
-        [0.5],
-        PDP_PEND,
-        ftc=ftc,
-        actuator_fault={"shape": "step", "magnitude": [0.4], "onset": 1.0, "frequency": 0.0},
-    )
+    ftc = dict(FTC_PEND_TORQUE, threshold=[0.5])
+    cfg = _pendulum_step_fault(2000, PDP_PEND, 0.4, 1.0, ftc=ftc)
     a = ref.simulate_reference(cfg)
     b = ref.simulate_reference(dict(cfg, ftc=dict(ftc, threshold=0.5)))
     assert a["alarm"] == b["alarm"] and a["first_alarm_time"] == b["first_alarm_time"] is not None
