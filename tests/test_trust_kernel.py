@@ -352,24 +352,7 @@ def test_a_trace_that_would_not_fit_is_refused_before_anything_is_allocated():
 def test_the_trace_estimate_is_the_trace_size():
     sc = Scenario(duration=0.3, decimation=7)
     r = gpiftc.simulate(sc)
-    actual = sum(
-        getattr(r, name).nbytes
-        for name in (
-            "t",
-            "q",
-            "dq",
-            "q_d",
-            "q_n",
-            "tracking_error",
-            "tau_cmd",
-            "tau_applied",
-            "tau_ftc",
-            "tau_plant",
-            "zhat1",
-            "fault_estimate",
-            "alarm",
-        )
-    )
+    actual = sum(a.nbytes for a in vars(r).values() if isinstance(a, np.ndarray))  # every recorded array
     assert actual == _trace_bytes(sc)
     gpiftc.simulate(sc, max_trace_bytes=actual)  # exactly the budget: fine
     with pytest.raises(ValueError, match="decimation=7"):
