@@ -49,25 +49,11 @@ def test_every_name_still_imports_from_gpiftc_sweep(name):
 
 
 def test_the_public_names_are_the_single_modules_all():
-    assert set(sw.__all__) == {
-        "Uniform",
-        "Normal",
-        "LogUniform",
-        "SweepDefinition",
-        "sweep",
-        "tolerance_limit_per_point",
-        "valid_paths",
-        "apply_point",
-        "check_path",
-        "load",
-        "save_csv",
-        "save_npz",
-        "tolerated_magnitudes",
-        "plot_tolerance_map",
-        "plot_tolerated_histogram",
-        "from_config",
-        "run_config",
-    }
+    """__all__: every public function and class of HOME but the deprecated tolerance_limits (the
+    constants import by name only)."""
+    public = {name for name in HOME if not name.startswith("_") and not name.isupper()}
+    assert set(sw.__all__) == public - {"tolerance_limits"}
+    assert len(sw.__all__) == len(set(sw.__all__))
     assert all(hasattr(sw, name) for name in sw.__all__)
 
 
