@@ -24,8 +24,8 @@ observer error matrix), ``rest`` (RestLinearization, linearize_at_rest), ``discr
 held-input integrator step, ZOH, the observer's increment form), ``spectrum`` (spectral radius,
 growth rate, neutral modes, largest_stable_dt), ``sampled`` (the whole loop's matrices, the 1-DOF
 paper-style radii), ``stability`` (LoopStability, sampled_stability, the checks and their
-warnings, the readings table), ``linearization`` (Linearization, linearize); every public name is
-importable from ``gpiftc.analysis``.
+warnings), ``readings`` (the table of the readings of eqs. (12)–(13)), ``linearization``
+(Linearization, linearize); every public name is importable from ``gpiftc.analysis``.
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ from .sampled import sampled_loop_increment, sampled_loop_matrix, sampled_loop_r
 from .sampled import sampled_cascade_matrix, sampled_gpi_radius, sampled_pd_plus_radius, sampled_spectral_radius
 from .stability import LoopInstabilityWarning, SampledInstabilityWarning, UnstableReadingWarning
 from .stability import REST_POINTS, STABLE_DT_SEARCH, LoopStability, check_ftc_reading, check_sampled_stability
-from .stability import READINGS, print_readings_table, readings_table, sampled_stability
+from .stability import sampled_stability
+from .readings import READINGS, print_readings_table, readings_table
 from .linearization import Linearization, linearize
 
 __all__ = [

@@ -1,7 +1,7 @@
 """The stability verdicts on a Scenario: its loop linearized at rest at a few configurations of its
 reference (and, with a parameter fault, for the faulty plant too), the warnings
 :class:`SampledInstabilityWarning` / :class:`UnstableReadingWarning` that Controller, simulate
-and sweep give, and the table of the readings of eqs. (12)–(13) (docs/reproduction.md)."""
+and sweep give."""
 
 from __future__ import annotations
 
@@ -13,27 +13,11 @@ from typing import Any, Dict, Iterator, List, Optional, Tuple
 
 import numpy as np
 
-from ..config import (
-    Ftc,
-    FtcObserverInput,
-    GpiController,
-    Injection,
-    Integrator,
-    Nominal,
-    ParameterFault,
-    PdPlus,
-    Scenario,
-)
-from .continuous import _kernel_observer, continuous_cascade_poles
-from .rest import Plant, RestLinearization, _finite_linearization
-from .sampled import (
-    LINEARIZED_NOMINALS,
-    _build_loop,
-    continuous_loop_matrix,
-    sampled_loop_increment,
-    sampled_loop_radius,
-)
-from .spectrum import _growth, _split_neutral, largest_stable_dt, sampled_growth_rate, spectral_radius
+from ..config import Ftc, GpiController, Integrator, Nominal, ParameterFault, Scenario
+from .continuous import _kernel_observer
+from .rest import Plant, _finite_linearization
+from .sampled import LINEARIZED_NOMINALS, _build_loop
+from .spectrum import _growth, _split_neutral, largest_stable_dt, spectral_radius
 
 
 class LoopInstabilityWarning(RuntimeWarning):
@@ -248,64 +232,3 @@ def check_ftc_reading(scenario: Scenario, stacklevel: int = 2) -> Optional[LoopS
         stacklevel=stacklevel + 1,
     )
     return st
-
-
-# ============================================================================ the readings table
-READINGS: Tuple[Tuple[str, Optional[Tuple[Injection, FtcObserverInput]]], ...] = (
-    ("PD+ alone", None),
-    ("GPI alone", None),
-    ("FTC(PD+), literal: τ_FTC into the reference, observer fed H⁻¹τ_FTC (default)", ("reference", "ftc_output")),
-    ("FTC(PD+), reference, observer fed H⁻¹(τ_applied − τ_n)", ("reference", "applied_torque")),
-    ("FTC(PD+), τ_FTC added as a torque, observer fed H⁻¹τ_FTC", ("torque", "ftc_output")),
-    ("FTC(PD+), τ_FTC added as a torque, observer fed H⁻¹(τ_applied − τ_n)", ("torque", "applied_torque")),
-)
-
-
-def readings_table(dt: float = 1e-4, kp: float = 100.0, kv: float = 50.0, inertia: float = 0.0079068) -> List[dict]:
-    """For the paper's gains on H q̈ = τ, each loop of READINGS: the slowest pole of the whole
-    continuous loop and of the continuous error loop (FTC rows), the sampled spectral radius at dt
-    (RK4 plant, ZOH observers, as the kernel runs it) and the largest stable dt below 10 ms."""
-    lin = RestLinearization.double_integrator(inertia)
-    rows = []
-    for name, reading in READINGS:
-        if reading is None:
-            nominal, ftc, error_loop = (PdPlus(kp, kv) if name.startswith("PD+") else GpiController()), None, None
-        else:
-            nominal, ftc = PdPlus(kp, kv), Ftc(injection=reading[0], observer_input=reading[1])
-            error_loop = continuous_cascade_poles(kp, kv, inertia, injection=reading[0], observer_input=reading[1])
-
-        def stable(step: float, nominal: Nominal = nominal, ftc: Optional[Ftc] = ftc) -> bool:
-            return sampled_growth_rate(sampled_loop_increment(step, lin, nominal, ftc), step) < 0.0
-
-        poles = np.linalg.eigvals(continuous_loop_matrix(lin, nominal, ftc))
-        rows.append(
-            {
-                "loop": name,
-                "slowest_pole": complex(poles[np.argmax(poles.real)]),
-                "slowest_error_loop_pole": None
-                if error_loop is None
-                else complex(error_loop[np.argmax(error_loop.real)]),
-                "radius": sampled_loop_radius(dt, lin, nominal, ftc),
-                "largest_stable_dt": largest_stable_dt(stable, 1e-2, lowest=1e-8),
-            }
-        )
-    return rows
-
-
-def print_readings_table(dt: float = 1e-4) -> None:
-    """:func:`readings_table` as the markdown table of docs/reproduction.md."""
-
-    def pole(p: Optional[complex]) -> str:
-        return "" if p is None else f"{p.real:+.3g} ± {abs(p.imag):.3g}j" if abs(p.imag) > 1e-9 else f"{p.real:+.3g}"
-
-    print(
-        f"| loop | slowest pole, whole loop [1/s] | slowest pole, error loop [1/s] | spectral radius at "
-        f"dt = {dt:g} s | largest stable dt [s] |"
-    )
-    print("|---|---|---|---|---|")
-    for r in readings_table(dt):
-        sdt = "none" if r["largest_stable_dt"] is None else f"{r['largest_stable_dt']:.3g}"
-        print(
-            f"| {r['loop']} | {pole(r['slowest_pole'])} | {pole(r['slowest_error_loop_pole'])} | "
-            f"{r['radius']:.6f} | {sdt} |"
-        )
