@@ -15,7 +15,7 @@ DOCS = sorted(
     [os.path.join(ROOT, "README.md"), os.path.join(ROOT, "bench", "RESULTS.md")]
     + glob.glob(os.path.join(ROOT, "docs", "*.md"))
 )
-PACKAGE = sorted(glob.glob(os.path.join(ROOT, "python", "gpiftc", "*.py")))
+PACKAGE = sorted(glob.glob(os.path.join(ROOT, "python", "gpiftc", "**", "*.py"), recursive=True))  # subpackages too
 
 WORK_LOG = [
     r"\bissues?\s*#?\d+",
