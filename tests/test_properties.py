@@ -568,8 +568,10 @@ def test_sweep_toml_loads_or_names_the_key(data):
         base, kw = sweep_mod.from_config(data, where="CFG")
         kw.pop("plot")
         kw.pop("out", None)
-        size = sweep_mod.SweepDefinition.build(base, kw.get("grid"), kw.get("random"), kw.get("samples"), validate=False).runs
-        if size > 64:  # a valid sweep too large to run here (a junk step of 1e-9 s over 0.02 s, say)
+        definition = sweep_mod.SweepDefinition.build(
+            base, kw.get("grid"), kw.get("random"), kw.get("samples"), validate=False
+        )
+        if definition.runs > 64:  # a valid sweep too large to run here (a junk step of 1e-9 s over 0.02 s, say)
             event("valid: too large to run")
             return
         with warnings.catch_warnings(), tempfile.TemporaryDirectory() as out:
