@@ -102,9 +102,9 @@ class Robot {
   Eigen::VectorXd feedforward_terms(const py::handle& q, const py::handle& dq, const py::handle& v,
                                     const py::handle* ddq, bool with_gravity) {
     const Eigen::VectorXd& qf = configuration(q);
-    const Eigen::VectorXd a = vector_arg(dq, dof(), "dq"), w = vector_arg(v, dof(), "v"),
-                          acc = ddq ? vector_arg(*ddq, dof(), "ddq") : Eigen::VectorXd::Zero(dof());
-    return gpiftc::bilinear_rnea(robot_.model, data_, bilinear_, qf, a, w, acc, with_gravity);
+    const Eigen::VectorXd velocity = vector_arg(dq, dof(), "dq"), w = vector_arg(v, dof(), "v"),
+                          acceleration = ddq ? vector_arg(*ddq, dof(), "ddq") : Eigen::VectorXd::Zero(dof());
+    return gpiftc::bilinear_rnea(robot_.model, data_, bilinear_, qf, velocity, w, acceleration, with_gravity);
   }
   const Eigen::VectorXd& configuration(const py::handle& q) {
     gpiftc::to_pinocchio_configuration(robot_, vector_arg(q, dof(), "q"), q_full_);
