@@ -84,7 +84,7 @@ static Result run(const double* qd_ref, const double* vd_ref, const double* ad_r
     /* the true plant: actuator fault, disturbance, friction, RK4 */
     const double tp = tau + (t < onset ? 0.0 : fault) + d_amp * sin(d_w * t);
     {
-#define ACC(qq, vv) ((tp - G * sin(qq) - (B * (vv) + Fc * (double)(((vv) > 0.0) - ((vv) < 0.0)))) * invH)
+#define ACC(qq, vv) ((tp - G * sin(qq) - (B * (vv) + Fc * ((double)((vv) > 0.0) - (double)((vv) < 0.0)))) * invH)
       const double k1q = v, k1v = ACC(q, v);
       const double k2q = v + h2 * k1v, k2v = ACC(q + h2 * k1q, k2q);
       const double k3q = v + h2 * k2v, k3v = ACC(q + h2 * k2q, k3q);

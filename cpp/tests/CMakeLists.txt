@@ -18,6 +18,7 @@ set(GPIFTC_TEST_NAMES
     run_config    # the typed run configuration, the dispatch and the batch
     dynamic_size  # a runtime joint count (DynamicChain) against the fixed-size kernel, bit for bit
     trig          # the compact float sine and cosine against double-precision std::sin, std::cos
+    finite        # the finiteness tests of the real-time path against each entry's bit pattern
 )
 
 # The C++ tests are doctest programs (cpp/tests/check.hpp): found as a CMake package, else as the
@@ -87,6 +88,16 @@ if(GPIFTC_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 add_test(NAME gpiftc.trig_compact COMMAND gpiftc_test_trig_compact)
 set_tests_properties(gpiftc.trig_compact PROPERTIES TIMEOUT 600)
+
+# The same finiteness test with -ffast-math, where the compiler may assume every value finite: the
+# kernel tests the bit pattern there instead of x − x.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_executable(gpiftc_test_finite_fast_math test_finite.cpp)
+  target_link_libraries(gpiftc_test_finite_fast_math PRIVATE gpiftc::gpiftc doctest::doctest)
+  target_compile_options(gpiftc_test_finite_fast_math PRIVATE -ffast-math -Wall -Wextra)
+  add_test(NAME gpiftc.finite_fast_math COMMAND gpiftc_test_finite_fast_math)
+  set_tests_properties(gpiftc.finite_fast_math PROPERTIES TIMEOUT 600)
+endif()
 
 # The header-only kernel promises a -fno-exceptions build (blocks keep a ConfigStatus instead of
 # throwing ConfigError); this test is compiled that way.

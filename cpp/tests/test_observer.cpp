@@ -7,9 +7,11 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cmath>
 #include <complex>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -331,6 +333,51 @@ void test_update_equation() {
   }
 }
 
+/// state_finite() (kept by update() and reset() instead of scanning x̂ each tick) is whether every
+/// entry of the state is finite, read off the state itself, through every way the state changes.
+template <class T, int N>
+void test_state_finite_follows_the_state() {
+  const auto g = gains_from_roots<N>(3, std::vector<std::vector<cplx>>(N, real_roots(5, 4.0)));
+  using Obs = gpiftc::GpiObserver<T, N, kMaxOrder>;
+  using State = typename Obs::State;
+  using V = gpiftc::Vec<T, N>;
+  const auto scanned = [](const Obs& o) {
+    for (int j = 0; j < o.state().cols(); ++j)
+      for (int i = 0; i < o.state().rows(); ++i)
+        if (!std::isfinite(double(o.state()(i, j)))) return false;
+    return true;
+  };
+  const T bad[] = {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
+                   -std::numeric_limits<T>::infinity()};
+  for (T b : bad)
+    for (bool padded : {false, true}) {
+      Obs obs(g, 1e-2);
+      const auto update = [&](const V& y, const V& u) { padded ? obs.update_padded(y, u) : obs.update(y, u); };
+      CHECK(obs.state_finite() && scanned(obs));
+      update(V::Constant(T(0.1)), V::Constant(T(0.2)));
+      CHECK(obs.state_finite() && scanned(obs));
+      V y = V::Constant(T(0.1));
+      y(N - 1) = b;  // one channel's output goes bad: its state does
+      update(y, V::Constant(T(0.2)));
+      CHECK(!obs.state_finite());
+      CHECK(obs.state_finite() == scanned(obs));
+      update(V::Constant(T(0.1)), V::Constant(T(0.2)));  // and stays bad
+      CHECK(!obs.state_finite());
+      obs.reset();
+      CHECK(obs.state_finite() && scanned(obs));
+      State x = State::Zero();
+      x(kMaxStates - 1, 0) = b;  // a bad padding row, set by reset(x), which update() leaves alone
+      obs.reset(x);
+      CHECK(!obs.state_finite());
+      update(V::Constant(T(0.1)), V::Constant(T(0.2)));
+      CHECK(obs.state_finite() == scanned(obs));
+      x.setZero();
+      x(2, N - 1) = T(3);
+      obs.reset(x);
+      CHECK(obs.state_finite() && scanned(obs));
+    }
+}
+
 // ------------------------------------------------------------------ convergence on ë = u + z
 
 /// y = e(t) = (u₀ + z₀) t²/2 with input u₀: every order estimates ẑ₁ → z₀, ê₂ → ė, ê₁ → e.
@@ -504,6 +551,9 @@ TEST_CASE("test_estimates_constant_perturbation<double>()") { test_estimates_con
 
 TEST_CASE("test_estimates_constant_perturbation<float>()") { test_estimates_constant_perturbation<float>(); }
 
+TEST_CASE("test_state_finite_follows_the_state<double, 1>()") { test_state_finite_follows_the_state<double, 1>(); }
+TEST_CASE("test_state_finite_follows_the_state<double, 2>()") { test_state_finite_follows_the_state<double, 2>(); }
+TEST_CASE("test_state_finite_follows_the_state<float, 2>()") { test_state_finite_follows_the_state<float, 2>(); }
 TEST_CASE("test_validation<double>()") { test_validation<double>(); }
 
 TEST_CASE("test_validation<float>()") { test_validation<float>(); }

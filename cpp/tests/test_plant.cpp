@@ -8,8 +8,10 @@
 #include <gpiftc/model/pendulum.hpp>
 #include <gpiftc/model/planar_arm.hpp>
 
+#include <limits>
 #include <random>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -70,6 +72,21 @@ void test_pendulum_formulas() {
   const Vec<T, 1> q(T(0.4)), dq(T(-0.8)), tau(T(0.7));
   const double ddq = (0.7 - gg * std::sin(double(T(0.4))) - (0.05 * -0.8 - 0.02)) / h;
   CHECK_NEAR(gpiftc::acceleration(model, q, dq, tau)(0), ddq, 10 * tol * std::fabs(ddq));
+  CHECK(!model.frictionless());
+  CHECK(gpiftc::sign(std::numeric_limits<T>::quiet_NaN()) == T(0));
+  // A frictionless model (the paper's nominal one) skips the term: q̈ = H⁻¹ (τ − g), the same
+  // value, bit for bit, as with the zero friction subtracted. Either coefficient makes it count.
+  for (const auto& [B, Fc] : {std::pair<T, T>{T(0), T(0)}, {T(0), T(0.02)}, {T(0.05), T(0)}}) {
+    gpiftc::PendulumParameters<T> f = p;
+    f.B = B, f.Fc = Fc;
+    const Pendulum<T> m(f);
+    CHECK(m.frictionless() == (B == T(0) && Fc == T(0)));
+    for (T v : {T(-0.8), T(0), T(2)}) {
+      const Vec<T, 1> w(v);
+      const Vec<T, 1> by_formula = (tau - m.gravity(q) - m.friction(w)) * (T(1) / m.inertia(q)(0, 0));
+      CHECK(gpiftc::acceleration(m, q, w, tau)(0) == by_formula(0));
+    }
+  }
   // The paper's numbers (§4.1) are the defaults.
   const Pendulum<T> paper;
   CHECK(paper.parameters().L == T(0.24) && paper.parameters().N == T(26) && paper.parameters().J == T(0.0079));

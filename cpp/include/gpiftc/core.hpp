@@ -153,12 +153,70 @@ void require_size(ConfigStatus& s, const char* field, const V& v, int n) {
 }
 }  // namespace detail
 
+/// Inlines a function where the compiler takes the hint (one tick's body into step()).
+#if defined(__GNUC__) || defined(__clang__)
+#define GPIFTC_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define GPIFTC_ALWAYS_INLINE inline
+#endif
+
+namespace detail {
+/// Whether x − x (+0 for a finite x, NaN for an infinite or NaN one) tests finiteness in this
+/// build: not where the compiler may assume every value finite (-ffast-math, -ffinite-math-only),
+/// nor for a type the FPU does not have (double on a single-precision FPU such as the Cortex-M4F's,
+/// any type without an FPU), where the bit pattern is tested instead.
+template <class T>
+constexpr bool finite_by_difference() {
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+  return false;
+#elif defined(__arm__) && !defined(__ARM_FP)
+  return false;
+#elif defined(__ARM_FP)
+  return std::is_same<T, float>::value ? (__ARM_FP & 4) != 0 : std::is_same<T, double>::value && (__ARM_FP & 8) != 0;
+#else
+  return std::is_floating_point<T>::value;
+#endif
+}
+/// Σ (x − x) over a matrix: +0 when every entry is finite (or there is none), NaN otherwise.
+template <class Derived>
+typename Derived::Scalar difference_sum(const Eigen::MatrixBase<Derived>& m) {
+  return (m - m).sum();
+}
+}  // namespace detail
+
+/// Whether every one of the scalars is finite, with one test (unrolled).
+template <class T, class... More>
+bool all_finite_values(T first, More... more) {
+  if constexpr (detail::finite_by_difference<T>())
+    return ((first - first) + ... + (more - more)) == T(0);
+  else
+    return (is_finite(first) && ... && is_finite(more));
+}
+
+/// Whether every entry of m is finite: two FPU operations an entry and one test, or the bit
+/// pattern of each entry where the FPU cannot be relied on (detail::finite_by_difference).
 template <class Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& m) {
-  for (Eigen::Index j = 0; j < m.cols(); ++j)
-    for (Eigen::Index i = 0; i < m.rows(); ++i)
-      if (!is_finite(m(i, j))) return false;
-  return true;
+  using T = typename Derived::Scalar;
+  if constexpr (detail::finite_by_difference<T>()) {
+    return detail::difference_sum(m) == T(0);
+  } else {
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      for (Eigen::Index i = 0; i < m.rows(); ++i)
+        if (!is_finite(m(i, j))) return false;
+    return true;
+  }
+}
+/// Whether every entry of every matrix is finite, with one test for all of them.
+template <class First, class Second, class... Rest>
+bool all_finite(const Eigen::MatrixBase<First>& a, const Eigen::MatrixBase<Second>& b,
+                const Eigen::MatrixBase<Rest>&... rest) {
+  using T = typename First::Scalar;
+  if constexpr (detail::finite_by_difference<T>() && (std::is_same<T, typename Second::Scalar>::value && ... &&
+                                                      std::is_same<T, typename Rest::Scalar>::value))
+    return ((detail::difference_sum(a) + detail::difference_sum(b)) + ... + detail::difference_sum(rest)) == T(0);
+  else
+    return all_finite(a) && all_finite(b) && (all_finite(rest) && ...);
 }
 
 namespace detail {
@@ -195,7 +253,7 @@ void set_tick(Block& block, long long k) {
 /// sign(0) = 0, as the Coulomb friction term of eq. (19) is usually read.
 template <class T>
 T sign(T x) {
-  return static_cast<T>((x > T(0)) - (x < T(0)));
+  return T(x > T(0)) - T(x < T(0));  // in T, without an integer round trip
 }
 
 template <class T>

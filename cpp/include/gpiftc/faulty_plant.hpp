@@ -57,6 +57,9 @@ class FaultyPlant {
         dt_(dt),
         integrator_(integrator),
         noisy_(faults.noise_std.any()),
+        exact_sensors_(!noisy_ && !faults.sensor.bias.any() && !faults.sensor.drift.any()),
+        parameter_onset_(faults.parameter.enabled() ? double(faults.parameter.onset)
+                                                    : std::numeric_limits<double>::infinity()),
         normal_(faults.seed),
         tau_plant_(zeros<VecN>(plant.size())) {}
 
@@ -69,22 +72,15 @@ class FaultyPlant {
 
   /// What the sensors report at time t: q + f_s(t) + noise, q̇ + ḟ_s(t). Draws one noise value per
   /// joint (joint order) when noise_std is not zero.
-  const State& measure(double t) {
-    const T tt = T(t);
-    measured_.q = x_.q + faults_.sensor.position_offset(tt);
-    measured_.dq = x_.dq + faults_.sensor.velocity_offset(tt);
-    if (noisy_)
-      for (int i = 0; i < int(faults_.noise_std.size()); ++i)
-        measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
-    return measured_;
-  }
+  /// Without a sensor fault or noise it is the true state itself (valid until the next advance()).
+  const State& measure(double t) { return exact_sensors_ ? x_ : distorted_measurement(t); }
 
   /// One step of dt from time t with τ_applied held: the plant receives τ_p = τ_applied + f_a(t) + Δd(t)
   /// (returned), with α₀ + Δα from the parameter fault's onset on.
   const VecN& advance(double t, const VecN& tau_applied) {
     const T tt = T(t);
     tau_plant_ = tau_applied + faults_.actuator.value(tt) + faults_.disturbance.value(tt);
-    const Model& alpha = (faults_.parameter.enabled() && t >= double(faults_.parameter.onset)) ? faulty_ : plant_;
+    const Model& alpha = t >= parameter_onset_ ? faulty_ : plant_;
     integrate_step(integrator_, alpha, x_, tau_plant_, T(dt_));
     return tau_plant_;
   }
@@ -97,11 +93,23 @@ class FaultyPlant {
   const Model& faulty_plant() const { return faulty_; }
 
  private:
+  const State& distorted_measurement(double t) {
+    const T tt = T(t);
+    measured_.q = x_.q + faults_.sensor.position_offset(tt);
+    measured_.dq = x_.dq + faults_.sensor.velocity_offset(tt);
+    if (noisy_)
+      for (int i = 0; i < int(faults_.noise_std.size()); ++i)
+        measured_.q(i) += T(faults_.noise_std(i) * normal_.next());
+    return measured_;
+  }
+
   Model plant_, faulty_;
   Faults faults_;
   double dt_;
   Integrator integrator_;
   bool noisy_;
+  bool exact_sensors_;      // no sensor fault and no noise: measure() is the true state
+  double parameter_onset_;  // when α₀ + Δα takes over (infinity: never)
   NormalSource normal_;
   State x_, measured_;
   VecN tau_plant_;

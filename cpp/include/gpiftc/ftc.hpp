@@ -247,13 +247,21 @@ class FtcController {
   const Output& step(const VecN& q, const VecN& dq, const Ref& ref) {
     // The nominal model is time-driven: it advances every tick, on the last finite reference if
     // this one is not (so one bad sample cannot poison q_n for good).
-    if (all_finite(ref.q) && all_finite(ref.dq) && all_finite(ref.ddq)) last_ref_ = ref;
+    const bool ref_finite = all_finite(ref.q, ref.dq, ref.ddq);
+    if (ref_finite) last_ref_ = ref;
     const NominalOutput<T, N>& n = nominal_.step(last_ref_);
-    return step_with_nominal(q, dq, ref, n.q, n.tau);
+    return tick(q, dq, ref, ref_finite, n.q, n.tau);
   }
 
   /// One tick with q_n and τ_n supplied from outside (e.g. precomputed once for many runs).
   const Output& step_with_nominal(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n, const VecN& tau_n) {
+    return tick(q, dq, ref, all_finite(ref.q, ref.dq, ref.ddq), q_n, tau_n);
+  }
+
+ private:
+  /// One tick with q_n and τ_n, ref_finite telling whether this tick's reference is finite.
+  GPIFTC_ALWAYS_INLINE const Output& tick(const VecN& q, const VecN& dq, const Ref& ref, bool ref_finite,
+                                          const VecN& q_n, const VecN& tau_n) {
     const long long k = tick_;
     ++tick_;
     gpiftc::set_tick(inner_, k);
@@ -264,7 +272,7 @@ class FtcController {
       hold(step_invalid_controller);
       return out_;
     }
-    if (const unsigned rejected = screen(q, dq, ref, q_n, tau_n)) {
+    if (const unsigned rejected = screen(q, dq, ref_finite, q_n, tau_n)) {
       hold(rejected);
       return out_;
     }
@@ -302,15 +310,12 @@ class FtcController {
     return out_;
   }
 
- private:
   /// The checks made before any block sees this tick's sample: the status bits of a sample to
   /// hold (0: use it). q_n and τ_n are the nominal model's state, supplied or internal.
-  unsigned screen(const VecN& q, const VecN& dq, const Ref& ref, const VecN& q_n, const VecN& tau_n) const {
+  unsigned screen(const VecN& q, const VecN& dq, bool ref_finite, const VecN& q_n, const VecN& tau_n) const {
     unsigned bits = step_ok;
-    if (!all_finite(q) || !all_finite(dq) || !all_finite(ref.q) || !all_finite(ref.dq) || !all_finite(ref.ddq))
-      bits |= step_non_finite_input;
-    if (!all_finite(q_n) || !all_finite(tau_n) || !gpiftc::state_finite(inner_) || !law_.state_finite() ||
-        !prefilter_.state_finite())
+    if (!ref_finite || !all_finite(q, dq)) bits |= step_non_finite_input;
+    if (!all_finite(q_n, tau_n) || !gpiftc::state_finite(inner_) || !law_.state_finite() || !prefilter_.state_finite())
       bits |= step_non_finite_state;
     if (bits == step_ok && (((q - q_n).cwiseAbs().array() > plausibility_.max_error.array()).any() ||
                             (dq.cwiseAbs().array() > plausibility_.max_velocity.array()).any()))

@@ -86,20 +86,21 @@ class Definition1Monitor {
   /// The tick at time t: q the true position (before the plant steps), q_d the reference, u what
   /// the controller produced.
   void observe(double t, const VecN& q, const VecN& q_d, const ControlOutput<T, N>& u) {
-    if (u.status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s_.non_finite_ticks;
-    if (u.status & step_implausible_measurement) ++s_.implausible_ticks;
+    if (u.status & ~unsigned(step_saturated)) count_held(u.status);  // a tick not used as it came
     const double err = double((q - q_d).cwiseAbs().maxCoeff()) * rad2deg;
-    const bool after_onset = t >= s_.fault_onset;  // false for a NaN onset (no fault)
-    double& e_max = after_onset ? s_.max_error_deg_after_onset : s_.max_error_deg_before_onset;
-    e_max = std::max(e_max, err);
+    const double f_abs = double(u.fault_estimate.cwiseAbs().maxCoeff());
+    if (t >= s_.fault_onset) {
+      s_.max_error_deg_after_onset = std::max(s_.max_error_deg_after_onset, err);
+      s_.max_fault_estimate_after_onset = nan_max(s_.max_fault_estimate_after_onset, f_abs);
+    } else {  // before the onset, or the whole run without a fault (NaN onset)
+      s_.max_error_deg_before_onset = std::max(s_.max_error_deg_before_onset, err);
+      s_.max_fault_estimate_before_onset = nan_max(s_.max_fault_estimate_before_onset, f_abs);
+    }
     s_.max_nominal_error_deg =
         std::max(s_.max_nominal_error_deg, double((q - u.q_nominal).cwiseAbs().maxCoeff()) * rad2deg);
     s_.max_tau_commanded = std::max(s_.max_tau_commanded, double(u.tau_commanded.cwiseAbs().maxCoeff()));
     s_.max_tau_applied = std::max(s_.max_tau_applied, double(u.tau_applied.cwiseAbs().maxCoeff()));
     fault_estimate_ = u.fault_estimate;
-    // Before the onset, or the whole run without a fault (NaN onset).
-    double& f_max = after_onset ? s_.max_fault_estimate_after_onset : s_.max_fault_estimate_before_onset;
-    f_max = nan_max(f_max, double(u.fault_estimate.cwiseAbs().maxCoeff()));
     const bool torque_over = (u.tau_commanded.cwiseAbs().array() > torque_limit_.array()).any();
     torque_broken_ = torque_broken_ || torque_over;
     StopReason broke = StopReason::none;
@@ -117,7 +118,7 @@ class Definition1Monitor {
   /// the state diverged, or at a broken limit with stop_on_violation.
   bool proceed(long long k, double t_next, const MechanicalState<T, N>& x) {
     s_.steps_run = k + 1;
-    const bool diverged = !all_finite(x.q) || !all_finite(x.dq) || x.q.cwiseAbs().maxCoeff() > divergence_bound_ ||
+    const bool diverged = !all_finite(x.q, x.dq) || x.q.cwiseAbs().maxCoeff() > divergence_bound_ ||
                           x.dq.cwiseAbs().maxCoeff() > divergence_bound_;
     if (diverged) {
       diverge(t_next);
@@ -153,6 +154,10 @@ class Definition1Monitor {
   /// max(a, b), NaN once either is NaN (f̂ unknown stays unknown).
   static double nan_max(double a, double b) {
     return a != a || b != b ? std::numeric_limits<double>::quiet_NaN() : std::max(a, b);
+  }
+  void count_held(unsigned status) {
+    if (status & (step_non_finite_input | step_diverged | step_non_finite_state)) ++s_.non_finite_ticks;
+    if (status & step_implausible_measurement) ++s_.implausible_ticks;
   }
   void diverge(double t) {
     s_.bounded = false;

@@ -160,10 +160,20 @@ class GpiObserver {
   /// ZOH is stable by construction; Euler iff ρ(Φ) < 1 (unknown, false, under GPIFTC_NO_EIGENSOLVER).
   bool discrete_stable() const { return status_.ok && (m_.method == Discretization::zoh || m_.spectral_radius < 1.0); }
 
-  void reset() { x_.setZero(); }
-  void reset(const State& x) { x_ = x; }
+  void reset() {
+    x_.setZero();
+    finite_ = padding_finite_ = true;
+  }
+  void reset(const State& x) {
+    x_ = x;
+    const int m = states() < max_states ? (states() > 0 ? states() : 0) : max_states;
+    padding_finite_ = all_finite(x_.bottomRows(max_states - m));
+    finite_ = padding_finite_ && all_finite(x_.topRows(m));
+  }
   const State& state() const { return x_; }
-  bool state_finite() const { return all_finite(x_); }
+  /// Whether every entry of x̂ is finite (kept by reset() and update(), which touches only the
+  /// design's rows).
+  bool state_finite() const { return finite_; }
 
   VecN e1() const { return x_.row(0).transpose(); }
   VecN e2() const { return x_.row(1).transpose(); }
@@ -226,14 +236,17 @@ class GpiObserver {
             m_.phi[i].lazyProduct(x_.col(i)) + m_.gamma_u.col(i) * u(i) + m_.gamma_y.col(i) * y(i);
         x_.col(i) = next;
       }
+      finite_ = all_finite(x_);
     } else {
       using Rows = std::make_integer_sequence<int, M>;
+      bool finite = padding_finite_;  // the padding rows are left as they are
       for (int i = 0; i < channels(); ++i) {
         T acc[M];
         first_column(acc, m_.phi[i], x_(0, i), Rows());
         add_columns(acc, m_.phi[i], i, Rows());
-        finish(acc, i, u(i), y(i), Rows());
+        finite = finish(acc, i, u(i), y(i), Rows()) && finite;
       }
+      finite_ = finite;
     }
   }
   template <int M, int... R>
@@ -251,9 +264,11 @@ class GpiObserver {
                    std::integer_sequence<int, J...>) const {
     ((J > 0 ? add_column(acc, phi, J, x_(J, i), std::make_integer_sequence<int, M>()) : void()), ...);
   }
+  /// Writes channel i's new state; whether it is finite.
   template <int M, int... R>
-  void finish(const T (&acc)[M], int i, T u, T y, std::integer_sequence<int, R...>) {
+  bool finish(const T (&acc)[M], int i, T u, T y, std::integer_sequence<int, R...>) {
     ((x_(R, i) = acc[R] + m_.gamma_u(R, i) * u + m_.gamma_y(R, i) * y), ...);
+    return all_finite_values(x_(R, i)...);
   }
 
   /// The design of the fixed part; its dt is set only once the matrices are known to be valid.
@@ -263,6 +278,7 @@ class GpiObserver {
     m_.dt = std::numeric_limits<double>::quiet_NaN();
     dt_ = dt;
     x_ = State::Zero(max_states, gains.channels());
+    finite_ = padding_finite_ = true;
   }
   void clear_matrices() {
     for (auto& phi : m_.phi) phi.setZero();
@@ -391,7 +407,9 @@ class GpiObserver {
   Discrete m_;  // the model: design, dt, Φ, Γ_u, Γ_y (fixed after construction)
   double dt_ = 0.0;
   ConfigStatus status_;
-  State x_;  // the data: x̂, per channel (sized by stamp())
+  State x_;                     // the data: x̂, per channel (sized by stamp())
+  bool finite_ = true;          // every entry of x_ is finite
+  bool padding_finite_ = true;  // the rows beyond the design's are (update() leaves them as they are)
 };
 
 /// The discrete observer of one design at one dt (expm once), to build any number of observers,

@@ -74,7 +74,7 @@ class Prefilter {
   const ConfigStatus& status() const { return status_; }
   bool is_valid() const { return status_.ok; }
   int order() const { return design_.order; }
-  bool state_finite() const { return all_finite(x_); }
+  bool state_finite() const { return design_.order == 0 || all_finite(x_); }  // order 0: no state
 
   /// Filter this tick's input; returns the filtered value.
   VecN apply(const VecN& u) {

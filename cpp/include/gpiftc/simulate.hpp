@@ -85,7 +85,8 @@ namespace detail {
 template <class T, int N>
 Vec<T, N> row(const double* data, long long k, int n = initial_size<N>) {
   Vec<T, N> v = zeros<Vec<T, N>>(n);
-  for (int i = 0; i < n; ++i) v(i) = T(data[k * n + i]);
+  const int size = N == Eigen::Dynamic ? n : N;  // unrolled for a fixed size
+  for (int i = 0; i < size; ++i) v(i) = T(data[k * size + i]);
   return v;
 }
 template <class T, int N>

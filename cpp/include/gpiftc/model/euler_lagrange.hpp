@@ -13,6 +13,7 @@
 // and may provide (optional members, used where present)
 //   Vec bias(q, dq)                   C(q, q̇) q̇ + g(q) in one pass
 //   Vec feedforward(q, dq, v, a)      H(q) a + C(q, q̇) v + g(q) in one pass (PD+'s model terms)
+//   bool frictionless()               friction(q̇) is zero for every q̇: the dynamics skip it
 // and derives from ModelBase<M, Scalar>, which adds, written once for every model,
 //   Scalar parameter(int) const;  M with_parameter(int, Scalar) const;   (for parameter faults, eq. 10)
 //   const ConfigStatus& status() const;  bool is_valid() const;
@@ -47,13 +48,30 @@ inline Vec<typename Model::Scalar, Model::dof> solve_inertia(const Model& model,
   return solve_with_inertia<typename Model::Scalar, Model::dof>(model.inertia(q), rhs);
 }
 
+namespace detail {
+template <class Model, class = void>
+struct has_frictionless : std::false_type {};
+template <class Model>
+struct has_frictionless<Model, std::void_t<decltype(std::declval<const Model&>().frictionless())>> : std::true_type {};
+/// Whether a model tells that its friction is zero (model.frictionless(), where it has one).
+template <class Model>
+bool frictionless(const Model& model) {
+  if constexpr (has_frictionless<Model>::value)
+    return model.frictionless();
+  else
+    return false;
+}
+}  // namespace detail
+
 /// Forward dynamics with g(q) at this q already computed: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g − friction(q̇)).
+/// A frictionless model (the paper's nominal model) skips the friction term.
 template <class Model>
 inline Vec<typename Model::Scalar, Model::dof> acceleration_given_gravity(
     const Model& model, const Vec<typename Model::Scalar, Model::dof>& q,
     const Vec<typename Model::Scalar, Model::dof>& dq, const Vec<typename Model::Scalar, Model::dof>& tau,
     const Vec<typename Model::Scalar, Model::dof>& gravity) {
-  const Vec<typename Model::Scalar, Model::dof> rhs = tau - model.coriolis(q, dq, dq) - gravity - model.friction(dq);
+  Vec<typename Model::Scalar, Model::dof> rhs = tau - model.coriolis(q, dq, dq) - gravity;
+  if (!detail::frictionless(model)) rhs -= model.friction(dq);
   return solve_inertia(model, q, rhs);
 }
 

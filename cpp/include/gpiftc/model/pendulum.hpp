@@ -49,6 +49,7 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
   VecN coriolis(const VecN&, const VecN&, const VecN&) const { return VecN::Zero(); }
   VecN gravity(const VecN& q) const { return VecN::Constant(gravity_gain_ * gpiftc::sin(q(0))); }
   VecN friction(const VecN& dq) const { return VecN::Constant(p_.B * dq(0) + p_.Fc * sign(dq(0))); }
+  bool frictionless() const { return frictionless_; }
 
   static const char* parameter_name(int i) {
     static const char* const names[num_parameters] = {"L", "M", "m", "N", "J", "g", "B", "Fc"};
@@ -77,6 +78,7 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
     inertia_ = p_.J + p_.L * p_.L / (p_.N * p_.N) * (p_.M / T(3) + p_.m);
     inverse_inertia_ = T(1) / inertia_;
     gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;
+    frictionless_ = p_.B == T(0) && p_.Fc == T(0);
     if (!(inertia_ > T(0)) || !is_finite(inertia_) || !is_finite(inverse_inertia_))
       status_.fail(
           "pendulum: the parameters overflow the inertia H = J + L^2/N^2 (M/3 + m) = %g "
@@ -93,6 +95,7 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
   T inertia_ = T(1);
   T inverse_inertia_ = T(1);
   T gravity_gain_ = T(0);
+  bool frictionless_ = false;  // B = F_c = 0 (the paper's nominal model)
 };
 
 /// Found by argument-dependent lookup from acceleration() and the observer inputs, ahead of the
