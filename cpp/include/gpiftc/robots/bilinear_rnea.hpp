@@ -45,7 +45,9 @@ struct BilinearRneaForwardStep : pinocchio::fusion::JointUnaryVisitorBase<Biline
     const pinocchio::JointIndex i = jmodel.id(), parent = model.parents[i];
     jmodel.calc(jdata.derived(), q, v);  // X_i(q), S_i and S_i v_i (jdata.v())
     data.liMi[i] = model.jointPlacements[i] * jdata.M();
-    const pinocchio::Motion sw = jdata.S() * jmodel.JointMappedVelocitySelector(w);  // S_i w_i
+    // S_i w_i in the joint's own motion type (a revolute joint's: one axis), as jdata.v() is: the
+    // products with it below are sparse
+    const auto sw = jdata.S() * jmodel.JointMappedVelocitySelector(w);
     data.v[i] = jdata.v();
     u[i] = sw;
     if (parent > 0) {
@@ -63,8 +65,7 @@ struct BilinearRneaForwardStep : pinocchio::fusion::JointUnaryVisitorBase<Biline
     inertia.__mult__(data.v[i], iv);  // I_i v_i
     pinocchio::Force gyro = data.v[i].cross(data.h[i]);
     gyro += u[i].cross(iv);
-    gyro.toVector() *= 0.5;
-    data.f[i] += gyro;
+    data.f[i].toVector() += 0.5 * gyro.toVector();
   }
 };
 
