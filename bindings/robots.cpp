@@ -3,9 +3,9 @@
 // robots extra installs it (python/gpiftc/robots.py). q, q̇, τ are the actuated joints' positions,
 // velocities and torques (dof values in joint order), never Pinocchio's configuration vector.
 #include <gpiftc/robots/bilinear_rnea.hpp>
+#include <gpiftc/robots/crba_forward_dynamics.hpp>
 #include <gpiftc/robots/urdf_loader.hpp>
 
-#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
@@ -85,8 +85,9 @@ class Robot {
   }
   Eigen::VectorXd forward_dynamics(const py::handle& q, const py::handle& dq, const py::handle& tau) {
     const PinocchioVector qf = configuration(q);
-    const Eigen::VectorXd v = vector_arg(dq, dof(), "dq"), t = vector_arg(tau, dof(), "tau");
-    return pinocchio::aba(robot_.model, data_, qf, PinocchioVector(v), PinocchioVector(t));
+    const Eigen::VectorXd v = vector_arg(dq, dof(), "dq");
+    Eigen::VectorXd t = vector_arg(tau, dof(), "tau");
+    return gpiftc::crba_forward_dynamics(robot_.model, data_, qf, v, t);
   }
 
   /// The actuated joints' values of one field, as a numpy array.
@@ -123,7 +124,7 @@ void bind_runs(py::module_&);   // bindings/runs.cpp, compiled here with the URD
 void bind_batch(py::module_&);  // bindings/batch.cpp, likewise
 
 PYBIND11_MODULE(_robots, m) {
-  m.doc() = "gpiftc URDF robots: a URDF through Pinocchio (its model, CRBA, RNEA, ABA)";
+  m.doc() = "gpiftc URDF robots: a URDF through Pinocchio (its model, CRBA, RNEA, forward dynamics)";
   // The kernel's ConfigError (a ValueError) is gpiftc._core.ConfigError, the same class as the
   // other modules raise.
   static PyObject* config_error = py::object(py::module_::import("gpiftc._core").attr("ConfigError")).release().ptr();
@@ -215,7 +216,8 @@ PYBIND11_MODULE(_robots, m) {
            "H(q) ddq + C(q, dq) v + g(q) in one bilinear RNEA pass (PD+'s model terms, as the kernel's URDF "
            "model evaluates them).")
       .def("forward_dynamics", &Robot::forward_dynamics, py::arg("q"), py::arg("dq"), py::arg("tau"),
-           "ddq = H^-1 (tau - C dq - g) (ABA) of the rigid bodies alone: the URDF's damping and friction are "
+           "ddq = H^-1 (tau - C dq - g) of the rigid bodies alone (CRBA and sparse Cholesky, as the kernel's URDF "
+           "model evaluates it): the URDF's damping and friction are "
            "not applied (they are the properties damping and friction).");
 
   // The runs of a URDF plant (PlantKind.urdf): the same entry points as gpiftc._core's, on the

@@ -1,11 +1,12 @@
 // A URDF robot's Coriolis product and PD+ model terms (UrdfModel::coriolis, ::feedforward: one
-// bilinear RNEA pass, gpiftc/robots/bilinear_rnea.hpp) against Pinocchio's own matrices at random
-// states: computeCoriolisMatrix times the vector, crba and computeGeneralizedGravity, on a 7-joint
-// robot with a continuous joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
+// bilinear RNEA pass, gpiftc/robots/bilinear_rnea.hpp) and forward dynamics (crba_forward_dynamics.hpp)
+// against Pinocchio's own algorithms at random states: computeCoriolisMatrix times the vector, crba,
+// computeGeneralizedGravity and aba, on a 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
 #include <gpiftc/robots/urdf_model.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 
 #include <fstream>
 #include <random>
@@ -84,6 +85,26 @@ TEST_CASE("feedforward() is H a + C v + g of Pinocchio's crba, computeCoriolisMa
     worst = std::max(worst, (model.feedforward(q, dq, v, a) - expected).cwiseAbs().maxCoeff() / scale);
   }
   std::printf("  feedforward(): max deviation from H a + C v + g %.2e of |H a| + |C v| + |g|\n", worst);
+  CHECK(worst < 1e-12);
+}
+
+TEST_CASE("forward_dynamics() is Pinocchio's aba, its friction subtracted from the torque") {
+  const UrdfModel model = robot();
+  const pinocchio::Model& m = model.pinocchio_model();
+  const int n = model.size();
+  pinocchio::Data data(m);
+  Eigen::VectorXd qf = pinocchio::neutral(m);
+  States s;
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    const V q = s.next(n, true), dq = s.next(n, false), tau = 10.0 * s.next(n, false);
+    to_pinocchio_configuration(model.robot(), q, qf);
+    const Eigen::VectorXd v = dq, t = tau - model.friction(dq);
+    const Eigen::VectorXd expected = pinocchio::aba(m, data, qf, v, t);
+    worst = std::max(worst, (model.forward_dynamics(q, dq, tau) - expected).cwiseAbs().maxCoeff() /
+                                expected.cwiseAbs().maxCoeff());
+  }
+  std::printf("  forward_dynamics(): max deviation from aba %.2e of max |q̈|\n", worst);
   CHECK(worst < 1e-12);
 }
 

@@ -1,7 +1,7 @@
-// A URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, ABA behind the kernel's model interface) in the
+// A URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, Cholesky behind the kernel's model interface) in the
 // real-time loop allocates nothing: FtcController::step() around PD+ (its model terms by the
 // bilinear RNEA, UrdfModel::feedforward), GPI and computed torque (its nominal model on RK4 and on
-// semi-implicit Euler), the plant's RK4 step, and coriolis() and feedforward() called alone, on a
+// semi-implicit Euler), the plant's RK4 step, and coriolis(), feedforward() and forward_dynamics() called alone, on a
 // 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
 //
 // The trap is malloc itself, interposed in this executable: every heap allocation of the process
@@ -127,7 +127,7 @@ TEST_CASE("a URDF robot's loop allocates nothing (PD+, GPI, computed torque)") {
   CHECK(allocations_in_loop(model, ComputedTorque<UrdfModel>(model, ct), "urdf (7), computed torque") == 0);
 }
 
-TEST_CASE("a URDF robot's coriolis() and feedforward() (the bilinear RNEA) allocate nothing") {
+TEST_CASE("a URDF robot's coriolis(), feedforward() (the bilinear RNEA) and forward_dynamics() allocate nothing") {
   const UrdfModel model = robot();
   const int n = model.size();
   V q = V::Constant(n, 0.3), dq = V::LinSpaced(n, -1.0, 1.0), v = V::LinSpaced(n, 0.5, -0.7), a = V::Constant(n, 2.0);
@@ -136,7 +136,7 @@ TEST_CASE("a URDF robot's coriolis() and feedforward() (the bilinear RNEA) alloc
   trap::active = true;
   for (int k = 0; k < 100; ++k) {
     q(2) = 0.01 * k;
-    sum += model.coriolis(q, dq, v)(0) + model.feedforward(q, dq, v, a)(0);
+    sum += model.coriolis(q, dq, v)(0) + model.feedforward(q, dq, v, a)(0) + model.forward_dynamics(q, dq, a)(0);
   }
   trap::active = false;
   CHECK(std::isfinite(sum));

@@ -69,7 +69,8 @@ struct BilinearRneaForwardStep : pinocchio::fusion::JointUnaryVisitorBase<Biline
   }
 };
 
-struct BilinearRneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<BilinearRneaBackwardStep> {
+/// τ_i = S_iᵀ f_i, f_λ += X_iᵀ f_i: the RNEA's backward step (Pinocchio's RneaBackwardStep).
+struct RneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<RneaBackwardStep> {
   using ArgsType = boost::fusion::vector<const pinocchio::Model&, pinocchio::Data&>;
 
   template <class JointModel>
@@ -82,6 +83,14 @@ struct BilinearRneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<Bilin
   }
 };
 
+/// The RNEA's backward pass over the link forces data.f into data.tau.
+inline void rnea_backward(const pinocchio::Model& model, pinocchio::Data& data) {
+  data.tau.setZero();
+  typename RneaBackwardStep::ArgsType backward(model, data);
+  for (pinocchio::JointIndex i = pinocchio::JointIndex(model.njoints) - 1; i > 0; --i)
+    RneaBackwardStep::run(model.joints[i], data.joints[i], backward);
+}
+
 }  // namespace detail
 
 /// H(q) a + C(q, v) w (+ g(q) with `with_gravity`) into data.tau, and a reference to it. q of size
@@ -90,7 +99,6 @@ inline const Eigen::VectorXd& bilinear_rnea(const pinocchio::Model& model, pinoc
                                             BilinearRneaWorkspace& workspace, const Eigen::VectorXd& q,
                                             const Eigen::VectorXd& v, const Eigen::VectorXd& w,
                                             const Eigen::VectorXd& a, bool with_gravity) {
-  data.tau.setZero();
   data.v[0].setZero();
   workspace.u[0].setZero();
   if (with_gravity)
@@ -101,10 +109,7 @@ inline const Eigen::VectorXd& bilinear_rnea(const pinocchio::Model& model, pinoc
   typename Forward::ArgsType forward(model, data, workspace.u, q, v, w, a);
   for (pinocchio::JointIndex i = 1; i < pinocchio::JointIndex(model.njoints); ++i)
     Forward::run(model.joints[i], data.joints[i], forward);
-  using Backward = detail::BilinearRneaBackwardStep;
-  typename Backward::ArgsType backward(model, data);
-  for (pinocchio::JointIndex i = pinocchio::JointIndex(model.njoints) - 1; i > 0; --i)
-    Backward::run(model.joints[i], data.joints[i], backward);
+  detail::rnea_backward(model, data);
   data.tau.array() += model.armature.array() * a.array();
   return data.tau;
 }

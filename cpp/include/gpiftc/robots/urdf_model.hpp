@@ -1,8 +1,11 @@
 // gpiftc/robots/urdf_model.hpp: a URDF robot (UrdfRobot, urdf_loader.hpp) as a kernel
 // Euler–Lagrange model, eq. (1), with its dynamics evaluated by Pinocchio:
 //   H(q)        crba (symmetrized)            C(q, q̇) v   bilinear RNEA (bilinear_rnea.hpp, O(n))
-//   g(q)        computeGeneralizedGravity     q̈           aba (forward dynamics, O(n))
+//   g(q)        computeGeneralizedGravity     C q̇ + g     nonLinearEffects (bias())
 //   H(q) a + C(q, q̇) v + g(q)   feedforward(): one bilinear RNEA pass (PD+'s model terms)
+//   q̈           forward_dynamics(): crba, an RNEA pass for C q̇ + g on the CRBA's kinematics and
+//               cholesky::decompose/solve (crba_forward_dynamics.hpp: aba's q̈ up to rounding,
+//               in less time on arms of a few joints)
 //   friction    B_i q̇_i + Fc_i sign(q̇_i) from each joint's <dynamics damping friction>.
 // The joint count is a run-time size (dof = Eigen::Dynamic, at most kMaxDof joints): vectors keep
 // their storage inline, and Pinocchio works in a Data workspace allocated with the model, so no
@@ -24,9 +27,9 @@
 
 #include "../model/euler_lagrange.hpp"
 #include "bilinear_rnea.hpp"
+#include "crba_forward_dynamics.hpp"
 #include "urdf_loader.hpp"
 
-#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/data.hpp>
@@ -121,12 +124,13 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
     for (int i = 0; i < n_; ++i) out(i) = damping_(i) * dq(i) + coulomb_(i) * sign(dq(i));
     return out;
   }
-  /// q̈ = H⁻¹(τ − C q̇ − g − friction) by the articulated-body algorithm.
+  /// q̈ = H⁻¹(τ − C q̇ − g − friction): CRBA, the bias on its kinematics, sparse Cholesky
+  /// (crba_forward_dynamics.hpp; aba's q̈ up to rounding).
   VecN forward_dynamics(const VecN& q, const VecN& dq, const VecN& tau) const {
     configure(q);
     w_.v = dq;
     w_.tau = tau - friction(dq);
-    return pinocchio::aba(*model_, *w_.data, PinocchioVector(w_.q), PinocchioVector(w_.v), PinocchioVector(w_.tau));
+    return crba_forward_dynamics(*model_, *w_.data, PinocchioVector(w_.q), w_.v, w_.tau);
   }
 
  private:
@@ -311,7 +315,7 @@ class UrdfModel : public ModelBase<UrdfModel, double> {
   mutable Workspace w_;
 };
 
-/// The generic dynamics of euler_lagrange.hpp, routed to Pinocchio's O(n) algorithms (found by
+/// The generic dynamics of euler_lagrange.hpp, routed to forward_dynamics() (found by
 /// argument-dependent lookup from the integrators and the FTC law).
 inline Vec<double, Eigen::Dynamic> acceleration(const UrdfModel& model, const Vec<double, Eigen::Dynamic>& q,
                                                 const Vec<double, Eigen::Dynamic>& dq,
