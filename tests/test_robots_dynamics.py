@@ -52,6 +52,14 @@ def _check_against_pinocchio(robot, full_model, to_full, seed):
         g = pinocchio.computeGeneralizedGravity(full_model, data, qf)[:n]
         np.testing.assert_allclose(robot.gravity(q), g, rtol=0, atol=1e-10)
         np.testing.assert_allclose(robot.coriolis(q, dq) @ dq, robot.bias(q, dq) - robot.gravity(q), atol=1e-10)
+        # forward dynamics (the kernel's CRBA, bias pass and sparse Cholesky) against the full
+        # model's H and bias, the locked joints held (their rows and columns left out)
+        tau = np.linspace(-5.0, 5.0, n)
+        ddq = np.linalg.solve(M[:n, :n], tau - nle)
+        assert np.max(np.abs(robot.forward_dynamics(q, dq, tau) - ddq)) <= 1e-10 * np.max(np.abs(ddq))
+        if full_model.nv == n:  # nothing locked: Pinocchio's ABA itself
+            aba = pinocchio.aba(full_model, data, qf, vf, tau)
+            assert np.max(np.abs(robot.forward_dynamics(q, dq, tau) - aba)) <= 1e-12 * np.max(np.abs(aba))
 
 
 def _check_bilinear_rnea_against_pinocchio(robot, full_model, to_full, seed):
