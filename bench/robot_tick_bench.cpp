@@ -1,5 +1,5 @@
 // bench/robot_tick_bench.cpp: latency of one controller tick and cost of one closed-loop simulation
-// step on a URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, ABA). Built by bench/run.py through
+// step on a URDF robot (UrdfModel: Pinocchio's CRBA, RNEA, Cholesky). Built by bench/run.py through
 // bench/CMakeLists.txt (Pinocchio from the venv's cmeel.prefix) and run once per robot; prints one
 // JSON object.
 //
@@ -19,6 +19,7 @@
 //
 //   robot_tick_bench --spec FILE [--quick] [--reps R] [--trajectory FILE]
 #include <gpiftc/dispatch.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -149,7 +150,8 @@ struct Result {
 
 /// p50 [ns] of each of the model's dynamics calls (Pinocchio's algorithms behind UrdfModel) at the
 /// states of the first timed repetition: where a tick's time goes; and, for comparison, Pinocchio's
-/// computeCoriolisMatrix times a vector, which coriolis() and feedforward() do without.
+/// computeCoriolisMatrix times a vector, which coriolis() and feedforward() do without, and its
+/// aba, which forward_dynamics() replaces.
 template <class Model, class V>
 std::string model_calls(const Model& model, const std::vector<V>& q, const std::vector<V>& dq, double per_ns) {
   const size_t count = std::min<size_t>(q.size(), 20000);
@@ -176,14 +178,24 @@ std::string model_calls(const Model& model, const std::vector<V>& q, const std::
     pinocchio::computeCoriolisMatrix(model.pinocchio_model(), data, q_pinocchio, v_pinocchio);
     return V(data.C * b);
   };
+  Eigen::VectorXd tau_pinocchio;
+  const auto aba = [&](const V& a, const V& b) {  // the forward dynamics it replaces
+    gpiftc::to_pinocchio_configuration(model.robot(), a, q_pinocchio);
+    v_pinocchio = b;
+    tau_pinocchio = b;
+    return V(pinocchio::aba(model.pinocchio_model(), data, gpiftc::PinocchioVector(q_pinocchio),
+                            gpiftc::PinocchioVector(v_pinocchio), gpiftc::PinocchioVector(tau_pinocchio)));
+  };
   return "{" + time("inertia (crba)", [&](const V& a, const V&) { return model.inertia(a); }) + ", " +
          time("coriolis (bilinear RNEA)", [&](const V& a, const V& b) { return model.coriolis(a, b, b); }) + ", " +
          time("feedforward (bilinear RNEA: H a + C v + g)",
               [&](const V& a, const V& b) { return model.feedforward(a, b, b, b); }) +
          ", " + time("gravity (computeGeneralizedGravity)", [&](const V& a, const V&) { return model.gravity(a); }) +
          ", " + time("bias (nonLinearEffects)", [&](const V& a, const V& b) { return model.bias(a, b); }) + ", " +
-         time("forward_dynamics (aba)", [&](const V& a, const V& b) { return model.forward_dynamics(a, b, b); }) +
-         ", " + time("computeCoriolisMatrix, times a vector (not called)", coriolis_matrix_times) + "}";
+         time("forward_dynamics (crba, bias RNEA, sparse Cholesky)",
+              [&](const V& a, const V& b) { return model.forward_dynamics(a, b, b); }) +
+         ", " + time("computeCoriolisMatrix, times a vector (not called)", coriolis_matrix_times) + ", " +
+         time("aba (not called)", aba) + "}";
 }
 
 /// reps × steps timed ticks in closed loop with the true plant, a timer-free replay, then
