@@ -58,7 +58,7 @@ inline Vec<typename Model::Scalar, Model::dof> acceleration_given_gravity(
 }
 
 /// Forward dynamics: q̈ = H(q)⁻¹ (τ − C(q,q̇) q̇ − g(q) − friction(q̇)). A model with its own
-/// forward_dynamics() (a URDF robot: ABA) overloads this.
+/// forward_dynamics() (a URDF robot: CRBA and sparse Cholesky) overloads this.
 template <class Model>
 inline Vec<typename Model::Scalar, Model::dof> acceleration(const Model& model,
                                                             const Vec<typename Model::Scalar, Model::dof>& q,
