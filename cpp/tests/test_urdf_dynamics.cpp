@@ -1,7 +1,8 @@
 // A URDF robot's Coriolis product and PD+ model terms (UrdfModel::coriolis, ::feedforward: one
 // bilinear RNEA pass, gpiftc/robots/bilinear_rnea.hpp) and forward dynamics (crba_forward_dynamics.hpp)
 // against Pinocchio's own algorithms at random states: computeCoriolisMatrix times the vector, crba,
-// computeGeneralizedGravity and aba, on a 7-joint robot with a continuous joint (nq ≠ nv). Built where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
+// computeGeneralizedGravity and aba, on a 7-joint robot with a continuous joint (nq ≠ nv). Built
+// where Pinocchio is found (GPIFTC_WITH_PINOCCHIO).
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
@@ -101,8 +102,8 @@ TEST_CASE("forward_dynamics() is Pinocchio's aba, its friction subtracted from t
     to_pinocchio_configuration(model.robot(), q, qf);
     const Eigen::VectorXd v = dq, t = tau - model.friction(dq);
     const Eigen::VectorXd expected = pinocchio::aba(m, data, qf, v, t);
-    worst = std::max(worst, (model.forward_dynamics(q, dq, tau) - expected).cwiseAbs().maxCoeff() /
-                                expected.cwiseAbs().maxCoeff());
+    worst = std::max(
+        worst, (model.forward_dynamics(q, dq, tau) - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff());
   }
   std::printf("  forward_dynamics(): max deviation from aba %.2e of max |q̈|\n", worst);
   CHECK(worst < 1e-12);
