@@ -45,7 +45,9 @@ struct BilinearRneaForwardStep : pinocchio::fusion::JointUnaryVisitorBase<Biline
     const pinocchio::JointIndex i = jmodel.id(), parent = model.parents[i];
     jmodel.calc(jdata.derived(), q, v);  // X_i(q), S_i and S_i v_i (jdata.v())
     data.liMi[i] = model.jointPlacements[i] * jdata.M();
-    const pinocchio::Motion sw = jdata.S() * jmodel.JointMappedVelocitySelector(w);  // S_i w_i
+    // S_i w_i in the joint's own motion type (a revolute joint's: one axis), as jdata.v() is: the
+    // products with it below are sparse
+    const auto sw = jdata.S() * jmodel.JointMappedVelocitySelector(w);
     data.v[i] = jdata.v();
     u[i] = sw;
     if (parent > 0) {
@@ -63,12 +65,12 @@ struct BilinearRneaForwardStep : pinocchio::fusion::JointUnaryVisitorBase<Biline
     inertia.__mult__(data.v[i], iv);  // I_i v_i
     pinocchio::Force gyro = data.v[i].cross(data.h[i]);
     gyro += u[i].cross(iv);
-    gyro.toVector() *= 0.5;
-    data.f[i] += gyro;
+    data.f[i].toVector() += 0.5 * gyro.toVector();
   }
 };
 
-struct BilinearRneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<BilinearRneaBackwardStep> {
+/// τ_i = S_iᵀ f_i, f_λ += X_iᵀ f_i: the RNEA's backward step (Pinocchio's RneaBackwardStep).
+struct RneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<RneaBackwardStep> {
   using ArgsType = boost::fusion::vector<const pinocchio::Model&, pinocchio::Data&>;
 
   template <class JointModel>
@@ -81,6 +83,14 @@ struct BilinearRneaBackwardStep : pinocchio::fusion::JointUnaryVisitorBase<Bilin
   }
 };
 
+/// The RNEA's backward pass over the link forces data.f into data.tau.
+inline void rnea_backward(const pinocchio::Model& model, pinocchio::Data& data) {
+  data.tau.setZero();
+  typename RneaBackwardStep::ArgsType backward(model, data);
+  for (pinocchio::JointIndex i = pinocchio::JointIndex(model.njoints) - 1; i > 0; --i)
+    RneaBackwardStep::run(model.joints[i], data.joints[i], backward);
+}
+
 }  // namespace detail
 
 /// H(q) a + C(q, v) w (+ g(q) with `with_gravity`) into data.tau, and a reference to it. q of size
@@ -89,7 +99,6 @@ inline const Eigen::VectorXd& bilinear_rnea(const pinocchio::Model& model, pinoc
                                             BilinearRneaWorkspace& workspace, const Eigen::VectorXd& q,
                                             const Eigen::VectorXd& v, const Eigen::VectorXd& w,
                                             const Eigen::VectorXd& a, bool with_gravity) {
-  data.tau.setZero();
   data.v[0].setZero();
   workspace.u[0].setZero();
   if (with_gravity)
@@ -100,10 +109,7 @@ inline const Eigen::VectorXd& bilinear_rnea(const pinocchio::Model& model, pinoc
   typename Forward::ArgsType forward(model, data, workspace.u, q, v, w, a);
   for (pinocchio::JointIndex i = 1; i < pinocchio::JointIndex(model.njoints); ++i)
     Forward::run(model.joints[i], data.joints[i], forward);
-  using Backward = detail::BilinearRneaBackwardStep;
-  typename Backward::ArgsType backward(model, data);
-  for (pinocchio::JointIndex i = pinocchio::JointIndex(model.njoints) - 1; i > 0; --i)
-    Backward::run(model.joints[i], data.joints[i], backward);
+  detail::rnea_backward(model, data);
   data.tau.array() += model.armature.array() * a.array();
   return data.tau;
 }
