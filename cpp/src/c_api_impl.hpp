@@ -51,29 +51,22 @@ inline int refuse(ConfigStatus& status, int code, const char* message, bool last
   return code;
 }
 
-/// Whether s begins with prefix (a loop rather than strncmp, which firmware would link for it).
+#if GPIFTC_HAS_EXCEPTIONS
+/// Whether s begins with prefix.
 inline bool starts_with(const char* s, const char* prefix) {
   for (; *prefix; ++s, ++prefix)
     if (*s != *prefix) return false;
   return true;
 }
 
-/// The block a kernel message comes from, by the field it names first.
+/// The block a kernel message thrown by the controller's constructor comes from, by the field it
+/// names first.
 inline int code_of_message(const char* message) {
   if (starts_with(message, "detector.")) return GPIFTC_ERROR_DETECTOR;
   if (starts_with(message, "prefilter")) return GPIFTC_ERROR_PREFILTER;
   return GPIFTC_ERROR_FTC;  // "ftc.…" and "nominal_model.dt"
 }
-
-/// Why the FTC law refused. Without formatted messages the law's own is the template "%s.%s"
-/// (its name, then its observer's message): the observer's template names the field instead.
-template <class Law>
-const ConfigStatus& law_status(const Law& law) {
-#if defined(GPIFTC_NO_VSNPRINTF)
-  if (!law.observer().is_valid()) return law.observer().status();
 #endif
-  return law.status();
-}
 
 /// The model's parameters from config.model, in the order of parameter_name(): a model's
 /// Parameters are its num_parameters scalars in that order (parameter_field(p, i) is the i-th,
@@ -105,18 +98,23 @@ int build(Slot<Model>& s, const Config& cfg) {
   constexpr int N = Model::dof;
   constexpr int S = GPIFTC_C_STATES;
   if (cfg.integrator != GPIFTC_RK4 && cfg.integrator != GPIFTC_SEMI_IMPLICIT_EULER)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "integrator must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER", true);
-  if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "injection must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE",
-                  true);
-  if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
-                  "observer_input must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE", true);
+                  GPIFTC_FIELD_MESSAGE("integrator", " must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER"), true);
+  if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  GPIFTC_FIELD_MESSAGE("injection", " must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE"), true);
+  if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
+    return refuse(
+        s.status, GPIFTC_ERROR_ARGUMENT,
+        GPIFTC_FIELD_MESSAGE("observer_input", " must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE"),
+        true);
   if (cfg.detection != GPIFTC_DETECT_ZHAT1 && cfg.detection != GPIFTC_DETECT_FAULT_ESTIMATE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
-                  "detection must be GPIFTC_DETECT_ZHAT1 or GPIFTC_DETECT_FAULT_ESTIMATE", true);
+                  GPIFTC_FIELD_MESSAGE("detection", " must be GPIFTC_DETECT_ZHAT1 or GPIFTC_DETECT_FAULT_ESTIMATE"),
+                  true);
   if (cfg.discretization != GPIFTC_ZOH && cfg.discretization != GPIFTC_EULER)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "discretization must be GPIFTC_ZOH or GPIFTC_EULER", true);
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  GPIFTC_FIELD_MESSAGE("discretization", " must be GPIFTC_ZOH or GPIFTC_EULER"), true);
 
   const typename Model::Parameters parameters = model_parameters<Model>(cfg.model);
   PdPlusGains<T, N> pd_gains;
@@ -176,14 +174,21 @@ int build(Slot<Model>& s, const Config& cfg) {
       c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     }
     // Without exceptions every block was built; report the first that refused, in build order.
-    const ConfigStatus* refused = !c->law().is_valid()         ? &law_status(c->law())
-                                  : !c->detector().status().ok ? &c->detector().status()
-                                  : !c->prefilter().is_valid() ? &c->prefilter().status()
-                                                               : nullptr;
-    if (refused || !c->is_valid()) {
-      const char* message = refused ? refused->message : "ftc: invalid controller";
-      const int refused_code = refused ? code_of_message(message) : GPIFTC_ERROR_FTC;
-      const int result = refuse(s.status, refused_code, message, true);
+    const ConfigStatus* refused = &c->law().status();
+    if (refused->ok) {
+      code = GPIFTC_ERROR_DETECTOR;
+      refused = &c->detector().status();
+    }
+    if (refused->ok) {
+      code = GPIFTC_ERROR_PREFILTER;
+      refused = &c->prefilter().status();
+    }
+    if (refused->ok) {
+      code = GPIFTC_ERROR_FTC;
+      refused = c->is_valid() ? nullptr : &c->status();
+    }
+    if (refused) {
+      const int result = refuse(s.status, code, refused->ok ? "ftc: invalid controller" : refused->message, true);
       c->~Controller<Model>();
       return result;
     }

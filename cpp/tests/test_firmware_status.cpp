@@ -1,13 +1,20 @@
-// The bare-metal build of the kernel on the host: GPIFTC_NO_VSNPRINTF (a block's message is its
-// template, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the C API
+// The bare-metal build of the kernel on the host: GPIFTC_NO_VSNPRINTF (a block's message is the
+// name of its field, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the C API
 // build it for a Cortex-M. Construction there keeps every check: the first failure's template is
 // kept, later ones are ignored, and the observer built from host matrices holds them bit for bit
-// (fixed and runtime joint counts). Also the layout the C API's one-piece parameter copy relies on.
+// (fixed and runtime joint counts). Also the layout the C API's one-piece parameter copy relies on,
+// and the C API's refusals: the block's code and the field's name.
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
 
 #include <cstring>
+#include <string>
+
+// The C API as firmware builds it (c_api.cpp over the headers above, in this build's mode), with
+// the generated header of examples/firmware_mcu.
+#include "../../examples/firmware_mcu/gains.h"
+#include "../src/c_api.cpp"
 
 #if !defined(GPIFTC_NO_VSNPRINTF) || GPIFTC_HAS_EXCEPTIONS
 #error "this test must be compiled with -DGPIFTC_NO_VSNPRINTF and -fno-exceptions"
@@ -53,14 +60,14 @@ struct PendulumBlocks {
   const Saturation<float, 1> sat{Vec<float, 1>::Constant(4.48f)};
 };
 
-TEST_CASE("each block's refusal names its field") {
+TEST_CASE("each block's refusal is the name of its field, without the prose") {
   const PendulumBlocks b;
   using Controller = PendulumBlocks::Controller;
   FtcGains<float, 1, 3> g;
   g.zeta(0) = -1.0f;
   const Controller bad_zeta(b.model, b.pd, g, b.sat, 1e-4);
   CHECK(!bad_zeta.is_valid());
-  CHECK_CONTAINS(bad_zeta.law().status().message, ".zeta[%d] must be positive");
+  CHECK(std::strcmp(bad_zeta.law().status().message, "zeta") == 0);
 
   FtcGains<float, 1, 3> ok;
   const Controller host(b.model, b.pd, ok, b.sat, 1e-4);
@@ -69,14 +76,18 @@ TEST_CASE("each block's refusal names its field") {
   d.observer.phi[0](2, 3) = std::numeric_limits<float>::quiet_NaN();
   const Controller not_finite(b.model, b.pd, ok, d, b.sat, 1e-4);
   CHECK(!not_finite.is_valid());
-  CHECK_CONTAINS(not_finite.law().status().message, "%s.%s");  // the law's prefix of its observer's message
-  CHECK_CONTAINS(not_finite.law().observer().status().message, "observer matrices of channel %d, row %d");
+  CHECK(std::strcmp(not_finite.law().observer().status().message, "observer matrices") == 0);
+  CHECK(not_finite.law().status().message == not_finite.law().observer().status().message);  // the law passes it on
 
   FtcGains<float, 1, 3> bad_threshold;
   bad_threshold.threshold(0) = 0.0f;
   const Controller no_threshold(b.model, b.pd, bad_threshold, host.discretization(), b.sat, 1e-4);
   CHECK(!no_threshold.is_valid());
-  CHECK_CONTAINS(no_threshold.detector().status().message, "detector.threshold[%d]");
+  CHECK(std::strcmp(no_threshold.detector().status().message, "detector.threshold") == 0);
+
+  Pendulum<float>::Parameters p;
+  p.J = -1.0f;
+  CHECK(std::strcmp(Pendulum<float>(p).status().message, "J") == 0);  // a parameter named at run time
 }
 
 TEST_CASE("a controller built from host matrices holds them bit for bit and starts at rest") {
@@ -130,6 +141,55 @@ TEST_CASE("the models' parameters are their scalars in the order of parameter_na
   check_parameter_layout<Pendulum<double>>();
   check_parameter_layout<PlanarArm<float>>();
   check_parameter_layout<PlanarArm<double>>();
+}
+
+/// One invalid field of the generated config: init_discrete refuses it with this code and this message.
+struct Refusal {
+  void (*spoil)(gpiftc_pendulum_f32_config&);
+  int code;
+  const char* field;
+};
+
+TEST_CASE("the C API refuses every invalid config with the block's code and the field's name") {
+  const Refusal refusals[] = {
+      {[](gpiftc_pendulum_f32_config& c) { c.model[4] = -1.0f; }, GPIFTC_ERROR_MODEL, "J"},
+      {[](gpiftc_pendulum_f32_config& c) { c.model[0] = 1e30f; }, GPIFTC_ERROR_MODEL,
+       "pendulum: the parameters overflow the inertia"},
+      {[](gpiftc_pendulum_f32_config& c) { c.kp[0] = 0.0f; }, GPIFTC_ERROR_PD_PLUS, "pd_plus.kp"},
+      {[](gpiftc_pendulum_f32_config& c) { c.kv[0] = NAN; }, GPIFTC_ERROR_PD_PLUS, "pd_plus.kv"},
+      {[](gpiftc_pendulum_f32_config& c) { c.tau_max[0] = -1.0f; }, GPIFTC_ERROR_SATURATION, "saturation.tau_max"},
+      {[](gpiftc_pendulum_f32_config& c) { c.zeta[0] = 0.0f; }, GPIFTC_ERROR_FTC, "zeta"},
+      {[](gpiftc_pendulum_f32_config& c) { c.omega_n[0] = INFINITY; }, GPIFTC_ERROR_FTC, "omega_n"},
+      {[](gpiftc_pendulum_f32_config& c) { c.order = 4; }, GPIFTC_ERROR_FTC, "observer.order"},
+      {[](gpiftc_pendulum_f32_config& c) { c.dt = c.matrices_dt = -1e-4; }, GPIFTC_ERROR_FTC, "observer.dt"},
+      {[](gpiftc_pendulum_f32_config& c) { c.dt = 2e-4; }, GPIFTC_ERROR_FTC, "observer: the precomputed matrices"},
+      {[](gpiftc_pendulum_f32_config& c) { c.phi[0][1][1] = NAN; }, GPIFTC_ERROR_FTC, "observer matrices"},
+      {[](gpiftc_pendulum_f32_config& c) { c.gamma_u[0][4] = INFINITY; }, GPIFTC_ERROR_FTC, "observer matrices"},
+      {[](gpiftc_pendulum_f32_config& c) { c.threshold[0] = 0.0f; }, GPIFTC_ERROR_DETECTOR, "detector.threshold"},
+      {[](gpiftc_pendulum_f32_config& c) { c.prefilter_order = 3; }, GPIFTC_ERROR_PREFILTER, "prefilter.order"},
+      {[](gpiftc_pendulum_f32_config& c) { c.prefilter_order = 2, c.prefilter_phi[1][0] = NAN; },
+       GPIFTC_ERROR_PREFILTER, "prefilter matrices"},
+      {[](gpiftc_pendulum_f32_config& c) { c.integrator = 2; }, GPIFTC_ERROR_ARGUMENT, "integrator"},
+      {[](gpiftc_pendulum_f32_config& c) { c.injection = -1; }, GPIFTC_ERROR_ARGUMENT, "injection"},
+      {[](gpiftc_pendulum_f32_config& c) { c.observer_input = 2; }, GPIFTC_ERROR_ARGUMENT, "observer_input"},
+      {[](gpiftc_pendulum_f32_config& c) { c.detection = 2; }, GPIFTC_ERROR_ARGUMENT, "detection"},
+      {[](gpiftc_pendulum_f32_config& c) { c.discretization = 2; }, GPIFTC_ERROR_ARGUMENT, "discretization"},
+  };
+  static gpiftc_pendulum_f32 c;
+  CHECK(gpiftc_pendulum_f32_init_discrete(&c, &gpiftc_config) == GPIFTC_OK);
+  CHECK(std::strcmp(gpiftc_pendulum_f32_message(&c), "") == 0);
+  for (const Refusal& r : refusals) {
+    gpiftc_pendulum_f32_config cfg = gpiftc_config;
+    r.spoil(cfg);
+    DOCTEST_INFO(std::string(r.field));
+    CHECK(gpiftc_pendulum_f32_init_discrete(&c, &cfg) == r.code);
+    CHECK(std::strcmp(gpiftc_pendulum_f32_message(&c), r.field) == 0);
+    float q = 0.1f, tau = 1.0f;
+    CHECK(gpiftc_pendulum_f32_step(&c, &q, &q, &q, &q, &q, &tau) == GPIFTC_STEP_INVALID_CONTROLLER);
+    CHECK(tau == 0.0f);
+  }
+  CHECK(gpiftc_pendulum_f32_init_discrete(&c, nullptr) == GPIFTC_ERROR_ARGUMENT);
+  CHECK(std::strcmp(gpiftc_pendulum_f32_message(&c), "config must not be NULL") == 0);
 }
 
 }  // namespace

@@ -43,8 +43,11 @@ extern "C" {
 #define GPIFTC_DETECT_ZHAT1 0            /* the detector compares |zhat1| with threshold (section 4.4) */
 #define GPIFTC_DETECT_FAULT_ESTIMATE 1   /* ... the fault estimate |f_hat| [N m] (gpiftc/ftc.hpp) */
 
-/* Return codes of *_init: GPIFTC_OK, or the block that refused its parameters (*_message names the
- * field; on hosted builds with its value). */
+/* Return codes of *_init: GPIFTC_OK, or the block that refused its parameters. *_message then names
+ * the field: on hosted builds with its value and what is wrong with it ("pd_plus.kp[0] must be
+ * positive and finite, got -1"); with GPIFTC_NO_VSNPRINTF (bare metal, target.h) the field's name
+ * alone, a string in flash ("pd_plus.kp"; a model parameter by its gpiftc_parameter_name(), "J"),
+ * so that the firmware image holds no prose: the code says the block, the message the field. */
 #define GPIFTC_OK 0
 #define GPIFTC_ERROR_ARGUMENT 1   /* a NULL pointer, or an option out of range */
 #define GPIFTC_ERROR_MODEL 2      /* the nominal model's parameters */
@@ -143,7 +146,8 @@ typedef struct {
  *   int  C_init(C*, const CFG*)             build from the design (discretizes the observer: expm)
  *   int  C_init_discrete(C*, const CFG*)    build from the config's phi, gamma_u, gamma_y (no expm);
  *                                           matrices of another design or dt are refused
- *   const char* C_message(const C*)         why init failed ("" after a successful init)
+ *   const char* C_message(const C*)         why init failed: the field (see GPIFTC_OK above; "" after
+ *                                           a successful init)
  *   unsigned C_step(C*, q, dq, q_ref, dq_ref, ddq_ref, tau)   one tick: writes the applied torque
  *                                           tau[n], returns GPIFTC_STEP_* bits
  *   void C_reset(C*, q0, dq0)               back to time 0, the nominal model at (q0, dq0)

@@ -62,11 +62,19 @@ V zeros(int n) {
     return V::Zero();
 }
 
+/// The message of a refusal: on hosted builds the literal `field rest`, the field and what is wrong
+/// with it; with GPIFTC_NO_VSNPRINTF the field alone (so that the prose is not even in flash).
+#if defined(GPIFTC_NO_VSNPRINTF)
+#define GPIFTC_FIELD_MESSAGE(field, rest) field
+#else
+#define GPIFTC_FIELD_MESSAGE(field, rest) field rest
+#endif
+
 /// A configuration problem found while building a block. The message names the field and value.
 /// Blocks are built (and may fail) before the real-time loop; step() never produces one.
 /// Hosted builds format the message with the offending values into GPIFTC_STATUS_MESSAGE_SIZE
 /// bytes per block; with GPIFTC_NO_VSNPRINTF (the default on bare-metal targets, target.h) the
-/// message is its template, a pointer into flash.
+/// message is the name of the field (GPIFTC_FIELD_MESSAGE, fail_field), a pointer into flash.
 struct ConfigStatus {
   bool ok = true;
 #if defined(GPIFTC_NO_VSNPRINTF)
@@ -77,6 +85,11 @@ struct ConfigStatus {
   template <class... Values>
   void fail(const char* fmt, const Values&...) {
     fail_template(fmt);
+  }
+  /// The same for a field named at run time: the message is the field.
+  template <class... Values>
+  void fail_field(const char* field, const char*, const Values&...) {
+    fail_template(field);
   }
   /// Out of line: one copy of the test-and-store for all the call sites.
   [[gnu::noinline, gnu::cold]] void fail_template(const char* fmt) {
@@ -95,6 +108,11 @@ struct ConfigStatus {
     va_start(args, fmt);
     std::vsnprintf(message, sizeof(message), fmt, args);
     va_end(args);
+  }
+  /// The same for a field named at run time (firmware keeps the field alone).
+  template <class... Values>
+  void fail_field(const char*, const char* fmt, const Values&... values) {
+    fail(fmt, values...);
   }
 #endif
 };
@@ -149,7 +167,7 @@ inline bool same_bits(double a, double b) {
 /// fixed size; checked for a runtime size).
 template <class V>
 void require_size(ConfigStatus& s, const char* field, const V& v, int n) {
-  if (int(v.size()) != n) s.fail("%s has %d entries, the model has %d joints", field, int(v.size()), n);
+  if (int(v.size()) != n) s.fail_field(field, "%s has %d entries, the model has %d joints", field, int(v.size()), n);
 }
 }  // namespace detail
 

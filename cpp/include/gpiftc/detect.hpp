@@ -19,7 +19,8 @@ class FaultDetector {
   explicit FaultDetector(const VecN& threshold = filled<Vec<T, N>>(T(1))) : threshold_(threshold) {
     for (int i = 0; i < int(threshold_.size()); ++i)
       if (!(threshold_(i) > T(0)))
-        status_.fail("detector.threshold[%d] must be positive, got %g", i, double(threshold_(i)));
+        status_.fail(GPIFTC_FIELD_MESSAGE("detector.threshold", "[%d] must be positive, got %g"), i,
+                     double(threshold_(i)));
     detail::raise_if_failed(status_);
   }
   const ConfigStatus& status() const { return status_; }

@@ -95,10 +95,11 @@ void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p, int n) 
   if (!s.ok) return;
   for (int i = 0; i < n; ++i) {
     if (!(p.max_error(i) > T(0)))  // NaN fails too; infinity (no bound) passes
-      s.fail("plausibility.max_error[%d] must be positive (or infinite: no bound), got %g", i, double(p.max_error(i)));
+      s.fail(GPIFTC_FIELD_MESSAGE("plausibility.max_error", "[%d] must be positive (or infinite: no bound), got %g"), i,
+             double(p.max_error(i)));
     if (!(p.max_velocity(i) > T(0)))
-      s.fail("plausibility.max_velocity[%d] must be positive (or infinite: no bound), got %g", i,
-             double(p.max_velocity(i)));
+      s.fail(GPIFTC_FIELD_MESSAGE("plausibility.max_velocity", "[%d] must be positive (or infinite: no bound), got %g"),
+             i, double(p.max_velocity(i)));
   }
 }
 }  // namespace detail
@@ -341,9 +342,10 @@ class FtcController {
     detail::require_size(status_, "ftc.threshold", detector_.threshold(), n_);
     if constexpr (!detail::has_reference_stiffness<Inner>::value)
       if (detection_ == Detection::fault_estimate && literal_reading())
-        status_.fail(
-            "ftc.detection = fault_estimate needs the torque of a reference shift (the inner "
-            "controller's reference_stiffness()), or injection = torque, or observer_input = applied");
+        status_.fail(GPIFTC_FIELD_MESSAGE(
+            "ftc.detection",
+            " = fault_estimate needs the torque of a reference shift (the inner "
+            "controller's reference_stiffness()), or injection = torque, or observer_input = applied"));
     detail::require_size(status_, "saturation.tau_max", saturation_.limit(), n_);
     detail::raise_if_failed(status_);
     if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());

@@ -110,21 +110,23 @@ class GpiLaw {
     if constexpr (N == Eigen::Dynamic) {
       const int nz = int(gains_.zeta.size()), nw = int(gains_.omega_n.size()), no = gains_.observer.channels();
       if (nz != n || nw != n || no != n) {
-        status_.fail("%s: zeta, omega_n and the observer have %d, %d and %d entries, the model has %d joints", block,
-                     nz, nw, no, n);
+        status_.fail_field("zeta",
+                           "%s: zeta, omega_n and the observer have %d, %d and %d entries, the model has %d joints",
+                           block, nz, nw, no, n);
         detail::raise_if_failed(status_);
         return;
       }
     }
     for (int i = 0; i < n; ++i) {
       if (!(gains_.zeta(i) > T(0)) || !is_finite(gains_.zeta(i)))
-        status_.fail("%s.zeta[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
-                     double(gains_.zeta(i)));
+        status_.fail_field("zeta", "%s.zeta[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
+                           double(gains_.zeta(i)));
       if (!(gains_.omega_n(i) > T(0)) || !is_finite(gains_.omega_n(i)))
-        status_.fail("%s.omega_n[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
-                     double(gains_.omega_n(i)));
+        status_.fail_field("omega_n", "%s.omega_n[%d] must be positive and finite (eq. 5 Hurwitz), got %g", block, i,
+                           double(gains_.omega_n(i)));
     }
-    if (!observer_.is_valid()) status_.fail("%s.%s", block, observer_.status().message);
+    if (!observer_.is_valid())
+      status_.fail_field(observer_.status().message, "%s.%s", block, observer_.status().message);
     detail::raise_if_failed(status_);
   }
 

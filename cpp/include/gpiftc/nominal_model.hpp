@@ -60,7 +60,7 @@ class NominalModel {
                Integrator integrator = Integrator::rk4)
       : model_(model), controller_(controller), saturation_(saturation), dt_(dt), integrator_(integrator) {
     if (!(dt > T(0)) || !is_finite(dt))
-      status_.fail("nominal_model.dt must be positive and finite, got %g", double(dt));
+      status_.fail(GPIFTC_FIELD_MESSAGE("nominal_model.dt", " must be positive and finite, got %g"), double(dt));
     detail::raise_if_failed(status_);
     const int n = model.size();
     state_.q = state_.dq = out_.q = out_.dq = out_.tau = zeros<VecN>(n);

@@ -134,7 +134,7 @@ class GpiObserver {
     m_.spectral_radius = d.spectral_radius;
     validate_matrices();
     if (status_.ok && !(detail::same_bits(d.dt, dt) && d.method == method && detail::same_design(d.gains, gains)))
-      status_.fail("observer: the precomputed matrices are not those of this design and dt");
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer: the precomputed matrices", " are not those of this design and dt"));
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok)
       m_.dt = dt;
@@ -273,10 +273,11 @@ class GpiObserver {
   void validate() {
     const int p = m_.gains.order;
     if (p < 1 || p > MaxOrder) {
-      status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer.order", " must be in 1..%d, got %d"), MaxOrder, p);
       return;
     }
-    if (!(dt_ > 0.0) || !is_finite(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
+    if (!(dt_ > 0.0) || !is_finite(dt_))
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer.dt", " must be positive and finite, got %g"), dt_);
     if (channels() > capacity<N>) status_.fail("observer: %d channels, at most %d", channels(), capacity<N>);
     for (int i = 0; i < channels() && status_.ok; ++i) {
       double c[max_states];
@@ -298,13 +299,14 @@ class GpiObserver {
   void validate_matrices() {
     const int p = m_.gains.order;
     if (p < 1 || p > MaxOrder) {
-      status_.fail("observer.order must be in 1..%d, got %d", MaxOrder, p);
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer.order", " must be in 1..%d, got %d"), MaxOrder, p);
       return;
     }
-    if (!detail::positive_finite_bits(dt_)) status_.fail("observer.dt must be positive and finite, got %g", dt_);
+    if (!detail::positive_finite_bits(dt_))
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer.dt", " must be positive and finite, got %g"), dt_);
     if (m_.gamma_u.cols() != channels() || m_.gamma_y.cols() != channels())
-      status_.fail("observer: the precomputed matrices have %d channels, the design %d", int(m_.gamma_u.cols()),
-                   channels());
+      status_.fail(GPIFTC_FIELD_MESSAGE("observer: the precomputed matrices", " have %d channels, the design %d"),
+                   int(m_.gamma_u.cols()), channels());
     for (int i = 0; i < channels() && status_.ok; ++i)
       for (int r = 0; r < max_states; ++r) {  // row r of [Φ Γ_u Γ_y]
         const bool in_block = r < p + 2;
@@ -313,10 +315,10 @@ class GpiObserver {
         for (int c = 0; c < max_states; ++c)
           ok = ok && is_finite(m_.phi[i](r, c)) && ((in_block && c < p + 2) || m_.phi[i](r, c) == T(0));
         if (!ok) {
-          status_.fail(
-              "observer matrices of channel %d, row %d: entries must be finite, and zero outside the "
-              "(p+2)x(p+2) block",
-              i, r);
+          status_.fail(GPIFTC_FIELD_MESSAGE("observer matrices",
+                                            " of channel %d, row %d: entries must be finite, "
+                                            "and zero outside the (p+2)x(p+2) block"),
+                       i, r);
           return;
         }
       }

@@ -27,9 +27,11 @@ class PdPlus {
     detail::require_size(status_, "pd_plus.kv", gains_.kv, n);
     for (int i = 0; i < n && status_.ok; ++i) {
       if (!(gains_.kp(i) > T(0)) || !is_finite(gains_.kp(i)))
-        status_.fail("pd_plus.kp[%d] must be positive and finite, got %g", i, double(gains_.kp(i)));
+        status_.fail(GPIFTC_FIELD_MESSAGE("pd_plus.kp", "[%d] must be positive and finite, got %g"), i,
+                     double(gains_.kp(i)));
       if (!(gains_.kv(i) > T(0)) || !is_finite(gains_.kv(i)))
-        status_.fail("pd_plus.kv[%d] must be positive and finite, got %g", i, double(gains_.kv(i)));
+        status_.fail(GPIFTC_FIELD_MESSAGE("pd_plus.kv", "[%d] must be positive and finite, got %g"), i,
+                     double(gains_.kv(i)));
     }
     detail::raise_if_failed(status_);
   }

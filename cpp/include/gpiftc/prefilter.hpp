@@ -32,12 +32,14 @@ class Prefilter {
   using Discrete = DiscretePrefilter<T>;
   Prefilter() = default;
   Prefilter(const PrefilterDesign& d, double dt, bool raise_on_error = true) : design_(d), dt_(dt) {
-    if (d.order < 0 || d.order > 2) status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
+    if (d.order < 0 || d.order > 2)
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter.order", " must be 0, 1 or 2, got %d"), d.order);
     if (d.order > 0 && (!(d.cutoff > 0.0) || !is_finite(d.cutoff)))
-      status_.fail("prefilter.cutoff must be positive and finite, got %g", d.cutoff);
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter.cutoff", " must be positive and finite, got %g"), d.cutoff);
     if (d.order == 2 && (!(d.damping > 0.0) || !is_finite(d.damping)))
-      status_.fail("prefilter.damping must be positive and finite, got %g", d.damping);
-    if (!(dt > 0.0) || !is_finite(dt)) status_.fail("prefilter.dt must be positive and finite, got %g", dt);
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter.damping", " must be positive and finite, got %g"), d.damping);
+    if (!(dt > 0.0) || !is_finite(dt))
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter.dt", " must be positive and finite, got %g"), dt);
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok && d.order > 0) discretize(dt);
   }
@@ -46,14 +48,14 @@ class Prefilter {
   /// ones, are refused (an order-1 filter has only its first state: phi(0,1) = phi(1,0) = 0).
   Prefilter(const PrefilterDesign& d, double dt, const Discrete& m, bool raise_on_error = true) : design_(d), dt_(dt) {
     if (d.order < 0 || d.order > 2)
-      status_.fail("prefilter.order must be 0, 1 or 2, got %d", d.order);
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter.order", " must be 0, 1 or 2, got %d"), d.order);
     else if (!(detail::same_bits(m.dt, dt) && m.design.order == d.order &&
                (d.order == 0 ||
                 (detail::same_bits(m.design.cutoff, d.cutoff) && detail::same_bits(m.design.damping, d.damping)))))
-      status_.fail("prefilter: the precomputed matrices are not those of this design and dt");
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter: the precomputed matrices", " are not those of this design and dt"));
     else if (d.order > 0 && !(all_finite(m.phi) && all_finite(m.gamma) &&
                               (d.order == 2 || (m.phi(0, 1) == T(0) && m.phi(1, 0) == T(0)))))
-      status_.fail("prefilter matrices must be finite (order 1: phi(0,1) = phi(1,0) = 0)");
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter matrices", " must be finite (order 1: phi(0,1) = phi(1,0) = 0)"));
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok) {
       phi_ = m.phi;

@@ -15,7 +15,8 @@ class Saturation {
   explicit Saturation(const VecN& limit) : limit_(limit) {
     for (int i = 0; i < int(limit_.size()); ++i)
       if (!(limit_(i) > T(0)))  // NaN fails too
-        status_.fail("saturation.tau_max[%d] must be positive (inf disables it), got %g", i, double(limit_(i)));
+        status_.fail(GPIFTC_FIELD_MESSAGE("saturation.tau_max", "[%d] must be positive (inf disables it), got %g"), i,
+                     double(limit_(i)));
     detail::raise_if_failed(status_);
   }
   const ConfigStatus& status() const { return status_; }

@@ -1,8 +1,9 @@
 /* gpiftc/target.h: build-target choices shared by the C++ kernel (core.hpp) and the C API
  * (c_api.h, whose object sizes depend on them). Plain C, no includes.
  *
- * GPIFTC_NO_VSNPRINTF: a block's construction message is its template without the offending
- *   values (a pointer into flash; no buffer, no printf, whose newlib version links the heap).
+ * GPIFTC_NO_VSNPRINTF: a block's construction message is the name of the refused field, without
+ *   the values and the prose (a pointer into flash; no buffer, no printf, whose newlib version
+ *   links the heap; core.hpp, GPIFTC_FIELD_MESSAGE).
  *   The default on bare-metal targets (no __unix__, __APPLE__ or _WIN32); define GPIFTC_VSNPRINTF
  *   for formatted messages there too.
  * GPIFTC_STATUS_MESSAGE_SIZE: the bytes of each block's formatted message (default 256).

@@ -176,17 +176,17 @@ int parameter_index(const Model& model, const char* name) {
 namespace detail {
 template <class T>
 void require_finite(ConfigStatus& s, const char* model, const char* field, T value) {
-  if (!is_finite(value)) s.fail("%s.%s must be finite, got %g", model, field, double(value));
+  if (!is_finite(value)) s.fail_field(field, "%s.%s must be finite, got %g", model, field, double(value));
 }
 template <class T>
 void require_positive(ConfigStatus& s, const char* model, const char* field, T value) {
   if (!(value > T(0)) || !is_finite(value))
-    s.fail("%s.%s must be positive and finite, got %g", model, field, double(value));
+    s.fail_field(field, "%s.%s must be positive and finite, got %g", model, field, double(value));
 }
 template <class T>
 void require_nonnegative(ConfigStatus& s, const char* model, const char* field, T value) {
   if (!(value >= T(0)) || !is_finite(value))
-    s.fail("%s.%s must be >= 0 and finite, got %g", model, field, double(value));
+    s.fail_field(field, "%s.%s must be >= 0 and finite, got %g", model, field, double(value));
 }
 }  // namespace detail
 

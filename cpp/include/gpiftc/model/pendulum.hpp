@@ -78,15 +78,13 @@ class Pendulum : public ModelBase<Pendulum<T>, T> {
     inverse_inertia_ = T(1) / inertia_;
     gravity_gain_ = (p_.M / T(2) + p_.m) * p_.g * p_.L / p_.N;
     if (!(inertia_ > T(0)) || !is_finite(inertia_) || !is_finite(inverse_inertia_))
-      status_.fail(
-          "pendulum: the parameters overflow the inertia H = J + L^2/N^2 (M/3 + m) = %g "
-          "(L=%g, N=%g, M=%g, m=%g, J=%g)",
-          double(inertia_), double(p_.L), double(p_.N), double(p_.M), double(p_.m), double(p_.J));
+      status_.fail(GPIFTC_FIELD_MESSAGE("pendulum: the parameters overflow the inertia",
+                                        " H = J + L^2/N^2 (M/3 + m) = %g (L=%g, N=%g, M=%g, m=%g, J=%g)"),
+                   double(inertia_), double(p_.L), double(p_.N), double(p_.M), double(p_.m), double(p_.J));
     if (!is_finite(gravity_gain_))
-      status_.fail(
-          "pendulum: the parameters overflow the gravity gain (M/2 + m) g L / N = %g "
-          "(M=%g, m=%g, g=%g, L=%g, N=%g)",
-          double(gravity_gain_), double(p_.M), double(p_.m), double(p_.g), double(p_.L), double(p_.N));
+      status_.fail(GPIFTC_FIELD_MESSAGE("pendulum: the parameters overflow the gravity gain",
+                                        " (M/2 + m) g L / N = %g (M=%g, m=%g, g=%g, L=%g, N=%g)"),
+                   double(gravity_gain_), double(p_.M), double(p_.m), double(p_.g), double(p_.L), double(p_.N));
   }
 
   Parameters p_;

@@ -94,15 +94,16 @@ class PlanarArm : public ModelBase<PlanarArm<T>, T> {
     if (!is_finite(h11_max) || !is_finite(h22) || !is_finite(det_min) || !is_finite(coriolis) || !is_finite(gravity1) ||
         !is_finite(gravity2))
       status_.fail(
-          "planar_arm: the parameters overflow the model (max H11 = %g, H22 = %g, min det H = %g, "
-          "gravity gains %g, %g; m1=%g, m2=%g, l1=%g, lc1=%g, lc2=%g, I1=%g, I2=%g, g=%g)",
+          GPIFTC_FIELD_MESSAGE("planar_arm: the parameters overflow the model",
+                               " (max H11 = %g, H22 = %g, min det H = %g, "
+                               "gravity gains %g, %g; m1=%g, m2=%g, l1=%g, lc1=%g, lc2=%g, I1=%g, I2=%g, g=%g)"),
           double(h11_max), double(h22), double(det_min), double(gravity1), double(gravity2), double(p_.m1),
           double(p_.m2), double(p_.l1), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2), double(p_.g));
     else if (!(h22 > T(0)) || !(det_min > T(0)))
-      status_.fail(
-          "planar_arm: H(q) is singular for some q (H22 = m2 lc2^2 + I2 = %g, min det H = "
-          "(m1 lc1^2 + I1) H22 + m2 l1^2 I2 = %g; lc1=%g, lc2=%g, I1=%g, I2=%g)",
-          double(h22), double(det_min), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2));
+      status_.fail(GPIFTC_FIELD_MESSAGE("planar_arm: H(q) is singular for some q",
+                                        " (H22 = m2 lc2^2 + I2 = %g, min det H = "
+                                        "(m1 lc1^2 + I1) H22 + m2 l1^2 I2 = %g; lc1=%g, lc2=%g, I1=%g, I2=%g)"),
+                   double(h22), double(det_min), double(p_.lc1), double(p_.lc2), double(p_.I1), double(p_.I2));
   }
 
   Parameters p_;
