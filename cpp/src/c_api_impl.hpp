@@ -116,25 +116,21 @@ int build(Slot<Model>& s, const Config& cfg) {
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
                   GPIFTC_FIELD_MESSAGE("discretization", " must be GPIFTC_ZOH or GPIFTC_EULER"), true);
 
+  // Every block's parameters by aggregate initialization from the config: no default is formed
+  // only to be overwritten (and linked for that).
   const typename Model::Parameters parameters = model_parameters<Model>(cfg.model);
-  PdPlusGains<T, N> pd_gains;
-  pd_gains.kp = vec<T, N>(cfg.kp);
-  pd_gains.kv = vec<T, N>(cfg.kv);
-  FtcGains<T, N, GPIFTC_C_MAX_ORDER> gains;
-  gains.zeta = vec<T, N>(cfg.zeta);
-  gains.omega_n = vec<T, N>(cfg.omega_n);
-  gains.threshold = vec<T, N>(cfg.threshold);
-  gains.detection = cfg.detection == GPIFTC_DETECT_ZHAT1 ? Detection::zhat1 : Detection::fault_estimate;
-  gains.discretization = cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler;
-  gains.injection = cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque;
-  gains.observer_input =
-      cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? ObserverInput::law_output : ObserverInput::applied;
-  gains.observer.order = cfg.order;
+  const PdPlusGains<T, N> pd_gains{vec<T, N>(cfg.kp), vec<T, N>(cfg.kv)};
+  PerChannel<double, S, N> lambdas;
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j < S; ++j) gains.observer.coeffs(j, i) = cfg.lambdas[i][j];
-  gains.prefilter.order = cfg.prefilter_order;
-  gains.prefilter.cutoff = cfg.prefilter_cutoff;
-  gains.prefilter.damping = cfg.prefilter_damping;
+    for (int j = 0; j < S; ++j) lambdas(j, i) = cfg.lambdas[i][j];
+  const FtcGains<T, N, GPIFTC_C_MAX_ORDER> gains{
+      {vec<T, N>(cfg.zeta), vec<T, N>(cfg.omega_n), ObserverGains<N, GPIFTC_C_MAX_ORDER>{cfg.order, lambdas},
+       cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler,
+       cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? ObserverInput::law_output : ObserverInput::applied},
+      cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque,
+      cfg.detection == GPIFTC_DETECT_ZHAT1 ? Detection::zhat1 : Detection::fault_estimate,
+      vec<T, N>(cfg.threshold),
+      PrefilterDesign{cfg.prefilter_order, cfg.prefilter_cutoff, cfg.prefilter_damping}};
   const Integrator integrator = cfg.integrator == GPIFTC_RK4 ? Integrator::rk4 : Integrator::semi_implicit_euler;
 
   int code = GPIFTC_ERROR_MODEL;
@@ -152,7 +148,12 @@ int build(Slot<Model>& s, const Config& cfg) {
     code = GPIFTC_ERROR_FTC;
     Controller<Model>* c;
     if constexpr (Precomputed) {
-      FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d;
+      Eigen::Matrix<T, 2, 2> prefilter_phi;
+      for (int r = 0; r < 2; ++r)
+        for (int k = 0; k < 2; ++k) prefilter_phi(r, k) = cfg.prefilter_phi[r][k];
+      FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d{
+          {}, DiscretePrefilter<T>{gains.prefilter, cfg.matrices_dt, prefilter_phi,
+                                   Eigen::Matrix<T, 2, 1>(cfg.prefilter_gamma[0], cfg.prefilter_gamma[1])}};
       d.observer.gains = gains.observer;
       d.observer.dt = cfg.matrices_dt;
       d.observer.method = gains.discretization;
@@ -163,12 +164,6 @@ int build(Slot<Model>& s, const Config& cfg) {
           d.observer.gamma_u(r, i) = cfg.gamma_u[i][r];
           d.observer.gamma_y(r, i) = cfg.gamma_y[i][r];
         }
-      d.prefilter.design = gains.prefilter;
-      d.prefilter.dt = cfg.matrices_dt;
-      for (int r = 0; r < 2; ++r) {
-        for (int k = 0; k < 2; ++k) d.prefilter.phi(r, k) = cfg.prefilter_phi[r][k];
-        d.prefilter.gamma(r) = cfg.prefilter_gamma[r];
-      }
       c = new (s.storage) Controller<Model>(model, pd, gains, d, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     } else {
       c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);

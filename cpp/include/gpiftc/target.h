@@ -14,7 +14,12 @@
  * GPIFTC_PADDED_OBSERVER: the observer update is always the one product over the MaxOrder padding
  *   (less code) instead of one kernel per design size (fewer operations when p < MaxOrder; the
  *   same values bit for bit). The default on bare-metal targets; define GPIFTC_SIZED_OBSERVER for
- *   the sized kernels there too. */
+ *   the sized kernels there too.
+ * GPIFTC_EIGEN_ALWAYS_INLINE: Eigen's EIGEN_STRONG_INLINE functions (its expression and assignment
+ *   kernels) are always inlined, as its own EIGEN_ALWAYS_INLINE ones are: at -Os GCC otherwise calls
+ *   out-of-line copies of them even to copy one float, which costs more code and cycles than the
+ *   work. The default on bare-metal targets; define GPIFTC_EIGEN_INLINE for Eigen's plain `inline`
+ *   there. Effective only when gpiftc's headers are included before Eigen's. */
 #ifndef GPIFTC_TARGET_H
 #define GPIFTC_TARGET_H
 
@@ -29,6 +34,13 @@
 #if !defined(GPIFTC_PADDED_OBSERVER) && !defined(GPIFTC_SIZED_OBSERVER) && \
     !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
 #define GPIFTC_PADDED_OBSERVER 1
+#endif
+#if !defined(GPIFTC_EIGEN_ALWAYS_INLINE) && !defined(GPIFTC_EIGEN_INLINE) && \
+    !(defined(__unix__) || defined(__APPLE__) || defined(_WIN32))
+#define GPIFTC_EIGEN_ALWAYS_INLINE 1
+#endif
+#if defined(GPIFTC_EIGEN_ALWAYS_INLINE) && !defined(EIGEN_STRONG_INLINE)
+#define EIGEN_STRONG_INLINE inline __attribute__((always_inline))
 #endif
 #ifndef GPIFTC_STATUS_MESSAGE_SIZE
 #define GPIFTC_STATUS_MESSAGE_SIZE 256
