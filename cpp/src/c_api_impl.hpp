@@ -152,8 +152,9 @@ int build(Slot<Model>& s, const Config& cfg) {
       for (int r = 0; r < 2; ++r)
         for (int k = 0; k < 2; ++k) prefilter_phi(r, k) = cfg.prefilter_phi[r][k];
       FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d{
-          {}, DiscretePrefilter<T>{gains.prefilter, cfg.matrices_dt, prefilter_phi,
-                                   Eigen::Matrix<T, 2, 1>(cfg.prefilter_gamma[0], cfg.prefilter_gamma[1])}};
+          {},
+          DiscretePrefilter<T>{gains.prefilter, cfg.matrices_dt, prefilter_phi,
+                               Eigen::Matrix<T, 2, 1>(cfg.prefilter_gamma[0], cfg.prefilter_gamma[1])}};
       d.observer.gains = gains.observer;
       d.observer.dt = cfg.matrices_dt;
       d.observer.method = gains.discretization;
@@ -201,7 +202,7 @@ int init(C* c, const Config* cfg) {
   if (!c) return GPIFTC_ERROR_ARGUMENT;
   static_assert(sizeof(Slot<Model>) <= sizeof(C::opaque), "c_api.h: the object size is too small for this target");
   static_assert(alignof(Slot<Model>) <= 16, "c_api.h: the object alignment is too small for this target");
-  auto* s = new (c->opaque) Slot<Model>();
+  auto* s = new (c->opaque) Slot<Model>;  // default-initialized: the storage is left as it is until built
   if (!cfg) return refuse(s->status, GPIFTC_ERROR_ARGUMENT, "config must not be NULL", true);
   return build<Precomputed>(*s, *cfg);
 }

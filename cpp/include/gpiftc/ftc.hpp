@@ -351,7 +351,8 @@ class FtcController {
     if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
-    restart(zeros<VecN>(n_), zeros<VecN>(n_));  // reset() to zero, which cannot be refused
+    const VecN zero = zeros<VecN>(n_);
+    restart(zero, zero);  // reset() to zero, which cannot be refused
     valid_ = blocks_valid_;
   }
 

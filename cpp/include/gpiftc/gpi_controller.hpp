@@ -104,9 +104,12 @@ class GpiLaw {
  private:
   void validate(const char* block) {
     const int n = model_.size();
-    v_ = zeros<VecN>(n);
-    inertia_ = Mat<T, N>::Zero(n, n);
-    inertia_q_ = VecN::Constant(n, std::numeric_limits<T>::quiet_NaN());
+    if constexpr (N == Eigen::Dynamic) {
+      v_.resize(n);
+      inertia_.resize(n, n);
+      inertia_q_.resize(n);
+    }
+    reset();
     if constexpr (N == Eigen::Dynamic) {
       const int nz = int(gains_.zeta.size()), nw = int(gains_.omega_n.size()), no = gains_.observer.channels();
       if (nz != n || nw != n || no != n) {

@@ -117,7 +117,6 @@ class GpiObserver {
       discretize();
       m_.dt = dt;
     }
-    reset();
   }
 
   /// The same observer from matrices computed elsewhere (discrete() of one built from the same
@@ -140,7 +139,6 @@ class GpiObserver {
       m_.dt = dt;
     else
       clear_matrices();
-    reset();
   }
   /// The fixed part (design, dt, Φ, Γ_u, Γ_y), to build the same observer, or many, without expm.
   /// An invalid observer's has a NaN dt, so that no observer accepts it.
@@ -262,7 +260,7 @@ class GpiObserver {
     m_.method = method;
     m_.dt = std::numeric_limits<double>::quiet_NaN();
     dt_ = dt;
-    x_ = State::Zero(max_states, gains.channels());
+    x_ = State::Zero(max_states, gains.channels());  // at rest, as reset() leaves it
   }
   void clear_matrices() {
     for (auto& phi : m_.phi) phi.setZero();
