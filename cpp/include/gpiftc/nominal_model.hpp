@@ -62,8 +62,8 @@ class NominalModel {
     if (!(dt > T(0)) || !is_finite(dt))
       status_.fail(GPIFTC_FIELD_MESSAGE("nominal_model.dt", " must be positive and finite, got %g"), double(dt));
     detail::raise_if_failed(status_);
-    const int n = model.size();
-    state_.q = state_.dq = out_.q = out_.dq = out_.tau = zeros<VecN>(n);
+    if constexpr (N == Eigen::Dynamic)  // a fixed size starts at zero already (the members' defaults)
+      state_.q = state_.dq = out_.q = out_.dq = out_.tau = zeros<VecN>(model.size());
     if constexpr (shares_gravity) share_gravity_ = detail::same_model(model_, controller_.model());
   }
 
