@@ -192,4 +192,58 @@ TEST_CASE("the C API refuses every invalid config with the block's code and the 
   CHECK(std::strcmp(gpiftc_pendulum_f32_message(&c), "config must not be NULL") == 0);
 }
 
+/// Ticks a and b alike (a NaN sample first, so that a held torque shows too) and checks that their
+/// torques and estimates agree bit for bit.
+template <class C>
+void check_same_run(C& a, C& b, int n) {
+  using V = typename C::VecN;
+  typename C::Ref ref;
+  ref.q = V::Constant(n, 0.3), ref.dq = V::Zero(n), ref.ddq = V::Zero(n);
+  for (int k = 0; k < 200; ++k) {
+    const V q = V::Constant(n, k == 0 ? std::numeric_limits<double>::quiet_NaN() : 0.001 * k), dq = V::Zero(n);
+    const auto oa = a.step(q, dq, ref);
+    const auto ob = b.step(q, dq, ref);
+    CHECK(same_bits(oa.tau_applied, ob.tau_applied));
+    CHECK(same_bits(oa.zhat1, ob.zhat1));
+    CHECK(oa.status == ob.status);
+  }
+}
+
+TEST_CASE("a new controller is at rest at zero, as reset(0, 0) leaves it, around an inner controller that has run") {
+  using Model = Pendulum<double>;
+  using Inner = GpiController<Model, 3>;
+  const Model model;
+  GpiControllerGains<double, 1, 3> ig;
+  ig.zeta(0) = 1.0, ig.omega_n(0) = 20.0;
+  Inner inner(model, ig, 1e-3);
+  Reference<double, 1> r;
+  r.q(0) = 1.0;
+  for (int k = 0; k < 50; ++k) inner.update(inner.output(Vec<double, 1>::Zero(), Vec<double, 1>::Zero(), r));
+  CHECK(!inner.observer().state().isZero());  // the caller's inner controller has run
+  using Controller = FtcController<Model, Inner, 3>;
+  const Saturation<double, 1> sat(Vec<double, 1>::Constant(4.48));
+  FtcGains<double, 1, 3> g;
+  g.prefilter.order = 2;
+  Controller fresh(model, inner, g, sat, 1e-3), reset(model, inner, g, sat, 1e-3);
+  CHECK(reset.reset(Vec<double, 1>::Zero(), Vec<double, 1>::Zero()));
+  check_same_run(fresh, reset, 1);
+
+  using Chain = DynamicChain<double>;  // a runtime size: the held values and the prefilter sized at construction
+  constexpr int n = 2;
+  using V = Vec<double, Eigen::Dynamic>;
+  const Chain chain(n);
+  PdPlusGains<double, Eigen::Dynamic> pg;
+  pg.kp = V::Constant(n, 100.0), pg.kv = V::Constant(n, 50.0);
+  FtcGains<double, Eigen::Dynamic> cg;
+  cg.zeta = V::Constant(n, 10.0), cg.omega_n = V::Constant(n, 60.0), cg.threshold = V::Constant(n, 1.0);
+  cg.observer = ObserverGains<Eigen::Dynamic>::paper(n);
+  cg.prefilter.order = 1;
+  using ChainController = FtcController<Chain, PdPlus<Chain>>;
+  const PdPlus<Chain> pd(chain, pg);
+  const Saturation<double, Eigen::Dynamic> csat(V::Constant(n, 5.0));
+  ChainController cfresh(chain, pd, cg, csat, 1e-3), creset(chain, pd, cg, csat, 1e-3);
+  CHECK(creset.reset(V::Zero(n), V::Zero(n)));
+  check_same_run(cfresh, creset, n);
+}
+
 }  // namespace

@@ -319,7 +319,8 @@ class FtcController {
     return bits;
   }
 
-  /// reset() once its q0, q̇0 are known to be finite (construction: at rest at zero).
+  /// reset() once its q0, q̇0 are known to be finite (construction starts at rest at zero, as
+  /// restart(0, 0) leaves it: finish_construction()).
   void restart(const VecN& q0, const VecN& dq0) {
     const VecN zero = zeros<VecN>(n_);
     inner_.reset();
@@ -351,8 +352,17 @@ class FtcController {
     if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
+    // At rest at zero, as restart(0, 0) leaves it: the law, detector, prefilter and outputs start so
+    // from their constructors; the inner controller and the nominal model's copy of it are the
+    // caller's (which may have run); a runtime size sizes the prefilter state and the held values.
     const VecN zero = zeros<VecN>(n_);
-    restart(zero, zero);  // reset() to zero, which cannot be refused
+    inner_.reset();
+    nominal_.reset(zero, zero);
+    last_applied_ = zero;
+    if constexpr (N == Eigen::Dynamic) {
+      prefilter_.reset(zero);
+      last_ref_ = Ref{zero, zero, zero};
+    }
     valid_ = blocks_valid_;
   }
 
