@@ -11,7 +11,9 @@ static storage, no heap), both with
             (the observer's ZOH discretization, expm, runs on the MCU);
   c-api     bench/arm_c_api.c over cpp/src/c_api.cpp: the C API, built by init_discrete() from the
             generated header examples/firmware_mcu/gains.h (the matrices computed on the host).
-For each it reports arm-none-eabi-size figures for
+For each it reports arm-none-eabi-size figures (.text is size's Berkeley text: the code and the
+read-only data, .text + .rodata + .init/.fini/.ARM.exidx; .rodata, which the Berkeley text
+includes, is shown on its own too) for
   object      the controller's translation unit alone (libc/libm/libgcc not included);
   full        a linked image (newlib-nano, --gc-sections) that builds the controller and ticks it,
               minus the same image without the controller (baseline);
@@ -106,7 +108,7 @@ def size(path: Path) -> dict:
         .stdout.splitlines()[1]
         .split()
     )
-    return {"text": int(berkeley[0]), "data": int(berkeley[1]), "bss": int(berkeley[2])}
+    return {"text": int(berkeley[0]), "rodata": sum(v for k, v in sec.items() if k.startswith(".rodata")), "data": int(berkeley[1]), "bss": int(berkeley[2])}
 
 
 def symbols(path: Path) -> list[tuple[int, str, str]]:
@@ -263,14 +265,14 @@ LABELS = {
 
 def report(res: dict, top: int) -> None:
     print(f"### {LABELS[res['path']]}\n")
-    print("| image | .text | .data | .bss |\n|---|---:|---:|---:|")
+    print("| image | .text | of it .rodata | .data | .bss |\n|---|---:|---:|---:|---:|")
     for label, s in (
         ("controller TU (object file, no libraries)", res["object"]),
         ("controller, linked (full − baseline)", res["full_minus_baseline"]),
         ("tick path only, linked (tick-only − baseline)", res["tick_path_minus_baseline"]),
         ("baseline (newlib-nano startup, empty loop)", res["baseline"]),
     ):
-        print(f"| {label} | {s['text']} | {s['data']} | {s['bss']} |")
+        print(f"| {label} | {s['text']} | {s['rodata']} | {s['data']} | {s['bss']} |")
     print("\n| symbol group (not in the baseline) | full image [B] | tick-only image [B] |\n|---|---:|---:|")
     for g, b in sorted(res["groups_full_bytes"].items(), key=lambda kv: -kv[1]):
         print(f"| {g} | {b} | {res['groups_tick_only_bytes'].get(g, 0)} |")

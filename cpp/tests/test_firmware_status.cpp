@@ -1,9 +1,10 @@
 // The bare-metal build of the kernel on the host: GPIFTC_NO_VSNPRINTF (a block's message is the
-// name of its field, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the C API
-// build it for a Cortex-M. Construction there keeps every check: the first failure's template is
-// kept, later ones are ignored, and the observer built from host matrices holds them bit for bit
-// (fixed and runtime joint counts). Also the layout the C API's one-piece parameter copy relies on,
-// and the C API's refusals: the block's code and the field's name.
+// name of its field, core.hpp) and -fno-exceptions (CMakeLists.txt), as bench/arm_size.py and the
+// C API build it for a Cortex-M. Construction there keeps every check: the first failure is kept,
+// later ones are ignored, and the observer built from host matrices holds them bit for bit (fixed
+// and runtime joint counts); a new controller is at rest as reset(0, 0) leaves it. Also the layout
+// the C API's one-piece parameter copy relies on, and the C API's refusals: the block's code and
+// the field's name.
 #include "check.hpp"
 
 #include <gpiftc/gpiftc.hpp>
