@@ -108,7 +108,8 @@ def size(path: Path) -> dict:
         .stdout.splitlines()[1]
         .split()
     )
-    return {"text": int(berkeley[0]), "rodata": sum(v for k, v in sec.items() if k.startswith(".rodata")), "data": int(berkeley[1]), "bss": int(berkeley[2])}
+    rodata = sum(v for k, v in sec.items() if k.startswith(".rodata"))
+    return {"text": int(berkeley[0]), "rodata": rodata, "data": int(berkeley[1]), "bss": int(berkeley[2])}
 
 
 def symbols(path: Path) -> list[tuple[int, str, str]]:
