@@ -51,29 +51,22 @@ inline int refuse(ConfigStatus& status, int code, const char* message, bool last
   return code;
 }
 
-/// Whether s begins with prefix (a loop rather than strncmp, which firmware would link for it).
+#if GPIFTC_HAS_EXCEPTIONS
+/// Whether s begins with prefix.
 inline bool starts_with(const char* s, const char* prefix) {
   for (; *prefix; ++s, ++prefix)
     if (*s != *prefix) return false;
   return true;
 }
 
-/// The block a kernel message comes from, by the field it names first.
+/// The block a kernel message thrown by the controller's constructor comes from, by the field it
+/// names first.
 inline int code_of_message(const char* message) {
   if (starts_with(message, "detector.")) return GPIFTC_ERROR_DETECTOR;
   if (starts_with(message, "prefilter")) return GPIFTC_ERROR_PREFILTER;
   return GPIFTC_ERROR_FTC;  // "ftc.…" and "nominal_model.dt"
 }
-
-/// Why the FTC law refused. Without formatted messages the law's own is the template "%s.%s"
-/// (its name, then its observer's message): the observer's template names the field instead.
-template <class Law>
-const ConfigStatus& law_status(const Law& law) {
-#if defined(GPIFTC_NO_VSNPRINTF)
-  if (!law.observer().is_valid()) return law.observer().status();
 #endif
-  return law.status();
-}
 
 /// The model's parameters from config.model, in the order of parameter_name(): a model's
 /// Parameters are its num_parameters scalars in that order (parameter_field(p, i) is the i-th,
@@ -105,38 +98,39 @@ int build(Slot<Model>& s, const Config& cfg) {
   constexpr int N = Model::dof;
   constexpr int S = GPIFTC_C_STATES;
   if (cfg.integrator != GPIFTC_RK4 && cfg.integrator != GPIFTC_SEMI_IMPLICIT_EULER)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "integrator must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER", true);
-  if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "injection must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE",
-                  true);
-  if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
-                  "observer_input must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE", true);
+                  GPIFTC_FIELD_MESSAGE("integrator", " must be GPIFTC_RK4 or GPIFTC_SEMI_IMPLICIT_EULER"), true);
+  if (cfg.injection != GPIFTC_INJECT_REFERENCE && cfg.injection != GPIFTC_INJECT_TORQUE)
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  GPIFTC_FIELD_MESSAGE("injection", " must be GPIFTC_INJECT_REFERENCE or GPIFTC_INJECT_TORQUE"), true);
+  if (cfg.observer_input != GPIFTC_OBSERVER_FTC_OUTPUT && cfg.observer_input != GPIFTC_OBSERVER_APPLIED_TORQUE)
+    return refuse(
+        s.status, GPIFTC_ERROR_ARGUMENT,
+        GPIFTC_FIELD_MESSAGE("observer_input", " must be GPIFTC_OBSERVER_FTC_OUTPUT or GPIFTC_OBSERVER_APPLIED_TORQUE"),
+        true);
   if (cfg.detection != GPIFTC_DETECT_ZHAT1 && cfg.detection != GPIFTC_DETECT_FAULT_ESTIMATE)
     return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
-                  "detection must be GPIFTC_DETECT_ZHAT1 or GPIFTC_DETECT_FAULT_ESTIMATE", true);
+                  GPIFTC_FIELD_MESSAGE("detection", " must be GPIFTC_DETECT_ZHAT1 or GPIFTC_DETECT_FAULT_ESTIMATE"),
+                  true);
   if (cfg.discretization != GPIFTC_ZOH && cfg.discretization != GPIFTC_EULER)
-    return refuse(s.status, GPIFTC_ERROR_ARGUMENT, "discretization must be GPIFTC_ZOH or GPIFTC_EULER", true);
+    return refuse(s.status, GPIFTC_ERROR_ARGUMENT,
+                  GPIFTC_FIELD_MESSAGE("discretization", " must be GPIFTC_ZOH or GPIFTC_EULER"), true);
 
+  // Every block's parameters by aggregate initialization from the config: no default is formed
+  // only to be overwritten (and linked for that).
   const typename Model::Parameters parameters = model_parameters<Model>(cfg.model);
-  PdPlusGains<T, N> pd_gains;
-  pd_gains.kp = vec<T, N>(cfg.kp);
-  pd_gains.kv = vec<T, N>(cfg.kv);
-  FtcGains<T, N, GPIFTC_C_MAX_ORDER> gains;
-  gains.zeta = vec<T, N>(cfg.zeta);
-  gains.omega_n = vec<T, N>(cfg.omega_n);
-  gains.threshold = vec<T, N>(cfg.threshold);
-  gains.detection = cfg.detection == GPIFTC_DETECT_ZHAT1 ? Detection::zhat1 : Detection::fault_estimate;
-  gains.discretization = cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler;
-  gains.injection = cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque;
-  gains.observer_input =
-      cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? ObserverInput::law_output : ObserverInput::applied;
-  gains.observer.order = cfg.order;
+  const PdPlusGains<T, N> pd_gains{vec<T, N>(cfg.kp), vec<T, N>(cfg.kv)};
+  PerChannel<double, S, N> lambdas;
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j < S; ++j) gains.observer.coeffs(j, i) = cfg.lambdas[i][j];
-  gains.prefilter.order = cfg.prefilter_order;
-  gains.prefilter.cutoff = cfg.prefilter_cutoff;
-  gains.prefilter.damping = cfg.prefilter_damping;
+    for (int j = 0; j < S; ++j) lambdas(j, i) = cfg.lambdas[i][j];
+  const FtcGains<T, N, GPIFTC_C_MAX_ORDER> gains{
+      {vec<T, N>(cfg.zeta), vec<T, N>(cfg.omega_n), ObserverGains<N, GPIFTC_C_MAX_ORDER>{cfg.order, lambdas},
+       cfg.discretization == GPIFTC_ZOH ? Discretization::zoh : Discretization::euler,
+       cfg.observer_input == GPIFTC_OBSERVER_FTC_OUTPUT ? ObserverInput::law_output : ObserverInput::applied},
+      cfg.injection == GPIFTC_INJECT_REFERENCE ? Injection::reference : Injection::torque,
+      cfg.detection == GPIFTC_DETECT_ZHAT1 ? Detection::zhat1 : Detection::fault_estimate,
+      vec<T, N>(cfg.threshold),
+      PrefilterDesign{cfg.prefilter_order, cfg.prefilter_cutoff, cfg.prefilter_damping}};
   const Integrator integrator = cfg.integrator == GPIFTC_RK4 ? Integrator::rk4 : Integrator::semi_implicit_euler;
 
   int code = GPIFTC_ERROR_MODEL;
@@ -154,7 +148,13 @@ int build(Slot<Model>& s, const Config& cfg) {
     code = GPIFTC_ERROR_FTC;
     Controller<Model>* c;
     if constexpr (Precomputed) {
-      FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d;
+      Eigen::Matrix<T, 2, 2> prefilter_phi;
+      for (int r = 0; r < 2; ++r)
+        for (int k = 0; k < 2; ++k) prefilter_phi(r, k) = cfg.prefilter_phi[r][k];
+      FtcDiscretization<T, N, GPIFTC_C_MAX_ORDER> d{
+          {},
+          DiscretePrefilter<T>{gains.prefilter, cfg.matrices_dt, prefilter_phi,
+                               Eigen::Matrix<T, 2, 1>(cfg.prefilter_gamma[0], cfg.prefilter_gamma[1])}};
       d.observer.gains = gains.observer;
       d.observer.dt = cfg.matrices_dt;
       d.observer.method = gains.discretization;
@@ -165,25 +165,26 @@ int build(Slot<Model>& s, const Config& cfg) {
           d.observer.gamma_u(r, i) = cfg.gamma_u[i][r];
           d.observer.gamma_y(r, i) = cfg.gamma_y[i][r];
         }
-      d.prefilter.design = gains.prefilter;
-      d.prefilter.dt = cfg.matrices_dt;
-      for (int r = 0; r < 2; ++r) {
-        for (int k = 0; k < 2; ++k) d.prefilter.phi(r, k) = cfg.prefilter_phi[r][k];
-        d.prefilter.gamma(r) = cfg.prefilter_gamma[r];
-      }
       c = new (s.storage) Controller<Model>(model, pd, gains, d, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     } else {
       c = new (s.storage) Controller<Model>(model, pd, gains, saturation, cfg.dt, integrator, cfg.ftc_enabled != 0);
     }
     // Without exceptions every block was built; report the first that refused, in build order.
-    const ConfigStatus* refused = !c->law().is_valid()         ? &law_status(c->law())
-                                  : !c->detector().status().ok ? &c->detector().status()
-                                  : !c->prefilter().is_valid() ? &c->prefilter().status()
-                                                               : nullptr;
-    if (refused || !c->is_valid()) {
-      const char* message = refused ? refused->message : "ftc: invalid controller";
-      const int refused_code = refused ? code_of_message(message) : GPIFTC_ERROR_FTC;
-      const int result = refuse(s.status, refused_code, message, true);
+    const ConfigStatus* refused = &c->law().status();
+    if (refused->ok) {
+      code = GPIFTC_ERROR_DETECTOR;
+      refused = &c->detector().status();
+    }
+    if (refused->ok) {
+      code = GPIFTC_ERROR_PREFILTER;
+      refused = &c->prefilter().status();
+    }
+    if (refused->ok) {
+      code = GPIFTC_ERROR_FTC;
+      refused = c->is_valid() ? nullptr : &c->status();
+    }
+    if (refused) {
+      const int result = refuse(s.status, code, refused->ok ? "ftc: invalid controller" : refused->message, true);
       c->~Controller<Model>();
       return result;
     }
@@ -201,7 +202,7 @@ int init(C* c, const Config* cfg) {
   if (!c) return GPIFTC_ERROR_ARGUMENT;
   static_assert(sizeof(Slot<Model>) <= sizeof(C::opaque), "c_api.h: the object size is too small for this target");
   static_assert(alignof(Slot<Model>) <= 16, "c_api.h: the object alignment is too small for this target");
-  auto* s = new (c->opaque) Slot<Model>();
+  auto* s = new (c->opaque) Slot<Model>;  // default-initialized: the storage is left as it is until built
   if (!cfg) return refuse(s->status, GPIFTC_ERROR_ARGUMENT, "config must not be NULL", true);
   return build<Precomputed>(*s, *cfg);
 }

@@ -95,10 +95,11 @@ void validate_plausibility(ConfigStatus& s, const Plausibility<T, N>& p, int n) 
   if (!s.ok) return;
   for (int i = 0; i < n; ++i) {
     if (!(p.max_error(i) > T(0)))  // NaN fails too; infinity (no bound) passes
-      s.fail("plausibility.max_error[%d] must be positive (or infinite: no bound), got %g", i, double(p.max_error(i)));
+      s.fail(GPIFTC_FIELD_MESSAGE("plausibility.max_error", "[%d] must be positive (or infinite: no bound), got %g"), i,
+             double(p.max_error(i)));
     if (!(p.max_velocity(i) > T(0)))
-      s.fail("plausibility.max_velocity[%d] must be positive (or infinite: no bound), got %g", i,
-             double(p.max_velocity(i)));
+      s.fail(GPIFTC_FIELD_MESSAGE("plausibility.max_velocity", "[%d] must be positive (or infinite: no bound), got %g"),
+             i, double(p.max_velocity(i)));
   }
 }
 }  // namespace detail
@@ -323,7 +324,8 @@ class FtcController {
     return bits;
   }
 
-  /// reset() once its q0, q̇0 are known to be finite (construction: at rest at zero).
+  /// reset() once its q0, q̇0 are known to be finite (construction starts at rest at zero, as
+  /// restart(0, 0) leaves it: finish_construction()).
   void restart(const VecN& q0, const VecN& dq0) {
     const VecN zero = zeros<VecN>(n_);
     inner_.reset();
@@ -346,15 +348,26 @@ class FtcController {
     detail::require_size(status_, "ftc.threshold", detector_.threshold(), n_);
     if constexpr (!detail::has_reference_stiffness<Inner>::value)
       if (detection_ == Detection::fault_estimate && literal_reading())
-        status_.fail(
-            "ftc.detection = fault_estimate needs the torque of a reference shift (the inner "
-            "controller's reference_stiffness()), or injection = torque, or observer_input = applied");
+        status_.fail(GPIFTC_FIELD_MESSAGE(
+            "ftc.detection",
+            " = fault_estimate needs the torque of a reference shift (the inner "
+            "controller's reference_stiffness()), or injection = torque, or observer_input = applied"));
     detail::require_size(status_, "saturation.tau_max", saturation_.limit(), n_);
     detail::raise_if_failed(status_);
     if constexpr (detail::takes_inertia<Inner>::value) share_inertia_ = detail::same_model(model_, inner_.model());
     blocks_valid_ = inner_.is_valid() && law_.is_valid() && nominal_.status().ok && saturation_.status().ok &&
                     detector_.status().ok && prefilter_.is_valid() && model_.is_valid() && status_.ok;
-    restart(zeros<VecN>(n_), zeros<VecN>(n_));  // reset() to zero, which cannot be refused
+    // At rest at zero, as restart(0, 0) leaves it: the law, detector, prefilter and outputs start so
+    // from their constructors; the inner controller and the nominal model's copy of it are the
+    // caller's (which may have run); a runtime size sizes the prefilter state and the held values.
+    const VecN zero = zeros<VecN>(n_);
+    inner_.reset();
+    nominal_.reset(zero, zero);
+    last_applied_ = zero;
+    if constexpr (N == Eigen::Dynamic) {
+      prefilter_.reset(zero);
+      last_ref_ = Ref{zero, zero, zero};
+    }
     valid_ = blocks_valid_;
   }
 
