@@ -115,12 +115,14 @@ typedef struct {
 #define GPIFTC_C_STATUS_BYTES (GPIFTC_STATUS_MESSAGE_SIZE + 16)
 #endif
 #define GPIFTC_C_STATUSES 17
-/* The pendulum in float is the firmware case: its fixed part is 840 B on a 32-bit Cortex-M and
- * 880 B on a 64-bit host, 5 pointer sizes apart, so that the object stays within 1 KiB on the MCU. */
-#define GPIFTC_PENDULUM_F32_BYTES (840 + 5 * sizeof(void*) + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
+/* The pendulum in float is the firmware case: its fixed part is 872 B on a 32-bit Cortex-M and
+ * 880 B on a 64-bit host, 2 pointer sizes apart, so that the object stays within 1 KiB on the MCU
+ * (1008 B, a multiple of its 16-byte alignment). The arm in double: 2264 B on a 32-bit target,
+ * 2256 B on a 64-bit host (2400 B and 6880 B objects). */
+#define GPIFTC_PENDULUM_F32_BYTES (864 + 2 * sizeof(void*) + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
 #define GPIFTC_PENDULUM_F64_BYTES (1472 + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
 #define GPIFTC_ARM_F32_BYTES (1312 + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
-#define GPIFTC_ARM_F64_BYTES (2256 + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
+#define GPIFTC_ARM_F64_BYTES (2272 - 2 * sizeof(void*) + GPIFTC_C_STATUSES * GPIFTC_C_STATUS_BYTES)
 
 #if defined(__cplusplus)
 #define GPIFTC_C_ALIGNED alignas(16)

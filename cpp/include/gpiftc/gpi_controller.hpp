@@ -77,7 +77,8 @@ class GpiLaw {
   VecN output(const VecN& q, const VecN& e) { return output(q, e, model_.inertia(q)); }
   /// The same with H(q) of this model at this q already computed.
   VecN output(const VecN& q, const VecN& e, const Mat<T, N>& inertia) {
-    v_ = -damping_.cwiseProduct(observer_.e2()) - stiffness_.cwiseProduct(e) - observer_.z(1);
+    v_ = -T(2) * gains_.zeta.cwiseProduct(gains_.omega_n).cwiseProduct(observer_.e2()) -
+         gains_.omega_n.cwiseProduct(gains_.omega_n).cwiseProduct(e) - observer_.z(1);
     inertia_ = inertia;
     inertia_q_ = q;
     return inertia_ * v_;
@@ -130,8 +131,6 @@ class GpiLaw {
     if (!observer_.is_valid())
       status_.fail_field(observer_.status().message, "%s.%s", block, observer_.status().message);
     detail::raise_if_failed(status_);
-    damping_ = T(2) * gains_.zeta.cwiseProduct(gains_.omega_n);  // ×2 is exact: the same v as unfolded
-    stiffness_ = gains_.omega_n.cwiseProduct(gains_.omega_n);
   }
 
   Model model_;
@@ -139,7 +138,6 @@ class GpiLaw {
   Observer observer_;
   ConfigStatus status_;
   VecN v_;
-  VecN damping_, stiffness_;  // 2ζωₙ and ωₙ² of eq. (5), per joint
   Mat<T, N> inertia_;
   VecN inertia_q_;  // the q of inertia_ (NaN before the first output(): never equal)
 };
