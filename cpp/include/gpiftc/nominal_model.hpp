@@ -103,7 +103,7 @@ class NominalModel {
   const MechanicalState<T, N>& state() const { return state_; }
 
  private:
-  // Models with their own forward dynamics (ABA) do not form q̈ from g(q): nothing to share.
+  // Models with their own forward dynamics (a URDF robot's) do not form q̈ from g(q): nothing to share.
   static constexpr bool shares_gravity =
       detail::takes_gravity<Controller>::value && !detail::has_forward_dynamics<Model>::value;
 
