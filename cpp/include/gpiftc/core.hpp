@@ -180,12 +180,12 @@ void require_size(ConfigStatus& s, const char* field, const V& v, int n) {
 
 namespace detail {
 /// Whether x − x (+0 for a finite x, NaN for an infinite or NaN one) tests finiteness in this
-/// build: not where the compiler may assume every value finite (-ffast-math, -ffinite-math-only),
-/// nor for a type the FPU does not have (double on a single-precision FPU such as the Cortex-M4F's,
-/// any type without an FPU), where the bit pattern is tested instead.
+/// build: not where the compiler may assume every value finite (-ffast-math, -ffinite-math-only,
+/// MSVC's /fp:fast), nor for a type the FPU does not have (double on a single-precision FPU such
+/// as the Cortex-M4F's, any type without an FPU), where the bit pattern is tested instead.
 template <class T>
 constexpr bool finite_by_difference() {
-#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__) || defined(_M_FP_FAST)
   return false;
 #elif defined(__arm__) && !defined(__ARM_FP)
   return false;
