@@ -95,6 +95,39 @@ void test_refusals() {
   CHECK(!f.is_valid());
 }
 
+/// Precomputed prefilter matrices must have a low-pass's unit DC gain: the host's ZOH matrices
+/// pass for every cutoff and dt (also rounded from double to float, as a generated header holds
+/// them), and zeroed, scaled or garbled ones are refused by name.
+template <class T>
+void test_prefilter_matrices_must_be_a_unit_low_pass() {
+  for (int order : {1, 2})
+    for (double cutoff : {0.5, 100.0, 3000.0})
+      for (double dt : {1e-5, 1e-4, 1e-3}) {
+        gpiftc::PrefilterDesign pf;
+        pf.order = order;
+        pf.cutoff = cutoff;
+        const gpiftc::DiscretePrefilter<double> host = gpiftc::Prefilter<double, 1>(pf, dt).discrete();
+        gpiftc::DiscretePrefilter<T> m;
+        m.design = host.design;
+        m.dt = host.dt;
+        m.phi = host.phi.template cast<T>();
+        m.gamma = host.gamma.template cast<T>();
+        CHECK(gpiftc::Prefilter<T, 1>(pf, dt, m, false).is_valid());
+        auto bad = m;
+        bad.phi.setZero();
+        bad.gamma.setZero();  // would filter e to zero: the FTC loop off
+        gpiftc::Prefilter<T, 1> zero(pf, dt, bad, false);
+        CHECK(!zero.is_valid());
+        CHECK_CONTAINS(zero.status().message, "low-pass of unit DC gain");
+        bad = m;
+        bad.gamma *= T(0.5);
+        CHECK(!gpiftc::Prefilter<T, 1>(pf, dt, bad, false).is_valid());
+        bad = m;
+        bad.gamma(1) += T(0.01) * (T(1) + std::abs(bad.phi(1, 0)));  // the velocity state's gain garbled
+        CHECK(!gpiftc::Prefilter<T, 1>(pf, dt, bad, false).is_valid());
+      }
+}
+
 template <class T, int N>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), sizeof(T) * a.size()) == 0);
@@ -189,6 +222,12 @@ void test_shared_discretization(const char* name) {
 TEST_CASE("test_round_trips()") { test_round_trips(); }
 
 TEST_CASE("test_refusals()") { test_refusals(); }
+TEST_CASE("test_prefilter_matrices_must_be_a_unit_low_pass<double>()") {
+  test_prefilter_matrices_must_be_a_unit_low_pass<double>();
+}
+TEST_CASE("test_prefilter_matrices_must_be_a_unit_low_pass<float>()") {
+  test_prefilter_matrices_must_be_a_unit_low_pass<float>();
+}
 
 TEST_CASE("test_shared_discretization<gpiftc::Pendulum<double>>(\"pendulum double\")") {
   test_shared_discretization<gpiftc::Pendulum<double>>("pendulum double");

@@ -56,6 +56,10 @@ class Prefilter {
     else if (d.order > 0 && !(all_finite(m.phi) && all_finite(m.gamma) &&
                               (d.order == 2 || (m.phi(0, 1) == T(0) && m.phi(1, 0) == T(0)))))
       status_.fail(GPIFTC_FIELD_MESSAGE("prefilter matrices", " must be finite (order 1: phi(0,1) = phi(1,0) = 0)"));
+    else if (d.order > 0 && !unit_dc_gain(m))
+      status_.fail(GPIFTC_FIELD_MESSAGE("prefilter matrices",
+                                        " must be a low-pass of unit DC gain (gamma(0) > 0, "
+                                        "gamma(0) + phi(0,0) = 1, gamma(1) = -phi(1,0))"));
     if (raise_on_error) detail::raise_if_failed(status_);
     if (status_.ok) {
       phi_ = m.phi;
@@ -114,6 +118,19 @@ class Prefilter {
     const Eigen::Matrix<double, 3, 3> e = expm<3>(Eigen::Matrix<double, 3, 3>(z * dt));
     phi_ = e.topLeftCorner<2, 2>().cast<T>();
     gamma_ = e.topRightCorner<2, 1>().cast<T>();
+  }
+
+  /// Whether precomputed matrices have the unit DC gain of the zero-order hold of every such
+  /// filter, ω_c / (s + ω_c) and ω_c² / (s² + 2ζω_c s + ω_c²): its steady state is x = (1, 0), so
+  /// (I − Φ)(1, 0)ᵀ = Γ, and its first step from rest is positive, Γ(0) > 0. All-zero, scaled or
+  /// garbled matrices (which would filter e to zero and switch the FTC loop off) fail it; another
+  /// cutoff's pass. The tolerance, 1e-6, is above the host's expm error (about 1e-12 for a stiff
+  /// 2nd order) and the rounding of the matrices to float (about 1e-7).
+  static bool unit_dc_gain(const Discrete& m) {
+    using std::abs;
+    const T tol = T(1e-6);
+    return m.gamma(0) > T(0) && abs(m.gamma(0) + m.phi(0, 0) - T(1)) <= tol &&
+           abs(m.gamma(1) + m.phi(1, 0)) <= tol * (T(1) + abs(m.phi(1, 0)));  // order 1: both zero
   }
 
   PrefilterDesign design_;
