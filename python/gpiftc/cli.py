@@ -151,18 +151,22 @@ class _Interrupts:
     def __init__(self, command: str) -> None:
         self.line = f"gpiftc {command}: {_INTERRUPTED.get(command, 'interrupted')}"
         self.count = 0
-        self.told = False
+        self.told = False  # the line is being written, or was
+        self.written = False  # the line was written
         self.previous: Any = None  # the SIGINT handler installed before this one
 
     def tell(self) -> None:
         if not self.told:
             self.told = True
             print(self.line, file=sys.stderr, flush=True)
+            self.written = True
 
     def __call__(self, signum: int, frame: Optional[FrameType]) -> None:
         self.count += 1
         if self.count == 1:
             raise KeyboardInterrupt
+        if self.told and not self.written:
+            return  # the first interrupt is writing the line and then exits 130: let it finish
         self.tell()
         os._exit(130)
 
