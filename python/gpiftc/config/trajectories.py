@@ -44,7 +44,7 @@ class Sinusoid:
         object.__setattr__(self, "frequency", _vector("trajectory.frequency", self.frequency, _positive))
         object.__setattr__(self, "phase", _vector("trajectory.phase", self.phase, _finite))
         w = 2 * math.pi * max(self.frequency)  # the joint counts are checked by the Scenario
-        _check_peak("trajectory.amplitude", self.amplitude, w * w)
+        _check_peak("trajectory.amplitude", self.amplitude, w * w, f"trajectory.frequency = {self.frequency!r}")
 
     def sample(self, t: np.ndarray, n: int) -> Reference:
         a, c = (np.broadcast_to(np.asarray(v), (n,)) for v in (self.amplitude, self.offset))
@@ -77,7 +77,9 @@ class RestToRest:
         if not math.isfinite(self.t0 + self.duration):
             raise ValueError(f"trajectory.t0 + trajectory.duration overflows ({self.t0!r} + {self.duration!r})")
         distance = max(map(abs, self.goal)) + max(map(abs, self.start))  # bounds |goal − start|
-        _check_peak("trajectory.goal - trajectory.start", (distance,), 5.78 / self.duration / self.duration)  # peak q̈_d
+        peak_gain = 5.78 / self.duration / self.duration  # peak q̈_d per unit of distance
+        over = f"trajectory.duration = {self.duration!r}"
+        _check_peak("trajectory.goal - trajectory.start", (distance,), peak_gain, over)
 
     def sample(self, t: np.ndarray, n: int) -> Reference:
         q0 = np.broadcast_to(np.asarray(self.start), (n,))
@@ -140,11 +142,12 @@ def _check_joint_limits(robot: "Urdf", trajectory: Union[Sinusoid, RestToRest, C
             )
 
 
-def _check_peak(name: str, values: Tuple[float, ...], gain: float) -> None:
-    """The reference's peak acceleration (gain · |value|) must be a finite number."""
+def _check_peak(name: str, values: Tuple[float, ...], gain: float, over: str) -> None:
+    """The reference's peak acceleration (gain · |value|) must be a finite number; `over` names the
+    field that sets the gain (a sinusoid's frequency, a rest-to-rest move's duration)."""
     peak = max(abs(v) for v in values)
     if peak > 0 and not math.isfinite(peak * gain):
-        raise ValueError(f"{name} = {values!r}: the reference's acceleration overflows")
+        raise ValueError(f"{name} = {values!r} with {over}: the reference's acceleration overflows")
 
 
 TRAJECTORIES = {"sinusoid": Sinusoid, "rest_to_rest": RestToRest, "constant": Constant}
